@@ -1,0 +1,35 @@
+"""exolink: dynamics of exoskeletons whose links change length.
+
+Conventions (frames, angles, names, units) are those of ``MODEL.md``: angles in
+radians between the links, lengths in metres, SI throughout.
+"""
+
+from .dynamics import (
+    bias_forces,
+    gravity_forces,
+    inverse_dynamics,
+    kinetic_energy,
+    mass_matrix,
+    potential_energy,
+)
+from .kinematics import frame_poses, points
+from .model import Attachment, Chain, Hinge, Link, ModelError, Section
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Attachment",
+    "Chain",
+    "Hinge",
+    "Link",
+    "ModelError",
+    "Section",
+    "bias_forces",
+    "frame_poses",
+    "gravity_forces",
+    "inverse_dynamics",
+    "kinetic_energy",
+    "mass_matrix",
+    "points",
+    "potential_energy",
+]

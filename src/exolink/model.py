@@ -1,0 +1,347 @@
+"""The model: rigid sections, variable-length links and chains of them.
+
+Conventions are those of ``MODEL.md``: link ``i`` runs from hinge ``A_{i-1}`` to
+hinge ``A_i``; it is a rigid section ``A_{i-1}B_i`` (the *proximal* section), a
+weightless linear drive ``B_iC_i`` of length ``xi_i`` and a rigid section
+``C_iA_i`` (the *distal* section). Every object here is immutable and validated
+when it is built; all problems of one call are reported together in one
+``ValueError``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+from functools import cached_property
+
+__all__ = ["Attachment", "Chain", "Hinge", "Link", "ModelError", "Section"]
+
+
+class ModelError(ValueError):
+    """An invalid model parameter; ``problems`` lists every one found."""
+
+    def __init__(self, problems: Sequence[str]):
+        self.problems = tuple(problems)
+        super().__init__("; ".join(self.problems))
+
+
+class Hinge(StrEnum):
+    """The kind of the hinge ``A_{i-1}`` at the proximal end of link ``i``.
+
+    ``SPHERICAL``: ``gamma_{i-1}, alpha_i, beta_i`` (default for i >= 2; not at ``A_0``,
+    which has no ``gamma_0``). ``UNIVERSAL``: ``alpha_i, beta_i`` with ``gamma_{i-1} = 0``
+    (the default, and the only 3-D kind, at ``A_0``). ``SAGITTAL``: ``beta_i`` only, with
+    ``alpha_i = pi/2`` and ``gamma_{i-1} = 0`` (a planar hinge).
+    """
+
+    SPHERICAL = "spherical"
+    UNIVERSAL = "universal"
+    SAGITTAL = "sagittal"
+
+
+def _finite(value: object) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def section_problems(
+    length: object, mass: object, inertia: object, axial_inertia: object, com: object
+) -> list[str]:
+    """Every problem with one section's parameters, as ``field = value (reason)`` texts."""
+    problems = []
+    for name, value in (("length", length), ("mass", mass), ("inertia", inertia),
+                        ("axial_inertia", axial_inertia)):
+        if not _finite(value):
+            problems.append(f"{name} = {value!r} (must be a finite number)")
+    if com is not None and not _finite(com):
+        problems.append(f"com = {com!r} (must be a finite number or None)")
+    if problems:
+        return problems
+    if length <= 0:
+        problems.append(f"length = {length!r} m (must be > 0)")
+    if mass < 0:
+        problems.append(f"mass = {mass!r} kg (must be >= 0)")
+    if axial_inertia < 0:
+        problems.append(f"axial_inertia = {axial_inertia!r} kg*m^2 (must be >= 0)")
+    c = length / 2 if com is None else com
+    if not 0 <= c <= length:
+        problems.append(f"com = {com!r} m (must lie on the section, in [0, {length!r}])")
+    elif inertia < mass * c * c * (1 - 1e-12):
+        problems.append(
+            f"inertia = {inertia!r} kg*m^2 (must be >= mass*com^2 = {mass * c * c!r}: "
+            "the moment about the centre of mass would be negative)"
+        )
+    return problems
+
+
+@dataclass(frozen=True)
+class Section:
+    """A rigid inertial section of a link.
+
+    Parameters
+    ----------
+    length : float
+        Length of the section along the link [m], > 0.
+    mass : float
+        Mass [kg], >= 0.
+    inertia : float
+        Moment of inertia about any axis through the section's proximal end
+        perpendicular to the link [kg*m^2] (as the article gives it); it must be at
+        least ``mass * com**2``.
+    axial_inertia : float, optional
+        Moment of inertia about the link axis [kg*m^2]; 0 is a thin rod.
+    com : float or None, optional
+        Distance of the centre of mass from the section's proximal end [m];
+        None means ``length / 2``.
+    """
+
+    length: float
+    mass: float
+    inertia: float
+    axial_inertia: float = 0.0
+    com: float | None = None
+
+    def __post_init__(self) -> None:
+        problems = section_problems(self.length, self.mass, self.inertia,
+                                    self.axial_inertia, self.com)
+        if problems:
+            raise ModelError([f"section: {p}" for p in problems])
+
+    @property
+    def com_distance(self) -> float:
+        """Centre of mass from the proximal end [m] (``com`` or ``length / 2``)."""
+        return self.length / 2 if self.com is None else self.com
+
+
+@dataclass(frozen=True)
+class Attachment:
+    """A rigid body fixed to one section of a link (a payload, the wearer's trunk, ...).
+
+    Parameters
+    ----------
+    section : {"proximal", "distal"}
+        The section it is fixed to.
+    mass : float
+        Mass [kg], >= 0.
+    position : tuple of 3 floats
+        Its centre of mass in the link frame ``i`` (``z`` along the link), measured
+        from the section's proximal end (``A_{i-1}`` or ``C_i``) [m].
+    inertia : tuple of 6 floats
+        Inertia tensor about its centre of mass in link-frame axes,
+        ``(Ixx, Iyy, Izz, Ixy, Ixz, Iyz)`` [kg*m^2]; zeros make a point mass.
+    name : str or None
+        A label for reports.
+    """
+
+    section: str
+    mass: float
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    inertia: tuple[float, float, float, float, float, float] = (0.0,) * 6
+    name: str | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", tuple(self.position))
+        object.__setattr__(self, "inertia", tuple(self.inertia))
+        problems = []
+        if self.section not in ("proximal", "distal"):
+            problems.append(f"section = {self.section!r} (must be 'proximal' or 'distal')")
+        if not _finite(self.mass) or self.mass < 0:
+            problems.append(f"mass = {self.mass!r} kg (must be a finite number >= 0)")
+        if len(self.position) != 3 or not all(map(_finite, self.position)):
+            problems.append(f"position = {self.position!r} m (must be 3 finite numbers)")
+        if len(self.inertia) != 6 or not all(map(_finite, self.inertia)):
+            problems.append(f"inertia = {self.inertia!r} kg*m^2 (must be 6 finite numbers)")
+        elif not _physical_inertia(self.inertia):
+            problems.append(
+                f"inertia = {self.inertia!r} kg*m^2 (must be positive semi-definite and "
+                "satisfy the triangle inequality of principal moments)"
+            )
+        if problems:
+            label = f"attachment {self.name!r}" if self.name else "attachment"
+            raise ModelError([f"{label}: {p}" for p in problems])
+
+    def inertia_matrix(self) -> tuple[tuple[float, float, float], ...]:
+        """The inertia tensor about the centre of mass as a 3x3 nested tuple [kg*m^2]."""
+        xx, yy, zz, xy, xz, yz = self.inertia
+        return ((xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
+
+
+def _physical_inertia(six: Sequence[float]) -> bool:
+    import numpy as np
+
+    xx, yy, zz, xy, xz, yz = six
+    eig = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+    scale = max(1e-300, float(np.abs(eig).max()))
+    tol = 1e-12 * scale
+    a, b, c = eig
+    return bool(a >= -tol and a + b >= c - tol)
+
+
+@dataclass(frozen=True)
+class Link:
+    """A variable-length link: two rigid sections and the weightless drive between them.
+
+    Parameters
+    ----------
+    proximal : Section
+        The section ``A_{i-1}B_i``, whose proximal end is the hinge ``A_{i-1}``.
+    distal : Section
+        The section ``C_iA_i``, whose distal end is the hinge ``A_i``.
+    name : str or None
+        A label (e.g. ``"shin"``) used in reports and error messages.
+    hinge : Hinge or str or None
+        The hinge at the proximal end; None: universal at ``A_0``, spherical elsewhere.
+    fixed_xi : float or None
+        None: ``xi_i`` is a generalized coordinate (a variable link). A number: the
+        length of the drive section held fixed [m], >= 0 (a fixed link).
+    attachments : tuple of Attachment
+        Bodies fixed to the link's sections.
+    """
+
+    proximal: Section
+    distal: Section
+    name: str | None = None
+    hinge: Hinge | str | None = None
+    fixed_xi: float | None = None
+    attachments: tuple[Attachment, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "attachments", tuple(self.attachments))
+        problems = []
+        for part in ("proximal", "distal"):
+            if not isinstance(getattr(self, part), Section):
+                problems.append(f"{part} = {getattr(self, part)!r} (must be a Section)")
+        if self.hinge is not None:
+            try:
+                object.__setattr__(self, "hinge", Hinge(self.hinge))
+            except ValueError:
+                kinds = ", ".join(h.value for h in Hinge)
+                problems.append(f"hinge = {self.hinge!r} (must be one of {kinds})")
+        if self.fixed_xi is not None and (not _finite(self.fixed_xi) or self.fixed_xi < 0):
+            problems.append(f"fixed_xi = {self.fixed_xi!r} m (must be a finite number >= 0)")
+        for a in self.attachments:
+            if not isinstance(a, Attachment):
+                problems.append(f"attachments: {a!r} (must be an Attachment)")
+        if problems:
+            label = f"link {self.name!r}" if self.name else "link"
+            raise ModelError([f"{label}: {p}" for p in problems])
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A serial chain of variable-length links from the fixed support ``A_0``.
+
+    Parameters
+    ----------
+    links : sequence of Link
+        Links in order from the support, at least one.
+    g : float, optional
+        Gravitational acceleration along ``-z`` [m/s^2].
+
+    Attributes
+    ----------
+    dof : int
+        Number of generalized coordinates (``4n - 1`` for the full 3-D model).
+    coordinates : tuple of str
+        The free generalized coordinates, in chain order (``alpha_1, beta_1, xi_1,
+        gamma_1, alpha_2, ...``); locked ones are left out.
+    forces : tuple of str
+        The generalized force of each coordinate (``M_alpha_1, M_beta_1, F_1, ...``).
+    """
+
+    links: tuple[Link, ...]
+    g: float = 9.81
+
+    def __post_init__(self) -> None:
+        links = tuple(self.links) if isinstance(self.links, Iterable) else self.links
+        object.__setattr__(self, "links", links)
+        problems = []
+        if not isinstance(links, tuple) or not links:
+            raise ModelError([f"chain: links = {self.links!r} (must be a non-empty sequence of Link)"])
+        for i, link in enumerate(links, start=1):
+            label = f"link {i}" + (f" ({link.name!r})" if getattr(link, "name", None) else "")
+            if not isinstance(link, Link):
+                problems.append(f"{label}: {link!r} (must be a Link)")
+            elif i == 1 and link.hinge == Hinge.SPHERICAL:
+                problems.append(
+                    f"{label}: hinge = 'spherical' (the support hinge A_0 has no gamma_0; "
+                    "use 'universal' or 'sagittal')"
+                )
+        if not _finite(self.g):
+            problems.append(f"chain: g = {self.g!r} m/s^2 (must be a finite number)")
+        if problems:
+            raise ModelError(problems)
+
+    @property
+    def n_links(self) -> int:
+        """Number of links ``n``."""
+        return len(self.links)
+
+    def hinge(self, i: int) -> Hinge:
+        """The hinge kind at the proximal end of link ``i`` (1-based)."""
+        kind = self.links[i - 1].hinge
+        if kind is None:
+            return Hinge.UNIVERSAL if i == 1 else Hinge.SPHERICAL
+        return Hinge(kind)
+
+    @cached_property
+    def all_coordinates(self) -> tuple[str, ...]:
+        """Every coordinate of the full model (``4n - 1`` names), free or locked."""
+        names = []
+        for i in range(1, self.n_links + 1):
+            if i > 1:
+                names.append(f"gamma_{i - 1}")
+            names += [f"alpha_{i}", f"beta_{i}", f"xi_{i}"]
+        return tuple(names)
+
+    @cached_property
+    def locked(self) -> dict[str, float]:
+        """The locked coordinates and the values they are held at [rad, m]."""
+        held: dict[str, float] = {}
+        for i, link in enumerate(self.links, start=1):
+            kind = self.hinge(i)
+            if i > 1 and kind != Hinge.SPHERICAL:
+                held[f"gamma_{i - 1}"] = 0.0
+            if kind == Hinge.SAGITTAL:
+                held[f"alpha_{i}"] = math.pi / 2
+            if link.fixed_xi is not None:
+                held[f"xi_{i}"] = float(link.fixed_xi)
+        return held
+
+    @cached_property
+    def coordinates(self) -> tuple[str, ...]:
+        return tuple(c for c in self.all_coordinates if c not in self.locked)
+
+    @cached_property
+    def forces(self) -> tuple[str, ...]:
+        return tuple(force_name(c) for c in self.coordinates)
+
+    @property
+    def dof(self) -> int:
+        return len(self.coordinates)
+
+    @cached_property
+    def structure(self):
+        """The chain compiled into elementary joints and bodies (see `exolink.structure`)."""
+        from .structure import compile_chain
+
+        return compile_chain(self)
+
+    def with_axial_inertia(self, extra: float) -> Chain:
+        """A copy with ``extra`` [kg*m^2] added to the axial inertia of every section."""
+        from dataclasses import replace
+
+        def bump(s: Section) -> Section:
+            return replace(s, axial_inertia=s.axial_inertia + extra)
+
+        return replace(self, links=tuple(
+            replace(k, proximal=bump(k.proximal), distal=bump(k.distal)) for k in self.links
+        ))
+
+
+def force_name(coordinate: str) -> str:
+    """The generalized force of a coordinate: ``xi_2 -> F_2``, ``beta_1 -> M_beta_1``."""
+    if coordinate.startswith("xi_"):
+        return "F_" + coordinate[3:]
+    return "M_" + coordinate
