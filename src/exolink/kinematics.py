@@ -126,7 +126,7 @@ def points(chain, *, q) -> dict[str, np.ndarray]:
     out = {"A_0": np.zeros((q.shape[0], 3))}
     j = 0
     for i, link in enumerate(chain.links, start=1):
-        j_beta = j + (2 if i == 1 else 3)  # the frame of section i1 (origin A_{i-1})
+        j_beta = j + (1 if i == 1 else 2)  # the frame of section i1 (origin A_{i-1})
         j_xi = j_beta + 1  # the frame of section i2 (origin C_i)
         z = W[:, j_beta, :, 2]
         origin = r[:, j_beta]

@@ -1,0 +1,62 @@
+"""Helpers shared by the subcommands: argument types, output folders, tables."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["UsageError", "at_least", "non_negative", "output_dir", "print_table"]
+
+
+class UsageError(ValueError):
+    """Bad command-line input: reported in one line, exit code 2."""
+
+
+def at_least(minimum: int):
+    """An argparse type: an integer >= ``minimum``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{value} is below the minimum {minimum}")
+        return value
+
+    return parse
+
+
+def non_negative(text: str) -> float:
+    """An argparse type: a finite float >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return value
+
+
+def output_dir(path: str) -> Path:
+    """The output folder, created if missing; an existing non-folder is a `UsageError`."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {path!r} is an existing file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out {path!r}: cannot create the folder ({exc.strerror})") from None
+    return out
+
+
+def print_table(header: list[str], rows: list[list[str]]) -> None:
+    """Print a plain text table, columns right-aligned but the first."""
+    widths = [max(len(str(r[k])) for r in [header, *rows]) for k in range(len(header))]
+    def fmt(row):
+        return "  ".join(str(c).ljust(w) if k == 0 else str(c).rjust(w)
+                         for k, (c, w) in enumerate(zip(row, widths)))
+    print(fmt(header))
+    print("  ".join("-" * w for w in widths))
+    for row in rows:
+        print(fmt(row))

@@ -1,0 +1,32 @@
+"""``exolink paper``: the article's experiment (its section 5, Figs. 3-5)."""
+
+from __future__ import annotations
+
+from .common import at_least, non_negative, output_dir, print_table
+
+HELP = "synthesize the article's controls (Figs. 3-5) for its walking law"
+
+
+def register(sub) -> None:
+    p = sub.add_parser("paper", help=HELP, description=HELP)
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--samples", type=at_least(2), default=361, metavar="N",
+                   help="time samples on [0, t_k], both ends included (default 361)")
+    p.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
+                   help="axial moment of inertia added to every section [kg*m^2] (default 0)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..article import article_chain, walking_law
+    from ..outputs import summary_rows, write_synthesis
+    from ..synthesis import synthesize
+
+    out = output_dir(args.out)
+    chain = article_chain(args.axial_inertia)
+    law = walking_law()
+    controls = synthesize(chain, law, law.times(args.samples))
+    summary = write_synthesis(chain, controls, out, title="Article, two links")
+    print(f"exolink paper: {args.samples} samples on [0, {law.t_end}] s -> {out}")
+    print_table(["force", "unit", "peak |Q|", "t at peak [s]", "RMS"], summary_rows(summary))
+    return 0

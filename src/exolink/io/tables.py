@@ -1,0 +1,71 @@
+"""CSV tables with named columns, written repr-exact and read back with checks."""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .atomic import atomic_write_text
+
+__all__ = ["read_table", "write_table"]
+
+
+def write_table(path: str | os.PathLike, columns: Sequence[str], data: np.ndarray) -> None:
+    """Write a 2-D array as CSV with a header, every value repr-exact, atomically.
+
+    Parameters
+    ----------
+    path : path-like
+    columns : sequence of str
+        Header names, one per column of ``data``.
+    data : ndarray, shape (rows, len(columns))
+    """
+    data = np.asarray(data, dtype=float)
+    if data.ndim != 2 or data.shape[1] != len(columns):
+        raise ValueError(f"data has shape {data.shape}; expected (rows, {len(columns)})")
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    writer.writerows([repr(float(x)) for x in row] for row in data.tolist())
+    atomic_write_text(path, buf.getvalue())
+
+
+def read_table(path: str | os.PathLike, required: Sequence[str] = ()) -> dict[str, np.ndarray]:
+    """Read a numeric CSV table with a header into named float columns.
+
+    Raises
+    ------
+    ValueError
+        Naming the file and the problem: missing file, missing columns (``required``),
+        a value that is not a finite number (with its row and column).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read ({exc.strerror})") from None
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        raise ValueError(f"{path}: empty file (expected a header row)")
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in required if c not in header]
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
+    body = [r for r in rows[1:] if any(cell.strip() for cell in r)]
+    values = np.empty((len(body), len(header)))
+    for i, row in enumerate(body, start=2):
+        if len(row) != len(header):
+            raise ValueError(f"{path}: line {i} has {len(row)} fields, the header {len(header)}")
+        for k, cell in enumerate(row):
+            try:
+                values[i - 2, k] = float(cell)
+            except ValueError:
+                raise ValueError(f"{path}: line {i}, column {header[k]!r}: {cell!r} is not a number") from None
+            if not np.isfinite(values[i - 2, k]):
+                raise ValueError(f"{path}: line {i}, column {header[k]!r}: {cell!r} is not finite")
+    return {name: values[:, k] for k, name in enumerate(header)}

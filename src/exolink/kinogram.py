@@ -1,0 +1,97 @@
+"""Kinograms: stick frames of a chain over a motion (the article's Fig. 5).
+
+Rigid sections are drawn as thick lines, the variable (drive) sections as thin dashed
+lines, hinges as dots; colour runs from early (light) to late (dark) frames.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.figure import Figure
+
+from .kinematics import points
+
+__all__ = ["kinogram"]
+
+
+def _segments(chain, pts: dict[str, np.ndarray], k: int):
+    """(start, end, is_rigid) for every section of frame ``k``."""
+    for i in range(1, chain.n_links + 1):
+        a0, b, c, a1 = (pts[f"A_{i - 1}"][k], pts[f"B_{i}"][k], pts[f"C_{i}"][k], pts[f"A_{i}"][k])
+        yield a0, b, True
+        yield b, c, False
+        yield c, a1, True
+
+
+def kinogram(chain, t: np.ndarray, q: np.ndarray, *, frames: int = 9, title: str = ""):
+    """Draw stick frames of a motion in a 3-D view beside a sagittal (x–z) view.
+
+    Parameters
+    ----------
+    chain : Chain
+    t : ndarray, shape (N,)
+        Times [s].
+    q : ndarray, shape (N, dof)
+        Coordinates [rad, m] at those times.
+    frames : int
+        Number of stick frames, evenly spaced over the samples (ends included).
+    title : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if frames < 1:
+        raise ValueError(f"frames = {frames!r} (must be >= 1)")
+    index = np.unique(np.linspace(0, len(t) - 1, min(frames, len(t))).round().astype(int))
+    pts = points(chain, q=q[index])
+    cmap = colormaps["viridis"]
+    colours = [cmap(0.15 + 0.75 * x) for x in np.linspace(0, 1, len(index))]
+    fig = Figure(figsize=(11, 5.2), layout="constrained")
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax2 = fig.add_subplot(1, 2, 2)
+    for k, colour in enumerate(colours):
+        for start, end, rigid in _segments(chain, pts, k):
+            style = dict(color=colour, lw=3.2 if rigid else 1.2, ls="-" if rigid else "--")
+            seg = np.array([start, end])
+            ax3.plot(seg[:, 0], seg[:, 1], seg[:, 2], **style)
+            ax2.plot(seg[:, 0], seg[:, 2], **style)
+        hinges = np.array([pts[f"A_{i}"][k] for i in range(chain.n_links + 1)])
+        ax3.scatter(hinges[:, 0], hinges[:, 1], hinges[:, 2], color=colour, s=14)
+        ax2.scatter(hinges[:, 0], hinges[:, 2], color=colour, s=14, zorder=3)
+    every = np.concatenate([p.reshape(-1, 3) for p in pts.values()])
+    lo, hi = every.min(axis=0), every.max(axis=0)
+    centre, half = (lo + hi) / 2, max((hi - lo).max() / 2, 1e-3) * 1.05
+    ax3.set_xlim(centre[0] - half, centre[0] + half)
+    ax3.set_ylim(centre[1] - half, centre[1] + half)
+    ax3.set_zlim(min(0.0, lo[2]), min(0.0, lo[2]) + 2 * half)
+    ax3.set_box_aspect((1, 1, 1))
+    ax3.set_xlabel("x [m] (forward)")
+    ax3.set_ylabel("y [m] (left)")
+    ax3.set_zlabel("z [m] (up)")
+    ax3.set_title("3-D view")
+    ax2.set_aspect("equal")
+    ax2.set_xlabel("x [m] (forward)")
+    ax2.set_ylabel("z [m] (up)")
+    ax2.grid(alpha=0.3)
+    ax2.set_title("sagittal view (x–z)")
+    ax2.plot([], [], color="k", lw=3.2, label="rigid section")
+    ax2.plot([], [], color="k", lw=1.2, ls="--", label="variable section ξ")
+    ax2.legend(loc="lower right", fontsize=8)
+    times = t[index]
+    sm = _time_bar(fig, ax2, cmap, times)
+    sm.set_label("time t [s]")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def _time_bar(fig, ax, cmap, times):
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.colors import ListedColormap
+
+    sub = ListedColormap([cmap(x) for x in np.linspace(0.15, 0.9, 256)])
+    mappable = ScalarMappable(norm=Normalize(times[0], times[-1] if times[-1] > times[0] else times[0] + 1), cmap=sub)
+    return fig.colorbar(mappable, ax=ax, shrink=0.8)

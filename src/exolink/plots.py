@@ -1,0 +1,89 @@
+"""Plots of generalized forces over time (the article's Figs. 3 and 4).
+
+Functions return Matplotlib figures built without pyplot, so they work headless and
+never open a window; `save_figure` writes one atomically.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from .io.atomic import atomic_path
+
+__all__ = ["plot_forces", "save_figure", "unit_of"]
+
+
+def unit_of(name: str) -> str:
+    """The SI unit of a coordinate or generalized force named as in ``MODEL.md``."""
+    if name.startswith("F_"):
+        return "N"
+    if name.startswith("M_"):
+        return "N·m"
+    if name.startswith("xi_"):
+        return "m"
+    return "rad"
+
+
+def _label(name: str) -> str:
+    """``M_alpha_1 -> $M_{\\alpha_1}$``, ``F_2 -> $F_2$``."""
+    greek = {"alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "xi": r"\xi"}
+    parts = name.split("_")
+    if parts[0] in ("M", "F") and len(parts) == 3:
+        return rf"$M_{{{greek[parts[1]]}_{parts[2]}}}$"
+    if parts[0] == "F":
+        return rf"$F_{{{parts[1]}}}$"
+    if parts[0] in greek:
+        return rf"${greek[parts[0]]}_{{{parts[1]}}}$"
+    return name
+
+
+def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: str = "",
+                ax=None):
+    """Plot generalized forces of one unit over time.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Times [s].
+    Q : ndarray, shape (N, k)
+        The forces, all in the same unit (torques [N·m] or forces [N]).
+    names : sequence of str
+        Their ``MODEL.md`` names, for the legend and the axis unit.
+    title : str
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure when None.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    units = {unit_of(n) for n in names}
+    if len(units) != 1:
+        raise ValueError(f"plot_forces needs forces of one unit, got {sorted(units)}")
+    if ax is None:
+        fig = Figure(figsize=(7.5, 4.5), layout="constrained")
+        ax = fig.add_subplot()
+    else:
+        fig = ax.figure
+    for k, name in enumerate(names):
+        ax.plot(t, Q[:, k], label=_label(name), lw=1.6)
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set_xlabel("time t [s]")
+    kind = "torque" if units == {"N·m"} else "force"
+    ax.set_ylabel(f"{kind} [{units.pop()}]")
+    ax.set_xlim(t[0], t[-1])
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", ncols=2 if len(names) > 4 else 1)
+    if title:
+        ax.set_title(title)
+    return fig
+
+
+def save_figure(fig, path: str | os.PathLike, *, dpi: int = 150) -> None:
+    """Save a figure to ``path`` atomically (the format follows the suffix)."""
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi)

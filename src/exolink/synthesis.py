@@ -1,0 +1,118 @@
+"""Synthesis of controls: the drive torques and forces that a prescribed motion needs."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics import inverse_dynamics
+from .io.tables import read_table, write_table
+from .motion.base import Trajectory
+
+__all__ = ["Controls", "synthesize"]
+
+
+@dataclass(frozen=True, eq=False)
+class Controls:
+    """Controls synthesized for a motion; time is the leading axis of every array.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Times [s].
+    q, qd, qdd : ndarray, shape (N, dof)
+        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
+    Q : ndarray, shape (N, dof)
+        Generalized forces: hinge torques [N*m] and lengthwise forces [N].
+    coordinates, forces : tuple of str
+        Column names (``MODEL.md``).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    Q: np.ndarray
+    coordinates: tuple[str, ...]
+    forces: tuple[str, ...]
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The CSV header: ``t``, the coordinates, the forces."""
+        return ("t", *self.coordinates, *self.forces)
+
+    def table(self) -> np.ndarray:
+        """``t``, ``q`` and ``Q`` side by side, shape (N, 1 + 2 dof)."""
+        return np.column_stack([self.t, self.q, self.Q])
+
+    def to_csv(self, path: str | os.PathLike) -> None:
+        """Write ``t``, ``q`` and ``Q`` as CSV (header `columns`), repr-exact, atomically."""
+        write_table(path, self.columns, self.table())
+
+    def to_pandas(self):
+        """A pandas DataFrame of ``t``, ``q`` and ``Q`` (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install pandas") from None
+        return pd.DataFrame(self.table(), columns=list(self.columns))
+
+    def summary(self) -> dict[str, dict[str, float]]:
+        """Per generalized force: peak ``|Q|``, the time of that peak, and the RMS.
+
+        The RMS is the time average over ``[t_0, t_end]`` by the trapezoidal rule,
+        ``sqrt(integral Q^2 dt / (t_end - t_0))``, in the force's unit.
+        """
+        out = {}
+        span = self.t[-1] - self.t[0]
+        for k, name in enumerate(self.forces):
+            col = self.Q[:, k]
+            peak = int(np.argmax(np.abs(col)))
+            rms = float(np.sqrt(np.trapezoid(col * col, self.t) / span))
+            out[name] = {"peak": float(abs(col[peak])), "t_peak": float(self.t[peak]), "rms": rms}
+        return out
+
+    @classmethod
+    def read_csv(cls, path: str | os.PathLike) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Read a controls table: its times [s] and its named columns.
+
+        Only the table is stored (t, q, Q), so this returns raw columns rather than a
+        `Controls`; the coordinates and forces are the columns after ``t``.
+        """
+        cols = read_table(path, required=("t",))
+        return cols["t"], cols
+
+
+def synthesize(chain, trajectory: Trajectory, t) -> Controls:
+    """The generalized forces that make ``chain`` follow ``trajectory`` at times ``t``.
+
+    Parameters
+    ----------
+    chain : Chain
+    trajectory : Trajectory
+        Must prescribe exactly ``chain.coordinates`` (any order).
+    t : array_like, shape (N,)
+        Times [s].
+
+    Returns
+    -------
+    Controls
+    """
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 1 or not np.all(np.isfinite(t)):
+        raise ValueError(f"t must be a 1-D array of finite times, got shape {t.shape}")
+    missing = [c for c in chain.coordinates if c not in trajectory.coordinates]
+    extra = [c for c in trajectory.coordinates if c not in chain.coordinates]
+    if missing or extra:
+        raise ValueError(
+            "trajectory coordinates do not match the chain: "
+            + "; ".join(filter(None, [missing and f"missing {', '.join(missing)}",
+                                      extra and f"not in the chain {', '.join(extra)}"]))
+        )
+    order = [trajectory.coordinates.index(c) for c in chain.coordinates]
+    q, qd, qdd = (a[:, order] for a in trajectory.evaluate(t))
+    Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    return Controls(t=t, q=q, qd=qd, qdd=qdd, Q=Q,
+                    coordinates=chain.coordinates, forces=chain.forces)
