@@ -9,9 +9,16 @@ n^2 entries, is O(n^2)), and every pass is vectorized over the samples.
 Equations are those of ``MODEL.md``: ``Q = M(q) qdd + h(q, qd)`` with ``Q`` the
 right-hand sides of the Lagrange equations of the second kind (hinge torques [N*m]
 and lengthwise forces [N]).
+
+The public functions run the compiled kernels of `exolink.compiled` when numba is
+installed (the ``fast`` extra), and these numpy kernels otherwise, or when the
+environment variable ``EXOLINK_NO_JIT`` is set (not ``0``) or ``jit=False`` is passed.
+Both give the same numbers to rounding.
 """
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 
@@ -21,6 +28,7 @@ from .validation import states
 
 __all__ = [
     "bias_forces",
+    "compiled_kernels",
     "gravity_forces",
     "inverse_dynamics",
     "kinetic_energy",
@@ -226,12 +234,46 @@ def potential(st: Structure, q: np.ndarray, g: float) -> np.ndarray:
 
 # --- public API over free coordinates -------------------------------------------------
 
+_DEFAULT = None  # the compiled module, or False; resolved on the first call
+
+
+def _import_compiled():
+    try:
+        from . import compiled
+    except ImportError:  # numba is not installed
+        return False
+    return compiled
+
+
+def compiled_kernels(jit: bool | None = None):
+    """The module of compiled kernels (`exolink.compiled`), or None for numpy.
+
+    Parameters
+    ----------
+    jit : bool or None
+        None: compiled if numba imports and ``EXOLINK_NO_JIT`` is unset (or ``0``).
+        True: compiled, or ImportError. False: None (the numpy reference).
+    """
+    global _DEFAULT
+    if jit is None:
+        if _DEFAULT is None:
+            off = os.environ.get("EXOLINK_NO_JIT", "") not in ("", "0")
+            _DEFAULT = False if off else _import_compiled()
+        return _DEFAULT or None
+    if not jit:
+        return None
+    module = _import_compiled()
+    if not module:
+        raise ImportError("jit=True needs numba: pip install 'exolink[fast]'")
+    return module
+
+
 
 def _free(chain, tau_full: np.ndarray, lead: tuple[int, ...]) -> np.ndarray:
     return tau_full[:, chain.structure.free].reshape(lead + (chain.dof,))
 
 
-def inverse_dynamics(chain, *, q, qd, qdd) -> np.ndarray:
+def inverse_dynamics(chain, *, q, qd, qdd, jit: bool | None = None) -> np.ndarray:
     """Generalized forces that produce a motion: ``Q = M(q) qdd + h(q, qd)``.
 
     Parameters
@@ -243,6 +285,8 @@ def inverse_dynamics(chain, *, q, qd, qdd) -> np.ndarray:
         Their velocities [rad/s, m/s].
     qdd : array_like, shape (..., dof)
         Their accelerations [rad/s^2, m/s^2].
+    jit : bool or None
+        Compiled kernels or numpy (see `compiled_kernels`); None chooses.
 
     Returns
     -------
@@ -250,14 +294,23 @@ def inverse_dynamics(chain, *, q, qd, qdd) -> np.ndarray:
         Generalized forces in ``chain.forces`` order: hinge torques [N*m] and
         lengthwise forces [N].
     """
+    fast = compiled_kernels(jit)
+    if fast is not None:
+        return fast.inverse_dynamics(chain, q, qd, qdd)
     (q, qd, qdd), lead = states(chain, q=q, qd=qd, qdd=qdd)
     st = chain.structure
     tau = rnea(st, st.full(q), st.full(qd, velocity=True), st.full(qdd, velocity=True), chain.g)
     return _free(chain, tau, lead)
 
 
-def bias_forces(chain, *, q, qd) -> np.ndarray:
-    """Coriolis, centrifugal and gravity forces ``h(q, qd)``, shape (..., dof) [N*m, N]."""
+def bias_forces(chain, *, q, qd, jit: bool | None = None) -> np.ndarray:
+    """Coriolis, centrifugal and gravity forces ``h(q, qd)``, shape (..., dof) [N*m, N].
+
+    ``jit`` as in `inverse_dynamics`.
+    """
+    fast = compiled_kernels(jit)
+    if fast is not None:
+        return fast.inverse_dynamics(chain, q, qd, None, fast.BIAS)
     (q, qd), lead = states(chain, q=q, qd=qd)
     st = chain.structure
     zero = np.zeros_like(q)
@@ -265,20 +318,29 @@ def bias_forces(chain, *, q, qd) -> np.ndarray:
     return _free(chain, tau, lead)
 
 
-def gravity_forces(chain, *, q) -> np.ndarray:
-    """Generalized gravity forces ``dPi/dq``, shape (..., dof) [N*m, N]."""
+def gravity_forces(chain, *, q, jit: bool | None = None) -> np.ndarray:
+    """Generalized gravity forces ``dPi/dq``, shape (..., dof) [N*m, N].
+
+    ``jit`` as in `inverse_dynamics`.
+    """
+    fast = compiled_kernels(jit)
+    if fast is not None:
+        return fast.inverse_dynamics(chain, q, None, None, fast.GRAVITY)
     (q,), lead = states(chain, q=q)
     st = chain.structure
     zero = st.full(np.zeros_like(q), velocity=True)
     return _free(chain, rnea(st, st.full(q), zero, zero, chain.g), lead)
 
 
-def mass_matrix(chain, *, q) -> np.ndarray:
+def mass_matrix(chain, *, q, jit: bool | None = None) -> np.ndarray:
     """The mass (inertia) matrix ``M(q)``, shape (..., dof, dof), symmetric.
 
     Units follow the coordinates: kg*m^2 between angles, kg between lengths,
-    kg*m between an angle and a length.
+    kg*m between an angle and a length. ``jit`` as in `inverse_dynamics`.
     """
+    fast = compiled_kernels(jit)
+    if fast is not None:
+        return fast.mass_matrix(chain, q)
     (q,), lead = states(chain, q=q)
     st = chain.structure
     full = crba(st, st.full(q))

@@ -1,0 +1,596 @@
+"""Compiled batched kernels (numba): inverse dynamics, mass matrix, forward dynamics.
+
+The same recursions as the reference kernels of `exolink.dynamics` (``rnea``,
+``crba``), written as scalar loops over samples and joints. Every joint of a
+`Structure` is elementary: a rotation about one axis mixes only two components of a
+vector, and a shift is along ``z`` alone, so a joint costs a handful of operations and
+a pass is O(J) per sample (the mass matrix, with J^2 entries, O(J^2)).
+
+The kernels take the chain packed into one array (`packed`) and the *free*
+coordinates directly, ``(N, dof)`` or ``(dof,)`` C-contiguous float64; locked joints
+are held inside the kernel. Inputs are checked for finiteness while they are read; a
+non-finite entry raises ``ValueError`` (the callers in `exolink.dynamics` then name
+the argument and the index). Compiled code is cached on disk (``cache=True``); each
+kernel compiles on its first call, for each array dimension (1 or 2) it sees.
+
+This module imports numba; `exolink.dynamics` imports it only when numba is installed
+and ``EXOLINK_NO_JIT`` is not set.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+
+import numba
+import numpy as np
+
+from .structure import Structure
+from .validation import states
+
+__all__ = [
+    "crba_kernel",
+    "forward_dynamics",
+    "forward_kernel",
+    "inverse_dynamics",
+    "mass_matrix",
+    "packed",
+    "rnea_kernel",
+]
+
+#: Columns of a packed joint row (see `packed`).
+KIND, SHIFT, SIGN, OFFSET, HELD, SLOT, HAS_BODY, MASS = range(8)
+H0 = 8  # first moment m*c: columns 8, 9, 10 [kg*m]
+I0 = 11  # inertia about the frame origin: xx, yy, zz, xy, xz, yz in 11..16 [kg*m^2]
+WIDTH = 17
+_KIND_CODE = {"rx": 0, "ry": 1, "rz": 2, "pz": 3}
+
+#: Modes of `rnea`: all of Q = M qdd + h; h(q, qd) (qdd = 0); gravity only (qd = qdd = 0).
+FULL, BIAS, GRAVITY = 0, 1, 2
+
+_PACKED: dict[int, tuple[Structure, np.ndarray, int]] = {}
+
+
+def packed(st: Structure) -> np.ndarray:
+    """The structure as one array, shape (J, 17), one row per elementary joint.
+
+    Columns: kind code (0 rx, 1 ry, 2 rz, 3 pz), shift [m], sign, offset [rad],
+    held value [rad, m], slot (index among the free coordinates, -1 if locked),
+    has-body flag, body mass [kg], first moment (3) [kg*m], inertia about the frame
+    origin ``xx, yy, zz, xy, xz, yz`` [kg*m^2]. Cached per structure.
+    """
+    hit = _PACKED.get(id(st))
+    if hit is not None and hit[0] is st:
+        return hit[1]
+    J = st.n_joints
+    P = np.zeros((J, WIDTH))
+    slot = np.full(J, -1.0)
+    slot[st.free] = np.arange(len(st.free))
+    for j, kind in enumerate(st.kinds):
+        P[j, :SLOT + 1] = (_KIND_CODE[kind], st.shift[j], st.sign[j], st.offset[j],
+                           0.0 if np.isnan(st.held[j]) else st.held[j], slot[j])
+        b = st.body[j]
+        if b is not None:
+            inertia = st.inertia[b]
+            P[j, HAS_BODY] = 1.0
+            P[j, MASS] = st.mass[b]
+            P[j, H0:H0 + 3] = st.first_moment[b]
+            P[j, I0:I0 + 6] = (inertia[0, 0], inertia[1, 1], inertia[2, 2],
+                               inertia[0, 1], inertia[0, 2], inertia[1, 2])
+    P.setflags(write=False)
+    _PACKED[id(st)] = (st, P, len(st.free))
+    weakref.finalize(st, _PACKED.pop, id(st), None)
+    return P
+
+
+_jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+
+
+@_jit
+def _joint_state(P, j, q, qd, qdd, base, mode):
+    """Value, rate and acceleration of joint ``j`` for the sample at ``base``; check."""
+    slot = int(P[j, SLOT])
+    if slot < 0:
+        return P[j, HELD], 0.0, 0.0, 0.0
+    x = q[base + slot]
+    v = qd[base + slot] if mode < GRAVITY else 0.0
+    a = qdd[base + slot] if mode == FULL else 0.0
+    return x, v, a, x * 0.0 + v * 0.0 + a * 0.0
+
+
+@_jit
+def _rnea_sample(P, q, qd, qdd, base, mode, g, W, out, obase):
+    """One sample of inverse dynamics; returns 0.0, or NaN if an input is not finite."""
+    J = P.shape[0]
+    bad = 0.0
+    w0 = w1 = w2 = 0.0  # angular velocity
+    e0 = e1 = e2 = 0.0  # angular acceleration
+    a0 = a1 = 0.0  # acceleration of the origin (gravity as a support acceleration)
+    a2 = g
+    for j in range(J):
+        kind = int(P[j, KIND])
+        x, v, acc, chk = _joint_state(P, j, q, qd, qdd, base, mode)
+        bad += chk
+        d = P[j, SHIFT]
+        if kind == 3:
+            d += x
+        if d != 0.0:
+            a0 += d * (e1 + w0 * w2)
+            a1 += d * (w1 * w2 - e0)
+            a2 -= d * (w0 * w0 + w1 * w1)
+        c, s = 1.0, 0.0
+        if kind == 3:
+            a0 += 2.0 * v * w1
+            a1 -= 2.0 * v * w0
+            a2 += acc
+        else:
+            sg = P[j, SIGN]
+            th = P[j, OFFSET] + sg * x
+            c, s = math.cos(th), math.sin(th)
+            u, ua = sg * v, sg * acc
+            if kind == 0:  # about x: mixes y, z
+                a1, a2 = c * a1 + s * a2, c * a2 - s * a1
+                w1, w2 = c * w1 + s * w2, c * w2 - s * w1
+                e1, e2 = c * e1 + s * e2, c * e2 - s * e1
+                w0 += u
+                e0 += ua
+                e1 += u * w2
+                e2 -= u * w1
+            elif kind == 1:  # about y: mixes z, x
+                a2, a0 = c * a2 + s * a0, c * a0 - s * a2
+                w2, w0 = c * w2 + s * w0, c * w0 - s * w2
+                e2, e0 = c * e2 + s * e0, c * e0 - s * e2
+                w1 += u
+                e1 += ua
+                e2 += u * w0
+                e0 -= u * w2
+            else:  # about z: mixes x, y
+                a0, a1 = c * a0 + s * a1, c * a1 - s * a0
+                w0, w1 = c * w0 + s * w1, c * w1 - s * w0
+                e0, e1 = c * e0 + s * e1, c * e1 - s * e0
+                w2 += u
+                e2 += ua
+                e0 += u * w1
+                e1 -= u * w0
+        W[j, 0] = c
+        W[j, 1] = s
+        W[j, 2] = d
+        if P[j, HAS_BODY] != 0.0:
+            m = P[j, MASS]
+            h0, h1, h2 = P[j, H0], P[j, H0 + 1], P[j, H0 + 2]
+            ixx, iyy, izz = P[j, I0], P[j, I0 + 1], P[j, I0 + 2]
+            ixy, ixz, iyz = P[j, I0 + 3], P[j, I0 + 4], P[j, I0 + 5]
+            # f = m a + e x h + w x (w x h)
+            t0 = w1 * h2 - w2 * h1
+            t1 = w2 * h0 - w0 * h2
+            t2 = w0 * h1 - w1 * h0
+            W[j, 3] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
+            W[j, 4] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
+            W[j, 5] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
+            # n = I e + w x (I w) + h x a
+            l0 = ixx * w0 + ixy * w1 + ixz * w2
+            l1 = ixy * w0 + iyy * w1 + iyz * w2
+            l2 = ixz * w0 + iyz * w1 + izz * w2
+            W[j, 6] = ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1 + h1 * a2 - h2 * a1
+            W[j, 7] = ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2 + h2 * a0 - h0 * a2
+            W[j, 8] = ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0 + h0 * a1 - h1 * a0
+    f0 = f1 = f2 = 0.0
+    n0 = n1 = n2 = 0.0
+    for j in range(J - 1, -1, -1):
+        if P[j, HAS_BODY] != 0.0:
+            f0 += W[j, 3]
+            f1 += W[j, 4]
+            f2 += W[j, 5]
+            n0 += W[j, 6]
+            n1 += W[j, 7]
+            n2 += W[j, 8]
+        kind = int(P[j, KIND])
+        c, s = W[j, 0], W[j, 1]
+        if kind == 3:
+            tau = f2
+        elif kind == 0:
+            tau = P[j, SIGN] * n0
+            f1, f2 = c * f1 - s * f2, s * f1 + c * f2
+            n1, n2 = c * n1 - s * n2, s * n1 + c * n2
+        elif kind == 1:
+            tau = P[j, SIGN] * n1
+            f2, f0 = c * f2 - s * f0, s * f2 + c * f0
+            n2, n0 = c * n2 - s * n0, s * n2 + c * n0
+        else:
+            tau = P[j, SIGN] * n2
+            f0, f1 = c * f0 - s * f1, s * f0 + c * f1
+            n0, n1 = c * n0 - s * n1, s * n0 + c * n1
+        slot = int(P[j, SLOT])
+        if slot >= 0:
+            out[obase + slot] = tau
+        d = W[j, 2]
+        n0 -= d * f1
+        n1 += d * f0
+    return bad
+
+
+@_jit
+def _dof(P):
+    n = 0
+    for j in range(P.shape[0]):
+        if P[j, SLOT] >= 0.0:
+            n += 1
+    return n
+
+
+@_jit
+def rnea_kernel(P, q, qd, qdd, g, mode, out):
+    """Inverse dynamics of the free coordinates, batched, into ``out``.
+
+    Parameters
+    ----------
+    P : ndarray, shape (J, 17)
+        The packed structure (`packed`).
+    q, qd, qdd : ndarray, shape (N, dof) or (dof,), C-contiguous float64
+        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
+        With ``mode`` `BIAS`, ``qdd`` is not read; with `GRAVITY`, neither ``qd`` nor
+        ``qdd`` (pass ``q``).
+    g : float
+        Gravity along ``-z`` [m/s^2].
+    mode : int
+        `FULL` (``M qdd + h``), `BIAS` (``h``) or `GRAVITY` (gravity forces).
+    out : ndarray, shape of ``q``, C-contiguous float64
+        Receives the generalized forces [N*m, N].
+
+    Raises
+    ------
+    ValueError
+        If an input read is not finite.
+    """
+    dof = _dof(P)
+    qf, vf, af = q.reshape(q.size), qd.reshape(qd.size), qdd.reshape(qdd.size)
+    of = out.reshape(out.size)
+    W = np.empty((P.shape[0], 9))
+    bad = 0.0
+    for i in range(q.size // dof):
+        bad += _rnea_sample(P, qf, vf, af, i * dof, mode, g, W, of, i * dof)
+    if bad != 0.0:
+        raise ValueError("a state argument is not finite")
+
+
+@_jit
+def _crba_sample(P, q, base, C, M, mbase, dof):
+    """One sample of the mass matrix (free rows and columns) into ``M[mbase:]``."""
+    J = P.shape[0]
+    bad = 0.0
+    for j in range(J):
+        kind = int(P[j, KIND])
+        x, v, a, chk = _joint_state(P, j, q, q, q, base, GRAVITY)
+        bad += chk
+        d = P[j, SHIFT]
+        c, s = 1.0, 0.0
+        if kind == 3:
+            d += x
+        else:
+            th = P[j, OFFSET] + P[j, SIGN] * x
+            c, s = math.cos(th), math.sin(th)
+        C[j, 0] = c
+        C[j, 1] = s
+        C[j, 2] = d
+    # Composite body of the joints j.. in joint j's child frame.
+    m = h0 = h1 = h2 = 0.0
+    ixx = iyy = izz = ixy = ixz = iyz = 0.0
+    for j in range(J - 1, -1, -1):
+        if P[j, HAS_BODY] != 0.0:
+            m += P[j, MASS]
+            h0 += P[j, H0]
+            h1 += P[j, H0 + 1]
+            h2 += P[j, H0 + 2]
+            ixx += P[j, I0]
+            iyy += P[j, I0 + 1]
+            izz += P[j, I0 + 2]
+            ixy += P[j, I0 + 3]
+            ixz += P[j, I0 + 4]
+            iyz += P[j, I0 + 5]
+        kind = int(P[j, KIND])
+        col = int(P[j, SLOT])
+        if col >= 0:
+            # The spatial force (moment n, force f) the composite needs for a unit rate.
+            sg = P[j, SIGN]
+            if kind == 3:
+                n0, n1, n2, f0, f1, f2 = h1, -h0, 0.0, 0.0, 0.0, m
+            elif kind == 0:
+                n0, n1, n2, f0, f1, f2 = sg * ixx, sg * ixy, sg * ixz, 0.0, -sg * h2, sg * h1
+            elif kind == 1:
+                n0, n1, n2, f0, f1, f2 = sg * ixy, sg * iyy, sg * iyz, sg * h2, 0.0, -sg * h0
+            else:
+                n0, n1, n2, f0, f1, f2 = sg * ixz, sg * iyz, sg * izz, -sg * h1, sg * h0, 0.0
+            for i in range(j, -1, -1):
+                ki = int(P[i, KIND])
+                row = int(P[i, SLOT])
+                if row >= 0:
+                    if ki == 3:
+                        val = f2
+                    elif ki == 0:
+                        val = P[i, SIGN] * n0
+                    elif ki == 1:
+                        val = P[i, SIGN] * n1
+                    else:
+                        val = P[i, SIGN] * n2
+                    M[mbase + row * dof + col] = val
+                    M[mbase + col * dof + row] = val
+                if i == 0:
+                    break
+                c, s = C[i, 0], C[i, 1]
+                if ki == 0:
+                    f1, f2 = c * f1 - s * f2, s * f1 + c * f2
+                    n1, n2 = c * n1 - s * n2, s * n1 + c * n2
+                elif ki == 1:
+                    f2, f0 = c * f2 - s * f0, s * f2 + c * f0
+                    n2, n0 = c * n2 - s * n0, s * n2 + c * n0
+                elif ki == 2:
+                    f0, f1 = c * f0 - s * f1, s * f0 + c * f1
+                    n0, n1 = c * n0 - s * n1, s * n0 + c * n1
+                d = C[i, 2]
+                n0 -= d * f1
+                n1 += d * f0
+        if j == 0:
+            break
+        # Carry the composite into the parent frame: rotate (R I R^T), then shift by d e_z.
+        c, s = C[j, 0], C[j, 1]
+        cc, ss, cs = c * c, s * s, c * s
+        if kind == 0:  # plane (y, z)
+            h1, h2 = c * h1 - s * h2, s * h1 + c * h2
+            ixy, ixz = c * ixy - s * ixz, s * ixy + c * ixz
+            iyy, izz, iyz = (cc * iyy - 2.0 * cs * iyz + ss * izz,
+                             ss * iyy + 2.0 * cs * iyz + cc * izz,
+                             cs * (iyy - izz) + (cc - ss) * iyz)
+        elif kind == 1:  # plane (z, x)
+            h2, h0 = c * h2 - s * h0, s * h2 + c * h0
+            iyz, ixy = c * iyz - s * ixy, s * iyz + c * ixy
+            izz, ixx, ixz = (cc * izz - 2.0 * cs * ixz + ss * ixx,
+                             ss * izz + 2.0 * cs * ixz + cc * ixx,
+                             cs * (izz - ixx) + (cc - ss) * ixz)
+        elif kind == 2:  # plane (x, y)
+            h0, h1 = c * h0 - s * h1, s * h0 + c * h1
+            ixz, iyz = c * ixz - s * iyz, s * ixz + c * iyz
+            ixx, iyy, ixy = (cc * ixx - 2.0 * cs * ixy + ss * iyy,
+                             ss * ixx + 2.0 * cs * ixy + cc * iyy,
+                             cs * (ixx - iyy) + (cc - ss) * ixy)
+        d = C[j, 2]
+        if d != 0.0:
+            t = m * d * d + 2.0 * d * h2
+            ixx += t
+            iyy += t
+            ixz -= d * h0
+            iyz -= d * h1
+            h2 += m * d
+    return bad
+
+
+@_jit
+def crba_kernel(P, q, out):
+    """The mass matrix of the free coordinates, batched, into ``out``.
+
+    Parameters
+    ----------
+    P : ndarray, shape (J, 17)
+        The packed structure (`packed`).
+    q : ndarray, shape (N, dof) or (dof,), C-contiguous float64
+        Coordinates [rad, m].
+    out : ndarray, shape (N, dof, dof) or (dof, dof), C-contiguous float64
+        Receives ``M(q)``, symmetric [kg*m^2, kg*m, kg].
+
+    Raises
+    ------
+    ValueError
+        If ``q`` is not finite.
+    """
+    dof = _dof(P)
+    C = np.empty((P.shape[0], 3))
+    qf, of = q.reshape(q.size), out.reshape(out.size)
+    bad = 0.0
+    for i in range(q.size // dof):
+        bad += _crba_sample(P, qf, i * dof, C, of, i * dof * dof, dof)
+    if bad != 0.0:
+        raise ValueError("q is not finite")
+
+
+@_jit
+def _cholesky_solve(M, b, dof, rtol):
+    """Solve ``M x = b`` in place (``b`` becomes ``x``) by Cholesky; False if not SPD.
+
+    ``M`` (dof x dof, flat) is overwritten by its factor. A pivot at or below
+    ``rtol`` times its diagonal entry of ``M`` means singular.
+    """
+    for k in range(dof):
+        diag = M[k * dof + k]
+        p = diag
+        for r in range(k):
+            p -= M[k * dof + r] * M[k * dof + r]
+        if not p > rtol * diag:
+            return False
+        p = math.sqrt(p)
+        M[k * dof + k] = p
+        for i in range(k + 1, dof):
+            t = M[i * dof + k]
+            for r in range(k):
+                t -= M[i * dof + r] * M[k * dof + r]
+            M[i * dof + k] = t / p
+    for i in range(dof):  # L y = b
+        t = b[i]
+        for r in range(i):
+            t -= M[i * dof + r] * b[r]
+        b[i] = t / M[i * dof + i]
+    for i in range(dof - 1, -1, -1):  # L^T x = y
+        t = b[i]
+        for r in range(i + 1, dof):
+            t -= M[r * dof + i] * b[r]
+        b[i] = t / M[i * dof + i]
+    return True
+
+
+@_jit
+def forward_kernel(P, q, qd, tau, g, rtol, out):
+    """Accelerations from forces, ``qdd = M(q)^-1 (tau - h(q, qd))``, batched.
+
+    The mass matrix (composite-rigid-body recursion) and the bias forces (Newton-Euler
+    with ``qdd = 0``) of each sample, then a Cholesky solve.
+
+    Parameters
+    ----------
+    P : ndarray, shape (J, 17)
+        The packed structure (`packed`).
+    q, qd, tau : ndarray, shape (N, dof) or (dof,), C-contiguous float64
+        Coordinates [rad, m], velocities [rad/s, m/s], generalized forces [N*m, N].
+    g : float
+        Gravity along ``-z`` [m/s^2].
+    rtol : float
+        Singularity threshold: a Cholesky pivot ``<= rtol * M_kk`` fails the sample.
+    out : ndarray, shape of ``q``, C-contiguous float64
+        Receives the accelerations [rad/s^2, m/s^2]; rows of failed samples are NaN.
+
+    Returns
+    -------
+    int
+        The flat index of the first sample whose mass matrix is not positive definite
+        at that threshold, or -1.
+
+    Raises
+    ------
+    ValueError
+        If an input is not finite.
+    """
+    dof = _dof(P)
+    n = q.size // dof
+    qf, vf, tf = q.reshape(q.size), qd.reshape(qd.size), tau.reshape(tau.size)
+    of = out.reshape(out.size)
+    W = np.empty((P.shape[0], 9))
+    C = np.empty((P.shape[0], 3))
+    M = np.empty(dof * dof)
+    first = -1
+    bad = 0.0
+    for i in range(n):
+        base = i * dof
+        bad += _rnea_sample(P, qf, vf, vf, base, BIAS, g, W, of, base)
+        bad += _crba_sample(P, qf, base, C, M, 0, dof)
+        for k in range(dof):
+            x = tf[base + k]
+            bad += x * 0.0
+            of[base + k] = x - of[base + k]
+        if not _cholesky_solve(M, of[base:base + dof], dof, rtol):
+            of[base:base + dof] = np.nan
+            if first < 0:
+                first = i
+    if bad != 0.0:
+        raise ValueError("a state argument is not finite")
+    return first
+
+
+# --- over a Chain: the free coordinates, checked -------------------------------------
+
+_F64 = np.dtype(np.float64)
+
+
+def _entry(chain) -> tuple[np.ndarray, int]:
+    st = chain.structure
+    hit = _PACKED.get(id(st))
+    if hit is None or hit[0] is not st:
+        packed(st)
+        hit = _PACKED[id(st)]
+    return hit[1], hit[2]
+
+
+def _ready(dof: int, *arrays) -> bool:
+    """Whether the arrays can go to a kernel as they are: same shape (dof,) or (N, dof),
+    float64, C-contiguous, aligned and writeable (one compiled signature per ndim)."""
+    shape = arrays[0].shape if type(arrays[0]) is np.ndarray else None
+    for a in arrays:
+        if type(a) is not np.ndarray or a.dtype is not _F64 or a.shape != shape \
+                or not a.flags.carray:
+            return False
+    return 1 <= len(shape) <= 2 and shape[-1] == dof
+
+
+def _checked(chain, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
+    """`exolink.validation.states`, then C-contiguous writeable float64 (N, dof) arrays."""
+    arrays, lead = states(chain, **named)
+    return [np.require(a, requirements=("C", "A", "W")) for a in arrays], lead
+
+
+def inverse_dynamics(chain, q, qd, qdd, mode: int = FULL) -> np.ndarray:
+    """`exolink.inverse_dynamics` (``mode`` `FULL`), `exolink.bias_forces` (`BIAS`, ``qdd``
+    ignored) or `exolink.gravity_forces` (`GRAVITY`, ``qd`` and ``qdd`` ignored).
+
+    Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
+    """
+    P, dof = _entry(chain)
+    if mode == GRAVITY:
+        qd = qdd = q
+        named = {"q": q}
+    elif mode == BIAS:
+        qdd = q
+        named = {"q": q, "qd": qd}
+    else:
+        named = None
+    if _ready(dof, q, qd, qdd):
+        out = np.empty(q.shape)
+        try:
+            rnea_kernel(P, q, qd, qdd, chain.g, mode, out)
+        except ValueError:
+            states(chain, **(named or {"q": q, "qd": qd, "qdd": qdd}))  # names the entry
+            raise
+        return out
+    arrays, lead = _checked(chain, named or {"q": q, "qd": qd, "qdd": qdd})
+    q = arrays[0]
+    qd = arrays[1] if len(arrays) > 1 else q
+    qdd = arrays[2] if len(arrays) > 2 else q
+    out = np.empty(q.shape)
+    rnea_kernel(P, q, qd, qdd, chain.g, mode, out)
+    return out.reshape(lead + (dof,))
+
+
+def mass_matrix(chain, q) -> np.ndarray:
+    """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg]."""
+    P, dof = _entry(chain)
+    if _ready(dof, q):
+        out = np.empty(q.shape + (dof,))
+        try:
+            crba_kernel(P, q, out)
+        except ValueError:
+            states(chain, q=q)
+            raise
+        return out
+    (q,), lead = _checked(chain, {"q": q})
+    out = np.empty(q.shape + (dof,))
+    crba_kernel(P, q, out)
+    return out.reshape(lead + (dof, dof))
+
+
+def forward_dynamics(chain, q, qd, Q, rtol: float) -> tuple[np.ndarray, int]:
+    """Accelerations ``M(q)^-1 (Q - h(q, qd))`` and the first singular sample.
+
+    Parameters
+    ----------
+    chain : Chain
+    q, qd, Q : array_like, shape (..., dof)
+        Coordinates [rad, m], velocities [rad/s, m/s], generalized forces [N*m, N].
+    rtol : float
+        A Cholesky pivot of ``M`` at or below ``rtol`` times its diagonal entry makes
+        the sample singular.
+
+    Returns
+    -------
+    qdd : ndarray, shape (..., dof)
+        Accelerations [rad/s^2, m/s^2]; NaN in singular samples.
+    first_singular : int
+        Flat index (over the leading axes, C order) of the first singular sample, or -1.
+    """
+    P, dof = _entry(chain)
+    if _ready(dof, q, qd, Q):
+        out = np.empty(q.shape)
+        try:
+            first = forward_kernel(P, q, qd, Q, chain.g, rtol, out)
+        except ValueError:
+            states(chain, q=q, qd=qd, Q=Q)
+            raise
+        return out, first
+    (q, qd, Q), lead = _checked(chain, {"q": q, "qd": qd, "Q": Q})
+    out = np.empty(q.shape)
+    first = forward_kernel(P, q, qd, Q, chain.g, rtol, out)
+    return out.reshape(lead + (dof,)), first
