@@ -85,6 +85,68 @@ def packed(st: Structure) -> np.ndarray:
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
+# Cosines and sines of a block of joint angles at once, in a loop without branches or
+# calls that the compiler vectorizes (libm's sin and cos are scalar calls, most of the
+# cost of a pass otherwise): Cody-Waite reduction by pi/2 in three parts, then fdlibm's
+# minimax polynomials on [-pi/4, pi/4], errors of about 1 ulp; libm beyond |x| = 1e5.
+_TWO_OVER_PI = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e+00  # pi/2 in three parts of 33 bits
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_3 = 2.02226624871116645580e-21
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+_REDUCED = 1e5  # |x| below which the three-part reduction is exact enough
+
+#: Samples per block: the angles of a block are computed together.
+BLOCK = 64
+
+
+@_jit
+def sincos_into(x, cos, sin):
+    """``cos[i], sin[i] = cos(x[i]), sin(x[i])`` [x in rad] for every entry of ``x``."""
+    for i in range(x.size):
+        xi = x[i]
+        k = math.floor(xi * _TWO_OVER_PI + 0.5)
+        r = ((xi - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+        z = r * r
+        sn = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+        cs = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+        quadrant = np.int64(k) & 3
+        swap = (quadrant & 1) == 1
+        a = sn if swap else cs
+        b = cs if swap else sn
+        cos[i] = -a if (quadrant == 1 or quadrant == 2) else a
+        sin[i] = -b if quadrant >= 2 else b
+    for i in range(x.size):
+        if not abs(x[i]) < _REDUCED:  # large or not finite
+            cos[i] = math.cos(x[i])
+            sin[i] = math.sin(x[i])
+
+
+@_jit
+def _angles(P, q, base, count, dof, theta, cos, sin):
+    """Cosines and sines of the joint angles of ``count`` samples from ``q[base:]``.
+
+    Entry ``s * J + j`` is joint ``j`` of sample ``s`` (a prismatic joint's entry is
+    not used). Returns 0.0, or NaN if a coordinate is not finite.
+    """
+    J = P.shape[0]
+    bad = 0.0
+    for s in range(count):
+        for j in range(J):
+            slot = int(P[j, SLOT])
+            if slot >= 0:
+                x = q[base + s * dof + slot]
+                bad += x * 0.0
+            else:
+                x = P[j, HELD]
+            theta[s * J + j] = P[j, OFFSET] + P[j, SIGN] * x
+    n = count * J
+    sincos_into(theta[:n], cos[:n], sin[:n])
+    return bad
+
 
 @_jit
 def _joint_state(P, j, q, qd, qdd, base, mode):
@@ -99,8 +161,11 @@ def _joint_state(P, j, q, qd, qdd, base, mode):
 
 
 @_jit
-def _rnea_sample(P, q, qd, qdd, base, mode, g, W, out, obase):
-    """One sample of inverse dynamics; returns 0.0, or NaN if an input is not finite."""
+def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
+    """One sample of inverse dynamics; returns 0.0, or NaN if an input is not finite.
+
+    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`_angles`).
+    """
     J = P.shape[0]
     bad = 0.0
     w0 = w1 = w2 = 0.0  # angular velocity
@@ -125,8 +190,7 @@ def _rnea_sample(P, q, qd, qdd, base, mode, g, W, out, obase):
             a2 += acc
         else:
             sg = P[j, SIGN]
-            th = P[j, OFFSET] + sg * x
-            c, s = math.cos(th), math.sin(th)
+            c, s = cos[cbase + j], sin[cbase + j]
             u, ua = sg * v, sg * acc
             if kind == 0:  # about x: mixes y, z
                 a1, a2 = c * a1 + s * a2, c * a2 - s * a1
@@ -245,30 +309,35 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
     dof = _dof(P)
     qf, vf, af = q.reshape(q.size), qd.reshape(qd.size), qdd.reshape(qdd.size)
     of = out.reshape(out.size)
-    W = np.empty((P.shape[0], 9))
+    J, n = P.shape[0], q.size // dof
+    W = np.empty((J, 9))
+    T = np.empty((3, min(n, BLOCK) * J))
     bad = 0.0
-    for i in range(q.size // dof):
-        bad += _rnea_sample(P, qf, vf, af, i * dof, mode, g, W, of, i * dof)
+    for b in range(0, n, BLOCK):
+        count = min(BLOCK, n - b)
+        bad += _angles(P, qf, b * dof, count, dof, T[0], T[1], T[2])
+        for s in range(count):
+            i = (b + s) * dof
+            bad += _rnea_sample(P, qf, vf, af, i, mode, g, T[1], T[2], s * J, W, of, i)
     if bad != 0.0:
         raise ValueError("a state argument is not finite")
 
 
 @_jit
-def _crba_sample(P, q, base, C, M, mbase, dof):
-    """One sample of the mass matrix (free rows and columns) into ``M[mbase:]``."""
+def _crba_sample(P, q, base, cos, sin, cbase, C, M, mbase, dof):
+    """One sample of the mass matrix (free rows and columns) into ``M[mbase:]``.
+
+    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`_angles`).
+    """
     J = P.shape[0]
-    bad = 0.0
     for j in range(J):
-        kind = int(P[j, KIND])
-        x, v, a, chk = _joint_state(P, j, q, q, q, base, GRAVITY)
-        bad += chk
         d = P[j, SHIFT]
         c, s = 1.0, 0.0
-        if kind == 3:
-            d += x
+        if int(P[j, KIND]) == 3:
+            slot = int(P[j, SLOT])
+            d += q[base + slot] if slot >= 0 else P[j, HELD]
         else:
-            th = P[j, OFFSET] + P[j, SIGN] * x
-            c, s = math.cos(th), math.sin(th)
+            c, s = cos[cbase + j], sin[cbase + j]
         C[j, 0] = c
         C[j, 1] = s
         C[j, 2] = d
@@ -360,7 +429,6 @@ def _crba_sample(P, q, base, C, M, mbase, dof):
             ixz -= d * h0
             iyz -= d * h1
             h2 += m * d
-    return bad
 
 
 @_jit
@@ -382,11 +450,17 @@ def crba_kernel(P, q, out):
         If ``q`` is not finite.
     """
     dof = _dof(P)
-    C = np.empty((P.shape[0], 3))
+    J, n = P.shape[0], q.size // dof
+    C = np.empty((J, 3))
+    T = np.empty((3, min(n, BLOCK) * J))
     qf, of = q.reshape(q.size), out.reshape(out.size)
     bad = 0.0
-    for i in range(q.size // dof):
-        bad += _crba_sample(P, qf, i * dof, C, of, i * dof * dof, dof)
+    for b in range(0, n, BLOCK):
+        count = min(BLOCK, n - b)
+        bad += _angles(P, qf, b * dof, count, dof, T[0], T[1], T[2])
+        for s in range(count):
+            i = b + s
+            _crba_sample(P, qf, i * dof, T[1], T[2], s * J, C, of, i * dof * dof, dof)
     if bad != 0.0:
         raise ValueError("q is not finite")
 
@@ -460,23 +534,29 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     n = q.size // dof
     qf, vf, tf = q.reshape(q.size), qd.reshape(qd.size), tau.reshape(tau.size)
     of = out.reshape(out.size)
-    W = np.empty((P.shape[0], 9))
-    C = np.empty((P.shape[0], 3))
+    J = P.shape[0]
+    W = np.empty((J, 9))
+    C = np.empty((J, 3))
+    T = np.empty((3, min(n, BLOCK) * J))
     M = np.empty(dof * dof)
     first = -1
     bad = 0.0
-    for i in range(n):
-        base = i * dof
-        bad += _rnea_sample(P, qf, vf, vf, base, BIAS, g, W, of, base)
-        bad += _crba_sample(P, qf, base, C, M, 0, dof)
-        for k in range(dof):
-            x = tf[base + k]
-            bad += x * 0.0
-            of[base + k] = x - of[base + k]
-        if not _cholesky_solve(M, of[base:base + dof], dof, rtol):
-            of[base:base + dof] = np.nan
-            if first < 0:
-                first = i
+    for b in range(0, n, BLOCK):
+        count = min(BLOCK, n - b)
+        bad += _angles(P, qf, b * dof, count, dof, T[0], T[1], T[2])
+        for s in range(count):
+            i = b + s
+            base = i * dof
+            bad += _rnea_sample(P, qf, vf, vf, base, BIAS, g, T[1], T[2], s * J, W, of, base)
+            _crba_sample(P, qf, base, T[1], T[2], s * J, C, M, 0, dof)
+            for k in range(dof):
+                x = tf[base + k]
+                bad += x * 0.0
+                of[base + k] = x - of[base + k]
+            if not _cholesky_solve(M, of[base:base + dof], dof, rtol):
+                of[base:base + dof] = np.nan
+                if first < 0:
+                    first = i
     if bad != 0.0:
         raise ValueError("a state argument is not finite")
     return first

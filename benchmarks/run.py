@@ -1,0 +1,322 @@
+"""exolink's kernels against Pinocchio and MuJoCo, in one process.
+
+Run from the repository root (or anywhere, with exolink importable)::
+
+    python benchmarks/run.py [--quick] [--out benchmarks/results.json]
+
+Every figure is the minimum over repeats of a wall-clock time per sample [us], and a
+ratio exolink / baseline (below 1: exolink is faster). Baselines that are not
+installed are skipped with the reason. The equivalent models are built from
+``chain.structure`` (``equivalent.py``) and checked against exolink on the same states
+before they are timed. The results go to a JSON file (git-ignored).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import os
+import platform
+import sys
+import timeit
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent / "src"))
+
+from equivalent import mujoco_model, pinocchio_model, state_map  # noqa: E402
+
+import exolink as ex  # noqa: E402
+from exolink.article import article_chain  # noqa: E402
+from exolink.dynamics import compiled_kernels  # noqa: E402
+from exolink.io.atomic import atomic_write_text  # noqa: E402
+from exolink.model import Chain, Link  # noqa: E402
+
+LINKS = (1, 2, 4, 8, 16, 32, 64)
+RTOL = 1e-12  # the singularity threshold of the forward kernel
+
+
+def best(f, number: int, repeat: int) -> float:
+    """Minimum over ``repeat`` runs of the time of one call of ``f`` [s]."""
+    return min(timeit.repeat(f, number=number, repeat=repeat)) / number
+
+
+def optional(name: str):
+    try:
+        return __import__(name), None
+    except ImportError as exc:
+        return None, f"{name} is not installed ({exc})"
+
+
+def long_chain(n: int, axial_inertia: float) -> Chain:
+    """``n`` links alternating the article's shin and thigh (4n - 1 coordinates)."""
+    base = article_chain(axial_inertia).links
+    return Chain(tuple(Link(base[i % 2].proximal, base[i % 2].distal) for i in range(n)))
+
+
+def states(chain, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Seeded random states, shape (n, dof) each [rad, m, /s, /s^2]."""
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(0.3, 2.5, (n, chain.dof))
+    return q, rng.normal(size=(n, chain.dof)), rng.normal(size=(n, chain.dof))
+
+
+def check(name: str, ours: np.ndarray, theirs: np.ndarray) -> float:
+    err = float(np.abs(ours - theirs).max() / max(np.abs(theirs).max(), 1e-300))
+    if not err < 1e-9:
+        raise SystemExit(f"{name}: exolink and the baseline disagree (relative {err:.1e})")
+    return err
+
+
+class Pin:
+    """Pinocchio on exolink states (columns for its batch calls, lists for loops)."""
+
+    def __init__(self, pin, chain, q, qd, qdd):
+        self.pin, self.model = pin, pinocchio_model(chain)
+        self.data = self.model.createData()
+        off, self.sign = state_map(chain)
+        self.x, self.v, self.a = off + self.sign * q, self.sign * qd, self.sign * qdd
+        self.rows = [tuple(np.ascontiguousarray(r) for r in t)
+                     for t in zip(self.x, self.v, self.a, strict=True)]
+
+    def rnea_loop(self):
+        pin, m, d = self.pin, self.model, self.data
+        for x, v, a in self.rows:
+            pin.rnea(m, d, x, v, a)
+
+    def rnea_all(self) -> np.ndarray:
+        return np.array([self.pin.rnea(self.model, self.data, *r) for r in self.rows]) * self.sign
+
+    def parallel(self):
+        pool = self.pin.ModelPool(self.model, 1)
+        X, V, A = (np.asfortranarray(t.T) for t in (self.x, self.v, self.a))
+        tau = np.asfortranarray(np.zeros_like(X))
+        return lambda: self.pin.rneaInParallel(1, pool, X, V, A, tau), tau
+
+
+def rnea_figures(pin, chain, n_samples: int, repeat: int, loop: bool) -> dict:
+    q, qd, qdd = states(chain, n_samples)
+    ours = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    out = {"dof": chain.dof, "samples": n_samples,
+           "exolink_us": 1e6 * best(lambda: ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd),
+                                    1, repeat) / n_samples}
+    if pin is None:
+        return out
+    p = Pin(pin, chain, q, qd, qdd)
+    run, tau = p.parallel()
+    run()
+    out["check_rneaInParallel"] = check("rneaInParallel", ours, tau.T * p.sign)
+    out["rneaInParallel_us"] = 1e6 * best(run, 1, repeat) / n_samples
+    if loop:
+        out["check_rnea"] = check("rnea", ours, p.rnea_all())
+        out["rnea_loop_us"] = 1e6 * best(p.rnea_loop, 1, repeat) / n_samples
+    return out
+
+
+def ratio(a: float, b: float | None) -> str:
+    return "-" if b is None else f"{a / b:.3f}"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer samples and repeats")
+    parser.add_argument("--out", default=str(HERE / "results.json"), help="JSON file")
+    args = parser.parse_args(argv)
+    repeat = 3 if args.quick else 7
+    big = 2000 if args.quick else 10_000
+    fast = compiled_kernels()
+    pin, pin_reason = optional("pinocchio")
+    mujoco, mj_reason = optional("mujoco")
+    skipped = {k: r for k, r in (("pinocchio", pin_reason), ("mujoco", mj_reason)) if r}
+    if fast is None:
+        skipped["compiled"] = "numba is not installed or EXOLINK_NO_JIT is set: numpy kernels"
+    results: dict = {
+        "machine": {"python": platform.python_version(), "processor": platform.processor(),
+                    "cpus": os.cpu_count(), "numpy": np.__version__,
+                    "numba": getattr(sys.modules.get("numba"), "__version__", None),
+                    "pinocchio": getattr(pin, "__version__", None),
+                    "mujoco": getattr(mujoco, "__version__", None)},
+        "kernels": "compiled" if fast else "numpy", "skipped": skipped,
+    }
+    for what, reason in skipped.items():
+        print(f"skipped {what}: {reason}")
+    print(f"exolink kernels: {results['kernels']}; times are us per sample, min of {repeat}")
+
+    # 1. The article chain, one batched call.
+    chain = article_chain()
+    # Warm up (compile or load the cached kernels) outside the timings.
+    ex.inverse_dynamics(chain, q=np.ones(7), qd=np.ones(7), qdd=np.ones(7))
+    r = rnea_figures(pin, chain, big, repeat, loop=True)
+    results["article_inverse_dynamics"] = r
+    print(f"\ninverse dynamics, article chain ({r['dof']} DOF), {big} samples in one call")
+    print(f"  exolink                    {r['exolink_us']:8.3f}")
+    if pin:
+        print(f"  pin.rneaInParallel(1 thr.) {r['rneaInParallel_us']:8.3f}"
+              f"   ratio {ratio(r['exolink_us'], r['rneaInParallel_us'])}")
+        print(f"  pin.rnea, Python loop      {r['rnea_loop_us']:8.3f}"
+              f"   ratio {ratio(r['exolink_us'], r['rnea_loop_us'])}")
+
+    # 2. Links n = 1 .. 64.
+    print("\ninverse dynamics per sample against the number of links n")
+    print("     n   dof   exolink  rneaInPar.  ratio   pin.rnea loop  ratio")
+    scaling = []
+    for n in LINKS:
+        ch = long_chain(n, 0.0)
+        samples = max(200, (big * 7) // ch.dof)
+        f = rnea_figures(pin, ch, samples, repeat, loop=True)
+        f["links"] = n
+        scaling.append(f)
+        line = f"  {n:4d} {f['dof']:5d} {f['exolink_us']:9.3f}"
+        if pin:
+            line += (f" {f['rneaInParallel_us']:10.3f}"
+                     f" {ratio(f['exolink_us'], f['rneaInParallel_us']):>6}"
+                     f" {f['rnea_loop_us']:14.3f} {ratio(f['exolink_us'], f['rnea_loop_us']):>6}")
+        print(line)
+
+    def slope(key, first=0):
+        x = np.log([f["links"] for f in scaling[first:]])
+        return float(np.polyfit(x, np.log([f[key] for f in scaling[first:]]), 1)[0])
+
+    slopes = {"exolink_all_n": slope("exolink_us"), "exolink_n_ge_8": slope("exolink_us", 3)}
+    if pin:
+        slopes["rneaInParallel_all_n"] = slope("rneaInParallel_us")
+    results["links_inverse_dynamics"] = {"per_n": scaling, "loglog_slope": slopes}
+    print("  log-log slope of time against n: "
+          + ", ".join(f"{k} {v:.3f}" for k, v in slopes.items()))
+
+    # 3. Mass matrix and forward dynamics, article chain.
+    chain_j = article_chain(axial_inertia=0.003)  # thin links make M singular: aba needs J > 0
+    n_loop = big
+    q, qd, qdd = states(chain_j, n_loop)
+    M = ex.mass_matrix(chain_j, q=q)
+    Q = ex.inverse_dynamics(chain_j, q=q, qd=qd, qdd=qdd)
+    mm = {"samples": n_loop,
+          "exolink_us": 1e6 * best(lambda: ex.mass_matrix(chain_j, q=q), 1, repeat) / n_loop}
+    fd_call = getattr(ex, "forward_dynamics", None)
+    if fd_call is not None:
+        import inspect
+
+        params = inspect.signature(fd_call).parameters
+        force_name = [k for k in params if k not in ("chain", "q", "qd")][0]
+        fd_call = functools.partial(fd_call, **{force_name: Q})
+
+        def forward():
+            return fd_call(chain_j, q=q, qd=qd)
+        fd_name = "exolink.forward_dynamics"
+    elif fast is not None:
+        def forward():
+            return fast.forward_dynamics(chain_j, q, qd, Q, RTOL)[0]
+        fd_name = "exolink.compiled.forward_dynamics"
+    else:
+        forward, fd_name = None, None
+    fd = {"samples": n_loop, "function": fd_name}
+    if forward is not None:
+        fd["check_inverse"] = float(np.abs(forward() - qdd).max() / np.abs(qdd).max())
+        fd["exolink_us"] = 1e6 * best(forward, 1, repeat) / n_loop
+    else:
+        skipped["forward"] = "no forward dynamics in this exolink without numba"
+    if pin:
+        p = Pin(pin, chain_j, q, qd, qdd)
+        m, d, x_rows = p.model, p.data, [r[0] for r in p.rows]
+
+        def crba_loop():
+            for x in x_rows:
+                pin.crba(m, d, x)
+
+        Mp = np.array([np.triu(pin.crba(m, d, x)) for x in x_rows])
+        Mp = Mp + np.triu(Mp, 1).transpose(0, 2, 1)
+        mm["check_crba"] = check("crba", M, Mp * p.sign[:, None] * p.sign[None, :])
+        mm["crba_loop_us"] = 1e6 * best(crba_loop, 1, repeat) / n_loop
+        taus = [np.ascontiguousarray(t) for t in Q * p.sign]
+        aba_rows = [(r[0], r[1], t) for r, t in zip(p.rows, taus, strict=True)]
+
+        def aba_loop():
+            for x, v, t in aba_rows:
+                pin.aba(m, d, x, v, t)
+
+        qdd_pin = np.array([pin.aba(m, d, *r) for r in aba_rows]) * p.sign
+        fd["check_aba"] = check("aba", qdd, qdd_pin)
+        fd["aba_loop_us"] = 1e6 * best(aba_loop, 1, repeat) / n_loop
+        pool = pin.ModelPool(m, 1)
+        X, V, T = (np.asfortranarray(a.T) for a in (p.x, p.v, Q * p.sign))
+        A = np.asfortranarray(np.zeros_like(X))
+        fd["abaInParallel_us"] = 1e6 * best(lambda: pin.abaInParallel(1, pool, X, V, T, A),
+                                            1, repeat) / n_loop
+    results["article_mass_matrix"], results["article_forward_dynamics"] = mm, fd
+    print(f"\nmass matrix, article chain, {n_loop} samples")
+    print(f"  exolink                    {mm['exolink_us']:8.3f}")
+    if pin:
+        print(f"  pin.crba, Python loop      {mm['crba_loop_us']:8.3f}"
+              f"   ratio {ratio(mm['exolink_us'], mm['crba_loop_us'])}")
+    if forward is not None:
+        print(f"forward dynamics ({fd_name}), article chain with axial inertia 0.003 kg*m^2")
+        print(f"  exolink                    {fd['exolink_us']:8.3f}")
+        if pin:
+            print(f"  pin.aba, Python loop       {fd['aba_loop_us']:8.3f}"
+                  f"   ratio {ratio(fd['exolink_us'], fd['aba_loop_us'])}")
+            print(f"  pin.abaInParallel(1 thr.)  {fd['abaInParallel_us']:8.3f}"
+                  f"   ratio {ratio(fd['exolink_us'], fd['abaInParallel_us'])}")
+
+    # 4. One state per call (a controller).
+    q1, qd1, qdd1 = (a[0].copy() for a in states(chain, 1))
+    number = 2000 if args.quick else 20000
+    single = {"exolink_us": 1e6 * best(
+        lambda: ex.inverse_dynamics(chain, q=q1, qd=qd1, qdd=qdd1), number, repeat)}
+    if pin:
+        p = Pin(pin, chain, q1[None], qd1[None], qdd1[None])
+        m, d, (x, v, a) = p.model, p.data, p.rows[0]
+        single["rnea_us"] = 1e6 * best(lambda: pin.rnea(m, d, x, v, a), number, repeat)
+    results["single_state_inverse_dynamics"] = single
+    print("\none state per call, inverse dynamics, article chain [us per call]")
+    print(f"  exolink.inverse_dynamics   {single['exolink_us']:8.3f}")
+    if pin:
+        print(f"  pin.rnea                   {single['rnea_us']:8.3f}"
+              f"   ratio {ratio(single['exolink_us'], single['rnea_us'])}")
+
+    # 5. MuJoCo mj_inverse, a Python loop over the samples.
+    if mujoco:
+        mj = []
+        for n in (2, 8, 32):
+            ch = long_chain(n, 0.003)  # MuJoCo needs positive definite body inertias
+            samples = max(200, big // (4 * n))
+            q, qd, qdd = states(ch, samples)
+            ours = ex.inverse_dynamics(ch, q=q, qd=qd, qdd=qdd)
+            model = mujoco_model(ch)
+            data = mujoco.MjData(model)
+            off, sign = state_map(ch)
+            rows = list(zip(off + sign * q, sign * qd, sign * qdd, strict=True))
+
+            def mj_loop(rows=rows, model=model, data=data):
+                for x, v, a in rows:
+                    data.qpos[:], data.qvel[:], data.qacc[:] = x, v, a
+                    mujoco.mj_inverse(model, data)
+
+            got = []
+            for x, v, a in rows[:50]:
+                data.qpos[:], data.qvel[:], data.qacc[:] = x, v, a
+                mujoco.mj_inverse(model, data)
+                got.append(data.qfrc_inverse * sign)
+            err = check("mj_inverse", ours[:50], np.array(got))
+            t_ours = 1e6 * best(functools.partial(ex.inverse_dynamics, ch, q=q, qd=qd, qdd=qdd),
+                                1, repeat) / samples
+            mj.append({"links": n, "dof": ch.dof, "samples": samples, "check": err,
+                       "exolink_us": t_ours,
+                       "mj_inverse_loop_us": 1e6 * best(mj_loop, 1, repeat) / samples})
+        results["mujoco_inverse_dynamics"] = mj
+        print("\nMuJoCo mj_inverse in a Python loop (sections with axial inertia 0.003 kg*m^2)")
+        for f in mj:
+            print(f"  n={f['links']:3d} ({f['dof']:3d} DOF): exolink {f['exolink_us']:8.3f}"
+                  f"  mj_inverse {f['mj_inverse_loop_us']:8.3f}"
+                  f"   ratio {ratio(f['exolink_us'], f['mj_inverse_loop_us'])}")
+
+    atomic_write_text(args.out, json.dumps(results, indent=2) + "\n")
+    print(f"\nresults written to {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
