@@ -6,15 +6,20 @@ The same recursions as the reference kernels of `exolink.dynamics` (``rnea``,
 vector, and a shift is along ``z`` alone, so a joint costs a handful of operations and
 a pass is O(J) per sample (the mass matrix, with J^2 entries, O(J^2)).
 
-The kernels take the chain packed into one array (`packed`) and the *free*
-coordinates directly, ``(N, dof)`` or ``(dof,)`` C-contiguous float64; locked joints
-are held inside the kernel. Inputs are checked for finiteness while they are read; a
-non-finite entry raises ``ValueError`` (the callers in `exolink.dynamics` then name
-the argument and the index). Compiled code is cached on disk (``cache=True``); each
-kernel compiles on its first call, for each array dimension (1 or 2) it sees.
+The kernels (``*_kernel``) take the chain packed into one array (`packed`) and the
+*free* coordinates of N samples as flat C-contiguous float64 arrays, ``(N * dof,)``;
+locked joints are held inside the kernel. Inputs are checked for finiteness while
+they are read; a non-finite entry raises ``ValueError`` (the wrappers below then name
+the argument and the index). The joint angles of a block of samples are turned into
+cosines and sines together, in a loop the compiler vectorizes; the recursions run
+per sample. Compiled code is cached on disk (``cache=True``); each kernel compiles on
+its first call only, with one signature.
 
-This module imports numba; `exolink.dynamics` imports it only when numba is installed
-and ``EXOLINK_NO_JIT`` is not set.
+The wrappers (`inverse_dynamics`, `mass_matrix`, `forward_dynamics`) take a `Chain`
+and arrays ``(..., dof)`` like the public functions, with a short path for arrays
+that need no conversion (a controller's single state). This module imports numba;
+`exolink.dynamics` imports it only when numba is installed and ``EXOLINK_NO_JIT`` is
+not set.
 """
 
 from __future__ import annotations
@@ -48,20 +53,14 @@ _KIND_CODE = {"rx": 0, "ry": 1, "rz": 2, "pz": 3}
 #: Modes of `rnea`: all of Q = M qdd + h; h(q, qd) (qdd = 0); gravity only (qd = qdd = 0).
 FULL, BIAS, GRAVITY = 0, 1, 2
 
-_PACKED: dict[int, tuple[Structure, np.ndarray, int]] = {}
-
-
 def packed(st: Structure) -> np.ndarray:
     """The structure as one array, shape (J, 17), one row per elementary joint.
 
     Columns: kind code (0 rx, 1 ry, 2 rz, 3 pz), shift [m], sign, offset [rad],
     held value [rad, m], slot (index among the free coordinates, -1 if locked),
     has-body flag, body mass [kg], first moment (3) [kg*m], inertia about the frame
-    origin ``xx, yy, zz, xy, xz, yz`` [kg*m^2]. Cached per structure.
+    origin ``xx, yy, zz, xy, xz, yz`` [kg*m^2].
     """
-    hit = _PACKED.get(id(st))
-    if hit is not None and hit[0] is st:
-        return hit[1]
     J = st.n_joints
     P = np.zeros((J, WIDTH))
     slot = np.full(J, -1.0)
@@ -78,8 +77,6 @@ def packed(st: Structure) -> np.ndarray:
             P[j, I0:I0 + 6] = (inertia[0, 0], inertia[1, 1], inertia[2, 2],
                                inertia[0, 1], inertia[0, 2], inertia[1, 2])
     P.setflags(write=False)
-    _PACKED[id(st)] = (st, P, len(st.free))
-    weakref.finalize(st, _PACKED.pop, id(st), None)
     return P
 
 
@@ -290,15 +287,16 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
     ----------
     P : ndarray, shape (J, 17)
         The packed structure (`packed`).
-    q, qd, qdd : ndarray, shape (N, dof) or (dof,), C-contiguous float64
-        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
+    q, qd, qdd : ndarray, shape (N * dof,), C-contiguous float64
+        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2]
+        of N samples, one after the other.
         With ``mode`` `BIAS`, ``qdd`` is not read; with `GRAVITY`, neither ``qd`` nor
         ``qdd`` (pass ``q``).
     g : float
         Gravity along ``-z`` [m/s^2].
     mode : int
         `FULL` (``M qdd + h``), `BIAS` (``h``) or `GRAVITY` (gravity forces).
-    out : ndarray, shape of ``q``, C-contiguous float64
+    out : ndarray, shape (N * dof,), C-contiguous float64
         Receives the generalized forces [N*m, N].
 
     Raises
@@ -307,8 +305,7 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
         If an input read is not finite.
     """
     dof = _dof(P)
-    qf, vf, af = q.reshape(q.size), qd.reshape(qd.size), qdd.reshape(qdd.size)
-    of = out.reshape(out.size)
+    qf, vf, af, of = q, qd, qdd, out
     J, n = P.shape[0], q.size // dof
     W = np.empty((J, 9))
     T = np.empty((3, min(n, BLOCK) * J))
@@ -439,10 +436,10 @@ def crba_kernel(P, q, out):
     ----------
     P : ndarray, shape (J, 17)
         The packed structure (`packed`).
-    q : ndarray, shape (N, dof) or (dof,), C-contiguous float64
-        Coordinates [rad, m].
-    out : ndarray, shape (N, dof, dof) or (dof, dof), C-contiguous float64
-        Receives ``M(q)``, symmetric [kg*m^2, kg*m, kg].
+    q : ndarray, shape (N * dof,), C-contiguous float64
+        Coordinates [rad, m] of N samples, one after the other.
+    out : ndarray, shape (N * dof * dof,), C-contiguous float64
+        Receives ``M(q)`` of each sample, row-major, symmetric [kg*m^2, kg*m, kg].
 
     Raises
     ------
@@ -453,7 +450,7 @@ def crba_kernel(P, q, out):
     J, n = P.shape[0], q.size // dof
     C = np.empty((J, 3))
     T = np.empty((3, min(n, BLOCK) * J))
-    qf, of = q.reshape(q.size), out.reshape(out.size)
+    qf, of = q, out
     bad = 0.0
     for b in range(0, n, BLOCK):
         count = min(BLOCK, n - b)
@@ -510,13 +507,14 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     ----------
     P : ndarray, shape (J, 17)
         The packed structure (`packed`).
-    q, qd, tau : ndarray, shape (N, dof) or (dof,), C-contiguous float64
-        Coordinates [rad, m], velocities [rad/s, m/s], generalized forces [N*m, N].
+    q, qd, tau : ndarray, shape (N * dof,), C-contiguous float64
+        Coordinates [rad, m], velocities [rad/s, m/s], generalized forces [N*m, N] of N
+        samples, one after the other.
     g : float
         Gravity along ``-z`` [m/s^2].
     rtol : float
         Singularity threshold: a Cholesky pivot ``<= rtol * M_kk`` fails the sample.
-    out : ndarray, shape of ``q``, C-contiguous float64
+    out : ndarray, shape (N * dof,), C-contiguous float64
         Receives the accelerations [rad/s^2, m/s^2]; rows of failed samples are NaN.
 
     Returns
@@ -532,8 +530,7 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     """
     dof = _dof(P)
     n = q.size // dof
-    qf, vf, tf = q.reshape(q.size), qd.reshape(qd.size), tau.reshape(tau.size)
-    of = out.reshape(out.size)
+    qf, vf, tf, of = q, qd, tau, out
     J = P.shape[0]
     W = np.empty((J, 9))
     C = np.empty((J, 3))
@@ -563,34 +560,47 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
 
 
 # --- over a Chain: the free coordinates, checked -------------------------------------
+#
+# The kernels see flat 1-D arrays only (one compiled signature each). A call whose
+# arrays are already float64, C-contiguous, of one shape (dof,) or (N, dof), goes
+# straight to the kernel, which checks finiteness; anything else (lists, broadcasting,
+# other dtypes or layouts, more leading axes) goes through `exolink.validation.states`.
 
 _F64 = np.dtype(np.float64)
+_ND = np.ndarray
+_CHAINS: dict[int, tuple[np.ndarray, int, float]] = {}  # id(chain) -> (P, dof, g)
 
 
-def _entry(chain) -> tuple[np.ndarray, int]:
-    st = chain.structure
-    hit = _PACKED.get(id(st))
-    if hit is None or hit[0] is not st:
-        packed(st)
-        hit = _PACKED[id(st)]
-    return hit[1], hit[2]
+def _args(chain) -> tuple[np.ndarray, int, float]:
+    """The packed structure, the number of free coordinates and g, kept per chain."""
+    key = id(chain)
+    hit = _CHAINS.get(key)
+    if hit is None:
+        hit = _CHAINS[key] = (packed(chain.structure), chain.dof, float(chain.g))
+        weakref.finalize(chain, _CHAINS.pop, key, None)  # before the id can be reused
+    return hit
 
 
-def _ready(dof: int, *arrays) -> bool:
-    """Whether the arrays can go to a kernel as they are: same shape (dof,) or (N, dof),
-    float64, C-contiguous, aligned and writeable (one compiled signature per ndim)."""
-    shape = arrays[0].shape if type(arrays[0]) is np.ndarray else None
-    for a in arrays:
-        if type(a) is not np.ndarray or a.dtype is not _F64 or a.shape != shape \
-                or not a.flags.carray:
-            return False
-    return 1 <= len(shape) <= 2 and shape[-1] == dof
+def _one_state(dof: int, q, qd, qdd) -> bool:
+    """Three float64 arrays of shape (dof,): they go to the kernel as they are (a strided
+    or read-only one gets a compiled signature of its own, on first use)."""
+    return (type(q) is _ND and type(qd) is _ND and type(qdd) is _ND and q.dtype is _F64
+            and qd.dtype is _F64 and qdd.dtype is _F64 and q.shape == qd.shape == qdd.shape
+            and q.shape == (dof,))
 
 
-def _checked(chain, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
-    """`exolink.validation.states`, then C-contiguous writeable float64 (N, dof) arrays."""
+def _batch(dof: int, *arrays) -> bool:
+    """Float64 arrays of one shape (N, dof), C-contiguous, aligned and writeable."""
+    shape = arrays[0].shape if type(arrays[0]) is _ND else None
+    return len(shape or ()) == 2 and shape[1] == dof and all(
+        type(a) is _ND and a.dtype is _F64 and a.shape == shape and a.flags.carray
+        for a in arrays)
+
+
+def _prepared(chain, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
+    """`exolink.validation.states`, then flat C-contiguous writeable float64 arrays."""
     arrays, lead = states(chain, **named)
-    return [np.require(a, requirements=("C", "A", "W")) for a in arrays], lead
+    return [np.require(a, requirements=("C", "A", "W")).reshape(-1) for a in arrays], lead
 
 
 def inverse_dynamics(chain, q, qd, qdd, mode: int = FULL) -> np.ndarray:
@@ -599,45 +609,54 @@ def inverse_dynamics(chain, q, qd, qdd, mode: int = FULL) -> np.ndarray:
 
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
-    P, dof = _entry(chain)
-    if mode == GRAVITY:
-        qd = qdd = q
-        named = {"q": q}
-    elif mode == BIAS:
+    P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
+    if mode:
         qdd = q
-        named = {"q": q, "qd": qd}
-    else:
-        named = None
-    if _ready(dof, q, qd, qdd):
+        if mode == GRAVITY:
+            qd = q
+    one = _one_state(dof, q, qd, qdd)
+    if one or _batch(dof, q, qd, qdd):
         out = np.empty(q.shape)
         try:
-            rnea_kernel(P, q, qd, qdd, chain.g, mode, out)
+            if one:
+                rnea_kernel(P, q, qd, qdd, g, mode, out)
+            else:
+                rnea_kernel(P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, mode,
+                            out.reshape(-1))
         except ValueError:
-            states(chain, **(named or {"q": q, "qd": qd, "qdd": qdd}))  # names the entry
+            states(chain, **_named(mode, q, qd, qdd))  # raises, naming the entry
             raise
         return out
-    arrays, lead = _checked(chain, named or {"q": q, "qd": qd, "qdd": qdd})
+    arrays, lead = _prepared(chain, _named(mode, q, qd, qdd))
     q = arrays[0]
-    qd = arrays[1] if len(arrays) > 1 else q
-    qdd = arrays[2] if len(arrays) > 2 else q
+    qd = arrays[1] if mode < GRAVITY else q
+    qdd = arrays[2] if mode == FULL else q
     out = np.empty(q.shape)
-    rnea_kernel(P, q, qd, qdd, chain.g, mode, out)
+    rnea_kernel(P, q, qd, qdd, g, mode, out)
     return out.reshape(lead + (dof,))
+
+
+def _named(mode: int, q, qd, qdd) -> dict:
+    if mode == GRAVITY:
+        return {"q": q}
+    if mode == BIAS:
+        return {"q": q, "qd": qd}
+    return {"q": q, "qd": qd, "qdd": qdd}
 
 
 def mass_matrix(chain, q) -> np.ndarray:
     """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg]."""
-    P, dof = _entry(chain)
-    if _ready(dof, q):
+    P, dof, _ = _CHAINS.get(id(chain)) or _args(chain)
+    if _one_state(dof, q, q, q) or _batch(dof, q):
         out = np.empty(q.shape + (dof,))
         try:
-            crba_kernel(P, q, out)
+            crba_kernel(P, q.reshape(-1), out.reshape(-1))
         except ValueError:
             states(chain, q=q)
             raise
         return out
-    (q,), lead = _checked(chain, {"q": q})
-    out = np.empty(q.shape + (dof,))
+    (q,), lead = _prepared(chain, {"q": q})
+    out = np.empty(q.size * dof)
     crba_kernel(P, q, out)
     return out.reshape(lead + (dof, dof))
 
@@ -660,17 +679,23 @@ def forward_dynamics(chain, q, qd, Q, rtol: float) -> tuple[np.ndarray, int]:
         Accelerations [rad/s^2, m/s^2]; NaN in singular samples.
     first_singular : int
         Flat index (over the leading axes, C order) of the first singular sample, or -1.
+
+    Raises
+    ------
+    ValueError
+        A state argument of the wrong shape or not finite (named).
     """
-    P, dof = _entry(chain)
-    if _ready(dof, q, qd, Q):
+    P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
+    if _one_state(dof, q, qd, Q) or _batch(dof, q, qd, Q):
         out = np.empty(q.shape)
         try:
-            first = forward_kernel(P, q, qd, Q, chain.g, rtol, out)
+            first = forward_kernel(P, q.reshape(-1), qd.reshape(-1), Q.reshape(-1), g, rtol,
+                                   out.reshape(-1))
         except ValueError:
             states(chain, q=q, qd=qd, Q=Q)
             raise
         return out, first
-    (q, qd, Q), lead = _checked(chain, {"q": q, "qd": qd, "Q": Q})
+    (q, qd, Q), lead = _prepared(chain, {"q": q, "qd": qd, "Q": Q})
     out = np.empty(q.shape)
-    first = forward_kernel(P, q, qd, Q, chain.g, rtol, out)
+    first = forward_kernel(P, q, qd, Q, g, rtol, out)
     return out.reshape(lead + (dof,)), first
