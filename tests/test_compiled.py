@@ -1,0 +1,215 @@
+"""The compiled kernels (numba) against the numpy reference kernels, and the dispatch.
+
+The numpy kernels are the reference (checked against Pinocchio elsewhere); here every
+public function runs both ways on seeded random states of several chains, variants
+included, and must agree to 1e-12 relative. The forward kernel is checked against the
+reference inverse dynamics it must undo.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import exolink as ex
+from exolink import dynamics
+from exolink.article import article_chain
+from exolink.model import Attachment, Chain, Link, Section
+
+pytest.importorskip("numba")
+compiled = pytest.importorskip("exolink.compiled")
+
+RTOL = 1e-12
+
+
+def _shin(j=0.0):
+    return Section(length=0.15, mass=1.455, inertia=0.011, axial_inertia=j)
+
+
+def _thigh(j=0.0):
+    return Section(length=0.2, mass=4.465, inertia=0.06, axial_inertia=j, com=0.08)
+
+
+def _payload():
+    return Attachment("distal", 2.0, position=(0.03, -0.02, 0.1),
+                      inertia=(0.02, 0.025, 0.015, 0.002, -0.001, 0.003), name="payload")
+
+
+def _long(n: int, j: float = 0.0) -> Chain:
+    """``n`` links with every variant mixed in: hinges, fixed drives, attachments."""
+    links = []
+    for i in range(n):
+        hinge = (None, "sagittal", "universal", None)[i % 4]
+        links.append(Link(_shin(j) if i % 2 else _thigh(j), _thigh(j) if i % 2 else _shin(j),
+                          hinge=hinge, fixed_xi=0.07 if i % 3 == 2 else None,
+                          attachments=(_payload(),) if i % 5 == 1 else ()))
+    return Chain(tuple(links), g=9.81)
+
+
+CHAINS = {
+    "article": article_chain(),
+    "article J": article_chain(0.003),
+    "sagittal": Chain((Link(_shin(), _thigh(), hinge="sagittal"),
+                       Link(_thigh(), _shin(), hinge="sagittal")), g=9.81),
+    "fixed_xi": Chain((Link(_shin(), _thigh(), fixed_xi=0.1), Link(_thigh(), _shin())), g=3.7),
+    "attachments": Chain((Link(_shin(0.002), _thigh(), attachments=(_payload(),)),
+                          Link(_thigh(), _shin(), hinge="universal",
+                               attachments=(Attachment("proximal", 0.5, (0.0, 0.01, 0.05)),))),
+                         g=9.81),
+    "one link": Chain((Link(_shin(), _thigh()),)),
+    "8 links": _long(8),
+    "16 links": _long(16, 0.001),
+}
+
+
+def _states(chain, shape, seed):
+    rng = np.random.default_rng(seed)
+    size = tuple(shape) + (chain.dof,)
+    q = rng.uniform(-3.0, 3.0, size)
+    for k, name in enumerate(chain.coordinates):
+        if name.startswith("xi_"):
+            q[..., k] = rng.uniform(0.0, 0.2, size[:-1])
+    return q, rng.normal(size=size) * 2.0, rng.normal(size=size) * 5.0
+
+
+def _close(a, b, rtol=RTOL):
+    assert a.shape == b.shape
+    scale = np.abs(b).max()
+    assert scale > 0
+    assert np.abs(a - b).max() <= rtol * scale
+
+
+def _both(f, chain, **kw):
+    return f(chain, **kw, jit=True), f(chain, **kw, jit=False)
+
+
+@pytest.mark.parametrize("name", CHAINS)
+@pytest.mark.parametrize("shape", [(), (1,), (37,), (3, 5)])
+def test_inverse_dynamics_and_forces_match_the_reference(name, shape):
+    chain = CHAINS[name]
+    q, qd, qdd = _states(chain, shape, seed=len(name) + len(shape))
+    _close(*_both(ex.inverse_dynamics, chain, q=q, qd=qd, qdd=qdd))
+    _close(*_both(ex.bias_forces, chain, q=q, qd=qd))
+    _close(*_both(ex.gravity_forces, chain, q=q))
+    _close(*_both(ex.mass_matrix, chain, q=q))
+
+
+@pytest.mark.parametrize("name", ["article", "attachments", "16 links"])
+def test_inputs_that_need_conversion(name):
+    chain = CHAINS[name]
+    q, qd, qdd = _states(chain, (6,), seed=3)
+    cases = [
+        dict(q=q, qd=qd[0], qdd=qdd[:1]),  # broadcast
+        dict(q=q.tolist(), qd=qd.tolist(), qdd=qdd.tolist()),  # lists
+        dict(q=q.astype(np.float32), qd=qd, qdd=qdd),  # another dtype
+        dict(q=np.asfortranarray(q), qd=qd[::-1], qdd=qdd),  # other layouts
+        dict(q=q[:, None], qd=qd[:, None], qdd=qdd[:, None]),  # more leading axes
+    ]
+    for kw in cases:
+        _close(*_both(ex.inverse_dynamics, chain, **kw))
+        _close(*_both(ex.mass_matrix, chain, q=kw["q"]))
+
+
+def test_angles_far_from_zero_and_on_the_quadrant_edges():
+    chain = CHAINS["attachments"]
+    q, qd, qdd = _states(chain, (40,), seed=5)
+    angles = [k for k, c in enumerate(chain.coordinates) if not c.startswith("xi_")]
+    edges = np.arange(-20, 20) * np.pi / 4
+    q[:, angles] = edges[:, None] + np.linspace(-1e-9, 1e-9, len(angles))
+    _close(*_both(ex.inverse_dynamics, chain, q=q, qd=qd, qdd=qdd))
+    q[:, angles] = np.random.default_rng(6).uniform(-3e6, 3e6, (40, len(angles)))
+    _close(*_both(ex.inverse_dynamics, chain, q=q, qd=qd, qdd=qdd))
+    _close(*_both(ex.mass_matrix, chain, q=q))
+
+
+def test_sincos_is_libm_to_rounding():
+    rng = np.random.default_rng(7)
+    x = np.concatenate([rng.uniform(-10, 10, 5000), rng.uniform(-1e5, 1e5, 5000),
+                        np.arange(-400, 400) * np.pi / 2, [0.0, -0.0, 5e-324, 1e5, -2e8, 1e300]])
+    cos, sin = np.empty_like(x), np.empty_like(x)
+    compiled.sincos_into(x, cos, sin)
+    assert np.abs(cos - np.cos(x)).max() <= 4.5e-16
+    assert np.abs(sin - np.sin(x)).max() <= 4.5e-16
+    x = np.array([np.nan, np.inf, -np.inf])
+    compiled.sincos_into(x, cos[:3], sin[:3])
+    assert np.isnan(cos[:3]).all() and np.isnan(sin[:3]).all()
+
+
+@pytest.mark.parametrize("name", ["article J", "attachments", "fixed_xi", "16 links"])
+def test_forward_dynamics_undoes_the_reference_inverse_dynamics(name):
+    chain = CHAINS[name]
+    if name == "fixed_xi":  # thin sections: give the links axial inertia
+        chain = chain.with_axial_inertia(0.004)
+    q, qd, qdd = _states(chain, (25,), seed=11)
+    Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=False)
+    M = ex.mass_matrix(chain, q=q, jit=False)
+    h = ex.bias_forces(chain, q=q, qd=qd, jit=False)
+    got, first = compiled.forward_dynamics(chain, q, qd, Q, 1e-12)
+    assert first == -1
+    # A backward-stable solve: a small residual, and qdd to within the conditioning of M.
+    residual = np.einsum("...ij,...j->...i", M, got) - (Q - h)
+    assert np.abs(residual).max() <= 1e-12 * np.abs(M).max() * np.abs(got).max()
+    _close(got, qdd, rtol=max(1e-12, 1e-14 * np.linalg.cond(M).max()))
+    one, first = compiled.forward_dynamics(chain, q[3], qd[3], Q[3], 1e-12)
+    assert first == -1
+    _close(one, got[3])
+
+
+def test_forward_dynamics_flags_singular_samples():
+    thin = article_chain()  # no axial inertia: M is singular (MODEL.md)
+    q, qd, qdd = _states(thin, (4, 2), seed=2)
+    Q = ex.inverse_dynamics(thin, q=q, qd=qd, qdd=qdd, jit=False)
+    qdd_out, first = compiled.forward_dynamics(thin, q, qd, Q, 1e-12)
+    assert first == 0 and qdd_out.shape == (4, 2, thin.dof) and np.isnan(qdd_out).all()
+    mixed = article_chain(0.003)
+    q2 = np.stack([q[0, 0], q[1, 0]])
+    Q2 = ex.inverse_dynamics(mixed, q=q2, qd=qd[:2, 0], qdd=qdd[:2, 0])
+    ok, first = compiled.forward_dynamics(mixed, q2, qd[:2, 0], Q2, 1e-12)
+    assert first == -1 and np.isfinite(ok).all()
+    # A threshold above every pivot ratio fails every sample.
+    _, first = compiled.forward_dynamics(mixed, q2, qd[:2, 0], Q2, 1.0)
+    assert first == 0
+
+
+@pytest.mark.parametrize("jit", [True, False])
+def test_bad_input_names_the_argument(jit):
+    chain = CHAINS["article"]
+    q, qd, qdd = _states(chain, (3,), seed=1)
+    bad = qdd.copy()
+    bad[1, 4] = np.nan
+    with pytest.raises(ValueError, match=r"qdd is not finite at index \(1, 4\)"):
+        ex.inverse_dynamics(chain, q=q, qd=qd, qdd=bad, jit=jit)
+    with pytest.raises(ValueError, match=r"qd is not finite at index \(4,\)"):
+        ex.bias_forces(chain, q=q[0], qd=np.where(np.arange(7) == 4, np.inf, qd[0]), jit=jit)
+    with pytest.raises(ValueError, match=r"^q is not finite"):
+        ex.mass_matrix(chain, q=np.full(7, np.nan), jit=jit)
+    with pytest.raises(ValueError, match=r"q has shape \(3, 6\)"):
+        ex.gravity_forces(chain, q=q[:, :6], jit=jit)
+    if jit:
+        Q = np.zeros_like(q)
+        Q[2, 0] = -np.inf
+        with pytest.raises(ValueError, match=r"Q is not finite at index \(2, 0\)"):
+            compiled.forward_dynamics(chain, q, qd, Q, 1e-12)
+
+
+def test_dispatch_follows_the_environment(monkeypatch):
+    monkeypatch.setattr(dynamics, "_DEFAULT", None)
+    monkeypatch.setenv("EXOLINK_NO_JIT", "1")
+    assert dynamics.compiled_kernels() is None
+    assert dynamics.compiled_kernels(True) is compiled
+    monkeypatch.setattr(dynamics, "_DEFAULT", None)
+    monkeypatch.setenv("EXOLINK_NO_JIT", "0")
+    assert dynamics.compiled_kernels() is compiled
+    assert dynamics.compiled_kernels(False) is None
+
+
+def test_without_numba_jit_true_is_an_error(monkeypatch):
+    monkeypatch.setattr(dynamics, "_import_compiled", lambda: False)
+    monkeypatch.setattr(dynamics, "_DEFAULT", None)
+    assert dynamics.compiled_kernels() is None
+    with pytest.raises(ImportError, match="numba"):
+        dynamics.compiled_kernels(True)
+    chain = CHAINS["article"]
+    q, qd, qdd = _states(chain, (2,), seed=0)
+    _close(ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd),
+           dynamics.rnea(chain.structure, q, qd, qdd, chain.g))  # all coordinates free
