@@ -81,6 +81,10 @@ def packed(st: Structure) -> np.ndarray:
 
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+# The per-sample passes are inlined into the kernels: a call between compiled functions
+# passes every array as a struct and counts references on it, which costs as much as
+# the arithmetic of a short chain.
+_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
 
 # Cosines and sines of a block of joint angles at once, in a loop without branches or
 # calls that the compiler vectorizes (libm's sin and cos are scalar calls, most of the
@@ -145,7 +149,7 @@ def _angles(P, q, base, count, dof, theta, cos, sin):
     return bad
 
 
-@_jit
+@_inline
 def _joint_state(P, j, q, qd, qdd, base, mode):
     """Value, rate and acceleration of joint ``j`` for the sample at ``base``; check."""
     slot = int(P[j, SLOT])
@@ -157,7 +161,7 @@ def _joint_state(P, j, q, qd, qdd, base, mode):
     return x, v, a, x * 0.0 + v * 0.0 + a * 0.0
 
 
-@_jit
+@_inline
 def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
     """One sample of inverse dynamics; returns 0.0, or NaN if an input is not finite.
 
@@ -270,7 +274,7 @@ def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
     return bad
 
 
-@_jit
+@_inline
 def _dof(P):
     n = 0
     for j in range(P.shape[0]):
@@ -320,11 +324,12 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
         raise ValueError("a state argument is not finite")
 
 
-@_jit
-def _crba_sample(P, q, base, cos, sin, cbase, C, M, mbase, dof):
+@_inline
+def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
     """One sample of the mass matrix (free rows and columns) into ``M[mbase:]``.
 
-    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`_angles`).
+    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`_angles`); ``C`` (J, 3)
+    and ``K`` (6, dof): scratch.
     """
     J = P.shape[0]
     for j in range(J):
@@ -341,6 +346,7 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, M, mbase, dof):
     # Composite body of the joints j.. in joint j's child frame.
     m = h0 = h1 = h2 = 0.0
     ixx = iyy = izz = ixy = ixz = iyz = 0.0
+    lo = dof  # the columns of the free joints from j on
     for j in range(J - 1, -1, -1):
         if P[j, HAS_BODY] != 0.0:
             m += P[j, MASS]
@@ -356,47 +362,46 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, M, mbase, dof):
         kind = int(P[j, KIND])
         col = int(P[j, SLOT])
         if col >= 0:
-            # The spatial force (moment n, force f) the composite needs for a unit rate.
+            # Column col: the spatial force (moment n, force f) the composite needs for a
+            # unit rate of joint j; the columns lo.. are kept in joint j's child frame.
+            lo = col
             sg = P[j, SIGN]
             if kind == 3:
-                n0, n1, n2, f0, f1, f2 = h1, -h0, 0.0, 0.0, 0.0, m
+                K[0, col], K[1, col], K[2, col] = h1, -h0, 0.0
+                K[3, col], K[4, col], K[5, col] = 0.0, 0.0, m
             elif kind == 0:
-                n0, n1, n2, f0, f1, f2 = sg * ixx, sg * ixy, sg * ixz, 0.0, -sg * h2, sg * h1
+                K[0, col], K[1, col], K[2, col] = sg * ixx, sg * ixy, sg * ixz
+                K[3, col], K[4, col], K[5, col] = 0.0, -sg * h2, sg * h1
             elif kind == 1:
-                n0, n1, n2, f0, f1, f2 = sg * ixy, sg * iyy, sg * iyz, sg * h2, 0.0, -sg * h0
+                K[0, col], K[1, col], K[2, col] = sg * ixy, sg * iyy, sg * iyz
+                K[3, col], K[4, col], K[5, col] = sg * h2, 0.0, -sg * h0
             else:
-                n0, n1, n2, f0, f1, f2 = sg * ixz, sg * iyz, sg * izz, -sg * h1, sg * h0, 0.0
-            for i in range(j, -1, -1):
-                ki = int(P[i, KIND])
-                row = int(P[i, SLOT])
-                if row >= 0:
-                    if ki == 3:
-                        val = f2
-                    elif ki == 0:
-                        val = P[i, SIGN] * n0
-                    elif ki == 1:
-                        val = P[i, SIGN] * n1
-                    else:
-                        val = P[i, SIGN] * n2
-                    M[mbase + row * dof + col] = val
-                    M[mbase + col * dof + row] = val
-                if i == 0:
-                    break
-                c, s = C[i, 0], C[i, 1]
-                if ki == 0:
-                    f1, f2 = c * f1 - s * f2, s * f1 + c * f2
-                    n1, n2 = c * n1 - s * n2, s * n1 + c * n2
-                elif ki == 1:
-                    f2, f0 = c * f2 - s * f0, s * f2 + c * f0
-                    n2, n0 = c * n2 - s * n0, s * n2 + c * n0
-                elif ki == 2:
-                    f0, f1 = c * f0 - s * f1, s * f0 + c * f1
-                    n0, n1 = c * n0 - s * n1, s * n0 + c * n1
-                d = C[i, 2]
-                n0 -= d * f1
-                n1 += d * f0
+                K[0, col], K[1, col], K[2, col] = sg * ixz, sg * iyz, sg * izz
+                K[3, col], K[4, col], K[5, col] = -sg * h1, sg * h0, 0.0
+            # Row col: joint j's motion axis against every column.
+            comp = 5 if kind == 3 else kind
+            rs = 1.0 if kind == 3 else sg
+            for c in range(col, dof):
+                val = rs * K[comp, c]
+                M[mbase + col * dof + c] = val
+                M[mbase + c * dof + col] = val
         if j == 0:
             break
+        # Carry the columns into the parent frame: rotate, then shift by d e_z (independent
+        # columns: no chain of dependent operations).
+        c, s = C[j, 0], C[j, 1]
+        if kind != 3:
+            ia, ib = (kind + 1) % 3, (kind + 2) % 3
+            for k in range(lo, dof):
+                fa, fb = K[3 + ia, k], K[3 + ib, k]
+                K[3 + ia, k], K[3 + ib, k] = c * fa - s * fb, s * fa + c * fb
+                na, nb = K[ia, k], K[ib, k]
+                K[ia, k], K[ib, k] = c * na - s * nb, s * na + c * nb
+        d = C[j, 2]
+        if d != 0.0:
+            for k in range(lo, dof):
+                K[0, k] -= d * K[4, k]
+                K[1, k] += d * K[3, k]
         # Carry the composite into the parent frame: rotate (R I R^T), then shift by d e_z.
         c, s = C[j, 0], C[j, 1]
         cc, ss, cs = c * c, s * s, c * s
@@ -449,6 +454,7 @@ def crba_kernel(P, q, out):
     dof = _dof(P)
     J, n = P.shape[0], q.size // dof
     C = np.empty((J, 3))
+    K = np.empty((6, dof))
     T = np.empty((3, min(n, BLOCK) * J))
     qf, of = q, out
     bad = 0.0
@@ -457,12 +463,12 @@ def crba_kernel(P, q, out):
         bad += _angles(P, qf, b * dof, count, dof, T[0], T[1], T[2])
         for s in range(count):
             i = b + s
-            _crba_sample(P, qf, i * dof, T[1], T[2], s * J, C, of, i * dof * dof, dof)
+            _crba_sample(P, qf, i * dof, T[1], T[2], s * J, C, K, of, i * dof * dof, dof)
     if bad != 0.0:
         raise ValueError("q is not finite")
 
 
-@_jit
+@_inline
 def _cholesky_solve(M, b, dof, rtol):
     """Solve ``M x = b`` in place (``b`` becomes ``x``) by Cholesky; False if not SPD.
 
@@ -534,6 +540,7 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     J = P.shape[0]
     W = np.empty((J, 9))
     C = np.empty((J, 3))
+    K = np.empty((6, dof))
     T = np.empty((3, min(n, BLOCK) * J))
     M = np.empty(dof * dof)
     first = -1
@@ -545,7 +552,7 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
             i = b + s
             base = i * dof
             bad += _rnea_sample(P, qf, vf, vf, base, BIAS, g, T[1], T[2], s * J, W, of, base)
-            _crba_sample(P, qf, base, T[1], T[2], s * J, C, M, 0, dof)
+            _crba_sample(P, qf, base, T[1], T[2], s * J, C, K, M, 0, dof)
             for k in range(dof):
                 x = tf[base + k]
                 bad += x * 0.0
