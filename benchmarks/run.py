@@ -40,9 +40,16 @@ LINKS = (1, 2, 4, 8, 16, 32, 64)
 RTOL = 1e-12  # the singularity threshold of the forward kernel
 
 
-def best(f, number: int, repeat: int) -> float:
-    """Minimum over ``repeat`` runs of the time of one call of ``f`` [s]."""
-    return min(timeit.repeat(f, number=number, repeat=repeat)) / number
+def race(fns: dict, number: int, repeat: int, per: int = 1) -> dict:
+    """Minimum over ``repeat`` rounds of the time of one call of each function [us],
+    divided by ``per`` (samples per call). The functions take turns within each round,
+    so that load from other processes hits every one alike."""
+    timers = {k: timeit.Timer(f) for k, f in fns.items()}
+    times = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, t in timers.items():
+            times[k].append(t.timeit(number) / number)
+    return {k: 1e6 * min(v) / per for k, v in times.items()}
 
 
 def optional(name: str):
@@ -101,19 +108,18 @@ class Pin:
 def rnea_figures(pin, chain, n_samples: int, repeat: int, loop: bool) -> dict:
     q, qd, qdd = states(chain, n_samples)
     ours = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
-    out = {"dof": chain.dof, "samples": n_samples,
-           "exolink_us": 1e6 * best(lambda: ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd),
-                                    1, repeat) / n_samples}
-    if pin is None:
-        return out
-    p = Pin(pin, chain, q, qd, qdd)
-    run, tau = p.parallel()
-    run()
-    out["check_rneaInParallel"] = check("rneaInParallel", ours, tau.T * p.sign)
-    out["rneaInParallel_us"] = 1e6 * best(run, 1, repeat) / n_samples
-    if loop:
-        out["check_rnea"] = check("rnea", ours, p.rnea_all())
-        out["rnea_loop_us"] = 1e6 * best(p.rnea_loop, 1, repeat) / n_samples
+    out = {"dof": chain.dof, "samples": n_samples}
+    fns = {"exolink_us": lambda: ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)}
+    if pin is not None:
+        p = Pin(pin, chain, q, qd, qdd)
+        run, tau = p.parallel()
+        run()
+        out["check_rneaInParallel"] = check("rneaInParallel", ours, tau.T * p.sign)
+        fns["rneaInParallel_us"] = run
+        if loop:
+            out["check_rnea"] = check("rnea", ours, p.rnea_all())
+            fns["rnea_loop_us"] = p.rnea_loop
+    out.update(race(fns, 1, repeat, n_samples))
     return out
 
 
@@ -194,8 +200,8 @@ def main(argv=None) -> int:
     q, qd, qdd = states(chain_j, n_loop)
     M = ex.mass_matrix(chain_j, q=q)
     Q = ex.inverse_dynamics(chain_j, q=q, qd=qd, qdd=qdd)
-    mm = {"samples": n_loop,
-          "exolink_us": 1e6 * best(lambda: ex.mass_matrix(chain_j, q=q), 1, repeat) / n_loop}
+    mm = {"samples": n_loop}
+    mm_fns = {"exolink_us": lambda: ex.mass_matrix(chain_j, q=q)}
     fd_call = getattr(ex, "forward_dynamics", None)
     if fd_call is not None:
         import inspect
@@ -214,9 +220,10 @@ def main(argv=None) -> int:
     else:
         forward, fd_name = None, None
     fd = {"samples": n_loop, "function": fd_name}
+    fd_fns = {}
     if forward is not None:
         fd["check_inverse"] = float(np.abs(forward() - qdd).max() / np.abs(qdd).max())
-        fd["exolink_us"] = 1e6 * best(forward, 1, repeat) / n_loop
+        fd_fns["exolink_us"] = forward
     else:
         skipped["forward"] = "no forward dynamics in this exolink without numba"
     if pin:
@@ -230,7 +237,7 @@ def main(argv=None) -> int:
         Mp = np.array([np.triu(pin.crba(m, d, x)) for x in x_rows])
         Mp = Mp + np.triu(Mp, 1).transpose(0, 2, 1)
         mm["check_crba"] = check("crba", M, Mp * p.sign[:, None] * p.sign[None, :])
-        mm["crba_loop_us"] = 1e6 * best(crba_loop, 1, repeat) / n_loop
+        mm_fns["crba_loop_us"] = crba_loop
         taus = [np.ascontiguousarray(t) for t in Q * p.sign]
         aba_rows = [(r[0], r[1], t) for r, t in zip(p.rows, taus, strict=True)]
 
@@ -240,12 +247,13 @@ def main(argv=None) -> int:
 
         qdd_pin = np.array([pin.aba(m, d, *r) for r in aba_rows]) * p.sign
         fd["check_aba"] = check("aba", qdd, qdd_pin)
-        fd["aba_loop_us"] = 1e6 * best(aba_loop, 1, repeat) / n_loop
+        fd_fns["aba_loop_us"] = aba_loop
         pool = pin.ModelPool(m, 1)
         X, V, T = (np.asfortranarray(a.T) for a in (p.x, p.v, Q * p.sign))
         A = np.asfortranarray(np.zeros_like(X))
-        fd["abaInParallel_us"] = 1e6 * best(lambda: pin.abaInParallel(1, pool, X, V, T, A),
-                                            1, repeat) / n_loop
+        fd_fns["abaInParallel_us"] = lambda: pin.abaInParallel(1, pool, X, V, T, A)
+    mm.update(race(mm_fns, 1, repeat, n_loop))
+    fd.update(race(fd_fns, 1, repeat, n_loop))
     results["article_mass_matrix"], results["article_forward_dynamics"] = mm, fd
     print(f"\nmass matrix, article chain, {n_loop} samples")
     print(f"  exolink                    {mm['exolink_us']:8.3f}")
@@ -264,12 +272,12 @@ def main(argv=None) -> int:
     # 4. One state per call (a controller).
     q1, qd1, qdd1 = (a[0].copy() for a in states(chain, 1))
     number = 2000 if args.quick else 20000
-    single = {"exolink_us": 1e6 * best(
-        lambda: ex.inverse_dynamics(chain, q=q1, qd=qd1, qdd=qdd1), number, repeat)}
+    fns = {"exolink_us": lambda: ex.inverse_dynamics(chain, q=q1, qd=qd1, qdd=qdd1)}
     if pin:
         p = Pin(pin, chain, q1[None], qd1[None], qdd1[None])
         m, d, (x, v, a) = p.model, p.data, p.rows[0]
-        single["rnea_us"] = 1e6 * best(lambda: pin.rnea(m, d, x, v, a), number, repeat)
+        fns["rnea_us"] = lambda: pin.rnea(m, d, x, v, a)
+    single = race(fns, number, 3 * repeat)
     results["single_state_inverse_dynamics"] = single
     print("\none state per call, inverse dynamics, article chain [us per call]")
     print(f"  exolink.inverse_dynamics   {single['exolink_us']:8.3f}")
@@ -301,11 +309,10 @@ def main(argv=None) -> int:
                 mujoco.mj_inverse(model, data)
                 got.append(data.qfrc_inverse * sign)
             err = check("mj_inverse", ours[:50], np.array(got))
-            t_ours = 1e6 * best(functools.partial(ex.inverse_dynamics, ch, q=q, qd=qd, qdd=qdd),
-                                1, repeat) / samples
+            fns = {"exolink_us": functools.partial(ex.inverse_dynamics, ch, q=q, qd=qd, qdd=qdd),
+                   "mj_inverse_loop_us": mj_loop}
             mj.append({"links": n, "dof": ch.dof, "samples": samples, "check": err,
-                       "exolink_us": t_ours,
-                       "mj_inverse_loop_us": 1e6 * best(mj_loop, 1, repeat) / samples})
+                       **race(fns, 1, repeat, samples)})
         results["mujoco_inverse_dynamics"] = mj
         print("\nMuJoCo mj_inverse in a Python loop (sections with axial inertia 0.003 kg*m^2)")
         for f in mj:
