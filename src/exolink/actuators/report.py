@@ -1,0 +1,257 @@
+"""The files of a sizing run: requirements, selection, operating points, plots, report."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..io.atomic import atomic_write_text
+from ..io.tables import write_table
+from ..model import force_name
+from ..plots import save_figure
+from .catalogue import Catalogue
+from .requirements import DutyCycle, Requirements, requirements
+from .selection import LIMITS, DriveSelection, Option, select_all
+from .transmissions import Transmission
+
+__all__ = ["best", "plot_torque_speed", "write_sizing"]
+
+REQUIREMENT_COLUMNS = (
+    "drive", "force", "force_unit", "speed_unit", "peak_abs_force", "t_at_peak_s",
+    "rms_force", "peak_abs_speed", "peak_abs_power_W", "mean_power_W", "positive_work_J",
+    "negative_work_J", "cycle_period_s", "transmission")
+SELECTION_COLUMNS = (
+    "drive", "rank", "motor", "feasible", "ratio_min", "ratio_max", "allowed_ratio_min",
+    "allowed_ratio_max", "ratio", "rms_optimal_ratio", "motor_peak_torque_Nm",
+    "motor_rms_torque_Nm", "motor_peak_speed_rad_s", "peak_current_A", "rms_current_A",
+    "reflected_inertia", "reflected_inertia_unit", "util_peak", "util_rms", "util_speed",
+    "util_voltage", "margin", "overload", "mass_kg", "failing", "source")
+
+
+def _units(coordinate: str) -> tuple[str, str]:
+    return ("N", "m/s") if coordinate.startswith("xi_") else ("N*m", "rad/s")
+
+
+def _num(x: float) -> str:
+    return "" if x is None or not math.isfinite(x) else repr(float(x))
+
+
+def _csv(header: Sequence[str], rows: list[list]) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def _requirement_rows(req: Requirements, drives: dict[str, Transmission]) -> list[list]:
+    rows = []
+    for k, c in enumerate(req.coordinates):
+        fu, su = _units(c)
+        rows.append([c, force_name(c), fu, su] + [_num(x[k]) for x in (
+            req.peak_force, req.t_peak_force, req.rms_force, req.peak_speed, req.peak_power,
+            req.mean_power, req.positive_work, req.negative_work)]
+            + [_num(req.period), drives[c].describe() if c in drives else "not sized"])
+    return rows
+
+
+def _selection_rows(selections: list[DriveSelection], cat: Catalogue) -> list[list]:
+    rows = []
+    for sel in selections:
+        lo, hi = sel.transmission.ratio_range
+        unit = "kg" if sel.transmission.linear else "kg*m^2"
+        for rank, o in enumerate(sel.options, start=1):
+            rows.append([
+                sel.coordinate, rank if o.feasible else "", o.motor, int(o.feasible),
+                _num(o.interval[0]), _num(o.interval[1]), _num(lo), _num(hi), _num(o.ratio),
+                _num(o.rms_optimal_ratio), _num(o.peak_torque), _num(o.rms_torque),
+                _num(o.peak_speed), _num(o.peak_current), _num(o.rms_current),
+                _num(o.reflected_inertia), unit,
+                *(_num(o.utilization[k]) for k in LIMITS), _num(o.margin), _num(o.overload),
+                _num(o.mass), o.failing, cat.sources[cat.names.index(o.motor)]])
+    return rows
+
+
+def _envelope(cat: Catalogue, j: int) -> tuple[np.ndarray, np.ndarray]:
+    """The motor's torque-speed envelope as a closed polygon (speed [rad/s], torque [N*m])."""
+    w = np.linspace(-cat.max_speed[j], cat.max_speed[j], 201)
+    slope, stall, peak = cat.speed_slope[j], cat.stall_torque[j], cat.peak_torque[j]
+    upper = np.minimum(peak, stall - slope * w)
+    lower = np.maximum(-peak, -stall - slope * w)
+    return np.concatenate([w, w[::-1], w[:1]]), np.concatenate([upper, lower[::-1], upper[:1]])
+
+
+def plot_torque_speed(cycle: DutyCycle, sel: DriveSelection, cat: Catalogue, *,
+                      top: int = 3) -> Figure:
+    """Operating points of one drive, load side and motor side, with motor envelopes.
+
+    Left: the load's operating points ``(qd, Q)`` over the cycle, coloured by time.
+    Right: for the ``top`` best-ranked motors at their chosen ratios, the motor-side
+    points ``(w_m, tau_m)``, the envelope (peak torque up to the maximum speed, cut by
+    the voltage limit when the catalogue gives electrical data) and the continuous
+    torque (dashed).
+    """
+    k = cycle.coordinates.index(sel.coordinate)
+    tr = sel.transmission
+    fu, su = _units(sel.coordinate)
+    fig = Figure(figsize=(11, 4.6), layout="constrained")
+    left, right = fig.subplots(1, 2)
+    t, qd, qdd, Q = cycle.t, cycle.qd[:, k], cycle.qdd[:, k], cycle.Q[:, k]
+    points = left.scatter(qd, Q, c=t, s=6, cmap="viridis")
+    fig.colorbar(points, ax=left, label="time in the cycle [s]")
+    left.axhline(0, color="0.6", lw=0.8)
+    left.axvline(0, color="0.6", lw=0.8)
+    left.set_xlabel(f"speed of {sel.coordinate} [{su}]")
+    left.set_ylabel(f"{force_name(sel.coordinate)} [{fu.replace('*', '·')}]")
+    left.set_title("load side")
+    left.grid(alpha=0.3)
+    shown = sel.options[:top]
+    for n, o in enumerate(shown):
+        j = cat.names.index(o.motor)
+        color = f"C{n}"
+        tau = tr.motor_torque(Q, qd, qdd, o.ratio, cat.rotor_inertia[j])
+        w = tr.motor_speed(qd, o.ratio)
+        ew, et = _envelope(cat, j)
+        state = "" if o.feasible else ", infeasible"
+        right.plot(ew, et, color=color, lw=1.4,
+                   label=f"{o.motor}, N = {o.ratio:.3g}{state}")
+        for sign in (1, -1):
+            right.plot([-cat.max_speed[j], cat.max_speed[j]],
+                       [sign * cat.continuous_torque[j]] * 2, color=color, lw=1, ls="--")
+        right.plot(w, tau, ".", color=color, ms=2.5)
+    right.axhline(0, color="0.6", lw=0.8)
+    right.axvline(0, color="0.6", lw=0.8)
+    right.set_xlabel("motor speed [rad/s]")
+    right.set_ylabel("motor torque [N·m]")
+    right.set_title("motor side: envelope, continuous torque (dashed), operating points")
+    right.grid(alpha=0.3)
+    if shown:
+        right.legend(loc="best", fontsize="small")
+    fig.suptitle(f"{sel.coordinate}: {tr.describe()}")
+    return fig
+
+
+def _fmt(x: float, digits: int = 4) -> str:
+    return "–" if not math.isfinite(x) else f"{x:.{digits}g}"
+
+
+def _markdown(cycle: DutyCycle, req: Requirements, selections: list[DriveSelection],
+              drives: dict[str, Transmission], cat: Catalogue, inputs: dict[str, str],
+              plots: dict[str, str], top: int) -> str:
+    lines = ["# Drive sizing", ""]
+    lines += [f"- {what}: `{where}`" for what, where in inputs.items()]
+    derivatives = sorted({s.derivatives for s in cycle.segments})
+    lines += [f"- Velocities and accelerations: {'; '.join(derivatives)}.",
+              f"- Duty cycle: {cycle.description}. RMS values, mean power and work are per "
+              f"cycle of T = {cycle.period:.6g} s (loaded {cycle.loaded:.6g} s).",
+              f"- Catalogue: {len(cat)} motors"
+              + (", all rows illustrative (no datasheet cited)"
+                 if all(s == "illustrative" for s in cat.sources) else "") + ".", ""]
+    lines += ["## Requirements (load side)", "",
+              "| drive | unit | peak abs Q | RMS Q | peak abs speed | peak abs power [W] "
+              "| mean power [W] | work + [J] | work − [J] |",
+              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for k, c in enumerate(req.coordinates):
+        fu, su = _units(c)
+        lines.append(f"| {c} | {fu}, {su} | {_fmt(req.peak_force[k])} | "
+                     f"{_fmt(req.rms_force[k])} | {_fmt(req.peak_speed[k])} | "
+                     f"{_fmt(req.peak_power[k])} | {_fmt(req.mean_power[k])} | "
+                     f"{_fmt(req.positive_work[k])} | {_fmt(req.negative_work[k])} |")
+    lines.append("")
+    for sel in selections:
+        lines += _drive_section(sel, plots.get(sel.coordinate), top)
+    unsized = [c for c in cycle.coordinates if c not in drives]
+    if unsized:
+        lines += ["## Not sized", "", f"No drive given for: {', '.join(unsized)}.", ""]
+    lines += ["## Conventions", "",
+              "Motor torque `tau_m = Q e / (c N) + J_m c N qdd`, motor speed `c N qd`, with "
+              "`c = 1` (gear), `2 pi / lead` (screw), `1 / r` (rack); `e = 1 / eta` while "
+              "the drive delivers power (`Q qd >= 0`), `e = eta_b` while it is back-driven. "
+              "A motor is feasible when a ratio in the allowed range keeps the peak torque, "
+              "the RMS torque over the cycle, the peak speed (and, with electrical data, the "
+              "voltage) within its ratings; the chosen ratio minimizes the RMS motor torque. "
+              "Ranked by mass, then by margin (1 − the largest rating utilization). "
+              "Details: `docs/sizing.md`.", ""]
+    return "\n".join(lines)
+
+
+def _drive_section(sel: DriveSelection, plot: str | None, top: int) -> list[str]:
+    lines = [f"## {sel.coordinate}", "", f"Transmission: {sel.transmission.describe()}.", ""]
+    feasible = sel.feasible
+    if feasible:
+        lines += [f"{len(feasible)} feasible motor(s); the best {min(top, len(feasible))}:", "",
+                  "| rank | motor | mass [kg] | N | feasible N | peak τ [N·m] | RMS τ [N·m] "
+                  "| peak ω [rad/s] | margin |", "|---:|---|---:|---:|---|---:|---:|---:|---:|"]
+        for rank, o in enumerate(feasible[:top], start=1):
+            lines.append(f"| {rank} | {o.motor} | {_fmt(o.mass)} | {_fmt(o.ratio)} | "
+                         f"[{_fmt(o.interval[0])}, {_fmt(o.interval[1])}] | "
+                         f"{_fmt(o.peak_torque)} | {_fmt(o.rms_torque)} | "
+                         f"{_fmt(o.peak_speed)} | {o.margin:.1%} |")
+        lines.append("")
+    else:
+        lines += ["**No feasible motor.** Closest, with the limits that fail:", ""]
+        lines += [f"- {o.motor} ({_fmt(o.mass)} kg): {o.failing}" for o in sel.options[:top]]
+        lines.append("")
+    if plot:
+        lines += [f"![{sel.coordinate} torque-speed]({plot})", ""]
+    return lines
+
+
+def write_sizing(cycle: DutyCycle, drives: dict[str, Transmission], catalogue: Catalogue,
+                 out: Path, *, inputs: dict[str, str] | None = None,
+                 top: int = 3) -> list[DriveSelection]:
+    """Size every drive and write the run's files into the folder ``out`` (atomically).
+
+    Files: ``requirements.csv`` (load side, one row per coordinate),
+    ``operating_points.csv`` (``t`` and, per coordinate, ``qd_<c>``, ``qdd_<c>`` and
+    its force, over the cycle), ``selection.csv`` (one row per drive and motor, ranked),
+    ``torque_speed_<coordinate>.png`` per sized drive, and ``sizing.md``.
+
+    Parameters
+    ----------
+    cycle : DutyCycle
+    drives : dict of str to Transmission
+        Coordinates without a drive are listed as not sized.
+    catalogue : Catalogue
+    out : Path
+        Existing folder.
+    inputs : dict of str to str, optional
+        Labels and paths of the input files, for the report.
+    top : int
+        Motors per drive in the report and the plots.
+
+    Returns
+    -------
+    list of DriveSelection
+    """
+    selections = select_all(drives, cycle, catalogue)
+    req = requirements(cycle)
+    atomic_write_text(out / "requirements.csv",
+                      _csv(REQUIREMENT_COLUMNS, _requirement_rows(req, drives)))
+    names = ["t"]
+    data = [cycle.t]
+    for k, c in enumerate(cycle.coordinates):
+        names += [f"qd_{c}", f"qdd_{c}", force_name(c)]
+        data += [cycle.qd[:, k], cycle.qdd[:, k], cycle.Q[:, k]]
+    write_table(out / "operating_points.csv", names, np.column_stack(data))
+    atomic_write_text(out / "selection.csv",
+                      _csv(SELECTION_COLUMNS, _selection_rows(selections, catalogue)))
+    plots = {}
+    for sel in selections:
+        name = f"torque_speed_{sel.coordinate}.png"
+        save_figure(plot_torque_speed(cycle, sel, catalogue, top=top), out / name)
+        plots[sel.coordinate] = name
+    atomic_write_text(out / "sizing.md", _markdown(cycle, req, selections, drives, catalogue,
+                                                   inputs or {}, plots, top))
+    return selections
+
+
+def best(sel: DriveSelection) -> Option | None:
+    """The top-ranked feasible option, or None."""
+    return sel.feasible[0] if sel.feasible else None

@@ -1,0 +1,276 @@
+"""What each drive must deliver over a duty cycle: the load side of drive sizing.
+
+A *segment* is a stretch of loaded motion sampled in one controls table (``t``, the
+coordinates, their generalized forces, as ``exolink paper`` writes them). A *duty
+cycle* is one or more segments played one after the other, optionally followed by an
+idle rest (no load), and then repeated. Every cycle average below is over the whole
+period, rest included.
+
+Velocities and accelerations come from the table when it has the columns
+``qd_<coordinate>`` [rad/s, m/s] and ``qdd_<coordinate>`` [rad/s^2, m/s^2]; otherwise
+they are the exact derivatives of a not-a-knot cubic spline through the samples of
+``q`` (error O(h^3) in q-dot and O(h^2) in q-double-dot for a smooth motion sampled
+every h seconds; see ``docs/sizing.md``).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..io.tables import read_table
+from ..model import force_name
+
+__all__ = ["DutyCycle", "Requirements", "Segment", "duty_cycle", "requirements",
+           "segment_from_controls", "segment_from_table", "trapezoid_weights"]
+
+_COORDINATE = re.compile(r"^(alpha|beta|gamma|xi)_[1-9][0-9]*$")
+MIN_SAMPLES = 4
+"""A spline fit needs at least this many samples per segment."""
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    """Samples of loaded motion; time is the leading axis.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Strictly increasing times [s].
+    q, qd, qdd : ndarray, shape (N, d)
+        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
+    Q : ndarray, shape (N, d)
+        Generalized forces [N*m for angles, N for lengths].
+    coordinates : tuple of str
+        ``MODEL.md`` names, one per last-axis entry.
+    derivatives : str
+        How ``qd`` and ``qdd`` were obtained (for the report).
+    source : str
+        Where the samples come from (for the report).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    Q: np.ndarray
+    coordinates: tuple[str, ...]
+    derivatives: str
+    source: str
+
+    @property
+    def span(self) -> float:
+        """Duration ``t[-1] - t[0]`` [s]."""
+        return float(self.t[-1] - self.t[0])
+
+
+def _check_times(t: np.ndarray, where: str) -> None:
+    if t.size < MIN_SAMPLES:
+        raise ValueError(f"{where}: {t.size} samples; at least {MIN_SAMPLES} are needed")
+    steps = np.diff(t)
+    if np.any(steps <= 0):
+        k = int(np.argmax(steps <= 0))
+        raise ValueError(f"{where}: column 't' is not strictly increasing "
+                         f"(t = {t[k]!r} then {t[k + 1]!r})")
+
+
+def segment_from_table(path: str | os.PathLike) -> Segment:
+    """Read a controls table into a `Segment`.
+
+    The coordinates are the columns named like ``alpha_1, beta_1, xi_1, gamma_1, ...``;
+    each needs its force column (``M_alpha_1``, ``F_1``, ...). Optional columns
+    ``qd_<c>``, ``qdd_<c>`` give the derivatives; the missing ones come from a
+    not-a-knot cubic spline of ``q`` (``qdd`` from the spline of ``qd_<c>`` when only
+    that column is given).
+
+    Raises
+    ------
+    ValueError
+        One line naming the file and the missing column or bad value.
+    """
+    path = Path(path)
+    cols = read_table(path, required=("t",))
+    coordinates = tuple(c for c in cols if _COORDINATE.match(c))
+    if not coordinates:
+        raise ValueError(f"{path}: no coordinate column (alpha_i, beta_i, gamma_i, xi_i)")
+    missing = [force_name(c) for c in coordinates if force_name(c) not in cols]
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
+    t = cols["t"]
+    _check_times(t, str(path))
+    q = np.column_stack([cols[c] for c in coordinates])
+    spline = CubicSpline(t, q, axis=0, bc_type="not-a-knot")
+    qd = spline(t, 1)
+    qdd = spline(t, 2)
+    given = []
+    for k, c in enumerate(coordinates):
+        if f"qd_{c}" in cols:
+            qd[:, k] = cols[f"qd_{c}"]
+            qdd[:, k] = CubicSpline(t, qd[:, k], bc_type="not-a-knot")(t, 1)
+            given.append(f"qd_{c}")
+        if f"qdd_{c}" in cols:
+            qdd[:, k] = cols[f"qdd_{c}"]
+            given.append(f"qdd_{c}")
+    how = "not-a-knot cubic spline of q (exact derivatives of the spline)"
+    if given:
+        how = f"columns {', '.join(given)} of the table; the others: {how}"
+    Q = np.column_stack([cols[force_name(c)] for c in coordinates])
+    return Segment(t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=coordinates,
+                   derivatives=how, source=str(path))
+
+
+def segment_from_controls(controls, source: str = "synthesis") -> Segment:
+    """A `Segment` from an in-memory `exolink.synthesis.Controls` (exact derivatives)."""
+    t = np.asarray(controls.t, dtype=float)
+    _check_times(t, source)
+    return Segment(t=t, q=np.asarray(controls.q), qd=np.asarray(controls.qd),
+                   qdd=np.asarray(controls.qdd), Q=np.asarray(controls.Q),
+                   coordinates=tuple(controls.coordinates),
+                   derivatives="exact (from the prescribed motion)", source=source)
+
+
+def trapezoid_weights(t: np.ndarray) -> np.ndarray:
+    """Weights ``w`` [s] with ``sum(w * f) = trapezoidal integral of f over t``, shape (N,)."""
+    h = np.diff(t)
+    w = np.zeros_like(t)
+    w[:-1] += h / 2
+    w[1:] += h / 2
+    return w
+
+
+@dataclass(frozen=True, eq=False)
+class DutyCycle:
+    """Segments played in turn, then an idle rest, repeated every ``period`` seconds.
+
+    The concatenated arrays (``t``, ``q``, ``qd``, ``qdd``, ``Q``, ``weights``) put the
+    segments end to end, each shifted in time to start where the previous one ended;
+    ``weights`` [s] are trapezoidal quadrature weights, segment by segment, so that
+    ``sum(weights * f) / period`` is the cycle average of ``f`` (zero during the rest).
+    """
+
+    segments: tuple[Segment, ...]
+    period: float
+    description: str
+
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        return self.segments[0].coordinates
+
+    @property
+    def loaded(self) -> float:
+        """Total duration of the segments [s]."""
+        return sum(s.span for s in self.segments)
+
+    @property
+    def t(self) -> np.ndarray:
+        out, start = [], 0.0
+        for s in self.segments:
+            out.append(s.t - s.t[0] + start)
+            start += s.span
+        return np.concatenate(out)
+
+    @property
+    def weights(self) -> np.ndarray:
+        return np.concatenate([trapezoid_weights(s.t) for s in self.segments])
+
+    def _stack(self, name: str) -> np.ndarray:
+        return np.concatenate([getattr(s, name) for s in self.segments], axis=0)
+
+    @property
+    def q(self) -> np.ndarray:
+        return self._stack("q")
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self._stack("qd")
+
+    @property
+    def qdd(self) -> np.ndarray:
+        return self._stack("qdd")
+
+    @property
+    def Q(self) -> np.ndarray:
+        return self._stack("Q")
+
+    def mean(self, values: np.ndarray) -> np.ndarray:
+        """Cycle average of samples ``values`` (leading axis = samples), idle rest as 0."""
+        w = self.weights.reshape((-1,) + (1,) * (np.ndim(values) - 1))
+        return np.sum(w * values, axis=0) / self.period
+
+
+def duty_cycle(segments, period: float | None = None) -> DutyCycle:
+    """Build a `DutyCycle` from segments and an optional period [s].
+
+    Parameters
+    ----------
+    segments : sequence of Segment
+        Same coordinates, in the same order.
+    period : float, optional
+        The repetition period [s], at least the segments' total duration; the drives
+        idle (no load) for the remainder. Default: the total duration (no rest).
+    """
+    segments = tuple(segments)
+    first = segments[0]
+    for s in segments[1:]:
+        if s.coordinates != first.coordinates:
+            raise ValueError(f"{s.source}: coordinates {', '.join(s.coordinates)} differ "
+                             f"from {first.source}'s {', '.join(first.coordinates)}")
+    loaded = sum(s.span for s in segments)
+    if period is None:
+        period = loaded
+        what = (f"{first.source} ({loaded:.6g} s) repeated back to back" if len(segments) == 1
+                else " then ".join(f"{s.source} ({s.span:.6g} s)" for s in segments)
+                + f", repeated (period {loaded:.6g} s)")
+    else:
+        if not np.isfinite(period) or period < loaded * (1 - 1e-12):
+            raise ValueError(f"--cycle period {period!r} s is shorter than the loaded "
+                             f"motion ({loaded!r} s)")
+        what = (" then ".join(f"{s.source} ({s.span:.6g} s)" for s in segments)
+                + f", then {period - loaded:.6g} s idle (no load); period {period:.6g} s")
+    return DutyCycle(segments=segments, period=float(period), description=what)
+
+
+@dataclass(frozen=True, eq=False)
+class Requirements:
+    """Load-side requirements of every drive over a duty cycle; arrays have shape (d,).
+
+    Forces are in N*m (angles) or N (lengths), speeds in rad/s or m/s, power in W,
+    work in J; averages and work are per cycle of ``period`` seconds.
+    """
+
+    coordinates: tuple[str, ...]
+    period: float
+    peak_force: np.ndarray
+    t_peak_force: np.ndarray
+    rms_force: np.ndarray
+    peak_speed: np.ndarray
+    peak_power: np.ndarray
+    mean_power: np.ndarray
+    positive_work: np.ndarray
+    negative_work: np.ndarray
+
+
+def requirements(cycle: DutyCycle) -> Requirements:
+    """Peak and RMS force, peak speed, peak and mean power, work per cycle.
+
+    ``P = Q * qd`` is the power the drive delivers to the chain (> 0: driving);
+    positive work is the cycle integral of ``max(P, 0)``, negative work that of
+    ``min(P, 0)`` (<= 0); RMS and means are cycle averages over the whole period.
+    Integrals use the trapezoidal rule on each segment's samples.
+    """
+    Q, qd, t = cycle.Q, cycle.qd, cycle.t
+    P = Q * qd
+    peak = np.argmax(np.abs(Q), axis=0)
+    T = cycle.period
+    return Requirements(
+        coordinates=cycle.coordinates, period=T,
+        peak_force=np.abs(Q).max(axis=0), t_peak_force=t[peak],
+        rms_force=np.sqrt(cycle.mean(Q * Q)), peak_speed=np.abs(qd).max(axis=0),
+        peak_power=np.abs(P).max(axis=0), mean_power=cycle.mean(P),
+        positive_work=cycle.mean(np.maximum(P, 0.0)) * T,
+        negative_work=cycle.mean(np.minimum(P, 0.0)) * T)

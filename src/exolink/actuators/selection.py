@@ -1,0 +1,287 @@
+"""Motor and gear-ratio selection: feasible ratio intervals in closed form.
+
+For a drive with transmission unit ratio ``c``, gear ratio ``N > 0`` and a motor of
+rotor inertia ``J``, the motor torque at each sample is (``transmissions``)::
+
+    tau(N) = a / N + b N,      a = Q e / c,   b = J c qdd,
+
+and the motor speed ``w = c N qd``. Each limit gives an interval of ``N``:
+
+- peak torque ``|tau| <= tau_peak`` at every sample: per sample ``a/N + bN`` is monotone
+  or of one sign and convex, so ``|a/N + bN| <= tau`` is an interval, found from the
+  roots of ``b N^2 -+ tau N + a``; the intersection over samples is an interval;
+- RMS torque ``<tau^2> = A/N^2 + 2C + B N^2 <= tau_cont^2`` (``A = <a^2>``,
+  ``B = <b^2>``, ``C = <ab>``, cycle averages) is a quadratic in ``u = N^2``; the RMS
+  is smallest at ``N* = (A/B)^(1/4)``;
+- peak speed ``c N max|qd| <= w_max``;
+- with electrical data, the voltage limit ``|tau + (k_t^2/R) w| <= k_t U / R`` at every
+  sample: of the peak form with ``b + (k_t^2/R) c qd`` for ``b``.
+
+The feasible interval is their intersection; the chosen ratio is ``N*`` clipped to it
+(and to the drive's allowed ratios). When it is empty, the smallest common scale
+``s >= 1`` of all ratings that makes it non-empty (bisection) gives the best
+compromise ratio and by how much each limit fails there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .catalogue import Catalogue
+from .requirements import DutyCycle
+from .transmissions import Transmission
+
+__all__ = ["LIMITS", "DriveSelection", "Option", "abs_below", "below", "rms_interval",
+           "select", "select_all"]
+
+LIMITS = ("peak", "rms", "speed", "voltage")
+"""The limits, in report order: peak torque, RMS (continuous) torque, speed, voltage."""
+
+_LABEL = {"peak": "peak torque", "rms": "RMS torque", "speed": "peak speed",
+          "voltage": "voltage"}
+_RTOL = 1e-9
+
+
+def below(a, b, tau):
+    """The ratios ``N > 0`` with ``a / N + b N <= tau`` (``tau > 0``), elementwise.
+
+    Returns
+    -------
+    lo, hi : ndarray
+        The interval ``[lo, hi]`` (``hi`` may be inf); empty where ``lo > hi``.
+    """
+    a, b, tau = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (a, b, tau)))
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        disc = tau * tau - 4 * a * b
+        ok = disc >= 0
+        root = np.sqrt(np.where(ok, disc, 0.0))
+        lo = np.where(a > 0, 2 * a / (tau + root), 0.0)
+        hi = np.where(b > 0, (tau + root) / (2 * np.where(b > 0, b, 1.0)), np.inf)
+    return np.where(ok, lo, np.inf), np.where(ok, hi, 0.0)
+
+
+def abs_below(a, b, tau, axis: int = 0):
+    """The ratios with ``|a / N + b N| <= tau`` at every sample along ``axis``.
+
+    Returns
+    -------
+    lo, hi : ndarray
+        The interval, reduced over ``axis``; empty where ``lo > hi``.
+    """
+    lo1, hi1 = below(a, b, tau)
+    lo2, hi2 = below(-np.asarray(a), -np.asarray(b), tau)
+    return (np.maximum(lo1, lo2).max(axis=axis), np.minimum(hi1, hi2).min(axis=axis))
+
+
+def rms_interval(A, B, C, tau):
+    """The ratios with ``A / N^2 + 2 C + B N^2 <= tau^2`` (``A, B >= 0``), elementwise."""
+    A, B, C, tau = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (A, B, C, tau)))
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        kappa = tau * tau - 2 * C
+        disc = kappa * kappa - 4 * A * B
+        ok = (kappa > 0) & (disc >= 0)
+        root = np.sqrt(np.where(ok, disc, 0.0))
+        u_lo = np.where(A > 0, 2 * A / (kappa + root), 0.0)
+        u_hi = np.where(B > 0, (kappa + root) / (2 * np.where(B > 0, B, 1.0)), np.inf)
+        return np.where(ok, np.sqrt(u_lo), np.inf), np.where(ok, np.sqrt(u_hi), 0.0)
+
+
+@dataclass(frozen=True)
+class Option:
+    """One motor for one drive, at its chosen (or best compromise) gear ratio.
+
+    Torques [N*m], speeds [rad/s] and currents [A] are at the motor shaft; the
+    reflected inertia is ``(c N)^2 J_m`` [kg*m^2 for hinges, kg for lengths].
+    ``utilization`` maps each limit of `LIMITS` to requirement / rating (NaN for the
+    voltage without electrical data); ``margin = 1 - max(utilization)``.
+    """
+
+    motor: str
+    feasible: bool
+    interval: tuple[float, float]
+    ratio: float
+    rms_optimal_ratio: float
+    peak_torque: float
+    rms_torque: float
+    peak_speed: float
+    peak_current: float
+    rms_current: float
+    reflected_inertia: float
+    mass: float
+    utilization: dict = field(default_factory=dict)
+    margin: float = float("nan")
+    overload: float = 1.0
+    failing: str = ""
+
+
+@dataclass(frozen=True)
+class DriveSelection:
+    """All motors for one drive, ranked: feasible by mass then margin, then the rest."""
+
+    coordinate: str
+    transmission: Transmission
+    options: tuple[Option, ...]
+
+    @property
+    def feasible(self) -> tuple[Option, ...]:
+        return tuple(o for o in self.options if o.feasible)
+
+
+class _Drive:
+    """The per-sample coefficients of one drive against a whole catalogue."""
+
+    def __init__(self, tr: Transmission, cycle: DutyCycle, k: int, cat: Catalogue):
+        self.tr, self.cat, self.cycle = tr, cat, cycle
+        Q, qd, qdd = cycle.Q[:, k], cycle.qd[:, k], cycle.qdd[:, k]
+        c = tr.unit_ratio
+        self.c = c
+        self.qd = qd[:, None]                                  # (S, 1)
+        self.a = tr.load_factor(Q, qd)[:, None]                # (S, 1)   [N*m]
+        self.b = cat.rotor_inertia[None, :] * c * qdd[:, None]  # (S, M)  [N*m]
+        self.A = cycle.mean(self.a ** 2)                        # (M,) broadcast below
+        self.B = cycle.mean(self.b ** 2)
+        self.C = cycle.mean(self.a * self.b)
+        self.qd_max = float(np.abs(qd).max())
+        self.slope = cat.speed_slope[None, :] * c * self.qd     # (S, M)
+
+    def intervals(self, scale=1.0) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Per limit, the feasible interval of N for every motor, ratings times ``scale``."""
+        cat, s = self.cat, np.asarray(scale, dtype=float)
+        m = len(cat)
+        with np.errstate(divide="ignore"):
+            speed_hi = np.broadcast_to(s * cat.max_speed / (self.c * self.qd_max), (m,))
+        return {
+            "peak": abs_below(self.a, self.b, s * cat.peak_torque[None, :]),
+            "rms": rms_interval(np.broadcast_to(self.A, (m,)), self.B, self.C,
+                                s * cat.continuous_torque),
+            "speed": (np.zeros(m), speed_hi),
+            "voltage": abs_below(self.a, self.b + self.slope, s * cat.stall_torque[None, :]),
+        }
+
+    def feasible_interval(self, scale=1.0, bounded: bool = True):
+        lo, hi = self.tr.ratio_range if bounded else (0.0, np.inf)
+        lo, hi = np.full(len(self.cat), lo), np.full(len(self.cat), hi)
+        for l_k, h_k in self.intervals(scale).values():
+            lo, hi = np.maximum(lo, l_k), np.minimum(hi, h_k)
+        return lo, hi
+
+    def optimal(self) -> np.ndarray:
+        """``N* = (A / B)^(1/4)``, inf where ``B = 0`` (no rotor inertia or no qdd)."""
+        with np.errstate(divide="ignore"):
+            return np.where(self.B > 0, (self.A / np.where(self.B > 0, self.B, 1.0)) ** 0.25,
+                            np.inf)
+
+    def evaluate(self, ratio: np.ndarray) -> dict[str, np.ndarray]:
+        """Motor-side figures at gear ratios ``ratio`` (M,)."""
+        cat = self.cat
+        tau = self.a / ratio + self.b * ratio                   # (S, M)
+        w = self.c * ratio * self.qd                            # (S, M)
+        peak = np.abs(tau).max(axis=0)
+        rms = np.sqrt(self.cycle.mean(tau * tau))
+        speed = np.abs(w).max(axis=0)
+        volt = np.abs(tau + cat.speed_slope * w).max(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            util = {"peak": peak / cat.peak_torque, "rms": rms / cat.continuous_torque,
+                    "speed": speed / cat.max_speed,
+                    "voltage": np.where(np.isnan(cat.voltage), np.nan, volt / cat.stall_torque)}
+        return {"peak": peak, "rms": rms, "speed": speed, "util": util,
+                "peak_current": peak / cat.torque_constant,
+                "rms_current": rms / cat.torque_constant}
+
+
+def _overload(drive: _Drive, bad: np.ndarray) -> np.ndarray:
+    """The smallest common rating scale s >= 1 with a non-empty interval (bisection)."""
+    m = len(drive.cat)
+    s_lo, s_hi = np.ones(m), np.full(m, 2.0)
+    for _ in range(200):
+        lo, hi = drive.feasible_interval(s_hi)
+        grow = bad & (lo > hi * (1 + _RTOL))
+        if not grow.any():
+            break
+        s_lo = np.where(grow, s_hi, s_lo)
+        s_hi = np.where(grow, 2 * s_hi, s_hi)
+    for _ in range(60):
+        mid = np.sqrt(s_lo * s_hi)
+        lo, hi = drive.feasible_interval(mid)
+        ok = lo <= hi * (1 + _RTOL)
+        s_lo, s_hi = np.where(ok, s_lo, mid), np.where(ok, mid, s_hi)
+    return np.where(bad, s_hi, 1.0)
+
+
+def _failing(util: dict, overload: float, tr: Transmission, ratio: float, ev: dict,
+             cat: Catalogue, j: int, interval: tuple[float, float]) -> str:
+    need = {"peak": (ev["peak"][j], cat.peak_torque[j], "N*m"),
+            "rms": (ev["rms"][j], cat.continuous_torque[j], "N*m"),
+            "speed": (ev["speed"][j], cat.max_speed[j], "rad/s"),
+            "voltage": (util["voltage"][j] * cat.voltage[j], cat.voltage[j], "V")}
+    parts = [f"{_LABEL[k]} {need[k][0]:.4g} > {need[k][1]:.4g} {need[k][2]} "
+             f"(+{100 * (util[k][j] - 1):.3g}%)"
+             for k in LIMITS if util[k][j] > 1 + 1e-6]
+    where = f"at the fixed ratio N = {ratio:.4g}" if tr.fixed else f"at best N = {ratio:.4g}"
+    lo, hi = tr.ratio_range
+    allowed = f"N = {lo:g}" if tr.fixed else f"[{lo:g}, {hi:g}]"
+    outside = ("" if np.isnan(interval[0]) else
+               f" (feasible only for N in [{interval[0]:.4g}, {interval[1]:.4g}], "
+               f"outside the allowed {allowed})")
+    return f"{'; '.join(parts) or f'all limits x{overload:.4g}'} {where}{outside}"
+
+
+def select(tr: Transmission, cycle: DutyCycle, catalogue: Catalogue) -> DriveSelection:
+    """Rank every motor of ``catalogue`` for the drive of ``tr.coordinate``.
+
+    Parameters
+    ----------
+    tr : Transmission
+    cycle : DutyCycle
+        Must contain ``tr.coordinate``.
+    catalogue : Catalogue
+
+    Returns
+    -------
+    DriveSelection
+    """
+    k = cycle.coordinates.index(tr.coordinate)
+    drive = _Drive(tr, cycle, k, catalogue)
+    motor_lo, motor_hi = drive.feasible_interval(bounded=False)
+    lo, hi = drive.feasible_interval()
+    feasible = lo <= hi * (1 + _RTOL)
+    overload = _overload(drive, ~feasible)
+    lo_s, hi_s = drive.feasible_interval(overload)
+    lo_s = np.minimum(lo_s, hi_s)  # the just-feasible interval at the overload scale
+    n_opt = drive.optimal()
+    ratio = np.clip(n_opt, lo_s, hi_s)
+    ev = drive.evaluate(ratio)
+    util = ev["util"]
+    worst = np.nanmax(np.column_stack([util[k] for k in LIMITS]), axis=1)
+    options = []
+    for j, name in enumerate(catalogue.names):
+        empty = motor_lo[j] > motor_hi[j] * (1 + _RTOL)
+        interval = (np.nan, np.nan) if empty else (float(motor_lo[j]), float(motor_hi[j]))
+        options.append(Option(
+            motor=name, feasible=bool(feasible[j]), interval=interval,
+            ratio=float(ratio[j]), rms_optimal_ratio=float(n_opt[j]),
+            peak_torque=float(ev["peak"][j]), rms_torque=float(ev["rms"][j]),
+            peak_speed=float(ev["speed"][j]), peak_current=float(ev["peak_current"][j]),
+            rms_current=float(ev["rms_current"][j]),
+            reflected_inertia=float((tr.unit_ratio * ratio[j]) ** 2
+                                    * catalogue.rotor_inertia[j]),
+            mass=float(catalogue.mass[j]),
+            utilization={k: float(util[k][j]) for k in LIMITS},
+            margin=float(1 - worst[j]), overload=float(overload[j]),
+            failing="" if feasible[j] else _failing(util, overload[j], tr, ratio[j], ev,
+                                                    catalogue, j, interval)))
+    ranked = sorted((o for o in options if o.feasible), key=lambda o: (o.mass, -o.margin))
+    ranked += sorted((o for o in options if not o.feasible), key=lambda o: o.overload)
+    return DriveSelection(coordinate=tr.coordinate, transmission=tr, options=tuple(ranked))
+
+
+def select_all(drives: dict[str, Transmission], cycle: DutyCycle,
+               catalogue: Catalogue) -> list[DriveSelection]:
+    """`select` for every drive whose coordinate is in ``cycle``, in the cycle's order."""
+    missing = [c for c in drives if c not in cycle.coordinates]
+    if missing:
+        raise ValueError(f"drives file names {', '.join(missing)}, not a coordinate of the "
+                         f"controls ({', '.join(cycle.coordinates)})")
+    return [select(drives[c], cycle, catalogue) for c in cycle.coordinates if c in drives]

@@ -1,0 +1,217 @@
+"""Transmissions between a motor and its drive: reduction gear, ball/lead screw, rack.
+
+Every transmission is linear in kinematics: the motor shaft turns ``k = c * N`` radians
+per unit of the driven coordinate, with ``N`` the gear ratio (for a screw or a rack:
+the optional gear between the motor and the screw or pinion, 1 when direct) and ``c``
+the unit ratio
+
+- gear on a hinge angle: ``c = 1`` [rad/rad];
+- screw of lead ``p`` [m per turn] on a length: ``c = 2 pi / p`` [rad/m];
+- rack and pinion of pitch radius ``r`` [m] on a length: ``c = 1 / r`` [rad/m].
+
+Motor speed ``w_m = k * qd``. With the load power ``P = Q * qd`` (> 0 or = 0: the motor
+drives the load, efficiency ``eta``; < 0: the load back-drives the motor, efficiency
+``eta_b``) the motor torque is ::
+
+    tau_m = Q / (k * eta) + J_m * k * qdd    if P >= 0   (driving; also holding)
+    tau_m = Q * eta_b / k + J_m * k * qdd    if P <  0   (back-driven)
+
+so that for a screw ``tau_m = F p / (2 pi eta)`` driving and ``F p eta_b / (2 pi)``
+back-driven, for a rack ``F r / eta``; ``J_m * k * qdd`` is the torque that
+accelerates the rotor (inertia ``J_m`` [kg*m^2]), i.e. a reflected inertia ``k^2 J_m``
+[kg*m^2 or kg] on the load side. Efficiencies are those of the whole transmission,
+independent of ``N`` and of the load.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["KINDS", "Transmission", "read_drives"]
+
+KINDS = ("gear", "screw", "rack")
+"""Transmission kinds: ``gear`` for hinge angles, ``screw`` and ``rack`` for lengths."""
+
+
+@dataclass(frozen=True)
+class Transmission:
+    """The transmission of one drive.
+
+    Attributes
+    ----------
+    coordinate : str
+        The driven coordinate (``MODEL.md`` name).
+    kind : {"gear", "screw", "rack"}
+    efficiency, back_efficiency : float
+        Driving and back-driven efficiency, each in (0, 1].
+    ratio_range : (float, float)
+        Allowed gear ratios ``N`` [-]; equal ends mean a fixed ratio.
+    lead : float or None
+        Screw lead [m per turn].
+    radius : float or None
+        Pinion pitch radius [m].
+    """
+
+    coordinate: str
+    kind: str
+    efficiency: float
+    back_efficiency: float
+    ratio_range: tuple[float, float]
+    lead: float | None = None
+    radius: float | None = None
+
+    @property
+    def linear(self) -> bool:
+        """True when the driven coordinate is a length (screw, rack)."""
+        return self.kind != "gear"
+
+    @property
+    def fixed(self) -> bool:
+        """True when the gear ratio is fixed."""
+        return self.ratio_range[0] == self.ratio_range[1]
+
+    @property
+    def unit_ratio(self) -> float:
+        """``c``: motor radians per unit of the coordinate at ``N = 1`` [rad/rad or rad/m]."""
+        if self.kind == "screw":
+            return 2 * math.pi / self.lead
+        if self.kind == "rack":
+            return 1 / self.radius
+        return 1.0
+
+    def describe(self) -> str:
+        """One line for a report."""
+        ratio = (f"N = {self.ratio_range[0]:g}" if self.fixed
+                 else f"N in [{self.ratio_range[0]:g}, {self.ratio_range[1]:g}]")
+        eff = f"eta = {self.efficiency:g}, eta_b = {self.back_efficiency:g}"
+        if self.kind == "screw":
+            return f"ball/lead screw, lead {self.lead * 1e3:g} mm/turn, gear {ratio}, {eff}"
+        if self.kind == "rack":
+            return f"rack and pinion, r = {self.radius * 1e3:g} mm, gear {ratio}, {eff}"
+        return f"reduction gear {ratio}, {eff}"
+
+    def load_factor(self, Q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """``Q * e / c`` [N*m]: the motor torque at ``N = 1`` without rotor inertia.
+
+        ``e = 1 / eta`` where ``Q * qd >= 0`` (driving), ``eta_b`` where it is < 0.
+        Shapes broadcast; the result has the broadcast shape.
+        """
+        e = np.where(Q * qd >= 0, 1 / self.efficiency, self.back_efficiency)
+        return Q * e / self.unit_ratio
+
+    def motor_speed(self, qd: np.ndarray, ratio) -> np.ndarray:
+        """``w_m = c * N * qd`` [rad/s]."""
+        return self.unit_ratio * np.asarray(ratio) * qd
+
+    def motor_torque(self, Q, qd, qdd, ratio, rotor_inertia) -> np.ndarray:
+        """``tau_m = Q e / (c N) + J_m c N qdd`` [N*m] (broadcast over all arguments)."""
+        ratio = np.asarray(ratio)
+        return (self.load_factor(Q, qd) / ratio
+                + np.asarray(rotor_inertia) * self.unit_ratio * ratio * qdd)
+
+
+_KEYS = {"gear": {"transmission", "efficiency", "back_efficiency", "ratio", "ratio_range"},
+         "screw": {"transmission", "efficiency", "back_efficiency", "ratio", "ratio_range",
+                   "lead"},
+         "rack": {"transmission", "efficiency", "back_efficiency", "ratio", "ratio_range",
+                  "radius"}}
+
+
+def _number(where: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ValueError(f"{where} = {value!r} must be a finite number")
+    return float(value)
+
+
+def _positive(where: str, value) -> float:
+    x = _number(where, value)
+    if x <= 0:
+        raise ValueError(f"{where} = {value!r} must be > 0")
+    return x
+
+
+def _efficiency(where: str, value) -> float:
+    x = _number(where, value)
+    if not 0 < x <= 1:
+        raise ValueError(f"{where} = {value!r} must be in (0, 1]")
+    return x
+
+
+def _transmission(name: str, spec, where: str) -> Transmission:
+    if not isinstance(spec, dict):
+        raise ValueError(f"{where} must be a table, got {spec!r}")
+    kind = spec.get("transmission")
+    if kind not in KINDS:
+        raise ValueError(f"{where}.transmission = {kind!r} must be one of {', '.join(KINDS)}")
+    unknown = sorted(set(spec) - _KEYS[kind])
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)} for a {kind} "
+                         f"(allowed: {', '.join(sorted(_KEYS[kind]))})")
+    is_length = name.startswith("xi_")
+    if is_length != (kind != "gear"):
+        need = "screw or rack" if is_length else "gear"
+        raise ValueError(f"{where}.transmission = {kind!r}: {name} is "
+                         f"{'a length' if is_length else 'an angle'}; use a {need}")
+    eta = _efficiency(f"{where}.efficiency", spec.get("efficiency"))
+    eta_b = _efficiency(f"{where}.back_efficiency", spec.get("back_efficiency", eta))
+    if "ratio" in spec and "ratio_range" in spec:
+        raise ValueError(f"{where}: give 'ratio' (fixed) or 'ratio_range' (chosen), not both")
+    if "ratio" in spec:
+        n = _positive(f"{where}.ratio", spec["ratio"])
+        ratio_range = (n, n)
+    elif "ratio_range" in spec:
+        rr = spec["ratio_range"]
+        if not isinstance(rr, list) or len(rr) != 2:
+            raise ValueError(f"{where}.ratio_range = {rr!r} must be [N_min, N_max]")
+        lo = _positive(f"{where}.ratio_range[0]", rr[0])
+        hi = _positive(f"{where}.ratio_range[1]", rr[1])
+        if lo > hi:
+            raise ValueError(f"{where}.ratio_range = {rr!r}: N_min > N_max")
+        ratio_range = (lo, hi)
+    elif kind == "gear":
+        raise ValueError(f"{where}: a gear needs 'ratio' (fixed) or 'ratio_range' "
+                         "(chosen by the selection)")
+    else:
+        ratio_range = (1.0, 1.0)
+    lead = _positive(f"{where}.lead", spec.get("lead")) if kind == "screw" else None
+    radius = _positive(f"{where}.radius", spec.get("radius")) if kind == "rack" else None
+    return Transmission(coordinate=name, kind=kind, efficiency=eta, back_efficiency=eta_b,
+                        ratio_range=ratio_range, lead=lead, radius=radius)
+
+
+def read_drives(path: str | os.PathLike) -> dict[str, Transmission]:
+    """Read a drives file (TOML, schema in ``docs/sizing.md``): coordinate -> transmission.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the key and the bad value.
+    """
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: not valid TOML ({exc})") from None
+    extra = sorted(set(data) - {"drives"})
+    if extra:
+        raise ValueError(f"{path}: unknown top-level key(s) {', '.join(extra)} "
+                         "(expected [drives.<coordinate>] tables)")
+    drives = data.get("drives")
+    if not isinstance(drives, dict) or not drives:
+        raise ValueError(f"{path}: no [drives.<coordinate>] table")
+    out = {}
+    for name, spec in drives.items():
+        where = f"{path}: drives.{name}"
+        if not (name.startswith(("alpha_", "beta_", "gamma_", "xi_"))
+                and name.rsplit("_", 1)[-1].isdigit()):
+            raise ValueError(f"{where}: {name!r} is not a coordinate name (alpha_1, xi_2, ...)")
+        out[name] = _transmission(name, spec, where)
+    return out
