@@ -110,7 +110,7 @@ def read_catalogue(path: str | os.PathLike) -> Catalogue:
         line = f"{path}: line {lines[i + 1]}"
         if len(row) != len(header):
             raise ValueError(f"{line} has {len(row)} fields, the header {len(header)}")
-        cell = dict(zip(header, (c.strip() for c in row)))
+        cell = dict(zip(header, (c.strip() for c in row), strict=True))
         if not cell["name"]:
             raise ValueError(f"{line}, column 'name' is empty")
         if cell["name"] in names:

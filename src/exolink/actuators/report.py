@@ -31,7 +31,7 @@ SELECTION_COLUMNS = (
     "allowed_ratio_max", "ratio", "rms_optimal_ratio", "motor_peak_torque_Nm",
     "motor_rms_torque_Nm", "motor_peak_speed_rad_s", "peak_current_A", "rms_current_A",
     "reflected_inertia", "reflected_inertia_unit", "util_peak", "util_rms", "util_speed",
-    "util_voltage", "margin", "overload", "mass_kg", "failing", "source")
+    "util_voltage", "margin", "rating_scale", "mass_kg", "failing", "source")
 
 
 def _units(coordinate: str) -> tuple[str, str]:
@@ -73,7 +73,7 @@ def _selection_rows(selections: list[DriveSelection], cat: Catalogue) -> list[li
                 _num(o.rms_optimal_ratio), _num(o.peak_torque), _num(o.rms_torque),
                 _num(o.peak_speed), _num(o.peak_current), _num(o.rms_current),
                 _num(o.reflected_inertia), unit,
-                *(_num(o.utilization[k]) for k in LIMITS), _num(o.margin), _num(o.overload),
+                *(_num(o.utilization[k]) for k in LIMITS), _num(o.margin), _num(o.scale),
                 _num(o.mass), o.failing, cat.sources[cat.names.index(o.motor)]])
     return rows
 
@@ -129,7 +129,7 @@ def plot_torque_speed(cycle: DutyCycle, sel: DriveSelection, cat: Catalogue, *,
     right.axvline(0, color="0.6", lw=0.8)
     right.set_xlabel("motor speed [rad/s]")
     right.set_ylabel("motor torque [N·m]")
-    right.set_title("motor side: envelope, continuous torque (dashed), operating points")
+    right.set_title("motor side (dashed: continuous torque)")
     right.grid(alpha=0.3)
     if shown:
         right.legend(loc="best", fontsize="small")
@@ -176,7 +176,8 @@ def _markdown(cycle: DutyCycle, req: Requirements, selections: list[DriveSelecti
               "A motor is feasible when a ratio in the allowed range keeps the peak torque, "
               "the RMS torque over the cycle, the peak speed (and, with electrical data, the "
               "voltage) within its ratings; the chosen ratio minimizes the RMS motor torque. "
-              "Ranked by mass, then by margin (1 − the largest rating utilization). "
+              "Ranked by mass, then by margin `1 − s`, with `s` the smallest common factor of "
+              "all the motor's ratings that would still fit some allowed ratio. "
               "Details: `docs/sizing.md`.", ""]
     return "\n".join(lines)
 

@@ -18,9 +18,10 @@ and the motor speed ``w = c N qd``. Each limit gives an interval of ``N``:
   sample: of the peak form with ``b + (k_t^2/R) c qd`` for ``b``.
 
 The feasible interval is their intersection; the chosen ratio is ``N*`` clipped to it
-(and to the drive's allowed ratios). When it is empty, the smallest common scale
-``s >= 1`` of all ratings that makes it non-empty (bisection) gives the best
-compromise ratio and by how much each limit fails there.
+(and to the drive's allowed ratios). The smallest common scale ``s`` of all ratings
+for which the interval is non-empty (bisection) measures the margin ``1 - s`` of a
+feasible motor; for an infeasible one (``s > 1``) it gives the best compromise ratio
+and by how much each limit fails there.
 """
 
 from __future__ import annotations
@@ -55,8 +56,8 @@ def below(a, b, tau):
     a, b, tau = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (a, b, tau)))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         disc = tau * tau - 4 * a * b
-        ok = disc >= 0
-        root = np.sqrt(np.where(ok, disc, 0.0))
+        ok = (disc >= 0) | (a <= 0) | (b <= 0)  # empty only if a, b > 0 and no real root
+        root = np.sqrt(np.maximum(disc, 0.0))
         lo = np.where(a > 0, 2 * a / (tau + root), 0.0)
         hi = np.where(b > 0, (tau + root) / (2 * np.where(b > 0, b, 1.0)), np.inf)
     return np.where(ok, lo, np.inf), np.where(ok, hi, 0.0)
@@ -94,8 +95,11 @@ class Option:
 
     Torques [N*m], speeds [rad/s] and currents [A] are at the motor shaft; the
     reflected inertia is ``(c N)^2 J_m`` [kg*m^2 for hinges, kg for lengths].
-    ``utilization`` maps each limit of `LIMITS` to requirement / rating (NaN for the
-    voltage without electrical data); ``margin = 1 - max(utilization)``.
+    ``utilization`` maps each limit of `LIMITS` to requirement / rating at ``ratio``
+    (NaN for the voltage without electrical data). ``scale`` is the smallest common
+    factor of all the motor's ratings for which some allowed ratio is feasible:
+    ``margin = 1 - scale`` is the motor's reserve (> 0 feasible), and an infeasible
+    motor needs ``scale`` times its ratings (``ratio`` is then the ratio that does it).
     """
 
     motor: str
@@ -111,9 +115,13 @@ class Option:
     reflected_inertia: float
     mass: float
     utilization: dict = field(default_factory=dict)
-    margin: float = float("nan")
-    overload: float = 1.0
+    scale: float = 1.0
     failing: str = ""
+
+    @property
+    def margin(self) -> float:
+        """``1 - scale``: the common fraction by which every rating could shrink."""
+        return 1.0 - self.scale
 
 
 @dataclass(frozen=True)
@@ -191,26 +199,32 @@ class _Drive:
                 "rms_current": rms / cat.torque_constant}
 
 
-def _overload(drive: _Drive, bad: np.ndarray) -> np.ndarray:
-    """The smallest common rating scale s >= 1 with a non-empty interval (bisection)."""
+def _scale(drive: _Drive) -> np.ndarray:
+    """The smallest common scale ``s`` of all ratings with a non-empty interval, per motor.
+
+    ``s < 1``: the motor would still fit with every rating reduced to ``s`` times its
+    value (margin ``1 - s``); ``s > 1``: it needs ``s`` times its ratings (bisection).
+    """
+    def ok(s):
+        lo, hi = drive.feasible_interval(s)
+        return lo <= hi * (1 + _RTOL)
+
     m = len(drive.cat)
-    s_lo, s_hi = np.ones(m), np.full(m, 2.0)
-    for _ in range(200):
-        lo, hi = drive.feasible_interval(s_hi)
-        grow = bad & (lo > hi * (1 + _RTOL))
-        if not grow.any():
+    s_lo, s_hi = np.ones(m), np.ones(m)
+    for _ in range(200):  # bracket: infeasible at s_lo, feasible at s_hi
+        fine, too_small = ok(s_hi), ok(s_lo)
+        if np.all(fine & ~too_small):
             break
-        s_lo = np.where(grow, s_hi, s_lo)
-        s_hi = np.where(grow, 2 * s_hi, s_hi)
+        s_hi = np.where(fine, s_hi, 2 * s_hi)
+        s_lo = np.where(too_small, s_lo / 2, s_lo)
     for _ in range(60):
         mid = np.sqrt(s_lo * s_hi)
-        lo, hi = drive.feasible_interval(mid)
-        ok = lo <= hi * (1 + _RTOL)
-        s_lo, s_hi = np.where(ok, s_lo, mid), np.where(ok, mid, s_hi)
-    return np.where(bad, s_hi, 1.0)
+        good = ok(mid)
+        s_lo, s_hi = np.where(good, s_lo, mid), np.where(good, mid, s_hi)
+    return s_hi
 
 
-def _failing(util: dict, overload: float, tr: Transmission, ratio: float, ev: dict,
+def _failing(util: dict, scale: float, tr: Transmission, ratio: float, ev: dict,
              cat: Catalogue, j: int, interval: tuple[float, float]) -> str:
     need = {"peak": (ev["peak"][j], cat.peak_torque[j], "N*m"),
             "rms": (ev["rms"][j], cat.continuous_torque[j], "N*m"),
@@ -225,7 +239,7 @@ def _failing(util: dict, overload: float, tr: Transmission, ratio: float, ev: di
     outside = ("" if np.isnan(interval[0]) else
                f" (feasible only for N in [{interval[0]:.4g}, {interval[1]:.4g}], "
                f"outside the allowed {allowed})")
-    return f"{'; '.join(parts) or f'all limits x{overload:.4g}'} {where}{outside}"
+    return f"{'; '.join(parts) or f'all limits x{scale:.4g}'} {where}{outside}"
 
 
 def select(tr: Transmission, cycle: DutyCycle, catalogue: Catalogue) -> DriveSelection:
@@ -247,14 +261,13 @@ def select(tr: Transmission, cycle: DutyCycle, catalogue: Catalogue) -> DriveSel
     motor_lo, motor_hi = drive.feasible_interval(bounded=False)
     lo, hi = drive.feasible_interval()
     feasible = lo <= hi * (1 + _RTOL)
-    overload = _overload(drive, ~feasible)
-    lo_s, hi_s = drive.feasible_interval(overload)
-    lo_s = np.minimum(lo_s, hi_s)  # the just-feasible interval at the overload scale
+    scale = _scale(drive)
+    lo_s, hi_s = drive.feasible_interval(np.maximum(scale, 1.0))
+    lo_s = np.minimum(lo_s, hi_s)  # infeasible motors: the just-feasible interval at s
     n_opt = drive.optimal()
     ratio = np.clip(n_opt, lo_s, hi_s)
     ev = drive.evaluate(ratio)
     util = ev["util"]
-    worst = np.nanmax(np.column_stack([util[k] for k in LIMITS]), axis=1)
     options = []
     for j, name in enumerate(catalogue.names):
         empty = motor_lo[j] > motor_hi[j] * (1 + _RTOL)
@@ -269,11 +282,11 @@ def select(tr: Transmission, cycle: DutyCycle, catalogue: Catalogue) -> DriveSel
                                     * catalogue.rotor_inertia[j]),
             mass=float(catalogue.mass[j]),
             utilization={k: float(util[k][j]) for k in LIMITS},
-            margin=float(1 - worst[j]), overload=float(overload[j]),
-            failing="" if feasible[j] else _failing(util, overload[j], tr, ratio[j], ev,
+            scale=float(scale[j]),
+            failing="" if feasible[j] else _failing(util, scale[j], tr, ratio[j], ev,
                                                     catalogue, j, interval)))
-    ranked = sorted((o for o in options if o.feasible), key=lambda o: (o.mass, -o.margin))
-    ranked += sorted((o for o in options if not o.feasible), key=lambda o: o.overload)
+    ranked = sorted((o for o in options if o.feasible), key=lambda o: (o.mass, o.scale))
+    ranked += sorted((o for o in options if not o.feasible), key=lambda o: o.scale)
     return DriveSelection(coordinate=tr.coordinate, transmission=tr, options=tuple(ranked))
 
 

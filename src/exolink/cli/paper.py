@@ -14,6 +14,8 @@ def register(sub) -> None:
                    help="time samples on [0, t_k], both ends included (default 361)")
     p.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
                    help="axial moment of inertia added to every section [kg*m^2] (default 0)")
+    p.add_argument("--size", action="store_true",
+                   help="also size the drives with the example drives and motors (DIR/sizing)")
     p.set_defaults(func=run)
 
 
@@ -29,4 +31,10 @@ def run(args) -> int:
     summary = write_synthesis(chain, controls, out, title="Article, two links")
     print(f"exolink paper: {args.samples} samples on [0, {law.t_end}] s -> {out}")
     print_table(["force", "unit", "peak |Q|", "t at peak [s]", "RMS"], summary_rows(summary))
+    if args.size:
+        from ..actuators import segment_from_controls
+        from .size import size
+
+        size(segment_from_controls(controls, source="the article's single-support phase"),
+             output_dir(str(out / "sizing")), controls_label=str(out / "controls.csv"))
     return 0

@@ -54,8 +54,13 @@ def make_cycle(segment, spec: str):
 def size(segment, out: Path, *, drives: str | None = None, catalog: str | None = None,
          cycle: str = "phase", top: int = 3, controls_label: str | None = None) -> list:
     """Run the sizing of ``segment`` into ``out`` and print a one-line-per-drive summary."""
-    from ..actuators import (EXAMPLE_CATALOGUE, EXAMPLE_DRIVES, read_catalogue, read_drives,
-                             write_sizing)
+    from ..actuators import (
+        EXAMPLE_CATALOGUE,
+        EXAMPLE_DRIVES,
+        read_catalogue,
+        read_drives,
+        write_sizing,
+    )
     from ..actuators.report import best
 
     drives_path = Path(drives) if drives else EXAMPLE_DRIVES
