@@ -1,0 +1,209 @@
+"""``exolink size`` and ``exolink paper --size``: files, cross-checks, bad input."""
+
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from exolink.actuators import (
+    EXAMPLE_CATALOGUE,
+    EXAMPLE_DRIVES,
+    duty_cycle,
+    read_catalogue,
+    read_drives,
+    segment_from_controls,
+    select_all,
+)
+from exolink.article import article_chain, walking_law
+from exolink.cli import main
+from exolink.io.tables import read_table, write_table
+from exolink.synthesis import synthesize
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+def _rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def article(tmp_path_factory):
+    """The article's controls (181 samples) as a table, and ``exolink size`` run on it."""
+    root = tmp_path_factory.mktemp("size")
+    law = walking_law()
+    controls = synthesize(article_chain(), law, law.times(181))
+    controls.to_csv(root / "controls.csv")
+    code = main(["size", "--controls", str(root / "controls.csv"), "--out", str(root / "out")])
+    return controls, root, code
+
+
+def test_size_writes_the_files(article):
+    controls, root, code = article
+    out = root / "out"
+    assert code == 0
+    names = set(controls.coordinates)
+    assert {p.name for p in out.iterdir()} == (
+        {"requirements.csv", "selection.csv", "sizing.md", "operating_points.csv"}
+        | {f"torque_speed_{c}.png" for c in names})
+    req = _rows(out / "requirements.csv")
+    assert [r["drive"] for r in req] == list(controls.coordinates)
+    summary = controls.summary()  # an independent computation of peak and RMS
+    for r in req:
+        s = summary[r["force"]]
+        assert float(r["peak_abs_force"]) == pytest.approx(s["peak"], rel=1e-12)
+        assert float(r["rms_force"]) == pytest.approx(s["rms"], rel=1e-12)
+        assert float(r["positive_work_J"]) >= 0 >= float(r["negative_work_J"])
+    sel = _rows(out / "selection.csv")
+    assert len(sel) == len(names) * len(read_catalogue(EXAMPLE_CATALOGUE))
+    report = (out / "sizing.md").read_text()
+    assert all(f"## {c}" in report for c in names) and "repeated back to back" in report
+    assert "illustrative" in report
+
+
+def test_selection_csv_agrees_with_the_transmission_formulas(article):
+    """Recompute each chosen option's RMS and peak motor torque from the written
+    operating points and the drives file (tau = Q e / (c N) + J c N qdd)."""
+    _, root, _ = article
+    out = root / "out"
+    ops = read_table(out / "operating_points.csv")
+    drives, cat = read_drives(EXAMPLE_DRIVES), read_catalogue(EXAMPLE_CATALOGUE)
+    t = ops["t"]
+    for row in _rows(out / "selection.csv"):
+        c, j = row["drive"], cat.names.index(row["motor"])
+        tr = drives[c]
+        force = ("F_" + c[3:]) if c.startswith("xi_") else "M_" + c
+        tau = tr.motor_torque(ops[force], ops[f"qd_{c}"], ops[f"qdd_{c}"], float(row["ratio"]),
+                              cat.rotor_inertia[j])
+        rms = np.sqrt(np.trapezoid(tau * tau, t) / (t[-1] - t[0]))
+        assert float(row["motor_rms_torque_Nm"]) == pytest.approx(rms, rel=1e-9)
+        assert float(row["motor_peak_torque_Nm"]) == pytest.approx(np.abs(tau).max(), rel=1e-9)
+        if row["feasible"] == "1":
+            assert float(row["util_peak"]) <= 1 + 1e-9 and float(row["util_rms"]) <= 1 + 1e-9
+            assert float(row["util_speed"]) <= 1 + 1e-9 and float(row["margin"]) >= 0
+        else:
+            assert row["failing"] and float(row["margin"]) < 0
+
+
+def test_spline_derivatives_give_the_same_selection(article):
+    """Sizing from the table (spline derivatives) and from the exact law agree."""
+    controls, root, _ = article
+    exact = select_all(read_drives(EXAMPLE_DRIVES), duty_cycle([segment_from_controls(controls)]),
+                       read_catalogue(EXAMPLE_CATALOGUE))
+    rows = {(r["drive"], r["motor"]): r for r in _rows(root / "out" / "selection.csv")}
+    for sel in exact:
+        for o in sel.options:
+            r = rows[sel.coordinate, o.motor]
+            assert (r["feasible"] == "1") == o.feasible
+            assert float(r["ratio"]) == pytest.approx(o.ratio, rel=1e-3)
+            assert float(r["motor_rms_torque_Nm"]) == pytest.approx(o.rms_torque, rel=1e-3)
+
+
+def test_cycle_options(article):
+    """--cycle FILE with the same table: the same RMS and twice the work per cycle;
+    --cycle 2 t_k (the second half idle): the RMS is 1/sqrt(2) times, the work the same."""
+    from exolink.actuators import requirements, segment_from_table
+    from exolink.cli.size import make_cycle
+
+    _, root, _ = article
+    table = str(root / "controls.csv")
+    seg = segment_from_table(table)
+    base, twice, idle = (requirements(make_cycle(seg, spec)) for spec in ("phase", table, "0.72"))
+    assert np.allclose(twice.rms_force, base.rms_force, rtol=1e-12)
+    assert np.allclose(twice.positive_work, 2 * base.positive_work, rtol=1e-12)
+    assert np.allclose(twice.negative_work, 2 * base.negative_work, rtol=1e-12)
+    assert np.allclose(idle.rms_force, base.rms_force / np.sqrt(2), rtol=1e-12)
+    assert np.allclose(idle.positive_work, base.positive_work, rtol=1e-12)
+    assert np.allclose(idle.mean_power, base.mean_power / 2, rtol=1e-12)
+    assert "0.36 s idle" in make_cycle(seg, "0.72").description
+
+
+def _bad(tmp_path, name, text):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+GOOD = ("t,beta_1,M_beta_1\n" + "".join(f"{k / 10},{k / 10},{5 + k}\n" for k in range(6)))
+DRIVE = '[drives.beta_1]\ntransmission = "gear"\nratio_range = [1, 100]\nefficiency = 0.8\n'
+
+
+@pytest.mark.parametrize("what, make, message", [
+    ("controls", lambda p: _bad(p, "c.csv", "t,beta_1\n0,1\n1,2\n2,3\n3,4\n"),
+     "missing column(s) M_beta_1"),
+    ("drives", lambda p: _bad(p, "d.toml", DRIVE.replace("ratio_range = [1, 100]", "ratio = -2")),
+     "drives.beta_1.ratio = -2 must be > 0"),
+    ("drives", lambda p: _bad(p, "d.toml", DRIVE.replace("0.8", "1.5")),
+     "drives.beta_1.efficiency = 1.5 must be in (0, 1]"),
+    ("drives", lambda p: _bad(p, "d.toml", DRIVE.replace("beta_1", "beta_2")),
+     "names beta_2, not a coordinate"),
+    ("catalog", lambda p: _bad(p, "m.csv", "name,peak_torque_Nm\nA,1\n"), "missing column(s)"),
+    ("cycle", lambda p: "0.1", "shorter than the loaded motion"),
+    ("cycle", lambda p: "-1", "a period must be a finite number > 0"),
+    ("cycle", lambda p: str(p / "nothing.csv"), "neither 'phase', a period [s] nor a file"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, what, make, message):
+    args = {"controls": _bad(tmp_path, "good.csv", GOOD), "drives": _bad(tmp_path, "g.toml", DRIVE)}
+    args[what] = make(tmp_path)
+    out = tmp_path / "out"
+    argv = ["size", "--out", str(out)] + [x for k, v in args.items() for x in (f"--{k}", v)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert not out.exists() or not any(out.iterdir())  # nothing written
+
+
+def test_bad_input_in_a_real_process(tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    bad = _bad(tmp_path, "d.toml", DRIVE.replace("0.8", "0"))
+    proc = subprocess.run([sys.executable, "-m", "exolink", "size", "--controls",
+                           _bad(tmp_path, "c.csv", GOOD), "--drives", bad, "--out",
+                           str(tmp_path / "o")], capture_output=True, text=True, env=env)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.strip().endswith("efficiency = 0 must be in (0, 1]")
+    assert proc.stderr.count("\n") == 1
+
+
+def test_outputs_are_atomic(tmp_path, monkeypatch):
+    """A run that fails while writing a plot leaves complete files or none, no temp files."""
+    from matplotlib.figure import Figure
+
+    def broken(self, path, **kw):
+        Path(path).write_bytes(b"half a png")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(Figure, "savefig", broken)
+    out = tmp_path / "out"
+    with pytest.raises(OSError, match="disk full"):
+        main(["size", "--controls", _bad(tmp_path, "c.csv", GOOD), "--drives",
+              _bad(tmp_path, "d.toml", DRIVE), "--out", str(out)])
+    names = sorted(p.name for p in out.iterdir())
+    assert not any(n.startswith(".") for n in names) and "torque_speed_beta_1.png" not in names
+    assert "sizing.md" not in names
+    rows = _rows(out / "requirements.csv")  # written before the plots, and complete
+    assert [r["drive"] for r in rows] == ["beta_1"]
+
+
+def test_a_coordinate_without_a_drive_is_reported(tmp_path):
+    table = tmp_path / "c.csv"
+    t = np.linspace(0, 1, 11)
+    write_table(table, ["t", "beta_1", "xi_1", "M_beta_1", "F_1"],
+                np.column_stack([t, t, 0.1 + 0 * t, 5 + t, 10 + 0 * t]))
+    assert main(["size", "--controls", str(table), "--drives", _bad(tmp_path, "d.toml", DRIVE),
+                 "--out", str(tmp_path / "o")]) == 0
+    report = (tmp_path / "o" / "sizing.md").read_text()
+    assert "## Not sized" in report and "xi_1" in report
+    assert [r["transmission"] for r in _rows(tmp_path / "o" / "requirements.csv")][1] == "not sized"
+
+
+@pytest.mark.slow
+def test_paper_size(tmp_path):
+    out = tmp_path / "paper"
+    assert main(["paper", "--samples", "61", "--size", "--out", str(out)]) == 0
+    report = (out / "sizing" / "sizing.md").read_text()
+    assert "exact (from the prescribed motion)" in report
+    assert len(_rows(out / "sizing" / "requirements.csv")) == 7
