@@ -207,3 +207,17 @@ def test_paper_size(tmp_path):
     report = (out / "sizing" / "sizing.md").read_text()
     assert "exact (from the prescribed motion)" in report
     assert len(_rows(out / "sizing" / "requirements.csv")) == 7
+
+
+def test_operating_points_are_a_controls_table(article, tmp_path):
+    """operating_points.csv, read back as controls, gives the same requirements (its
+    qd_ and qdd_ columns are used instead of a new spline)."""
+    from exolink.actuators import requirements, segment_from_table
+
+    _, root, _ = article
+    again = segment_from_table(root / "out" / "operating_points.csv")
+    assert again.derivatives.startswith("columns qd_alpha_1, qdd_alpha_1")
+    first = segment_from_table(root / "controls.csv")
+    r1, r2 = requirements(duty_cycle([first])), requirements(duty_cycle([again]))
+    assert np.array_equal(r1.rms_force, r2.rms_force)
+    assert np.array_equal(r1.peak_power, r2.peak_power)

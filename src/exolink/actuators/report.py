@@ -210,8 +210,8 @@ def write_sizing(cycle: DutyCycle, drives: dict[str, Transmission], catalogue: C
     """Size every drive and write the run's files into the folder ``out`` (atomically).
 
     Files: ``requirements.csv`` (load side, one row per coordinate),
-    ``operating_points.csv`` (``t`` and, per coordinate, ``qd_<c>``, ``qdd_<c>`` and
-    its force, over the cycle), ``selection.csv`` (one row per drive and motor, ranked),
+    ``operating_points.csv`` (``t`` and, per coordinate, ``<c>``, ``qd_<c>``, ``qdd_<c>``
+    and its force, over the cycle: itself a controls table with derivatives), ``selection.csv`` (one row per drive and motor, ranked),
     ``torque_speed_<coordinate>.png`` per sized drive, and ``sizing.md``.
 
     Parameters
@@ -238,8 +238,8 @@ def write_sizing(cycle: DutyCycle, drives: dict[str, Transmission], catalogue: C
     names = ["t"]
     data = [cycle.t]
     for k, c in enumerate(cycle.coordinates):
-        names += [f"qd_{c}", f"qdd_{c}", force_name(c)]
-        data += [cycle.qd[:, k], cycle.qdd[:, k], cycle.Q[:, k]]
+        names += [c, f"qd_{c}", f"qdd_{c}", force_name(c)]
+        data += [cycle.q[:, k], cycle.qd[:, k], cycle.qdd[:, k], cycle.Q[:, k]]
     write_table(out / "operating_points.csv", names, np.column_stack(data))
     atomic_write_text(out / "selection.csv",
                       _csv(SELECTION_COLUMNS, _selection_rows(selections, catalogue)))
