@@ -92,7 +92,8 @@ def plot_torque_speed(cycle: DutyCycle, sel: DriveSelection, cat: Catalogue, *,
     """Operating points of one drive, load side and motor side, with motor envelopes.
 
     Left: the load's operating points ``(qd, Q)`` over the cycle, coloured by time.
-    Right: for the ``top`` best-ranked motors at their chosen ratios, the motor-side
+    Right: for the ``top`` best feasible motors (when none is feasible: the closest ones,
+    at their compromise ratios) at their chosen ratios, the motor-side
     points ``(w_m, tau_m)``, the envelope (peak torque up to the maximum speed, cut by
     the voltage limit when the catalogue gives electrical data) and the continuous
     torque (dashed).
@@ -111,7 +112,7 @@ def plot_torque_speed(cycle: DutyCycle, sel: DriveSelection, cat: Catalogue, *,
     left.set_ylabel(f"{force_name(sel.coordinate)} [{fu.replace('*', '·')}]")
     left.set_title("load side")
     left.grid(alpha=0.3)
-    shown = sel.options[:top]
+    shown = sel.feasible[:top] or sel.options[:top]  # the best feasible, else the closest
     for n, o in enumerate(shown):
         j = cat.names.index(o.motor)
         color = f"C{n}"
