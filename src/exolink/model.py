@@ -64,6 +64,8 @@ def section_problems(
         problems.append(f"mass = {mass!r} kg (must be >= 0)")
     if axial_inertia < 0:
         problems.append(f"axial_inertia = {axial_inertia!r} kg*m^2 (must be >= 0)")
+    if length <= 0:
+        return problems
     c = length / 2 if com is None else com
     if not 0 <= c <= length:
         problems.append(f"com = {com!r} m (must lie on the section, in [0, {length!r}])")
