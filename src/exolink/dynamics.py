@@ -189,7 +189,6 @@ def velocities(st: Structure, q: np.ndarray, qd: np.ndarray) -> list[tuple[np.nd
         d = np.asarray(joint_shift(st, q, j))[..., None]
         vel = vel + d * _cross_z(omega)
         if kind == "pz":
-            vel = vel.copy()
             vel[:, 2] += qd[:, j]
         else:
             k = AXIS[kind]

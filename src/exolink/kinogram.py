@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib import colormaps
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import ListedColormap, Normalize
 from matplotlib.figure import Figure
 
 from .kinematics import points
@@ -78,20 +80,11 @@ def kinogram(chain, t: np.ndarray, q: np.ndarray, *, frames: int = 9, title: str
     ax2.set_title("sagittal view (x–z)")
     ax2.plot([], [], color="k", lw=3.2, label="rigid section")
     ax2.plot([], [], color="k", lw=1.2, ls="--", label="variable section ξ")
-    ax2.legend(loc="lower right", fontsize=8)
+    ax2.legend(loc="upper center", fontsize=8, ncols=2, bbox_to_anchor=(0.5, -0.12))
     times = t[index]
-    sm = _time_bar(fig, ax2, cmap, times)
-    sm.set_label("time t [s]")
+    shades = ListedColormap([cmap(x) for x in np.linspace(0.15, 0.9, 256)])
+    span = Normalize(times[0], times[-1] if times[-1] > times[0] else times[0] + 1.0)
+    fig.colorbar(ScalarMappable(norm=span, cmap=shades), ax=ax2, shrink=0.8, label="time t [s]")
     if title:
         fig.suptitle(title)
     return fig
-
-
-def _time_bar(fig, ax, cmap, times):
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import Normalize
-    from matplotlib.colors import ListedColormap
-
-    sub = ListedColormap([cmap(x) for x in np.linspace(0.15, 0.9, 256)])
-    mappable = ScalarMappable(norm=Normalize(times[0], times[-1] if times[-1] > times[0] else times[0] + 1), cmap=sub)
-    return fig.colorbar(mappable, ax=ax, shrink=0.8)
