@@ -154,7 +154,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, what, make, message)
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1 and "Traceback" not in err
-    assert not out.exists() or not any(out.iterdir())  # nothing written
+    assert not out.exists()  # checked before anything is created
 
 
 def test_bad_input_in_a_real_process(tmp_path):

@@ -212,8 +212,9 @@ def write_sizing(cycle: DutyCycle, drives: dict[str, Transmission], catalogue: C
 
     Files: ``requirements.csv`` (load side, one row per coordinate),
     ``operating_points.csv`` (``t`` and, per coordinate, ``<c>``, ``qd_<c>``, ``qdd_<c>``
-    and its force, over the cycle: itself a controls table with derivatives), ``selection.csv`` (one row per drive and motor, ranked),
-    ``torque_speed_<coordinate>.png`` per sized drive, and ``sizing.md``.
+    and its force, over the cycle: itself a controls table with derivatives),
+    ``selection.csv`` (one row per drive and motor, ranked), ``torque_speed_<c>.png`` per
+    sized drive, and ``sizing.md``.
 
     Parameters
     ----------

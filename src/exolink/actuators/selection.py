@@ -34,8 +34,8 @@ from .catalogue import Catalogue
 from .requirements import DutyCycle
 from .transmissions import Transmission
 
-__all__ = ["LIMITS", "DriveSelection", "Option", "abs_below", "below", "rms_interval",
-           "select", "select_all"]
+__all__ = ["LIMITS", "DriveSelection", "Option", "abs_below", "below", "check_drives",
+           "rms_interval", "select", "select_all"]
 
 LIMITS = ("peak", "rms", "speed", "voltage")
 """The limits, in report order: peak torque, RMS (continuous) torque, speed, voltage."""
@@ -290,11 +290,16 @@ def select(tr: Transmission, cycle: DutyCycle, catalogue: Catalogue) -> DriveSel
     return DriveSelection(coordinate=tr.coordinate, transmission=tr, options=tuple(ranked))
 
 
+def check_drives(drives: dict[str, Transmission], coordinates: tuple[str, ...]) -> None:
+    """Raise ``ValueError`` (one line) if a drive names a coordinate not in ``coordinates``."""
+    missing = [c for c in drives if c not in coordinates]
+    if missing:
+        raise ValueError(f"drives file names {', '.join(missing)}, not a coordinate of the "
+                         f"controls ({', '.join(coordinates)})")
+
+
 def select_all(drives: dict[str, Transmission], cycle: DutyCycle,
                catalogue: Catalogue) -> list[DriveSelection]:
     """`select` for every drive whose coordinate is in ``cycle``, in the cycle's order."""
-    missing = [c for c in drives if c not in cycle.coordinates]
-    if missing:
-        raise ValueError(f"drives file names {', '.join(missing)}, not a coordinate of the "
-                         f"controls ({', '.join(cycle.coordinates)})")
+    check_drives(drives, cycle.coordinates)
     return [select(drives[c], cycle, catalogue) for c in cycle.coordinates if c in drives]

@@ -36,5 +36,5 @@ def run(args) -> int:
         from .size import size
 
         size(segment_from_controls(controls, source="the article's single-support phase"),
-             output_dir(str(out / "sizing")), controls_label=str(out / "controls.csv"))
+             out / "sizing", controls_label=str(out / "controls.csv"))
     return 0

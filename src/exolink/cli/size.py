@@ -51,9 +51,12 @@ def make_cycle(segment, spec: str):
     return duty_cycle([segment, segment_from_table(spec)])
 
 
-def size(segment, out: Path, *, drives: str | None = None, catalog: str | None = None,
+def size(segment, out: str | Path, *, drives: str | None = None, catalog: str | None = None,
          cycle: str = "phase", top: int = 3, controls_label: str | None = None) -> list:
-    """Run the sizing of ``segment`` into ``out`` and print a one-line-per-drive summary."""
+    """Size the drives of ``segment`` into the folder ``out``; print a summary, drive by drive.
+
+    Every input is read and checked before the folder is created or anything written.
+    """
     from ..actuators import (
         EXAMPLE_CATALOGUE,
         EXAMPLE_DRIVES,
@@ -62,6 +65,7 @@ def size(segment, out: Path, *, drives: str | None = None, catalog: str | None =
         write_sizing,
     )
     from ..actuators.report import best
+    from ..actuators.selection import check_drives
 
     drives_path = Path(drives) if drives else EXAMPLE_DRIVES
     catalog_path = Path(catalog) if catalog else EXAMPLE_CATALOGUE
@@ -69,8 +73,10 @@ def size(segment, out: Path, *, drives: str | None = None, catalog: str | None =
     catalogue = read_catalogue(catalog_path)
     duty = make_cycle(segment, cycle)
     inputs = {"Controls": controls_label or segment.source,
-              "Drives": f"{drives_path}{'' if drives else ' (example)'}",
-              "Catalogue": f"{catalog_path}{'' if catalog else ' (example)'}"}
+              "Drives" if drives else "Drives (example)": str(drives_path),
+              "Catalogue" if catalog else "Catalogue (example)": str(catalog_path)}
+    check_drives(transmissions, duty.coordinates)
+    out = output_dir(str(out))
     selections = write_sizing(duty, transmissions, catalogue, out, inputs=inputs, top=top)
     print(f"exolink size: {len(selections)} drives, {len(catalogue)} motors, cycle "
           f"T = {duty.period:.6g} s -> {out}")
@@ -91,7 +97,6 @@ def run(args) -> int:
     from ..actuators import segment_from_table
 
     segment = segment_from_table(args.controls)
-    out = output_dir(args.out)
-    size(segment, out, drives=args.drives, catalog=args.catalog, cycle=args.cycle,
+    size(segment, args.out, drives=args.drives, catalog=args.catalog, cycle=args.cycle,
          top=args.top)
     return 0
