@@ -100,3 +100,23 @@ def test_bad_drives_files_other(tmp_path, text, message):
     with pytest.raises(ValueError, match=message) as exc:
         read_drives(path)
     assert "\n" not in str(exc.value)
+
+
+def test_motor_work_balances_load_work_and_losses():
+    """Energy: tau_m w_m = Q qd e + J k^2 qdd qd, so over a motion the motor's work is
+    W+ / eta + eta_b W- + the change of the rotor's kinetic energy J k^2 qd^2 / 2
+    (W+ >= 0 the work done on the load while driving, W- <= 0 while back-driven)."""
+    tr = Transmission("beta_1", "gear", 0.8, 0.6, (30.0, 30.0))
+    t = np.linspace(0, 1.3, 20001)
+    qd = np.cos(5 * t) + 0.3
+    qdd = -5 * np.sin(5 * t)
+    Q = 20 * np.sin(3 * t + 0.4)
+    J, N = 2e-4, 30.0
+    tau, w = tr.motor_torque(Q, qd, qdd, N, J), tr.motor_speed(qd, N)
+    P = Q * qd
+    w_plus = np.trapezoid(np.maximum(P, 0), t)
+    w_minus = np.trapezoid(np.minimum(P, 0), t)
+    kinetic = J * N * N * (qd[-1] ** 2 - qd[0] ** 2) / 2
+    assert w_plus > 0 > w_minus
+    assert np.trapezoid(tau * w, t) == pytest.approx(w_plus / 0.8 + 0.6 * w_minus + kinetic,
+                                                     rel=1e-6)

@@ -116,7 +116,9 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
         if f"qdd_{c}" in cols:
             qdd[:, k] = cols[f"qdd_{c}"]
             given.append(f"qdd_{c}")
-    how = "not-a-knot cubic spline of q (exact derivatives of the spline)"
+    h = float(np.max(np.diff(t)))
+    how = (f"not-a-knot cubic spline of q (its exact derivatives; step h <= {h:.3g} s, "
+           "errors O(h^3) in qd and O(h^2) in qdd)")
     if given:
         how = f"columns {', '.join(given)} of the table; the others: {how}"
     Q = np.column_stack([cols[force_name(c)] for c in coordinates])
