@@ -178,9 +178,15 @@ def _markdown(cycle: DutyCycle, req: Requirements, selections: list[DriveSelecti
               "the RMS torque over the cycle, the peak speed (and, with electrical data, the "
               "voltage) within its ratings; the chosen ratio minimizes the RMS motor torque. "
               "Ranked by mass, then by margin `1 − s`, with `s` the smallest common factor of "
-              "all the motor's ratings that would still fit some allowed ratio. "
+              "all the motor's ratings that would still fit some allowed ratio; 'use at N' "
+              "is requirement / rating at the chosen ratio. "
               "Details: `docs/sizing.md`.", ""]
     return "\n".join(lines)
+
+
+def _use(o: Option) -> str:
+    return ", ".join("–" if math.isnan(o.utilization[k]) else f"{o.utilization[k]:.0%}"
+                     for k in LIMITS)
 
 
 def _drive_section(sel: DriveSelection, plot: str | None, top: int) -> list[str]:
@@ -189,12 +195,13 @@ def _drive_section(sel: DriveSelection, plot: str | None, top: int) -> list[str]
     if feasible:
         lines += [f"{len(feasible)} feasible motor(s); the best {min(top, len(feasible))}:", "",
                   "| rank | motor | mass [kg] | N | feasible N | peak τ [N·m] | RMS τ [N·m] "
-                  "| peak ω [rad/s] | margin |", "|---:|---|---:|---:|---|---:|---:|---:|---:|"]
+                  "| peak ω [rad/s] | use at N: peak, RMS, speed, voltage | margin |",
+                  "|---:|---|---:|---:|---|---:|---:|---:|---|---:|"]
         for rank, o in enumerate(feasible[:top], start=1):
             lines.append(f"| {rank} | {o.motor} | {_fmt(o.mass)} | {_fmt(o.ratio)} | "
                          f"[{_fmt(o.interval[0])}, {_fmt(o.interval[1])}] | "
                          f"{_fmt(o.peak_torque)} | {_fmt(o.rms_torque)} | "
-                         f"{_fmt(o.peak_speed)} | {o.margin:.1%} |")
+                         f"{_fmt(o.peak_speed)} | {_use(o)} | {o.margin:.1%} |")
         lines.append("")
     else:
         lines += ["**No feasible motor.** Closest, with the limits that fail:", ""]
