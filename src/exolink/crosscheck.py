@@ -1,0 +1,298 @@
+"""Cross-check exolink's dynamics against Pinocchio and MuJoCo on exported files.
+
+The exported URDF and MJCF text (`exolink.io.to_urdf`, `exolink.io.to_mjcf`) is
+loaded as it is, the states are carried into the engine through the coordinate map
+(`exolink.io.export_map`), and the engine's inverse dynamics and mass matrix are
+carried back and compared with `exolink.inverse_dynamics` and `exolink.mass_matrix`.
+Nothing of the chain reaches the engine but the file and the map, so a wrong file or
+a wrong map shows as a disagreement.
+
+Engines (each used when installed): Pinocchio on the URDF and on the MJCF, MuJoCo on
+the MJCF and on the URDF (MuJoCo's own importer). MuJoCo runs as a pure rigid-body
+engine: constraints, contacts, springs and dampers are disabled and the file has no
+armature; its inverse dynamics is ``mj_inverse`` with ``qacc`` set, its mass matrix
+``mj_fullM``. The thin-link mass matrix is singular, so it is compared entry by entry
+and never solved with.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import math
+import os
+import tempfile
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics import inverse_dynamics, mass_matrix
+
+__all__ = ["TOLERANCE", "EngineCheck", "available_engines", "check_exports", "cross_check",
+           "engine_dynamics", "exports", "random_states"]
+
+#: Agreement required, relative to each state's largest |Q| (and largest |M_jk|).
+TOLERANCE = 1e-9
+
+#: engine label -> (Python module it needs, export format).
+ENGINES = {
+    "pinocchio/urdf": ("pinocchio", "urdf"),
+    "pinocchio/mjcf": ("pinocchio", "mjcf"),
+    "mujoco/mjcf": ("mujoco", "mjcf"),
+    "mujoco/urdf": ("mujoco", "urdf"),
+}
+
+
+@dataclass(frozen=True)
+class EngineCheck:
+    """One engine's agreement with exolink over a set of states.
+
+    Attributes
+    ----------
+    engine : str
+        E.g. ``"mujoco/mjcf"``.
+    forces : tuple of str
+        The generalized forces, in ``chain.forces`` order.
+    q_error : ndarray, shape (dof,)
+        Per force: the largest ``|Q_engine - Q| / max|Q|`` over the states (the
+        denominator is each state's largest |Q| over all forces), dimensionless.
+    q_absolute : ndarray, shape (dof,)
+        Per force: the largest ``|Q_engine - Q|`` [N*m or N].
+    m_error : float
+        The largest ``|M_engine - M|`` entry over each state's largest ``|M|`` entry.
+    tolerance : float
+    """
+
+    engine: str
+    forces: tuple[str, ...]
+    q_error: np.ndarray
+    q_absolute: np.ndarray
+    m_error: float
+    tolerance: float
+
+    @property
+    def ok(self) -> bool:
+        """True when every error is within the tolerance (NaN fails)."""
+        return bool(np.all(self.q_error <= self.tolerance) and self.m_error <= self.tolerance)
+
+
+def available_engines() -> tuple[dict[str, str], dict[str, str]]:
+    """``({label: format} usable, {label: reason} missing)`` among `ENGINES`."""
+    usable, missing = {}, {}
+    for label, (module, fmt) in ENGINES.items():
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            missing[label] = f"Python module {module!r} is not installed (pip install exolink[validate])"
+        else:
+            usable[label] = fmt
+    return usable, missing
+
+
+def random_states(chain, samples: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Seeded random states ``q, qd, qdd``, each of shape (samples, dof).
+
+    Angles ``alpha, beta`` uniform in [0.2, pi - 0.2] rad, ``gamma`` in [-pi, pi] rad,
+    lengths ``xi`` in [0, 0.3] m; rates standard normal [rad/s, m/s] and accelerations
+    normal with deviation 3 [rad/s^2, m/s^2].
+    """
+    rng = np.random.default_rng(seed)
+    q = np.empty((samples, chain.dof))
+    for k, name in enumerate(chain.coordinates):
+        if name.startswith("xi_"):
+            q[:, k] = rng.uniform(0.0, 0.3, samples)
+        elif name.startswith("gamma_"):
+            q[:, k] = rng.uniform(-math.pi, math.pi, samples)
+        else:
+            q[:, k] = rng.uniform(0.2, math.pi - 0.2, samples)
+    return q, rng.normal(size=q.shape), 3.0 * rng.normal(size=q.shape)
+
+
+def exports(chain, limits: Mapping[str, tuple[float, float]] | None = None
+            ) -> dict[str, tuple[str, dict]]:
+    """``{format: (text, coordinate map)}`` for ``"urdf"`` and ``"mjcf"``."""
+    from .io import export_map, to_mjcf, to_urdf
+
+    return {
+        "urdf": (to_urdf(chain, limits=limits), export_map(chain, "urdf", limits=limits)),
+        "mjcf": (to_mjcf(chain, limits=limits), export_map(chain, "mjcf", limits=limits)),
+    }
+
+
+def _to_engine(cmap: dict, q, qd, qdd) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    entries = cmap["coordinates"]
+    if q.shape[-1] != len(entries):
+        raise ValueError(f"the map has {len(entries)} coordinates, the states {q.shape[-1]}")
+    offset = np.array([e["offset"] for e in entries])
+    sign = np.array([e["sign"] for e in entries])
+    return offset + sign * q, sign * qd, sign * qdd, sign
+
+
+@contextlib.contextmanager
+def _temp_file(text: str, suffix: str):
+    fd, path = tempfile.mkstemp(suffix=suffix)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        yield path
+    finally:
+        os.unlink(path)
+
+
+def _pinocchio(fmt: str, text: str, cmap: dict):
+    import pinocchio as pin
+
+    if fmt == "urdf":
+        model = pin.buildModelFromXML(text)
+        names = list(model.names)[1:]
+        expected = [e["joint"] for e in cmap["coordinates"]]
+        if names != expected:
+            raise ValueError(f"pinocchio/urdf: joints {names} do not match the map's {expected}")
+    else:
+        with _temp_file(text, ".xml") as path:
+            model = pin.buildModelFromMJCF(path)
+    model.gravity.linear = np.asarray(cmap["gravity"], dtype=float)
+    data = model.createData()
+
+    def config(theta: np.ndarray) -> np.ndarray:
+        out = np.empty(model.nq)
+        for jid in range(1, model.njoints):
+            iq, nq = model.idx_qs[jid], model.nqs[jid]
+            iv, nv = model.idx_vs[jid], model.nvs[jid]
+            if nq == nv:
+                out[iq:iq + nq] = theta[iv:iv + nv]
+            elif nv == 1 and nq == 2:  # continuous joint: (cos, sin)
+                out[iq:iq + 2] = math.cos(theta[iv]), math.sin(theta[iv])
+            else:
+                raise ValueError(f"pinocchio: joint {model.names[jid]!r} (nq={nq}, nv={nv}) "
+                                 "is not a 1-dof joint")
+        return out
+
+    if model.nv != len(cmap["coordinates"]):
+        raise ValueError(f"pinocchio/{fmt}: {model.nv} degrees of freedom, the map has "
+                         f"{len(cmap['coordinates'])}")
+
+    def run(qe, qde, qdde):
+        qpin = config(qe)
+        tau = np.array(pin.rnea(model, data, qpin, qde, qdde))
+        m = np.array(pin.crba(model, data, qpin))
+        return tau, np.triu(m) + np.triu(m, 1).T
+
+    return run
+
+
+def _mujoco(fmt: str, text: str, cmap: dict):
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(text)
+    names = [model.joint(j).name for j in range(model.njnt)]
+    expected = [e["joint"] for e in cmap["coordinates"]]
+    if names != expected or model.nv != model.nq or model.nv != len(expected):
+        raise ValueError(f"mujoco/{fmt}: joints {names} do not match the map's {expected}")
+    model.opt.gravity[:] = cmap["gravity"]
+    off = mujoco.mjtDisableBit
+    for flag in ("mjDSBL_CONSTRAINT", "mjDSBL_CONTACT", "mjDSBL_SPRING", "mjDSBL_DAMPER",
+                 "mjDSBL_PASSIVE", "mjDSBL_FRICTIONLOSS", "mjDSBL_LIMIT"):
+        if hasattr(off, flag):
+            model.opt.disableflags |= int(getattr(off, flag))
+    for field in ("dof_armature", "dof_damping", "dof_frictionloss", "jnt_stiffness"):
+        if np.any(getattr(model, field)):
+            raise ValueError(f"mujoco/{fmt}: {field} is not zero: the file is not a pure "
+                             "rigid-body model")
+    data = mujoco.MjData(model)
+
+    def run(qe, qde, qdde):
+        data.qpos[:], data.qvel[:], data.qacc[:] = qe, qde, qdde
+        mujoco.mj_inverse(model, data)
+        m = np.zeros((model.nv, model.nv))
+        try:
+            mujoco.mj_fullM(model, data, m)
+        except TypeError:  # MuJoCo < 3.3: mj_fullM(m, dst, qM)
+            mujoco.mj_fullM(model, m, data.qM)
+        return data.qfrc_inverse.copy(), m
+
+    return run
+
+
+_LOADERS: dict[str, Callable] = {"pinocchio": _pinocchio, "mujoco": _mujoco}
+
+
+def engine_dynamics(engine: str, text: str, cmap: dict, q, qd, qdd
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """An engine's inverse dynamics and mass matrix in exolink's coordinates.
+
+    Parameters
+    ----------
+    engine : str
+        A key of `ENGINES` (``"pinocchio/urdf"``, ``"mujoco/mjcf"``, ...).
+    text : str
+        The exported file (URDF or MJCF as the engine label says).
+    cmap : dict
+        Its coordinate map.
+    q, qd, qdd : ndarray, shape (N, dof)
+        States in exolink coordinates [rad, m; /s; /s^2].
+
+    Returns
+    -------
+    Q : ndarray, shape (N, dof)
+        Generalized forces [N*m, N], ``sign * engine force``.
+    M : ndarray, shape (N, dof, dof)
+        Mass matrix, ``S M_engine S``.
+    """
+    module, fmt = ENGINES[engine]
+    q, qd, qdd = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (q, qd, qdd))
+    qe, qde, qdde, sign = _to_engine(cmap, q, qd, qdd)
+    run = _LOADERS[module](fmt, text, cmap)
+    tau = np.empty_like(q)
+    mass = np.empty(q.shape + (q.shape[-1],))
+    for k in range(q.shape[0]):
+        tau[k], mass[k] = run(qe[k], qde[k], qdde[k])
+    return sign * tau, sign[:, None] * mass * sign[None, :]
+
+
+def compare(chain, engine: str, q_engine: np.ndarray, m_engine: np.ndarray, q, qd, qdd,
+            tolerance: float = TOLERANCE) -> EngineCheck:
+    """Compare an engine's ``Q`` (N, dof) and ``M`` (N, dof, dof) with exolink's."""
+    ref_q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    ref_m = mass_matrix(chain, q=q)
+    scale_q = np.maximum(np.abs(ref_q).max(axis=-1, keepdims=True), np.finfo(float).tiny)
+    scale_m = np.maximum(np.abs(ref_m).max(axis=(-2, -1)), np.finfo(float).tiny)
+    dq = np.abs(q_engine - ref_q)
+    dm = np.abs(m_engine - ref_m).max(axis=(-2, -1))
+    return EngineCheck(
+        engine=engine, forces=chain.forces,
+        q_error=np.where(np.isnan(dq), np.inf, dq / scale_q).max(axis=0),
+        q_absolute=dq.max(axis=0),
+        m_error=float(np.where(np.isnan(dm), np.inf, dm / scale_m).max()),
+        tolerance=tolerance,
+    )
+
+
+def check_exports(chain, files: Mapping[str, tuple[str, dict]], q, qd, qdd, *,
+                  engines: Mapping[str, str] | None = None,
+                  tolerance: float = TOLERANCE) -> list[EngineCheck]:
+    """Check given exports (``{format: (text, map)}``, see `exports`) in the engines.
+
+    ``engines`` is ``{label: format}`` (default: every installed engine).
+    """
+    engines = available_engines()[0] if engines is None else engines
+    out = []
+    for label, fmt in engines.items():
+        text, cmap = files[fmt]
+        qe, me = engine_dynamics(label, text, cmap, q, qd, qdd)
+        out.append(compare(chain, label, qe, me, q, qd, qdd, tolerance))
+    return out
+
+
+def cross_check(chain, *, samples: int = 20, seed: int = 0, tolerance: float = TOLERANCE,
+                limits: Mapping[str, tuple[float, float]] | None = None
+                ) -> tuple[list[EngineCheck], dict[str, str]]:
+    """Export the chain, load it in every installed engine and compare at random states.
+
+    Returns the checks and ``{engine: reason}`` for the engines that are missing.
+    """
+    usable, missing = available_engines()
+    q, qd, qdd = random_states(chain, samples, seed)
+    return check_exports(chain, exports(chain, limits), q, qd, qdd, engines=usable,
+                         tolerance=tolerance), missing

@@ -1,0 +1,132 @@
+"""The coordinate map of an export: from exolink's coordinates to the engine's joints.
+
+For each free coordinate ``q`` (in ``chain.coordinates`` order, which is also the
+order of the engine's degrees of freedom) the map gives the engine joint and
+
+    engine value = offset + sign * q,   engine velocity = sign * qd,
+    engine acceleration = sign * qdd,   Q = sign * (engine generalized force),
+    M = S M_engine S,  S = diag(sign),
+
+in radians or metres (N*m or N). It also lists the locked coordinates with the
+values they are held at, the gravity the engine must use, and every mass and
+inertia raised to the floor engines require (see `exolink.io.export_plan`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+
+from ..model import force_name
+from .export_plan import FLOOR, engine_limits, frame_name, joint_specs, section_inertial
+
+__all__ = ["ENGINE_FORMATS", "export_map", "map_json"]
+
+#: The export formats and the engines the map is meant for.
+ENGINE_FORMATS = ("urdf", "mjcf")
+
+_RULE = ("engine value = offset + sign * q [rad or m]; engine velocity, acceleration = "
+         "sign * qd, sign * qdd; Q = sign * engine generalized force [N*m or N]; "
+         "M = S M_engine S with S = diag(sign)")
+
+
+def _joint_type(fmt: str, spec, limited: bool) -> str:
+    if fmt == "mjcf":
+        return "slide" if spec.prismatic else "hinge"
+    if spec.prismatic:
+        return "prismatic"
+    return "revolute" if limited else "continuous"
+
+
+def export_map(chain, engine: str, *, limits: Mapping[str, tuple[float, float]] | None = None
+               ) -> dict:
+    """The coordinate map of `to_urdf` (``engine="urdf"``) or `to_mjcf` (``"mjcf"``).
+
+    Parameters
+    ----------
+    chain : Chain
+    engine : {"urdf", "mjcf"}
+        The export format.
+    limits : mapping, optional
+        The same limits given to the writer (exolink units [rad, m]).
+
+    Returns
+    -------
+    dict
+        JSON-ready: ``format``, ``rule``, ``gravity`` [m/s^2], ``coordinates`` (one
+        entry per free coordinate: ``coordinate``, ``force``, ``unit``, ``joint``,
+        ``joint_type``, ``axis``, ``offset``, ``sign``, ``engine_dof``, and
+        ``lower``/``upper`` in engine units when limited), ``locked`` (coordinate,
+        held ``value``, ``engine_value``, how it is written), ``floor`` (the value
+        [kg, kg*m^2], why, and what was raised per frame).
+    """
+    if engine not in ENGINE_FORMATS:
+        raise ValueError(f"engine = {engine!r} (must be one of {', '.join(ENGINE_FORMATS)})")
+    specs = joint_specs(chain)
+    ranges = engine_limits(chain, limits, specs)
+    floor = FLOOR[engine]
+    coordinates, locked = [], []
+    for spec in specs:
+        unit = "m" if spec.prismatic else "rad"
+        if spec.held is not None:
+            locked.append({
+                "coordinate": spec.coordinate, "value": spec.held, "unit": unit,
+                "engine_value": spec.engine_value(spec.held),
+                "written_as": ("fixed joint" if engine == "urdf"
+                               else "part of a body placement (no joint)"),
+            })
+            continue
+        entry = {
+            "coordinate": spec.coordinate,
+            "force": force_name(spec.coordinate),
+            "unit": unit,
+            "joint": spec.coordinate,
+            "joint_type": _joint_type(engine, spec, spec.coordinate in ranges),
+            "axis": list(spec.axis),
+            "offset": spec.offset,
+            "sign": spec.sign,
+            "engine_dof": len(coordinates),
+        }
+        if spec.coordinate in ranges:
+            entry["lower"], entry["upper"] = ranges[spec.coordinate]
+        coordinates.append(entry)
+    return {
+        "format": engine,
+        "rule": _RULE,
+        "gravity": [0.0, 0.0, -float(chain.g)],
+        "coordinates": coordinates,
+        "locked": locked,
+        "floor": {
+            "value": floor,
+            "unit": "kg for masses, kg*m^2 for principal moments about the centre of mass",
+            "reason": _FLOOR_REASON[engine],
+            "raised": _raised(chain, engine, specs, floor),
+        },
+    }
+
+
+_FLOOR_REASON = {
+    "mjcf": "MuJoCo refuses moving bodies with mass or inertia below mjMINVAL = 1e-15",
+    "urdf": ("MuJoCo's URDF importer refuses inertia eigenvalues below mjEPS = 1e-14 "
+             "(Pinocchio accepts 0); the frames between the rotations of a hinge are massless"),
+}
+
+
+def _raised(chain, engine: str, specs, floor: float) -> dict[str, list[str]]:
+    if engine == "mjcf":
+        from .mjcf import _bodies
+
+        frames = [(b.name, b.section) for b in _bodies(chain)]
+    else:
+        frames = [(frame_name(s), s.section) for s in specs]
+    out = {}
+    for name, section in frames:
+        raised = section_inertial(chain, section, floor).raised
+        if raised:
+            out[name] = list(raised)
+    return out
+
+
+def map_json(cmap: dict) -> str:
+    """The map as JSON text (floats written exactly)."""
+    return json.dumps(cmap, indent=2) + "\n"

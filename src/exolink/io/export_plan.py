@@ -1,0 +1,230 @@
+"""What an exported model is made of: engine joints, frames and floored inertias.
+
+Both writers (`exolink.io.urdf`, `exolink.io.mjcf`) and the coordinate map
+(`exolink.io.coordmap`) are rendered from this one plan, so that the files and the
+map cannot disagree. The plan follows `exolink.structure`: one engine joint per
+coordinate of the full model (``Chain.all_coordinates``), about the parent frame's
+``x`` (``alpha_i``), ``y`` (``beta_i``) or ``z`` (``gamma_{i-1}``) axis, or along ``z``
+(``xi_i``), with
+
+    engine value = offset + sign * q        (rad or m)
+
+(``alpha``: offset -pi/2, sign +1; ``beta``: offset pi/2, sign -1; ``gamma``: 0, +1;
+``xi``: 0, +1, the constant ``l_i1`` being in the joint's placement). Locked
+coordinates become fixed transforms at their held value.
+
+Engines refuse bodies with zero mass or inertia: every mass and every principal moment
+of inertia (about the centre of mass) below the format's floor is raised to it and the
+map lists each raise. The floors are the smallest values the engines accept:
+``1e-15`` for MJCF (MuJoCo's ``mjMINVAL``; it refuses anything smaller), ``1e-14`` for
+URDF (MuJoCo's URDF importer tests the eigenvalues of a full inertia against
+``mjEPS = 1e-14``; Pinocchio accepts any value >= 0).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "inertial", "joint_specs",
+           "section_inertial"]
+
+#: The smallest mass [kg] and principal moment of inertia [kg*m^2] written, per format.
+FLOOR = {"mjcf": 1e-15, "urdf": 1e-14}
+
+_AXIS = {"rx": (1.0, 0.0, 0.0), "ry": (0.0, 1.0, 0.0), "rz": (0.0, 0.0, 1.0), "pz": (0.0, 0.0, 1.0)}
+
+
+@dataclass(frozen=True)
+class Inertial:
+    """A body's inertia as engines want it (about the centre of mass, principal axes).
+
+    Attributes
+    ----------
+    mass : float
+        [kg], at least the floor.
+    com : ndarray, shape (3,)
+        Centre of mass in the body frame [m].
+    axes : ndarray, shape (3, 3)
+        Principal axes (columns) in the body frame, a proper rotation; the identity
+        when the inertia is diagonal in the body frame.
+    principal : ndarray, shape (3,)
+        Principal moments about the centre of mass [kg*m^2], each at least the floor.
+    raised : tuple of str
+        What was raised to the floor, e.g. ``"mass 0 -> 1e-15 kg"``.
+    """
+
+    mass: float
+    com: np.ndarray
+    axes: np.ndarray
+    principal: np.ndarray
+    raised: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    """One engine joint: a coordinate of the full model.
+
+    Attributes
+    ----------
+    coordinate : str
+        Its exolink name (``alpha_1``, ...), also the engine joint's name.
+    kind : str
+        ``"rx"``, ``"ry"``, ``"rz"`` (revolute) or ``"pz"`` (prismatic).
+    axis : tuple of 3 floats
+        The joint axis in the parent frame.
+    shift : float
+        Constant placement along the parent's ``z`` before the joint [m].
+    offset, sign : float
+        Engine value ``offset + sign * q`` [rad or m].
+    held : float or None
+        The held value of a locked coordinate (exolink units), None when free.
+    link : int
+        The link ``i`` (1-based) the joint belongs to.
+    section : int or None
+        Index of the section body (``Structure`` body) fixed in the child frame.
+    """
+
+    coordinate: str
+    kind: str
+    axis: tuple[float, float, float]
+    shift: float
+    offset: float
+    sign: float
+    held: float | None
+    link: int
+    section: int | None
+
+    @property
+    def prismatic(self) -> bool:
+        return self.kind == "pz"
+
+    def engine_value(self, q: float) -> float:
+        """The engine's joint value [rad or m] for the exolink coordinate ``q``."""
+        return self.offset + self.sign * q
+
+    def held_transform(self) -> tuple[np.ndarray, np.ndarray]:
+        """The fixed transform of a locked joint: rotation (3, 3) and translation (3,) [m]."""
+        value = self.engine_value(self.held)
+        if self.prismatic:
+            return np.eye(3), np.array([0.0, 0.0, self.shift + value])
+        return axis_rotation(self.kind, value), np.array([0.0, 0.0, self.shift])
+
+
+def axis_rotation(kind: str, angle: float) -> np.ndarray:
+    """The elementary rotation matrix about ``x``, ``y`` or ``z`` (``kind`` rx|ry|rz)."""
+    c, s = math.cos(angle), math.sin(angle)
+    if angle == 0.0:
+        c, s = 1.0, 0.0
+    i, j = {"rx": (1, 2), "ry": (2, 0), "rz": (0, 1)}[kind]
+    r = np.eye(3)
+    r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
+    return r
+
+
+def joint_specs(chain) -> list[JointSpec]:
+    """The engine joints of a chain, one per entry of ``chain.all_coordinates``."""
+    st = chain.structure
+    specs = []
+    for j, name in enumerate(chain.all_coordinates):
+        kind, index = name.rsplit("_", 1)
+        held = float(st.held[j]) if math.isfinite(st.held[j]) else None
+        prismatic = st.kinds[j] == "pz"
+        specs.append(JointSpec(
+            coordinate=name, kind=st.kinds[j], axis=_AXIS[st.kinds[j]],
+            shift=float(st.shift[j]),
+            offset=0.0 if prismatic else float(st.offset[j]),
+            sign=1.0 if prismatic else float(st.sign[j]),
+            held=held, link=int(index) + (kind == "gamma"),
+            section=st.body[j],
+        ))
+    return specs
+
+
+def inertial(mass: float, first_moment: np.ndarray, inertia_origin: np.ndarray,
+             floor: float) -> Inertial:
+    """A body (mass [kg], first moment ``m c`` [kg*m], inertia about the frame origin
+    [kg*m^2], as in `exolink.structure`) as engines want it, floored at ``floor``."""
+    raised = []
+    m = float(mass)
+    h = np.asarray(first_moment, dtype=float)
+    com = h / m if m > 0 else np.zeros(3)
+    inertia_c = np.asarray(inertia_origin, dtype=float) - m * (com @ com * np.eye(3) - np.outer(com, com))
+    if m < floor:
+        raised.append(f"mass {m!r} -> {floor!r} kg")
+        m = floor
+    off = inertia_c - np.diag(np.diag(inertia_c))
+    if not off.any():
+        axes, moments = np.eye(3), np.diag(inertia_c).copy()
+    else:
+        moments, axes = np.linalg.eigh(0.5 * (inertia_c + inertia_c.T))
+        if np.linalg.det(axes) < 0:
+            axes[:, 2] = -axes[:, 2]
+    for k in range(3):
+        if moments[k] < floor:
+            axis = "xyz"[k] if not off.any() else f"principal axis {k}"
+            raised.append(f"inertia about {axis} {float(moments[k])!r} -> {floor!r} kg*m^2")
+            moments[k] = floor
+    return Inertial(mass=m, com=com, axes=axes, principal=moments, raised=tuple(raised))
+
+
+def frame_name(spec: JointSpec) -> str:
+    """The name of the frame (URDF link, MJCF body) after a joint.
+
+    ``link_<i>_proximal`` after ``beta_i``, ``link_<i>_distal`` after ``xi_i`` (the frames
+    of the two sections), ``frame_<coordinate>`` after the other joints (massless).
+    """
+    if spec.kind == "ry":
+        return f"link_{spec.link}_proximal"
+    if spec.kind == "pz":
+        return f"link_{spec.link}_distal"
+    return f"frame_{spec.coordinate}"
+
+
+def section_inertial(chain, body: int | None, floor: float) -> Inertial:
+    """The floored inertial of section body ``body`` (None: a massless frame)."""
+    if body is None:
+        return inertial(0.0, np.zeros(3), np.zeros((3, 3)), floor)
+    st = chain.structure
+    return inertial(st.mass[body], st.first_moment[body], st.inertia[body], floor)
+
+
+def engine_limits(chain, limits: Mapping[str, tuple[float, float]] | None,
+                  specs: list[JointSpec]) -> dict[str, tuple[float, float]]:
+    """Joint limits in engine units, ``{coordinate: (lower, upper)}`` [rad or m].
+
+    ``limits`` gives ``(lower, upper)`` for free coordinates in exolink units; with
+    ``sign = -1`` the engine range is reversed. None or empty: no limits.
+    """
+    if not limits:
+        return {}
+    by_name = {s.coordinate: s for s in specs}
+    out = {}
+    for name, bounds in limits.items():
+        if name not in chain.coordinates:
+            raise ValueError(f"limits: {name!r} is not a free coordinate of the chain "
+                             f"({', '.join(chain.coordinates)})")
+        try:
+            lo, hi = (float(b) for b in bounds)
+        except (TypeError, ValueError):
+            raise ValueError(f"limits: {name} = {bounds!r} (must be a pair lower, upper)") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ValueError(f"limits: {name} = {bounds!r} (must be finite with lower < upper)")
+        s = by_name[name]
+        a, b = s.engine_value(lo), s.engine_value(hi)
+        out[name] = (min(a, b), max(a, b))
+    return out
+
+
+def fmt(x: float) -> str:
+    """A float as the shortest text that reads back exactly (``repr``), ``-0`` as ``0``."""
+    x = float(x)
+    return "0" if x == 0 else repr(x)
+
+
+def vec(v) -> str:
+    """A vector as space-separated exact floats."""
+    return " ".join(fmt(x) for x in v)

@@ -1,0 +1,155 @@
+"""Export a chain to MJCF (MuJoCo; Pinocchio's MJCF reader).
+
+MuJoCo composes the joints of one body in order, so a hinge's rotations
+``gamma_{i-1}, alpha_i, beta_i`` are joints of the one body ``link_<i>_proximal``
+(origin ``A_{i-1}``) and need no massless bodies in between; ``xi_i`` is a ``slide``
+joint of ``link_<i>_distal`` (origin ``C_i``, placed ``l_i1`` along the link). Joints
+are named like the coordinates; engine value = offset + sign * q (see
+`exolink.io.coordmap`). A locked coordinate becomes part of a body's placement; a
+non-zero locked rotation after a free joint of the same body (not produced by the
+current hinge kinds, whose locked angles are all 0) gets its own massless body.
+
+The file sets gravity ``(0, 0, -chain.g)``, explicit inertias
+(``inertiafromgeom="false"``), zero damping, armature, friction loss and stiffness,
+and visual capsules that collide with nothing.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+from .export_plan import (
+    FLOOR,
+    Inertial,
+    JointSpec,
+    engine_limits,
+    fmt,
+    frame_name,
+    joint_specs,
+    section_inertial,
+    vec,
+)
+
+__all__ = ["to_mjcf"]
+
+_RADIUS = 0.02  # of the visual capsules [m]
+
+
+def _quat(r: np.ndarray) -> tuple[float, float, float, float]:
+    """The unit quaternion ``(w, x, y, z)`` of a rotation matrix."""
+    if np.array_equal(r, np.eye(3)):
+        return (1.0, 0.0, 0.0, 0.0)
+    w = math.sqrt(max(0.0, 1 + r[0, 0] + r[1, 1] + r[2, 2])) / 2
+    x = math.copysign(math.sqrt(max(0.0, 1 + r[0, 0] - r[1, 1] - r[2, 2])) / 2, r[2, 1] - r[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1 - r[0, 0] + r[1, 1] - r[2, 2])) / 2, r[0, 2] - r[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1 - r[0, 0] - r[1, 1] + r[2, 2])) / 2, r[1, 0] - r[0, 1])
+    return (w, x, y, z)
+
+
+class _Body:
+    def __init__(self, name: str):
+        self.name = name
+        self.rot = np.eye(3)
+        self.pos = np.zeros(3)
+        self.joints: list[JointSpec] = []
+        self.section: int | None = None
+        self.link = 0
+        self.part = ""
+
+    def fold(self, spec: JointSpec) -> None:
+        """Make a locked joint part of the placement (only before any free joint)."""
+        rot, pos = spec.held_transform()
+        self.pos = self.pos + self.rot @ pos
+        self.rot = self.rot @ rot
+
+
+def _bodies(chain) -> list[_Body]:
+    """The MJCF bodies in chain order (each the child of the previous one)."""
+    bodies: list[_Body] = []
+    previous: JointSpec | None = None
+    for spec in joint_specs(chain):
+        current = bodies[-1] if bodies else None
+        trivial = spec.held is not None and spec.shift == 0.0 and spec.engine_value(spec.held) == 0.0
+        if (current is None or previous.section is not None
+                or (current.joints and (spec.shift != 0.0 or (spec.held is not None and not trivial)))):
+            current = _Body(frame_name(spec))
+            bodies.append(current)
+        if spec.held is None:  # no free joint before it in this body unless shift == 0
+            current.pos = current.pos + current.rot @ np.array([0.0, 0.0, spec.shift])
+            current.joints.append(spec)
+        else:
+            current.fold(spec)
+        current.name = frame_name(spec) if spec.section is not None else current.name
+        current.section = spec.section
+        current.link = spec.link
+        current.part = {"ry": "proximal", "pz": "distal"}.get(spec.kind, "")
+        previous = spec
+    return bodies
+
+
+def _inertial(body: Inertial) -> str:
+    quat = _quat(body.axes)
+    q = "" if quat == (1.0, 0.0, 0.0, 0.0) else f' quat="{vec(quat)}"'
+    return (f'<inertial pos="{vec(body.com)}"{q} mass="{fmt(body.mass)}" '
+            f'diaginertia="{vec(body.principal)}"/>')
+
+
+def to_mjcf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
+            name: str = "exolink") -> str:
+    """The chain as an MJCF document.
+
+    Parameters
+    ----------
+    chain : Chain
+    limits : mapping of str to (float, float), optional
+        Position limits ``{coordinate: (lower, upper)}`` of free coordinates in exolink
+        units [rad, m], written as joint ``range`` in engine units. None: none written.
+    name : str, optional
+        The model's name.
+
+    Returns
+    -------
+    str
+        The MJCF text. Masses and principal inertias below 1e-15 (MuJoCo's
+        ``mjMINVAL``) are raised to 1e-15 (`exolink.io.export_plan.FLOOR`).
+    """
+    floor = FLOOR["mjcf"]
+    ranges = engine_limits(chain, limits, joint_specs(chain))
+    st = chain.structure
+    lines = [
+        f"<mujoco model={quoteattr(name)}>",
+        "  <!-- exported by exolink: joints named like the coordinates, "
+        "engine value = offset + sign*q (see the coordinate map) -->",
+        '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
+        f'  <option gravity="0 0 {fmt(-chain.g)}"/>',
+        "  <default>",
+        '    <joint damping="0" armature="0" frictionloss="0" stiffness="0"/>',
+        f'    <geom type="capsule" size="{fmt(_RADIUS)}" contype="0" conaffinity="0"/>',
+        "  </default>",
+        "  <worldbody>",
+    ]
+    bodies = _bodies(chain)
+    for depth, body in enumerate(bodies):
+        pad = "  " * (depth + 2)
+        quat = _quat(body.rot)
+        q = "" if quat == (1.0, 0.0, 0.0, 0.0) else f' quat="{vec(quat)}"'
+        lines.append(f'{pad}<body name="{body.name}" pos="{vec(body.pos)}"{q}>')
+        for spec in body.joints:
+            kind = "slide" if spec.prismatic else "hinge"
+            rng = ""
+            if spec.coordinate in ranges:
+                rng = f' range="{vec(ranges[spec.coordinate])}"'
+            lines.append(f'{pad}  <joint name="{spec.coordinate}" type="{kind}" '
+                         f'axis="{vec(spec.axis)}"{rng}/>')
+        lines.append(f"{pad}  {_inertial(section_inertial(chain, body.section, floor))}")
+        if body.section is not None:
+            length = float(st.section_lengths[body.link - 1, 0 if body.part == "proximal" else 1])
+            lines.append(f'{pad}  <geom name="{body.name}" fromto="0 0 0 0 0 {fmt(length)}"/>')
+    for depth in reversed(range(len(bodies))):
+        lines.append("  " * (depth + 2) + "</body>")
+    lines += ["  </worldbody>", "</mujoco>"]
+    return "\n".join(lines) + "\n"
