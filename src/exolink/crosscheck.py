@@ -22,6 +22,7 @@ import importlib
 import math
 import os
 import tempfile
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
@@ -204,7 +205,18 @@ def _mujoco(fmt: str, text: str, cmap: dict):
 
     def run(qe, qde, qdde):
         data.qpos[:], data.qvel[:], data.qacc[:] = qe, qde, qdde
-        mujoco.mj_inverse(model, data)
+        previous = mujoco.get_mju_user_warning()
+        # mj_inverse factorizes M too; with thin links (J = 0) M is singular and MuJoCo
+        # warns. Its RNE result does not use the factor: that warning is dropped.
+        messages: list[str] = []
+        mujoco.set_mju_user_warning(messages.append)
+        try:
+            mujoco.mj_inverse(model, data)
+        finally:
+            mujoco.set_mju_user_warning(previous)
+        for message in messages:
+            if "too close to singular" not in message:
+                warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=2)
         m = np.zeros((model.nv, model.nv))
         try:
             mujoco.mj_fullM(model, data, m)
