@@ -11,8 +11,8 @@ import copy
 
 import numpy as np
 import pytest
-from _export_chains import random_chain
 
+from _export_chains import random_chain
 from exolink.article import article_chain
 from exolink.crosscheck import (
     ENGINES,
@@ -35,7 +35,8 @@ def _need(engine: str) -> None:
 def _agree(chain, engine: str, seed: int = 0) -> None:
     _need(engine)
     q, qd, qdd = random_states(chain, SAMPLES, seed)
-    (check,) = check_exports(chain, exports(chain), q, qd, qdd, engines={engine: ENGINES[engine][1]})
+    engines = {engine: ENGINES[engine][1]}
+    (check,) = check_exports(chain, exports(chain), q, qd, qdd, engines=engines)
     assert check.ok, (engine, check.q_error, check.m_error)
     assert np.all(check.q_error < TOL) and check.m_error < TOL
 

@@ -85,7 +85,8 @@ def available_engines() -> tuple[dict[str, str], dict[str, str]]:
         try:
             importlib.import_module(module)
         except ImportError:
-            missing[label] = f"Python module {module!r} is not installed (pip install exolink[validate])"
+            missing[label] = (f"Python module {module!r} is not installed "
+                              "(pip install exolink[validate])")
         else:
             usable[label] = fmt
     return usable, missing
@@ -183,10 +184,26 @@ def _pinocchio(fmt: str, text: str, cmap: dict):
     return run
 
 
+@contextlib.contextmanager
+def _mujoco_warnings(mujoco, expected: str):
+    """Drop MuJoCo's warnings that contain ``expected``; re-issue the others."""
+    previous = mujoco.get_mju_user_warning()
+    messages: list[str] = []
+    mujoco.set_mju_user_warning(messages.append)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+    for message in messages:
+        if expected not in message:
+            warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=3)
+
+
 def _mujoco(fmt: str, text: str, cmap: dict):
     import mujoco
 
-    model = mujoco.MjModel.from_xml_string(text)
+    with _mujoco_warnings(mujoco, "equal lower and upper limits"):  # URDF: none stated
+        model = mujoco.MjModel.from_xml_string(text)
     names = [model.joint(j).name for j in range(model.njnt)]
     expected = [e["joint"] for e in cmap["coordinates"]]
     if names != expected or model.nv != model.nq or model.nv != len(expected):
@@ -205,18 +222,10 @@ def _mujoco(fmt: str, text: str, cmap: dict):
 
     def run(qe, qde, qdde):
         data.qpos[:], data.qvel[:], data.qacc[:] = qe, qde, qdde
-        previous = mujoco.get_mju_user_warning()
         # mj_inverse factorizes M too; with thin links (J = 0) M is singular and MuJoCo
         # warns. Its RNE result does not use the factor: that warning is dropped.
-        messages: list[str] = []
-        mujoco.set_mju_user_warning(messages.append)
-        try:
+        with _mujoco_warnings(mujoco, "too close to singular"):
             mujoco.mj_inverse(model, data)
-        finally:
-            mujoco.set_mju_user_warning(previous)
-        for message in messages:
-            if "too close to singular" not in message:
-                warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=2)
         m = np.zeros((model.nv, model.nv))
         try:
             mujoco.mj_fullM(model, data, m)
@@ -299,12 +308,20 @@ def check_exports(chain, files: Mapping[str, tuple[str, dict]], q, qd, qdd, *,
 
 def cross_check(chain, *, samples: int = 20, seed: int = 0, tolerance: float = TOLERANCE,
                 limits: Mapping[str, tuple[float, float]] | None = None
-                ) -> tuple[list[EngineCheck], dict[str, str]]:
+                ) -> tuple[list[EngineCheck], dict[str, str], dict[str, str]]:
     """Export the chain, load it in every installed engine and compare at random states.
 
-    Returns the checks and ``{engine: reason}`` for the engines that are missing.
+    Returns the checks, ``{engine: reason}`` for the engines that are missing, and
+    ``{engine: message}`` for those that refused the exported file (a failure).
     """
     usable, missing = available_engines()
     q, qd, qdd = random_states(chain, samples, seed)
-    return check_exports(chain, exports(chain, limits), q, qd, qdd, engines=usable,
-                         tolerance=tolerance), missing
+    files = exports(chain, limits)
+    checks, refused = [], {}
+    for label, fmt in usable.items():
+        try:
+            checks += check_exports(chain, files, q, qd, qdd, engines={label: fmt},
+                                    tolerance=tolerance)
+        except ValueError as exc:  # the engine refused the file
+            refused[label] = " ".join(str(exc).split())
+    return checks, missing, refused

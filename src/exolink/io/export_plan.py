@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "inertial", "joint_specs",
-           "section_inertial"]
+__all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "inertial",
+           "joint_specs", "section_inertial"]
 
 #: The smallest mass [kg] and principal moment of inertia [kg*m^2] written, per format.
 FLOOR = {"mjcf": 1e-15, "urdf": 1e-14}
@@ -152,7 +152,8 @@ def inertial(mass: float, first_moment: np.ndarray, inertia_origin: np.ndarray,
     m = float(mass)
     h = np.asarray(first_moment, dtype=float)
     com = h / m if m > 0 else np.zeros(3)
-    inertia_c = np.asarray(inertia_origin, dtype=float) - m * (com @ com * np.eye(3) - np.outer(com, com))
+    shift = m * (com @ com * np.eye(3) - np.outer(com, com))  # parallel axes
+    inertia_c = np.asarray(inertia_origin, dtype=float) - shift
     if m < floor:
         raised.append(f"mass {m!r} -> {floor!r} kg")
         m = floor

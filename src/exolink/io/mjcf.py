@@ -73,9 +73,10 @@ def _bodies(chain) -> list[_Body]:
     previous: JointSpec | None = None
     for spec in joint_specs(chain):
         current = bodies[-1] if bodies else None
-        trivial = spec.held is not None and spec.shift == 0.0 and spec.engine_value(spec.held) == 0.0
+        locked = spec.held is not None
+        trivial = locked and spec.shift == 0.0 and spec.engine_value(spec.held) == 0.0
         if (current is None or previous.section is not None
-                or (current.joints and (spec.shift != 0.0 or (spec.held is not None and not trivial)))):
+                or (current.joints and (spec.shift != 0.0 or (locked and not trivial)))):
             current = _Body(frame_name(spec))
             bodies.append(current)
         if spec.held is None:  # no free joint before it in this body unless shift == 0

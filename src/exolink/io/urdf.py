@@ -76,8 +76,9 @@ def to_urdf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
         Position limits ``{coordinate: (lower, upper)}`` of free coordinates in exolink
         units [rad, m]; written as ``revolute``/``prismatic`` ``<limit>`` ranges in
         engine units. None: no limits are written (angles become ``continuous``; a
-        ``prismatic`` joint, for which URDF requires ``<limit>``, gets one with no range
-        and ``effort="0" velocity="0"``, meaning "not stated").
+        ``prismatic`` joint, for which URDF requires ``<limit>`` with bounds, gets
+        ``lower = upper = 0`` and ``effort = velocity = 0``, meaning "not stated":
+        MuJoCo's importer ignores equal bounds, dynamics engines ignore them all).
     name : str, optional
         The robot's name.
 
@@ -119,9 +120,10 @@ def to_urdf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
             lines.append(f'    <axis xyz="{vec(spec.axis)}"/>')
         if spec.coordinate in ranges:
             lo, hi = ranges[spec.coordinate]
-            lines.append(f'    <limit lower="{fmt(lo)}" upper="{fmt(hi)}" effort="0" velocity="0"/>')
-        elif kind == "prismatic":
-            lines.append('    <limit effort="0" velocity="0"/>')
+            lines.append(f'    <limit lower="{fmt(lo)}" upper="{fmt(hi)}" '
+                         'effort="0" velocity="0"/>')
+        elif kind == "prismatic":  # URDF requires <limit>; equal bounds: none stated
+            lines.append('    <limit lower="0" upper="0" effort="0" velocity="0"/>')
         lines.append("  </joint>")
         lines.append(f'  <link name="{child}">')
         lines += _inertial(section_inertial(chain, spec.section, floor))

@@ -1,0 +1,45 @@
+"""``exolink export``: the chain as URDF or MJCF, with its coordinate map beside it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .common import UsageError
+from .model_source import add_model_arguments, load_chain
+
+HELP = "export the chain to URDF or MJCF, with a coordinate map (JSON) beside the file"
+
+
+def register(sub) -> None:
+    p = sub.add_parser("export", help=HELP, description=HELP)
+    p.add_argument("--format", required=True, choices=("urdf", "mjcf"), help="the file format")
+    add_model_arguments(p)
+    p.add_argument("--out", required=True, metavar="FILE",
+                   help="the file to write; the map goes to FILE.map.json")
+    p.set_defaults(func=run)
+
+
+def map_path(out: Path) -> Path:
+    """Where the coordinate map of ``out`` is written: ``<out>.map.json``."""
+    return out.with_name(out.name + ".map.json")
+
+
+def run(args) -> int:
+    from ..io import atomic_write_text, export_map, to_mjcf, to_urdf
+    from ..io.coordmap import map_json
+
+    chain = load_chain(args)
+    out = Path(args.out)
+    if out.is_dir():
+        raise UsageError(f"--out {args.out!r} is a folder, not a file")
+    if not out.parent.is_dir():
+        raise UsageError(f"--out {args.out!r}: the folder {str(out.parent)!r} does not exist")
+    text = to_urdf(chain) if args.format == "urdf" else to_mjcf(chain)
+    cmap = export_map(chain, args.format)
+    atomic_write_text(out, text)
+    atomic_write_text(map_path(out), map_json(cmap))
+    raised = sum(len(v) for v in cmap["floor"]["raised"].values())
+    print(f"exolink export: {args.format} -> {out} (map: {map_path(out)}); "
+          f"{chain.dof} coordinates, {len(cmap['locked'])} locked, "
+          f"{raised} masses/inertias raised to the floor {cmap['floor']['value']!r}")
+    return 0
