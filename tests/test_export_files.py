@@ -10,8 +10,8 @@ import re
 
 import numpy as np
 import pytest
-from _export_chains import random_chain
 
+from _export_chains import random_chain
 from exolink import points
 from exolink.article import article_chain
 from exolink.crosscheck import random_states
@@ -86,7 +86,8 @@ def test_map_matches_the_conventions():
         assert [e["engine_dof"] for e in entries] == list(range(chain.dof))
         for e in entries:
             kind = e["coordinate"].rsplit("_", 1)[0]
-            expected = {"alpha": (-math.pi / 2, 1.0, [1, 0, 0]), "beta": (math.pi / 2, -1.0, [0, 1, 0]),
+            expected = {"alpha": (-math.pi / 2, 1.0, [1, 0, 0]),
+                        "beta": (math.pi / 2, -1.0, [0, 1, 0]),
                         "gamma": (0.0, 1.0, [0, 0, 1]), "xi": (0.0, 1.0, [0, 0, 1])}[kind]
             assert (e["offset"], e["sign"], e["axis"]) == expected
         assert {d["coordinate"]: d["value"] for d in cmap["locked"]} == chain.locked
@@ -99,7 +100,8 @@ def test_no_limits_written_without_limits():
     urdf, mjcf = to_urdf(chain), to_mjcf(chain)
     assert "range=" not in mjcf and 'type="revolute"' not in urdf
     # URDF requires <limit> with bounds on a prismatic joint: equal bounds state none
-    assert re.findall(r"<limit ([^/]*)/>", urdf) == ['lower="0" upper="0" effort="0" velocity="0"'] * 2
+    none = 'lower="0" upper="0" effort="0" velocity="0"'
+    assert re.findall(r"<limit ([^/]*)/>", urdf) == [none] * 2
 
 
 def test_limits_carry_over_in_engine_units():
