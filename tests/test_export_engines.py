@@ -136,3 +136,16 @@ def test_floor_effect_is_negligible():
     assert np.max(np.abs(q1 - q0) / scale) < 1e-12
     assert np.max(np.abs(m1 - m0)) < 1e-12
     assert np.max(np.abs(m1 - m0)) > 0  # the floor is really there
+
+
+@pytest.mark.parametrize("engine", list(ENGINES))
+@pytest.mark.parametrize("held", [{"gamma_1": 0.4}, {"alpha_2": 1.1}, {"beta_3": 2.0, "xi_2": 0.05},
+                                  {"gamma_2": -0.3, "alpha_3": 0.9}],
+                         ids=["gamma", "alpha", "beta-xi", "gamma-alpha"])
+def test_coordinates_locked_at_nonzero_angles(engine, held):
+    """A hinge locked at a non-zero angle (no current hinge kind makes one; the writers
+    handle it: folded into a placement, or a massless body of its own in MJCF)."""
+    chain = random_chain(11, 3, attachments=(2,))
+    chain.__dict__["locked"] = held  # before chain.structure is compiled from it
+    assert chain.dof == 11 - len(held)
+    _agree(chain, engine)
