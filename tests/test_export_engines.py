@@ -12,7 +12,6 @@ import copy
 import numpy as np
 import pytest
 
-from _export_chains import random_chain
 from exolink.article import article_chain
 from exolink.crosscheck import (
     ENGINES,
@@ -22,6 +21,8 @@ from exolink.crosscheck import (
     exports,
     random_states,
 )
+
+from ._export_chains import random_chain
 
 TOL = 1e-9
 SAMPLES = 6

@@ -11,12 +11,13 @@ import re
 import numpy as np
 import pytest
 
-from _export_chains import random_chain
 from exolink import points
 from exolink.article import article_chain
-from exolink.crosscheck import random_states
+from exolink.crosscheck import mujoco_model, random_states
 from exolink.io import export_map, to_mjcf, to_urdf
 from exolink.io.coordmap import map_json
+
+from ._export_chains import random_chain
 
 
 def _yourdfpy():
@@ -106,7 +107,7 @@ def test_no_limits_written_without_limits():
 
 def test_limits_carry_over_in_engine_units():
     yourdfpy = _yourdfpy()
-    mujoco = _mujoco()
+    _mujoco()
     chain = article_chain()
     limits = {"beta_1": (1.0, 2.0), "alpha_2": (1.2, 1.9), "xi_1": (0.0, 0.1)}
     robot = yourdfpy.URDF.load(io.StringIO(to_urdf(chain, limits=limits)))
@@ -117,7 +118,7 @@ def test_limits_carry_over_in_engine_units():
             robot.joint_map["alpha_2"].limit.upper) == (1.2 - math.pi / 2, 1.9 - math.pi / 2)
     assert (robot.joint_map["xi_1"].limit.lower, robot.joint_map["xi_1"].limit.upper) == (0.0, 0.1)
     assert robot.joint_map["alpha_1"].type == "continuous"
-    model = mujoco.MjModel.from_xml_string(to_mjcf(chain, limits=limits))
+    model = mujoco_model(to_mjcf(chain, limits=limits))
     rng = {model.joint(j).name: tuple(model.jnt_range[j]) for j in range(model.njnt)
            if model.jnt_limited[j]}
     assert rng == {"beta_1": (math.pi / 2 - 2.0, math.pi / 2 - 1.0),
@@ -136,21 +137,21 @@ def test_bad_limits_are_refused_naming_the_coordinate(limits, field):
 
 
 def test_mjcf_floor_is_the_smallest_value_mujoco_accepts():
-    mujoco = _mujoco()
+    _mujoco()
     chain = random_chain(6, 2, hinges=["sagittal", "universal"])  # thin: J = 0 everywhere
     text = to_mjcf(chain)
     cmap = export_map(chain, "mjcf")
     assert cmap["floor"]["value"] == 1e-15
     assert set(cmap["floor"]["raised"]) == {"link_1_proximal", "link_1_distal",
                                             "link_2_proximal", "link_2_distal"}
-    mujoco.MjModel.from_xml_string(text)
+    mujoco_model(text)
     below = text.replace("1e-15", "9e-16")
     with pytest.raises(ValueError, match="mjMINVAL"):
-        mujoco.MjModel.from_xml_string(below)
+        mujoco_model(below)
 
 
 def test_urdf_floor_is_the_smallest_value_mujocos_importer_accepts():
-    mujoco = _mujoco()
+    _mujoco()
     chain = random_chain(6, 2)
     text = to_urdf(chain)
     cmap = export_map(chain, "urdf")
@@ -158,16 +159,16 @@ def test_urdf_floor_is_the_smallest_value_mujocos_importer_accepts():
     # the massless frames between the rotations of a hinge get the floor mass
     assert cmap["floor"]["raised"]["frame_gamma_1"][0] == "mass 0.0 -> 1e-14 kg"
     assert re.search(r'<link name="frame_alpha_2">\s*<inertial>', text)
-    mujoco.MjModel.from_xml_string(text)
+    mujoco_model(text)
     with pytest.raises(ValueError, match="eigenvalues"):
-        mujoco.MjModel.from_xml_string(text.replace('"1e-14"', '"9e-15"'))
+        mujoco_model(text.replace('"1e-14"', '"9e-15"'))
 
 
 def test_attachment_inertia_is_written_in_principal_axes():
     """A full attachment tensor: MJCF gets a quat, URDF an rpy, both reproduce it."""
     mujoco = _mujoco()
     chain = random_chain(8, 1, attachments=(1,))
-    model = mujoco.MjModel.from_xml_string(to_mjcf(chain))
+    model = mujoco_model(to_mjcf(chain))
     st = chain.structure
     for b, name in ((0, "link_1_proximal"), (1, "link_1_distal")):
         body = model.body(name)

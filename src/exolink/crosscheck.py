@@ -31,7 +31,7 @@ import numpy as np
 from .dynamics import inverse_dynamics, mass_matrix
 
 __all__ = ["TOLERANCE", "EngineCheck", "available_engines", "check_exports", "cross_check",
-           "engine_dynamics", "exports", "random_states"]
+           "engine_dynamics", "exports", "mujoco_model", "random_states"]
 
 #: Agreement required, relative to each state's largest |Q| (and largest |M_jk|).
 TOLERANCE = 1e-9
@@ -199,11 +199,23 @@ def _mujoco_warnings(mujoco, expected: str):
             warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=3)
 
 
+def mujoco_model(text: str):
+    """``mujoco.MjModel.from_xml_string(text)`` for an exported MJCF or URDF.
+
+    MuJoCo's warning about the equal bounds that state "no limits" on a URDF prismatic
+    joint (see `exolink.io.to_urdf`) is dropped (MuJoCo would write it to
+    ``MUJOCO_LOG.TXT`` in the working folder); other warnings are re-issued.
+    """
+    import mujoco
+
+    with _mujoco_warnings(mujoco, "equal lower and upper limits"):
+        return mujoco.MjModel.from_xml_string(text)
+
+
 def _mujoco(fmt: str, text: str, cmap: dict):
     import mujoco
 
-    with _mujoco_warnings(mujoco, "equal lower and upper limits"):  # URDF: none stated
-        model = mujoco.MjModel.from_xml_string(text)
+    model = mujoco_model(text)
     names = [model.joint(j).name for j in range(model.njnt)]
     expected = [e["joint"] for e in cmap["coordinates"]]
     if names != expected or model.nv != model.nq or model.nv != len(expected):
