@@ -181,3 +181,20 @@ def test_attachment_inertia_is_written_in_principal_axes():
         np.testing.assert_allclose(body.mass[0], st.mass[b], rtol=1e-15)
         np.testing.assert_allclose(body.mass[0] * c, st.first_moment[b], atol=1e-15)
         np.testing.assert_allclose(inertia_o, st.inertia[b], atol=1e-14)
+
+
+def test_mjcf_quaternions_reproduce_the_rotation():
+    """Including half turns (w = 0), where a sign taken from r_ij - r_ji is undefined."""
+    mujoco = _mujoco()
+    from exolink.io.mjcf import _quat
+
+    rng = np.random.default_rng(4)
+    rotations = [np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0]),
+                 np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])]
+    for _ in range(200):
+        a, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        rotations.append(a * np.sign(np.linalg.det(a)))
+    for r in rotations:
+        back = np.zeros(9)
+        mujoco.mju_quat2Mat(back, np.array(_quat(r)))
+        np.testing.assert_allclose(back.reshape(3, 3), r, atol=1e-15)

@@ -40,14 +40,22 @@ _RADIUS = 0.02  # of the visual capsules [m]
 
 
 def _quat(r: np.ndarray) -> tuple[float, float, float, float]:
-    """The unit quaternion ``(w, x, y, z)`` of a rotation matrix."""
+    """The unit quaternion ``(w, x, y, z)`` of a rotation matrix (Shepperd's method)."""
     if np.array_equal(r, np.eye(3)):
         return (1.0, 0.0, 0.0, 0.0)
-    w = math.sqrt(max(0.0, 1 + r[0, 0] + r[1, 1] + r[2, 2])) / 2
-    x = math.copysign(math.sqrt(max(0.0, 1 + r[0, 0] - r[1, 1] - r[2, 2])) / 2, r[2, 1] - r[1, 2])
-    y = math.copysign(math.sqrt(max(0.0, 1 - r[0, 0] + r[1, 1] - r[2, 2])) / 2, r[0, 2] - r[2, 0])
-    z = math.copysign(math.sqrt(max(0.0, 1 - r[0, 0] - r[1, 1] + r[2, 2])) / 2, r[1, 0] - r[0, 1])
-    return (w, x, y, z)
+    trace = r[0, 0] + r[1, 1] + r[2, 2]
+    k = int(np.argmax([trace, r[0, 0], r[1, 1], r[2, 2]]))
+    if k == 0:
+        s = 2 * math.sqrt(1 + trace)
+        q = (s / 4, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s)
+    else:
+        i = k - 1
+        j, m = (i + 1) % 3, (i + 2) % 3
+        s = 2 * math.sqrt(1 + r[i, i] - r[j, j] - r[m, m])
+        v = [0.0, 0.0, 0.0]
+        v[i], v[j], v[m] = s / 4, (r[j, i] + r[i, j]) / s, (r[m, i] + r[i, m]) / s
+        q = ((r[m, j] - r[j, m]) / s, *v)
+    return tuple(float(x) for x in q)
 
 
 class _Body:
