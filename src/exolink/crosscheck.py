@@ -334,6 +334,6 @@ def cross_check(chain, *, samples: int = 20, seed: int = 0, tolerance: float = T
         try:
             checks += check_exports(chain, files, q, qd, qdd, engines={label: fmt},
                                     tolerance=tolerance)
-        except ValueError as exc:  # the engine refused the file
+        except (ValueError, RuntimeError) as exc:  # the engine refused the file
             refused[label] = " ".join(str(exc).split())
     return checks, missing, refused
