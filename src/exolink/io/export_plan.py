@@ -117,8 +117,6 @@ class JointSpec:
 def axis_rotation(kind: str, angle: float) -> np.ndarray:
     """The elementary rotation matrix about ``x``, ``y`` or ``z`` (``kind`` rx|ry|rz)."""
     c, s = math.cos(angle), math.sin(angle)
-    if angle == 0.0:
-        c, s = 1.0, 0.0
     i, j = {"rx": (1, 2), "ry": (2, 0), "rz": (0, 1)}[kind]
     r = np.eye(3)
     r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
