@@ -12,9 +12,10 @@ def random_section(rng: np.random.Generator, *, axial: bool, midpoint: bool = Fa
     length = rng.uniform(0.05, 0.4)
     mass = rng.uniform(0.3, 5.0)
     com = length / 2 if midpoint else rng.uniform(0.1, 0.9) * length
-    inertia = mass * com**2 + rng.uniform(0.001, 0.05)
+    transverse = rng.uniform(0.001, 0.05)  # about the centre of mass
+    inertia = mass * com**2 + transverse
     return Section(length=length, mass=mass, inertia=inertia,
-                   axial_inertia=rng.uniform(0.001, 0.02) if axial else 0.0,
+                   axial_inertia=rng.uniform(0.05, 1.9) * transverse if axial else 0.0,
                    com=None if midpoint else com)
 
 

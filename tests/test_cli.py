@@ -38,7 +38,7 @@ def test_paper_default_samples(tmp_path):
 def test_axial_inertia_changes_torques_not_lengthwise_forces(tmp_path):
     """Spin inertia enters the moment balances only; F_i = sum of m*a above the drive."""
     main(["paper", "--out", str(tmp_path / "a"), "--samples", "5"])
-    main(["paper", "--out", str(tmp_path / "b"), "--samples", "5", "--axial-inertia", "0.01"])
+    main(["paper", "--out", str(tmp_path / "b"), "--samples", "5", "--axial-inertia", "0.002"])
     a = np.loadtxt(tmp_path / "a" / "controls.csv", delimiter=",", skiprows=1)
     b = np.loadtxt(tmp_path / "b" / "controls.csv", delimiter=",", skiprows=1)
     assert np.abs(a[:, 8:] - b[:, 8:]).max() > 1e-3

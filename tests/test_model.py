@@ -45,6 +45,7 @@ def test_default_com_is_midpoint():
     (dict(length=0.1, mass=1.0, inertia=0.01, com=0.2), "com", "0.2"),
     (dict(length=0.1, mass=1.0, inertia=0.01, axial_inertia=-1e-3), "axial_inertia", "-0.001"),
     (dict(length=math.inf, mass=1.0, inertia=0.01), "length", "inf"),
+    (dict(length=0.1, mass=1.0, inertia=0.003, axial_inertia=0.0011), "axial_inertia", "0.0011"),
 ])
 def test_section_errors_name_field_and_value(kwargs, field, value):
     with pytest.raises(ValueError) as err:

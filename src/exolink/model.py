@@ -74,6 +74,11 @@ def section_problems(
             f"inertia = {inertia!r} kg*m^2 (must be >= mass*com^2 = {mass * c * c!r}: "
             "the moment about the centre of mass would be negative)"
         )
+    elif axial_inertia > 2 * (inertia - mass * c * c) * (1 + 1e-12) + 1e-300:
+        problems.append(
+            f"axial_inertia = {axial_inertia!r} kg*m^2 (must be <= 2*(inertia - mass*com^2) = "
+            f"{2 * (inertia - mass * c * c)!r}: principal moments obey A + B >= C)"
+        )
     return problems
 
 
@@ -92,7 +97,9 @@ class Section:
         perpendicular to the link [kg*m^2] (as the article gives it); it must be at
         least ``mass * com**2``.
     axial_inertia : float, optional
-        Moment of inertia about the link axis [kg*m^2]; 0 is a thin rod.
+        Moment of inertia about the link axis [kg*m^2]; 0 is a thin rod. At most
+        ``2 * (inertia - mass * com**2)``, twice the transverse moment about the centre
+        of mass (principal moments of a body obey A + B >= C).
     com : float or None, optional
         Distance of the centre of mass from the section's proximal end [m];
         None means ``length / 2``.
