@@ -14,15 +14,18 @@ def test_walking_law_values_match_model_md():
     t = np.array([0.0, 0.1, 0.2734, T_K])
     T = 2 * T_K
     s = (1 - np.cos(2 * math.pi * t / T)) * math.pi / 2
-    expected = np.stack([
-        math.pi / 2 + 0.25 * 0.1 * np.sin(math.pi / 2 - s),
-        math.pi / 2 + 0.25 * np.sin(math.pi / 2 - s),
-        0.085 * (1 + 0.25 * np.sin(2 * math.pi * t / T)),
-        0.279 * np.cos(2 * math.pi * t / T),
-        math.pi / 2 + 0.25 * 0.1 * np.cos(0.687 - s),
-        math.pi / 2 + 0.25 * np.cos(0.687 - s),
-        0.077 * (1 + 0.25 * np.sin(2 * math.pi * t / T)),
-    ], -1)
+    expected = np.stack(
+        [
+            math.pi / 2 + 0.25 * 0.1 * np.sin(math.pi / 2 - s),
+            math.pi / 2 + 0.25 * np.sin(math.pi / 2 - s),
+            0.085 * (1 + 0.25 * np.sin(2 * math.pi * t / T)),
+            0.279 * np.cos(2 * math.pi * t / T),
+            math.pi / 2 + 0.25 * 0.1 * np.cos(0.687 - s),
+            math.pi / 2 + 0.25 * np.cos(0.687 - s),
+            0.077 * (1 + 0.25 * np.sin(2 * math.pi * t / T)),
+        ],
+        -1,
+    )
     q, _, _ = walking_law().evaluate(t)
     np.testing.assert_allclose(q, expected, rtol=0, atol=1e-15)
 
@@ -56,8 +59,10 @@ def test_synthesis_and_table_round_trip(tmp_path):
     path = tmp_path / "controls.csv"
     controls.to_csv(path)
     header = path.read_text().splitlines()[0]
-    assert header == ("t,alpha_1,beta_1,xi_1,gamma_1,alpha_2,beta_2,xi_2,"
-                      "M_alpha_1,M_beta_1,F_1,M_gamma_1,M_alpha_2,M_beta_2,F_2")
+    assert header == (
+        "t,alpha_1,beta_1,xi_1,gamma_1,alpha_2,beta_2,xi_2,"
+        "M_alpha_1,M_beta_1,F_1,M_gamma_1,M_alpha_2,M_beta_2,F_2"
+    )
     t, cols = Controls.read_csv(path)
     np.testing.assert_array_equal(t, controls.t)  # repr-exact: bit-for-bit
     np.testing.assert_array_equal(cols["F_2"], controls.Q[:, 6])

@@ -22,7 +22,15 @@ def test_paper_writes_every_output(tmp_path, capsys):
     lines = (out / "controls.csv").read_text().splitlines()
     assert len(lines) == 42
     summary = json.loads((out / "summary.json").read_text())
-    assert set(summary["forces"]) == {"M_alpha_1", "M_beta_1", "F_1", "M_gamma_1", "M_alpha_2", "M_beta_2", "F_2"}
+    assert set(summary["forces"]) == {
+        "M_alpha_1",
+        "M_beta_1",
+        "F_1",
+        "M_gamma_1",
+        "M_alpha_2",
+        "M_beta_2",
+        "F_2",
+    }
     printed = capsys.readouterr().out
     assert "M_beta_1" in printed and "RMS" in printed
     assert not list(out.glob(".*")), "temporary files left behind"
@@ -45,14 +53,17 @@ def test_axial_inertia_changes_torques_not_lengthwise_forces(tmp_path):
     np.testing.assert_allclose(a[:, [10, 14]], b[:, [10, 14]], rtol=1e-12)  # F_1, F_2
 
 
-@pytest.mark.parametrize("argv, needle", [
-    (["paper", "--out", "X", "--bogus"], "unrecognized arguments: --bogus"),
-    (["paper", "--out", "X", "--samples", "1"], "below the minimum 2"),
-    (["paper", "--out", "X", "--samples", "many"], "'many' is not an integer"),
-    (["paper", "--out", "X", "--axial-inertia", "-1"], "must be a finite number >= 0"),
-    (["paper"], "--out"),
-    (["frobnicate"], "invalid choice"),
-])
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["paper", "--out", "X", "--bogus"], "unrecognized arguments: --bogus"),
+        (["paper", "--out", "X", "--samples", "1"], "below the minimum 2"),
+        (["paper", "--out", "X", "--samples", "many"], "'many' is not an integer"),
+        (["paper", "--out", "X", "--axial-inertia", "-1"], "must be a finite number >= 0"),
+        (["paper"], "--out"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
 def test_bad_arguments_one_line_exit_2(argv, needle, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
@@ -70,8 +81,12 @@ def test_out_is_an_existing_file(tmp_path, capsys):
 
 def test_console_entry_point_subprocess(tmp_path):
     env = {"PYTHONPATH": SRC, "PATH": "/usr/bin:/bin"}
-    proc = subprocess.run([sys.executable, "-m", "exolink", "paper", "--out", str(tmp_path), "--samples", "0"],
-                          capture_output=True, text=True, env=env)
+    proc = subprocess.run(
+        [sys.executable, "-m", "exolink", "paper", "--out", str(tmp_path), "--samples", "0"],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert proc.stderr.strip().startswith("exolink paper: ")
 

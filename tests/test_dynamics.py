@@ -64,9 +64,14 @@ def test_gravity_is_the_gradient_of_potential_energy(rng, n):
     chain = random_chain(rng, n)
     q, _, _ = random_state(rng, chain, 5)
     h = 1e-6
-    grad = np.stack([
-        (ex.potential_energy(chain, q=q + h * e) - ex.potential_energy(chain, q=q - h * e)) / (2 * h)
-        for e in np.eye(chain.dof)], -1)
+    grad = np.stack(
+        [
+            (ex.potential_energy(chain, q=q + h * e) - ex.potential_energy(chain, q=q - h * e))
+            / (2 * h)
+            for e in np.eye(chain.dof)
+        ],
+        -1,
+    )
     np.testing.assert_allclose(ex.gravity_forces(chain, q=q), grad, atol=1e-6)
 
 
@@ -79,16 +84,37 @@ def test_lagrange_equations_by_finite_differences(rng, n):
     eye = np.eye(chain.dof)
 
     def dT_dqd(q_, qd_):
-        return np.stack([(ex.kinetic_energy(chain, q=q_, qd=qd_ + eps * e)
-                          - ex.kinetic_energy(chain, q=q_, qd=qd_ - eps * e)) / (2 * eps) for e in eye], -1)
+        return np.stack(
+            [
+                (
+                    ex.kinetic_energy(chain, q=q_, qd=qd_ + eps * e)
+                    - ex.kinetic_energy(chain, q=q_, qd=qd_ - eps * e)
+                )
+                / (2 * eps)
+                for e in eye
+            ],
+            -1,
+        )
 
     # d/dt of p(q(t), qd(t)) along q(t) = q + qd t + qdd t^2 / 2 at t = 0.
     dt = 1e-4
-    ddt = (dT_dqd(q + qd * dt + qdd * dt**2 / 2, qd + qdd * dt)
-           - dT_dqd(q - qd * dt + qdd * dt**2 / 2, qd - qdd * dt)) / (2 * dt)
-    dL_dq = np.stack([(ex.kinetic_energy(chain, q=q + eps * e, qd=qd) - ex.potential_energy(chain, q=q + eps * e)
-                       - ex.kinetic_energy(chain, q=q - eps * e, qd=qd) + ex.potential_energy(chain, q=q - eps * e))
-                      / (2 * eps) for e in eye], -1)
+    ddt = (
+        dT_dqd(q + qd * dt + qdd * dt**2 / 2, qd + qdd * dt)
+        - dT_dqd(q - qd * dt + qdd * dt**2 / 2, qd - qdd * dt)
+    ) / (2 * dt)
+    dL_dq = np.stack(
+        [
+            (
+                ex.kinetic_energy(chain, q=q + eps * e, qd=qd)
+                - ex.potential_energy(chain, q=q + eps * e)
+                - ex.kinetic_energy(chain, q=q - eps * e, qd=qd)
+                + ex.potential_energy(chain, q=q - eps * e)
+            )
+            / (2 * eps)
+            for e in eye
+        ],
+        -1,
+    )
     Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
     np.testing.assert_allclose(Q, ddt - dL_dq, atol=2e-5 * np.abs(Q).max())
 
@@ -125,7 +151,9 @@ def test_mdot_minus_2c_is_skew(rng, n):
     chain = random_chain(rng, n)
     q, qd, _ = random_state(rng, chain, 8)
     eps = 1e-6
-    Mdot = (ex.mass_matrix(chain, q=q + eps * qd) - ex.mass_matrix(chain, q=q - eps * qd)) / (2 * eps)
+    Mdot = (ex.mass_matrix(chain, q=q + eps * qd) - ex.mass_matrix(chain, q=q - eps * qd)) / (
+        2 * eps
+    )
     Cqd = ex.bias_forces(chain, q=q, qd=qd) - ex.gravity_forces(chain, q=q)
     lhs = np.einsum("ni,nij,nj->n", qd, Mdot, qd)
     rhs = 2 * np.einsum("ni,ni->n", qd, Cqd)
@@ -165,8 +193,18 @@ def test_static_horizontal_thigh_on_vertical_shin_by_hand():
     q = np.array([math.pi / 2, math.pi / 2, 0.1, 0.0, math.pi / 2, 0.0, xi2])
     zero = np.zeros(7)
     lever = thigh_p.mass * 0.1 + thigh_d.mass * (0.25 + xi2 + 0.05)
-    expected = [0.0, G * lever, G * (shin.mass + thigh_p.mass + thigh_d.mass), 0.0, 0.0, G * lever, 0.0]
-    np.testing.assert_allclose(ex.inverse_dynamics(chain, q=q, qd=zero, qdd=zero), expected, atol=1e-12)
+    expected = [
+        0.0,
+        G * lever,
+        G * (shin.mass + thigh_p.mass + thigh_d.mass),
+        0.0,
+        0.0,
+        G * lever,
+        0.0,
+    ]
+    np.testing.assert_allclose(
+        ex.inverse_dynamics(chain, q=q, qd=zero, qdd=zero), expected, atol=1e-12
+    )
 
 
 def test_static_one_link_tilted_by_hand():
@@ -177,10 +215,13 @@ def test_static_one_link_tilted_by_hand():
     theta, xi = 0.4, 0.05
     q = np.array([math.pi / 2, math.pi / 2 + theta, xi])  # beta > pi/2 tilts backwards
     zero = np.zeros(3)
-    # Height of a point at distance r: r cos(theta); raising beta lowers it: dz/dbeta = -r sin(theta).
+    # Height of a point at distance r: r cos(theta); raising beta lowers it:
+    # dz/dbeta = -r sin(theta).
     weight_lever = 2.0 * 0.12 + 1.0 * (0.3 + xi + 0.1)
     expected = [0.0, -G * weight_lever * math.sin(theta), G * 1.0 * math.cos(theta)]
-    np.testing.assert_allclose(ex.inverse_dynamics(chain, q=q, qd=zero, qdd=zero), expected, atol=1e-12)
+    np.testing.assert_allclose(
+        ex.inverse_dynamics(chain, q=q, qd=zero, qdd=zero), expected, atol=1e-12
+    )
 
 
 def test_pendulum_closed_form():
@@ -194,9 +235,17 @@ def test_pendulum_closed_form():
     qd = np.array([0.0, thetad, 0.0])
     qdd = np.array([0.0, thetadd, 0.0])
     Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
-    # Polar coordinates: torque m r^2 thetadd - m g r sin(theta); radial force -m r thetad^2 + m g cos(theta).
-    np.testing.assert_allclose(Q, [0.0, 2.0 * r * r * thetadd - 2.0 * G * r * math.sin(theta),
-                                   -2.0 * r * thetad**2 + 2.0 * G * math.cos(theta)], atol=1e-12)
+    # Polar coordinates: torque m r^2 thetadd - m g r sin(theta);
+    # radial force -m r thetad^2 + m g cos(theta).
+    np.testing.assert_allclose(
+        Q,
+        [
+            0.0,
+            2.0 * r * r * thetadd - 2.0 * G * r * math.sin(theta),
+            -2.0 * r * thetad**2 + 2.0 * G * math.cos(theta),
+        ],
+        atol=1e-12,
+    )
 
 
 def test_batched_equals_per_sample(rng):
@@ -206,7 +255,9 @@ def test_batched_equals_per_sample(rng):
     M = ex.mass_matrix(chain, q=q)
     assert Q.shape == (3, 4, chain.dof) and M.shape == (3, 4, chain.dof, chain.dof)
     for idx in np.ndindex(3, 4):
-        np.testing.assert_array_equal(Q[idx], ex.inverse_dynamics(chain, q=q[idx], qd=qd[idx], qdd=qdd[idx]))
+        np.testing.assert_array_equal(
+            Q[idx], ex.inverse_dynamics(chain, q=q[idx], qd=qd[idx], qdd=qdd[idx])
+        )
         np.testing.assert_allclose(M[idx], ex.mass_matrix(chain, q=q[idx]), rtol=1e-15, atol=1e-15)
         assert ex.kinetic_energy(chain, q=q[idx], qd=qd[idx]).shape == ()
 
@@ -218,11 +269,14 @@ def test_broadcast_of_state_arguments(rng):
     np.testing.assert_allclose(Q[2], ex.inverse_dynamics(chain, q=q[0], qd=qd[2], qdd=qdd[0]))
 
 
-@pytest.mark.parametrize("bad, match", [
-    (dict(q=np.zeros(6)), r"q has shape \(6,\); its last axis must have 7 entries"),
-    (dict(q=[0.0] * 6 + [float("nan")]), r"q is not finite at index \(6,\)"),
-    (dict(q="abc"), "q must be a numeric array"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (dict(q=np.zeros(6)), r"q has shape \(6,\); its last axis must have 7 entries"),
+        (dict(q=[0.0] * 6 + [float("nan")]), r"q is not finite at index \(6,\)"),
+        (dict(q="abc"), "q must be a numeric array"),
+    ],
+)
 def test_bad_state_arguments(bad, match):
     chain = article_chain()
     with pytest.raises(ValueError, match=match):
@@ -241,20 +295,28 @@ def test_points_geometry(rng):
     p = ex.points(chain, q=q)
     xi = q[:, [2, 6]]
     for i, link in enumerate(chain.links, start=1):
-        np.testing.assert_allclose(np.linalg.norm(p[f"B_{i}"] - p[f"A_{i - 1}"], axis=-1), link.proximal.length)
+        np.testing.assert_allclose(
+            np.linalg.norm(p[f"B_{i}"] - p[f"A_{i - 1}"], axis=-1), link.proximal.length
+        )
         np.testing.assert_allclose(np.linalg.norm(p[f"C_{i}"] - p[f"B_{i}"], axis=-1), xi[:, i - 1])
-        np.testing.assert_allclose(np.linalg.norm(p[f"A_{i}"] - p[f"C_{i}"], axis=-1), link.distal.length)
+        np.testing.assert_allclose(
+            np.linalg.norm(p[f"A_{i}"] - p[f"C_{i}"], axis=-1), link.distal.length
+        )
     # Link 1's direction is e_1 = (cos b, sin b cos a, sin b sin a) (MODEL.md).
     a, b = q[:, 0], q[:, 1]
     e1 = np.stack([np.cos(b), np.sin(b) * np.cos(a), np.sin(b) * np.sin(a)], -1)
-    np.testing.assert_allclose(p["A_1"] / np.linalg.norm(p["A_1"], axis=-1, keepdims=True), e1, atol=1e-14)
+    np.testing.assert_allclose(
+        p["A_1"] / np.linalg.norm(p["A_1"], axis=-1, keepdims=True), e1, atol=1e-14
+    )
 
 
 def test_straight_chain_is_vertical():
     chain = article_chain()
     q = np.array([math.pi / 2, math.pi / 2, 0.085, 0.3, math.pi / 2, math.pi / 2, 0.077])
     p = ex.points(chain, q=q)
-    np.testing.assert_allclose(p["A_2"], [0.0, 0.0, 0.15 + 0.085 + 0.15 + 0.2 + 0.077 + 0.2], atol=1e-14)
+    np.testing.assert_allclose(
+        p["A_2"], [0.0, 0.0, 0.15 + 0.085 + 0.15 + 0.2 + 0.077 + 0.2], atol=1e-14
+    )
 
 
 def test_against_pinocchio(rng):
@@ -272,25 +334,42 @@ def test_against_pinocchio(rng):
             np.testing.assert_allclose(tau, Q[k], atol=1e-10 * np.abs(Q[k]).max())
             Mp = pin.crba(model, data, qp)
             Mp = np.triu(Mp) + np.triu(Mp, 1).T
-            np.testing.assert_allclose(sign[:, None] * Mp * sign[None, :], M[k], atol=1e-10 * np.abs(M[k]).max())
+            np.testing.assert_allclose(
+                sign[:, None] * Mp * sign[None, :], M[k], atol=1e-10 * np.abs(M[k]).max()
+            )
 
 
 def _pinocchio_model(pin, chain):
     """An equivalent Pinocchio model built joint by joint (no exolink export code)."""
     model = pin.Model()
     parent = 0
-    kinds, shifts = [], []
+    kinds = []
     for i, link in enumerate(chain.links, start=1):
-        joints = ([("rz", chain.links[i - 2].distal.length)] if i > 1 else []) + [("rx", 0.0), ("ry", 0.0), ("pz", link.proximal.length)]
+        joints = ([("rz", chain.links[i - 2].distal.length)] if i > 1 else []) + [
+            ("rx", 0.0),
+            ("ry", 0.0),
+            ("pz", link.proximal.length),
+        ]
         for kind, shift in joints:
-            jm = {"rx": pin.JointModelRX, "ry": pin.JointModelRY, "rz": pin.JointModelRZ, "pz": pin.JointModelPZ}[kind]()
-            parent = model.addJoint(parent, jm, pin.SE3(np.eye(3), np.array([0.0, 0.0, shift])), f"j{len(kinds)}")
+            jm = {
+                "rx": pin.JointModelRX,
+                "ry": pin.JointModelRY,
+                "rz": pin.JointModelRZ,
+                "pz": pin.JointModelPZ,
+            }[kind]()
+            parent = model.addJoint(
+                parent, jm, pin.SE3(np.eye(3), np.array([0.0, 0.0, shift])), f"j{len(kinds)}"
+            )
             kinds.append(kind)
             if kind in ("ry", "pz"):
                 sec = link.proximal if kind == "ry" else link.distal
                 c, m = sec.com_distance, sec.mass
-                inertia_c = np.diag([sec.inertia - m * c * c, sec.inertia - m * c * c, sec.axial_inertia])
-                model.appendBodyToJoint(parent, pin.Inertia(m, np.array([0.0, 0.0, c]), inertia_c), pin.SE3.Identity())
+                inertia_c = np.diag(
+                    [sec.inertia - m * c * c, sec.inertia - m * c * c, sec.axial_inertia]
+                )
+                model.appendBodyToJoint(
+                    parent, pin.Inertia(m, np.array([0.0, 0.0, c]), inertia_c), pin.SE3.Identity()
+                )
     offset = np.array([{"rx": -math.pi / 2, "ry": math.pi / 2}.get(k, 0.0) for k in kinds])
     sign = np.array([-1.0 if k == "ry" else 1.0 for k in kinds])
 

@@ -12,8 +12,24 @@ from exolink.article import article_chain
 def test_article_chain_names_and_dof():
     chain = article_chain()
     assert chain.dof == 7
-    assert chain.coordinates == ("alpha_1", "beta_1", "xi_1", "gamma_1", "alpha_2", "beta_2", "xi_2")
-    assert chain.forces == ("M_alpha_1", "M_beta_1", "F_1", "M_gamma_1", "M_alpha_2", "M_beta_2", "F_2")
+    assert chain.coordinates == (
+        "alpha_1",
+        "beta_1",
+        "xi_1",
+        "gamma_1",
+        "alpha_2",
+        "beta_2",
+        "xi_2",
+    )
+    assert chain.forces == (
+        "M_alpha_1",
+        "M_beta_1",
+        "F_1",
+        "M_gamma_1",
+        "M_alpha_2",
+        "M_beta_2",
+        "F_2",
+    )
 
 
 def test_n_link_names_follow_model_md():
@@ -36,17 +52,24 @@ def test_default_com_is_midpoint():
     assert Section(0.3, 1.0, 0.05).com_distance == pytest.approx(0.15)
 
 
-@pytest.mark.parametrize("kwargs, field, value", [
-    (dict(length=-0.1, mass=1.0, inertia=0.01), "length", "-0.1"),
-    (dict(length=0.0, mass=1.0, inertia=0.01), "length", "0.0"),
-    (dict(length=0.1, mass=-1.0, inertia=0.01), "mass", "-1.0"),
-    (dict(length=0.1, mass=1.0, inertia=float("nan")), "inertia", "nan"),
-    (dict(length=0.1, mass=1.0, inertia=0.001), "inertia", "0.001"),  # < m c^2 = 0.0025
-    (dict(length=0.1, mass=1.0, inertia=0.01, com=0.2), "com", "0.2"),
-    (dict(length=0.1, mass=1.0, inertia=0.01, axial_inertia=-1e-3), "axial_inertia", "-0.001"),
-    (dict(length=math.inf, mass=1.0, inertia=0.01), "length", "inf"),
-    (dict(length=0.1, mass=1.0, inertia=0.003, axial_inertia=0.0011), "axial_inertia", "0.0011"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field, value",
+    [
+        (dict(length=-0.1, mass=1.0, inertia=0.01), "length", "-0.1"),
+        (dict(length=0.0, mass=1.0, inertia=0.01), "length", "0.0"),
+        (dict(length=0.1, mass=-1.0, inertia=0.01), "mass", "-1.0"),
+        (dict(length=0.1, mass=1.0, inertia=float("nan")), "inertia", "nan"),
+        (dict(length=0.1, mass=1.0, inertia=0.001), "inertia", "0.001"),  # < m c^2 = 0.0025
+        (dict(length=0.1, mass=1.0, inertia=0.01, com=0.2), "com", "0.2"),
+        (dict(length=0.1, mass=1.0, inertia=0.01, axial_inertia=-1e-3), "axial_inertia", "-0.001"),
+        (dict(length=math.inf, mass=1.0, inertia=0.01), "length", "inf"),
+        (
+            dict(length=0.1, mass=1.0, inertia=0.003, axial_inertia=0.0011),
+            "axial_inertia",
+            "0.0011",
+        ),
+    ],
+)
 def test_section_errors_name_field_and_value(kwargs, field, value):
     with pytest.raises(ValueError) as err:
         Section(**kwargs)
@@ -64,7 +87,9 @@ def test_all_section_problems_reported_together():
 
 def test_link_and_chain_errors_name_the_link():
     s = Section(0.1, 1.0, 0.01)
-    with pytest.raises(ValueError, match=r"link 'knee': hinge = 'ball'.*link 'knee': fixed_xi = -0\.1"):
+    with pytest.raises(
+        ValueError, match=r"link 'knee': hinge = 'ball'.*link 'knee': fixed_xi = -0\.1"
+    ):
         Link(s, s, name="knee", fixed_xi=-0.1, hinge="ball")
     with pytest.raises(ValueError, match=r"link 2 \('thigh'\).*must be a Link"):
         Chain([Link(s, s), _Named("thigh")])
@@ -90,10 +115,19 @@ def test_attachment_validation():
 
 def test_variant_coordinates():
     s = Section(0.1, 1.0, 0.01)
-    chain = Chain([Link(s, s, hinge="sagittal"), Link(s, s, hinge="universal", fixed_xi=0.05),
-                   Link(s, s)])
-    assert chain.coordinates == ("beta_1", "xi_1", "alpha_2", "beta_2", "gamma_2", "alpha_3",
-                                 "beta_3", "xi_3")
+    chain = Chain(
+        [Link(s, s, hinge="sagittal"), Link(s, s, hinge="universal", fixed_xi=0.05), Link(s, s)]
+    )
+    assert chain.coordinates == (
+        "beta_1",
+        "xi_1",
+        "alpha_2",
+        "beta_2",
+        "gamma_2",
+        "alpha_3",
+        "beta_3",
+        "xi_3",
+    )
     assert chain.locked == {"alpha_1": math.pi / 2, "gamma_1": 0.0, "xi_2": 0.05}
 
 

@@ -60,7 +60,13 @@ class WalkingLaw(Trajectory):
     t_start: float = 0.0
     t_end: float = T_K
     coordinates: tuple[str, ...] = (
-        "alpha_1", "beta_1", "xi_1", "gamma_1", "alpha_2", "beta_2", "xi_2",
+        "alpha_1",
+        "beta_1",
+        "xi_1",
+        "gamma_1",
+        "alpha_2",
+        "beta_2",
+        "xi_2",
     )
 
     def evaluate(self, t):
@@ -73,13 +79,11 @@ class WalkingLaw(Trajectory):
 
         def sine(amplitude, phase):  # amplitude * sin(phase - s) and its derivatives
             sn, cs = np.sin(phase - s), np.cos(phase - s)
-            return (amplitude * sn, -amplitude * cs * sd,
-                    -amplitude * (sn * sd * sd + cs * sdd))
+            return (amplitude * sn, -amplitude * cs * sd, -amplitude * (sn * sd * sd + cs * sdd))
 
         def cosine(amplitude, phase):  # amplitude * cos(phase - s) and its derivatives
             sn, cs = np.sin(phase - s), np.cos(phase - s)
-            return (amplitude * cs, amplitude * sn * sd,
-                    amplitude * (-cs * sd * sd + sn * sdd))
+            return (amplitude * cs, amplitude * sn * sd, amplitude * (-cs * sd * sd + sn * sdd))
 
         def drive(xi_star):  # xi* (1 + l sin(w t))
             a = xi_star * self.length_coefficient
@@ -95,12 +99,14 @@ class WalkingLaw(Trajectory):
             _plus(half_pi, cosine(self.j2, self.f2)),  # beta_2
             drive(self.xi_star[1]),  # xi_2
         ]
-        return tuple(np.stack([np.broadcast_to(col[k], t.shape) for col in columns], axis=-1)
-                     for k in range(3))
+        return tuple(
+            np.stack([np.broadcast_to(col[k], t.shape) for col in columns], axis=-1)
+            for k in range(3)
+        )
 
 
 def _plus(constant, triple):
-    return tuple(c + x for c, x in zip(constant, triple))
+    return tuple(c + x for c, x in zip(constant, triple, strict=True))
 
 
 def walking_law() -> WalkingLaw:

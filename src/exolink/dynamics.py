@@ -108,8 +108,7 @@ def rnea(st: Structure, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, g: float
             omega, domega, acc = frames[j]
             m, h, inertia = st.mass[b], st.first_moment[b], st.inertia[b]
             force = force + m * acc + _cross(domega, h) + _cross(omega, _cross(omega, h))
-            moment = (moment + domega @ inertia.T + _cross(omega, omega @ inertia.T)
-                      + _cross(h, acc))
+            moment = moment + domega @ inertia.T + _cross(omega, omega @ inertia.T) + _cross(h, acc)
         kind = st.kinds[j]
         if kind == "pz":
             tau[:, j] = force[:, 2]
@@ -169,10 +168,13 @@ def crba(st: Structure, q: np.ndarray) -> np.ndarray:
         cols_m = cols_m + d[:, None, None] * _z_cross(cols_f)
         p = np.zeros((n, 3))
         p[:, 2] = d
-        i_c = (i_c
-               + (m_c * d * d + 2.0 * d * h_c[:, 2])[:, None, None] * eye
-               - m_c[:, None, None] * p[:, :, None] * p[:, None, :]
-               - h_c[:, :, None] * p[:, None, :] - p[:, :, None] * h_c[:, None, :])
+        i_c = (
+            i_c
+            + (m_c * d * d + 2.0 * d * h_c[:, 2])[:, None, None] * eye
+            - m_c[:, None, None] * p[:, :, None] * p[:, None, :]
+            - h_c[:, :, None] * p[:, None, :]
+            - p[:, :, None] * h_c[:, None, :]
+        )
         h_c = h_c + m_c[:, None] * p
     upper = np.triu(M, 1)
     return M + upper.transpose(0, 2, 1)
@@ -207,9 +209,11 @@ def kinetic(st: Structure, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         if b is None:
             continue
         m, h, inertia = st.mass[b], st.first_moment[b], st.inertia[b]
-        total += 0.5 * (m * np.einsum("ni,ni->n", vel, vel)
-                        + 2.0 * np.einsum("ni,ni->n", vel, _cross(omega, h))
-                        + np.einsum("ni,ni->n", omega, omega @ inertia.T))
+        total += 0.5 * (
+            m * np.einsum("ni,ni->n", vel, vel)
+            + 2.0 * np.einsum("ni,ni->n", vel, _cross(omega, h))
+            + np.einsum("ni,ni->n", omega, omega @ inertia.T)
+        )
     return total
 
 

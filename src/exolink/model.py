@@ -50,8 +50,12 @@ def section_problems(
 ) -> list[str]:
     """Every problem with one section's parameters, as ``field = value (reason)`` texts."""
     problems = []
-    for name, value in (("length", length), ("mass", mass), ("inertia", inertia),
-                        ("axial_inertia", axial_inertia)):
+    for name, value in (
+        ("length", length),
+        ("mass", mass),
+        ("inertia", inertia),
+        ("axial_inertia", axial_inertia),
+    ):
         if not _finite(value):
             problems.append(f"{name} = {value!r} (must be a finite number)")
     if com is not None and not _finite(com):
@@ -112,8 +116,9 @@ class Section:
     com: float | None = None
 
     def __post_init__(self) -> None:
-        problems = section_problems(self.length, self.mass, self.inertia,
-                                    self.axial_inertia, self.com)
+        problems = section_problems(
+            self.length, self.mass, self.inertia, self.axial_inertia, self.com
+        )
         if problems:
             raise ModelError([f"section: {p}" for p in problems])
 
@@ -267,7 +272,9 @@ class Chain:
         object.__setattr__(self, "links", links)
         problems = []
         if not isinstance(links, tuple) or not links:
-            raise ModelError([f"chain: links = {self.links!r} (must be a non-empty sequence of Link)"])
+            raise ModelError(
+                [f"chain: links = {self.links!r} (must be a non-empty sequence of Link)"]
+            )
         for i, link in enumerate(links, start=1):
             label = f"link {i}" + (f" ({link.name!r})" if getattr(link, "name", None) else "")
             if not isinstance(link, Link):
@@ -344,9 +351,12 @@ class Chain:
         def bump(s: Section) -> Section:
             return replace(s, axial_inertia=s.axial_inertia + extra)
 
-        return replace(self, links=tuple(
-            replace(k, proximal=bump(k.proximal), distal=bump(k.distal)) for k in self.links
-        ))
+        return replace(
+            self,
+            links=tuple(
+                replace(k, proximal=bump(k.proximal), distal=bump(k.distal)) for k in self.links
+            ),
+        )
 
 
 def force_name(coordinate: str) -> str:

@@ -24,22 +24,48 @@ def write_synthesis(chain, controls: Controls, out: Path, *, title: str = "") ->
     forces = list(controls.forces)
     torques = [k for k, f in enumerate(forces) if f.startswith("M_")]
     lengthwise = [k for k, f in enumerate(forces) if f.startswith("F_")]
-    for name, idx, what in (("torques.png", torques, "hinge torques"),
-                            ("forces.png", lengthwise, "lengthwise forces")):
+    for name, idx, what in (
+        ("torques.png", torques, "hinge torques"),
+        ("forces.png", lengthwise, "lengthwise forces"),
+    ):
         if idx:
-            fig = plot_forces(controls.t, controls.Q[:, idx], [forces[k] for k in idx],
-                              title=f"{title}: {what}" if title else what.capitalize())
+            fig = plot_forces(
+                controls.t,
+                controls.Q[:, idx],
+                [forces[k] for k in idx],
+                title=f"{title}: {what}" if title else what.capitalize(),
+            )
             save_figure(fig, out / name)
-    save_figure(kinogram(chain, controls.t, controls.q,
-                         title=f"{title}: kinogram" if title else "Kinogram"), out / "kinogram.png")
+    save_figure(
+        kinogram(
+            chain, controls.t, controls.q, title=f"{title}: kinogram" if title else "Kinogram"
+        ),
+        out / "kinogram.png",
+    )
     summary = controls.summary()
-    atomic_write_text(out / "summary.json", json.dumps(
-        {"units": {f: ("N" if f.startswith("F_") else "N*m") for f in forces},
-         "forces": summary}, indent=2) + "\n")
+    atomic_write_text(
+        out / "summary.json",
+        json.dumps(
+            {
+                "units": {f: ("N" if f.startswith("F_") else "N*m") for f in forces},
+                "forces": summary,
+            },
+            indent=2,
+        )
+        + "\n",
+    )
     return summary
 
 
 def summary_rows(summary: dict) -> list[list[str]]:
     """Rows of a printed summary table: force, unit, peak, t at peak, RMS."""
-    return [[name, "N" if name.startswith("F_") else "N*m", f"{s['peak']:.4g}",
-             f"{s['t_peak']:.4f}", f"{s['rms']:.4g}"] for name, s in summary.items()]
+    return [
+        [
+            name,
+            "N" if name.startswith("F_") else "N*m",
+            f"{s['peak']:.4g}",
+            f"{s['t_peak']:.4f}",
+            f"{s['rms']:.4g}",
+        ]
+        for name, s in summary.items()
+    ]

@@ -41,8 +41,7 @@ def _label(name: str) -> str:
     return name
 
 
-def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: str = "",
-                ax=None):
+def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: str = "", ax=None):
     """Plot generalized forces of one unit over time.
 
     Parameters

@@ -98,7 +98,9 @@ def _section_body(section, attachments) -> tuple[float, np.ndarray, np.ndarray]:
         p = np.asarray(a.position, dtype=float)
         m += a.mass
         h = h + a.mass * p
-        inertia = inertia + np.asarray(a.inertia_matrix()) + a.mass * (p @ p * np.eye(3) - np.outer(p, p))
+        inertia = (
+            inertia + np.asarray(a.inertia_matrix()) + a.mass * (p @ p * np.eye(3) - np.outer(p, p))
+        )
     return m, h, inertia
 
 

@@ -108,11 +108,19 @@ def synthesize(chain, trajectory: Trajectory, t) -> Controls:
     if missing or extra:
         raise ValueError(
             "trajectory coordinates do not match the chain: "
-            + "; ".join(filter(None, [missing and f"missing {', '.join(missing)}",
-                                      extra and f"not in the chain {', '.join(extra)}"]))
+            + "; ".join(
+                filter(
+                    None,
+                    [
+                        missing and f"missing {', '.join(missing)}",
+                        extra and f"not in the chain {', '.join(extra)}",
+                    ],
+                )
+            )
         )
     order = [trajectory.coordinates.index(c) for c in chain.coordinates]
     q, qd, qdd = (a[:, order] for a in trajectory.evaluate(t))
     Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
-    return Controls(t=t, q=q, qd=qd, qdd=qdd, Q=Q,
-                    coordinates=chain.coordinates, forces=chain.forces)
+    return Controls(
+        t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=chain.coordinates, forces=chain.forces
+    )

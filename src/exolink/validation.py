@@ -7,7 +7,9 @@ import numpy as np
 __all__ = ["state_array", "states"]
 
 
-def state_array(chain, name: str, value, *, width: int | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
+def state_array(
+    chain, name: str, value, *, width: int | None = None
+) -> tuple[np.ndarray, tuple[int, ...]]:
     """A state argument as a float array of shape ``(N, width)`` and its leading shape.
 
     Parameters
@@ -27,7 +29,9 @@ def state_array(chain, name: str, value, *, width: int | None = None) -> tuple[n
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a numeric array of shape (..., {width}), got {value!r}") from None
+        raise ValueError(
+            f"{name} must be a numeric array of shape (..., {width}), got {value!r}"
+        ) from None
     if arr.ndim == 0 or arr.shape[-1] != width:
         names = ", ".join(chain.coordinates) if width == chain.dof else f"{width} values"
         raise ValueError(
@@ -35,7 +39,9 @@ def state_array(chain, name: str, value, *, width: int | None = None) -> tuple[n
         )
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(f"{name} is not finite at index {tuple(int(i) for i in bad)}: {arr[tuple(bad)]!r}")
+        raise ValueError(
+            f"{name} is not finite at index {tuple(int(i) for i in bad)}: {arr[tuple(bad)]!r}"
+        )
     lead = arr.shape[:-1]
     return arr.reshape(-1, width), lead
 
@@ -54,7 +60,9 @@ def states(chain, **named) -> tuple[list[np.ndarray], tuple[int, ...]]:
     try:
         lead = np.broadcast_shapes(*leads)
     except ValueError:
-        desc = ", ".join(f"{k}: {v}" for k, v in zip(named, leads))
-        raise ValueError(f"state arguments have leading (sample) shapes that do not broadcast: {desc}") from None
+        desc = ", ".join(f"{k}: {v}" for k, v in zip(named, leads, strict=True))
+        raise ValueError(
+            f"state arguments have leading (sample) shapes that do not broadcast: {desc}"
+        ) from None
     flat = [np.broadcast_to(a, lead + a.shape[-1:]).reshape(-1, a.shape[-1]) for a in arrays]
     return flat, lead

@@ -29,10 +29,13 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
-    parser = _Parser(prog="exolink", description="Dynamics of exoskeletons with variable-length links.")
+    parser = _Parser(
+        prog="exolink", description="Dynamics of exoskeletons with variable-length links."
+    )
     parser.add_argument("--version", action="version", version=f"exolink {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser,
-                                metavar="COMMAND")
+    sub = parser.add_subparsers(
+        dest="command", required=True, parser_class=_Parser, metavar="COMMAND"
+    )
     for name in COMMANDS:
         importlib.import_module(f"{__name__}.{name}").register(sub)
     return parser
@@ -45,8 +48,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except (UsageError, ValueError) as exc:
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(message if message.startswith("exolink") else f"exolink: error: {message}",
-              file=sys.stderr)
+        print(
+            message if message.startswith("exolink") else f"exolink: error: {message}",
+            file=sys.stderr,
+        )
         return 2
     except KeyboardInterrupt:  # pragma: no cover
         return 130

@@ -53,9 +53,13 @@ def output_dir(path: str) -> Path:
 def print_table(header: list[str], rows: list[list[str]]) -> None:
     """Print a plain text table, columns right-aligned but the first."""
     widths = [max(len(str(r[k])) for r in [header, *rows]) for k in range(len(header))]
+
     def fmt(row):
-        return "  ".join(str(c).ljust(w) if k == 0 else str(c).rjust(w)
-                         for k, (c, w) in enumerate(zip(row, widths)))
+        return "  ".join(
+            str(c).ljust(w) if k == 0 else str(c).rjust(w)
+            for k, (c, w) in enumerate(zip(row, widths, strict=True))
+        )
+
     print(fmt(header))
     print("  ".join("-" * w for w in widths))
     for row in rows:

@@ -65,7 +65,9 @@ def read_table(path: str | os.PathLike, required: Sequence[str] = ()) -> dict[st
             try:
                 values[i - 2, k] = float(cell)
             except ValueError:
-                raise ValueError(f"{path}: line {i}, column {header[k]!r}: {cell!r} is not a number") from None
+                raise ValueError(
+                    f"{path}: line {i}, column {header[k]!r}: {cell!r} is not a number"
+                ) from None
             if not np.isfinite(values[i - 2, k]):
                 raise ValueError(f"{path}: line {i}, column {header[k]!r}: {cell!r} is not finite")
     return {name: values[:, k] for k, name in enumerate(header)}
