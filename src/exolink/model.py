@@ -50,8 +50,12 @@ def section_problems(
 ) -> list[str]:
     """Every problem with one section's parameters, as ``field = value (reason)`` texts."""
     problems = []
-    for name, value in (("length", length), ("mass", mass), ("inertia", inertia),
-                        ("axial_inertia", axial_inertia)):
+    for name, value in (
+        ("length", length),
+        ("mass", mass),
+        ("inertia", inertia),
+        ("axial_inertia", axial_inertia),
+    ):
         if not _finite(value):
             problems.append(f"{name} = {value!r} (must be a finite number)")
     if com is not None and not _finite(com):
@@ -64,6 +68,8 @@ def section_problems(
         problems.append(f"mass = {mass!r} kg (must be >= 0)")
     if axial_inertia < 0:
         problems.append(f"axial_inertia = {axial_inertia!r} kg*m^2 (must be >= 0)")
+    if length <= 0:
+        return problems
     c = length / 2 if com is None else com
     if not 0 <= c <= length:
         problems.append(f"com = {com!r} m (must lie on the section, in [0, {length!r}])")
@@ -71,6 +77,11 @@ def section_problems(
         problems.append(
             f"inertia = {inertia!r} kg*m^2 (must be >= mass*com^2 = {mass * c * c!r}: "
             "the moment about the centre of mass would be negative)"
+        )
+    elif axial_inertia > 2 * (inertia - mass * c * c) * (1 + 1e-12) + 1e-300:
+        problems.append(
+            f"axial_inertia = {axial_inertia!r} kg*m^2 (must be <= 2*(inertia - mass*com^2) = "
+            f"{2 * (inertia - mass * c * c)!r}: principal moments obey A + B >= C)"
         )
     return problems
 
@@ -90,7 +101,9 @@ class Section:
         perpendicular to the link [kg*m^2] (as the article gives it); it must be at
         least ``mass * com**2``.
     axial_inertia : float, optional
-        Moment of inertia about the link axis [kg*m^2]; 0 is a thin rod.
+        Moment of inertia about the link axis [kg*m^2]; 0 is a thin rod. At most
+        ``2 * (inertia - mass * com**2)``, twice the transverse moment about the centre
+        of mass (principal moments of a body obey A + B >= C).
     com : float or None, optional
         Distance of the centre of mass from the section's proximal end [m];
         None means ``length / 2``.
@@ -103,8 +116,9 @@ class Section:
     com: float | None = None
 
     def __post_init__(self) -> None:
-        problems = section_problems(self.length, self.mass, self.inertia,
-                                    self.axial_inertia, self.com)
+        problems = section_problems(
+            self.length, self.mass, self.inertia, self.axial_inertia, self.com
+        )
         if problems:
             raise ModelError([f"section: {p}" for p in problems])
 
@@ -258,7 +272,9 @@ class Chain:
         object.__setattr__(self, "links", links)
         problems = []
         if not isinstance(links, tuple) or not links:
-            raise ModelError([f"chain: links = {self.links!r} (must be a non-empty sequence of Link)"])
+            raise ModelError(
+                [f"chain: links = {self.links!r} (must be a non-empty sequence of Link)"]
+            )
         for i, link in enumerate(links, start=1):
             label = f"link {i}" + (f" ({link.name!r})" if getattr(link, "name", None) else "")
             if not isinstance(link, Link):
@@ -335,9 +351,12 @@ class Chain:
         def bump(s: Section) -> Section:
             return replace(s, axial_inertia=s.axial_inertia + extra)
 
-        return replace(self, links=tuple(
-            replace(k, proximal=bump(k.proximal), distal=bump(k.distal)) for k in self.links
-        ))
+        return replace(
+            self,
+            links=tuple(
+                replace(k, proximal=bump(k.proximal), distal=bump(k.distal)) for k in self.links
+            ),
+        )
 
 
 def force_name(coordinate: str) -> str:
