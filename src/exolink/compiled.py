@@ -105,9 +105,9 @@ BLOCK = 64
 
 
 @_jit
-def sincos_into(x, cos, sin):
-    """``cos[i], sin[i] = cos(x[i]), sin(x[i])`` [x in rad] for every entry of ``x``."""
-    for i in range(x.size):
+def sincos_into(x, cos, sin, n):
+    """``cos[i], sin[i] = cos(x[i]), sin(x[i])`` [x in rad] for ``i < n``."""
+    for i in range(n):
         xi = x[i]
         k = math.floor(xi * _TWO_OVER_PI + 0.5)
         r = ((xi - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
@@ -120,13 +120,13 @@ def sincos_into(x, cos, sin):
         b = cs if swap else sn
         cos[i] = -a if (quadrant == 1 or quadrant == 2) else a
         sin[i] = -b if quadrant >= 2 else b
-    for i in range(x.size):
+    for i in range(n):
         if not abs(x[i]) < _REDUCED:  # large or not finite
             cos[i] = math.cos(x[i])
             sin[i] = math.sin(x[i])
 
 
-@_jit
+@_inline
 def _angles(P, q, base, count, dof, theta, cos, sin):
     """Cosines and sines of the joint angles of ``count`` samples from ``q[base:]``.
 
@@ -144,8 +144,7 @@ def _angles(P, q, base, count, dof, theta, cos, sin):
             else:
                 x = P[j, HELD]
             theta[s * J + j] = P[j, OFFSET] + P[j, SIGN] * x
-    n = count * J
-    sincos_into(theta[:n], cos[:n], sin[:n])
+    sincos_into(theta, cos, sin, count * J)
     return bad
 
 
@@ -311,15 +310,16 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
     dof = _dof(P)
     qf, vf, af, of = q, qd, qdd, out
     J, n = P.shape[0], q.size // dof
-    W = np.empty((J, 9))
-    T = np.empty((3, min(n, BLOCK) * J))
+    m = min(n, BLOCK) * J
+    T = np.empty(3 * m + 9 * J)  # one allocation: angles, cosines, sines, body wrenches
+    theta, cos, sin, W = T[:m], T[m:2 * m], T[2 * m:3 * m], T[3 * m:].reshape((J, 9))
     bad = 0.0
     for b in range(0, n, BLOCK):
         count = min(BLOCK, n - b)
-        bad += _angles(P, qf, b * dof, count, dof, T[0], T[1], T[2])
+        bad += _angles(P, qf, b * dof, count, dof, theta, cos, sin)
         for s in range(count):
             i = (b + s) * dof
-            bad += _rnea_sample(P, qf, vf, af, i, mode, g, T[1], T[2], s * J, W, of, i)
+            bad += _rnea_sample(P, qf, vf, af, i, mode, g, cos, sin, s * J, W, of, i)
     if bad != 0.0:
         raise ValueError("a state argument is not finite")
 
