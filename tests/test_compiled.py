@@ -127,11 +127,11 @@ def test_sincos_is_libm_to_rounding():
     x = np.concatenate([rng.uniform(-10, 10, 5000), rng.uniform(-1e5, 1e5, 5000),
                         np.arange(-400, 400) * np.pi / 2, [0.0, -0.0, 5e-324, 1e5, -2e8, 1e300]])
     cos, sin = np.empty_like(x), np.empty_like(x)
-    compiled.sincos_into(x, cos, sin)
+    compiled.sincos_into(x, cos, sin, x.size)
     assert np.abs(cos - np.cos(x)).max() <= 4.5e-16
     assert np.abs(sin - np.sin(x)).max() <= 4.5e-16
     x = np.array([np.nan, np.inf, -np.inf])
-    compiled.sincos_into(x, cos[:3], sin[:3])
+    compiled.sincos_into(x, cos, sin, 3)
     assert np.isnan(cos[:3]).all() and np.isnan(sin[:3]).all()
 
 
