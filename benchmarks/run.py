@@ -123,6 +123,24 @@ def rnea_figures(pin, chain, n_samples: int, repeat: int, loop: bool) -> dict:
     return out
 
 
+def forward_function(fast):
+    """``(make, name)``: ``make(chain, q, qd, Q)`` is a call of exolink's forward dynamics
+    returning ``qdd`` (the public function if there is one, else the compiled one)."""
+    public = getattr(ex, "forward_dynamics", None)
+    if public is not None:
+        import inspect
+
+        params = inspect.signature(public).parameters
+        force = [k for k in params if k not in ("chain", "q", "qd")][0]
+        return (lambda chain, q, qd, Q: functools.partial(public, chain, q=q, qd=qd,
+                                                          **{force: Q}),
+                "exolink.forward_dynamics")
+    if fast is not None:
+        return (lambda chain, q, qd, Q: lambda: fast.forward_dynamics(chain, q, qd, Q, RTOL)[0],
+                "exolink.compiled.forward_dynamics")
+    return None, None
+
+
 def ratio(a: float, b: float | None) -> str:
     return "-" if b is None else f"{a / b:.3f}"
 
@@ -202,23 +220,8 @@ def main(argv=None) -> int:
     Q = ex.inverse_dynamics(chain_j, q=q, qd=qd, qdd=qdd)
     mm = {"samples": n_loop}
     mm_fns = {"exolink_us": lambda: ex.mass_matrix(chain_j, q=q)}
-    fd_call = getattr(ex, "forward_dynamics", None)
-    if fd_call is not None:
-        import inspect
-
-        params = inspect.signature(fd_call).parameters
-        force_name = [k for k in params if k not in ("chain", "q", "qd")][0]
-        fd_call = functools.partial(fd_call, **{force_name: Q})
-
-        def forward():
-            return fd_call(chain_j, q=q, qd=qd)
-        fd_name = "exolink.forward_dynamics"
-    elif fast is not None:
-        def forward():
-            return fast.forward_dynamics(chain_j, q, qd, Q, RTOL)[0]
-        fd_name = "exolink.compiled.forward_dynamics"
-    else:
-        forward, fd_name = None, None
+    forward_for, fd_name = forward_function(fast)
+    forward = forward_for(chain_j, q, qd, Q) if forward_for else None
     fd = {"samples": n_loop, "function": fd_name}
     fd_fns = {}
     if forward is not None:
@@ -268,6 +271,36 @@ def main(argv=None) -> int:
                   f"   ratio {ratio(fd['exolink_us'], fd['aba_loop_us'])}")
             print(f"  pin.abaInParallel(1 thr.)  {fd['abaInParallel_us']:8.3f}"
                   f"   ratio {ratio(fd['exolink_us'], fd['abaInParallel_us'])}")
+
+    # 3b. Forward dynamics against the number of links (mass matrix + Cholesky: O(n^3)).
+    if forward is not None:
+        fd_n = []
+        for n in (2, 4, 8, 16, 32):
+            ch = long_chain(n, 0.003)
+            samples = 200
+            q, qd, qdd = states(ch, samples)
+            Q = ex.inverse_dynamics(ch, q=q, qd=qd, qdd=qdd)
+            fns = {"exolink_us": forward_for(ch, q, qd, Q)}
+            if pin:
+                p = Pin(pin, ch, q, qd, qdd)
+                rows = [(r[0], r[1], np.ascontiguousarray(t))
+                        for r, t in zip(p.rows, Q * p.sign, strict=True)]
+
+                def aba_rows(rows=rows, m=p.model, d=p.data):
+                    for x, v, t in rows:
+                        pin.aba(m, d, x, v, t)
+
+                fns["aba_loop_us"] = aba_rows
+            fd_n.append({"links": n, "dof": ch.dof, "samples": samples,
+                         **race(fns, 1, repeat, samples)})
+        results["links_forward_dynamics"] = fd_n
+        print("\nforward dynamics per sample against n (exolink: mass matrix + Cholesky)")
+        for f in fd_n:
+            line = f"  n={f['links']:3d} ({f['dof']:3d} DOF): exolink {f['exolink_us']:9.3f}"
+            if pin:
+                line += (f"  pin.aba loop {f['aba_loop_us']:8.3f}"
+                         f"   ratio {ratio(f['exolink_us'], f['aba_loop_us'])}")
+            print(line)
 
     # 4. One state per call (a controller).
     q1, qd1, qdd1 = (a[0].copy() for a in states(chain, 1))
