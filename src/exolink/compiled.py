@@ -50,8 +50,9 @@ I0 = 11  # inertia about the frame origin: xx, yy, zz, xy, xz, yz in 11..16 [kg*
 WIDTH = 17
 _KIND_CODE = {"rx": 0, "ry": 1, "rz": 2, "pz": 3}
 
-#: Modes of `rnea`: all of Q = M qdd + h; h(q, qd) (qdd = 0); gravity only (qd = qdd = 0).
+#: Modes of `rnea_kernel`: Q = M qdd + h; h(q, qd) (qdd = 0); gravity only (qd = qdd = 0).
 FULL, BIAS, GRAVITY = 0, 1, 2
+
 
 def packed(st: Structure) -> np.ndarray:
     """The structure as one array, shape (J, 17), one row per elementary joint.
@@ -308,7 +309,6 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
         If an input read is not finite.
     """
     dof = _dof(P)
-    qf, vf, af, of = q, qd, qdd, out
     J, n = P.shape[0], q.size // dof
     m = min(n, BLOCK) * J
     T = np.empty(3 * m + 9 * J)  # one allocation: angles, cosines, sines, body wrenches
@@ -316,10 +316,10 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
     bad = 0.0
     for b in range(0, n, BLOCK):
         count = min(BLOCK, n - b)
-        bad += _angles(P, qf, b * dof, count, dof, theta, cos, sin)
+        bad += _angles(P, q, b * dof, count, dof, theta, cos, sin)
         for s in range(count):
             i = (b + s) * dof
-            bad += _rnea_sample(P, qf, vf, af, i, mode, g, cos, sin, s * J, W, of, i)
+            bad += _rnea_sample(P, q, qd, qdd, i, mode, g, cos, sin, s * J, W, out, i)
     if bad != 0.0:
         raise ValueError("a state argument is not finite")
 
@@ -456,14 +456,13 @@ def crba_kernel(P, q, out):
     C = np.empty((J, 3))
     K = np.empty((6, dof))
     T = np.empty((3, min(n, BLOCK) * J))
-    qf, of = q, out
     bad = 0.0
     for b in range(0, n, BLOCK):
         count = min(BLOCK, n - b)
-        bad += _angles(P, qf, b * dof, count, dof, T[0], T[1], T[2])
+        bad += _angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
         for s in range(count):
             i = b + s
-            _crba_sample(P, qf, i * dof, T[1], T[2], s * J, C, K, of, i * dof * dof, dof)
+            _crba_sample(P, q, i * dof, T[1], T[2], s * J, C, K, out, i * dof * dof, dof)
     if bad != 0.0:
         raise ValueError("q is not finite")
 
@@ -536,7 +535,6 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     """
     dof = _dof(P)
     n = q.size // dof
-    qf, vf, tf, of = q, qd, tau, out
     J = P.shape[0]
     W = np.empty((J, 9))
     C = np.empty((J, 3))
@@ -547,18 +545,18 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     bad = 0.0
     for b in range(0, n, BLOCK):
         count = min(BLOCK, n - b)
-        bad += _angles(P, qf, b * dof, count, dof, T[0], T[1], T[2])
+        bad += _angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
         for s in range(count):
             i = b + s
             base = i * dof
-            bad += _rnea_sample(P, qf, vf, vf, base, BIAS, g, T[1], T[2], s * J, W, of, base)
-            _crba_sample(P, qf, base, T[1], T[2], s * J, C, K, M, 0, dof)
+            bad += _rnea_sample(P, q, qd, qd, base, BIAS, g, T[1], T[2], s * J, W, out, base)
+            _crba_sample(P, q, base, T[1], T[2], s * J, C, K, M, 0, dof)
             for k in range(dof):
-                x = tf[base + k]
+                x = tau[base + k]
                 bad += x * 0.0
-                of[base + k] = x - of[base + k]
-            if not _cholesky_solve(M, of[base:base + dof], dof, rtol):
-                of[base:base + dof] = np.nan
+                out[base + k] = x - out[base + k]
+            if not _cholesky_solve(M, out[base:base + dof], dof, rtol):
+                out[base:base + dof] = np.nan
                 if first < 0:
                     first = i
     if bad != 0.0:
