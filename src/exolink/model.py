@@ -328,6 +328,22 @@ class Chain:
 
         return compile_chain(self)
 
+    @classmethod
+    def from_toml(cls, path) -> Chain:
+        """Read a model file (``docs/model-files.md``); see `exolink.io.model_toml`.
+
+        Raises `ModelError` listing every problem, each with the file, key path and value.
+        """
+        from .io.model_toml import read_model
+
+        return read_model(path)
+
+    def to_toml(self, path) -> None:
+        """Write this chain as a model file, atomically and losslessly."""
+        from .io.model_toml import write_model
+
+        write_model(self, path)
+
     def with_axial_inertia(self, extra: float) -> Chain:
         """A copy with ``extra`` [kg*m^2] added to the axial inertia of every section."""
         from dataclasses import replace

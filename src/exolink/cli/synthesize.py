@@ -1,0 +1,49 @@
+"""``exolink synthesize``: controls for any chain and motion, from files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .common import UsageError, at_least, non_negative, output_dir, print_table
+
+HELP = "synthesize the drive torques and forces of a model file for a motion file"
+
+
+def register(sub) -> None:
+    p = sub.add_parser("synthesize", help=HELP, description=HELP)
+    p.add_argument("--model", required=True, metavar="FILE",
+                   help="model file (TOML, docs/model-files.md)")
+    p.add_argument("--motion", required=True, metavar="FILE",
+                   help="motion file (TOML or CSV, docs/motion-files.md)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--samples", type=at_least(2), default=361, metavar="N",
+                   help="time samples on the motion's interval, both ends included (default 361)")
+    p.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
+                   help="axial moment of inertia added to every section [kg*m^2] (default 0)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..model import Chain
+    from ..motion.files import load_motion
+    from ..outputs import summary_rows, write_synthesis
+    from ..synthesis import synthesize
+
+    for flag, name in (("--model", args.model), ("--motion", args.motion)):
+        if not Path(name).is_file():
+            raise UsageError(f"{flag} {name!r}: no such file")
+    chain = Chain.from_toml(args.model)
+    if args.axial_inertia:
+        chain = chain.with_axial_inertia(args.axial_inertia)
+    motion = load_motion(args.motion)
+    try:
+        controls = synthesize(chain, motion, motion.times(args.samples))
+    except ValueError as exc:
+        raise UsageError(f"--model {args.model} with --motion {args.motion}: {exc}") from None
+    out = output_dir(args.out)
+    title = f"{Path(args.model).stem}, {Path(args.motion).stem}"
+    summary = write_synthesis(chain, controls, out, title=title)
+    print(f"exolink synthesize: {chain.n_links} links, {chain.dof} coordinates, "
+          f"{args.samples} samples on [{motion.t_start}, {motion.t_end}] s -> {out}")
+    print_table(["force", "unit", "peak |Q|", "t at peak [s]", "RMS"], summary_rows(summary))
+    return 0

@@ -1,0 +1,288 @@
+"""Model files: a `Chain` as TOML (schema in ``docs/model-files.md``).
+
+Units are in the key names (``length_m``, ``mass_kg``, ``inertia_kg_m2``, ...). Reading
+checks the whole file first and reports every problem at once, each as
+``FILE: key.path = value (reason)``; writing is atomic and lossless
+(``Chain.from_toml(p)`` after ``chain.to_toml(p)`` equals ``chain``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from pathlib import Path
+
+import tomli_w
+
+from ..model import Attachment, Chain, Hinge, Link, ModelError, Section, section_problems
+from .atomic import atomic_write_text
+
+__all__ = ["SCHEMA", "chain_to_document", "read_model", "write_model"]
+
+#: The value of the optional top-level ``schema`` key.
+SCHEMA = "exolink.model/1"
+
+# TOML key -> (Section field, required)
+_SECTION_KEYS = {
+    "length_m": ("length", True),
+    "mass_kg": ("mass", True),
+    "inertia_kg_m2": ("inertia", True),
+    "axial_inertia_kg_m2": ("axial_inertia", False),
+    "com_m": ("com", False),
+}
+_SECTION_FIELD_KEY = {field: key for key, (field, _) in _SECTION_KEYS.items()}
+_ATTACHMENT_FIELD_KEY = {"section": "section", "mass": "mass_kg", "position": "position_m",
+                         "inertia": "inertia_kg_m2"}
+_TOP_KEYS = ("schema", "g_m_s2", "links")
+_LINK_KEYS = ("name", "hinge", "fixed_xi_m", "proximal", "distal", "attachments")
+_ATTACHMENT_KEYS = ("name", "section", "mass_kg", "position_m", "inertia_kg_m2")
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+class _Problems:
+    """Collects ``FILE: key = value (reason)`` texts."""
+
+    def __init__(self, source: str):
+        self.source = source
+        self.items: list[str] = []
+
+    def add(self, key: str, value: object, reason: str) -> None:
+        text = repr(value)
+        text = text if len(text) <= 60 else text[:57] + "..."
+        self.items.append(f"{self.source}: {key} = {text} ({reason})")
+
+    def add_text(self, key: str, text: str) -> None:
+        self.items.append(f"{self.source}: {key}{text}")
+
+    def unknown_keys(self, table: dict, allowed, where: str) -> None:
+        for key in table:
+            if key not in allowed:
+                path = f"{where}.{key}" if where else key
+                self.add(path, table[key], f"unknown key; allowed: {', '.join(allowed)}")
+
+
+def _table(problems: _Problems, value: object, key: str) -> dict | None:
+    if not isinstance(value, dict):
+        problems.add(key, value, "must be a table")
+        return None
+    return value
+
+
+def _number(problems: _Problems, table: dict, key: str, where: str, *, required: bool):
+    if key not in table:
+        if required:
+            problems.add_text(f"{where}.{key}" if where else key, " is missing (a number)")
+        return None
+    value = table[key]
+    if not _is_number(value) or not math.isfinite(value):
+        problems.add(f"{where}.{key}" if where else key, value, "must be a finite number")
+        return None
+    return value
+
+
+def _string(problems: _Problems, table: dict, key: str, where: str):
+    if key not in table:
+        return None
+    value = table[key]
+    if not isinstance(value, str):
+        problems.add(f"{where}.{key}", value, "must be a string")
+        return None
+    return value
+
+
+def _numbers(problems: _Problems, table: dict, key: str, where: str, count: int):
+    if key not in table:
+        return None
+    value = table[key]
+    if (not isinstance(value, list) or len(value) != count
+            or not all(_is_number(v) and math.isfinite(v) for v in value)):
+        problems.add(f"{where}.{key}", value, f"must be an array of {count} finite numbers")
+        return None
+    return tuple(value)
+
+
+def _section(problems: _Problems, value: object, where: str) -> Section | None:
+    table = _table(problems, value, where)
+    if table is None:
+        return None
+    problems.unknown_keys(table, tuple(_SECTION_KEYS), where)
+    before = len(problems.items)
+    values = {field: _number(problems, table, key, where, required=required)
+              for key, (field, required) in _SECTION_KEYS.items()}
+    if len(problems.items) > before:
+        return None
+    values["axial_inertia"] = 0.0 if values["axial_inertia"] is None else values["axial_inertia"]
+    found = section_problems(values["length"], values["mass"], values["inertia"],
+                             values["axial_inertia"], values["com"])
+    for text in found:  # "field = value ... (reason)" -> "where.key = value ... (reason)"
+        field, rest = text.split(" = ", 1)
+        problems.add_text(f"{where}.{_SECTION_FIELD_KEY[field]}", f" = {rest}")
+    return None if found else Section(**values)
+
+
+def _attachment(problems: _Problems, value: object, where: str) -> Attachment | None:
+    table = _table(problems, value, where)
+    if table is None:
+        return None
+    problems.unknown_keys(table, _ATTACHMENT_KEYS, where)
+    before = len(problems.items)
+    name = _string(problems, table, "name", where)
+    section = _string(problems, table, "section", where)
+    if section is None and "section" not in table:
+        problems.add_text(f"{where}.section", " is missing ('proximal' or 'distal')")
+    mass = _number(problems, table, "mass_kg", where, required=True)
+    position = _numbers(problems, table, "position_m", where, 3)
+    inertia = _numbers(problems, table, "inertia_kg_m2", where, 6)
+    if len(problems.items) > before:
+        return None
+    kwargs = {"section": section, "mass": mass, "name": name}
+    if position is not None:
+        kwargs["position"] = position
+    if inertia is not None:
+        kwargs["inertia"] = inertia
+    try:
+        Attachment(**{**kwargs, "name": None})  # unlabelled, so that messages start "attachment: "
+    except ModelError as exc:
+        for text in exc.problems:
+            field, rest = text.removeprefix("attachment: ").split(" = ", 1)
+            problems.add_text(f"{where}.{_ATTACHMENT_FIELD_KEY[field]}", f" = {rest}")
+        return None
+    return Attachment(**kwargs)
+
+
+def _link(problems: _Problems, value: object, where: str, index: int) -> Link | None:
+    table = _table(problems, value, where)
+    if table is None:
+        return None
+    problems.unknown_keys(table, _LINK_KEYS, where)
+    before = len(problems.items)
+    name = _string(problems, table, "name", where)
+    hinge = _string(problems, table, "hinge", where)
+    kinds = tuple(h.value for h in Hinge)
+    if hinge is not None and hinge not in kinds:
+        problems.add(f"{where}.hinge", hinge, f"must be one of {', '.join(kinds)}")
+    elif hinge == Hinge.SPHERICAL and index == 0:
+        problems.add(f"{where}.hinge", hinge,
+                     "the support hinge A_0 has no gamma_0; use 'universal' or 'sagittal'")
+    fixed_xi = _number(problems, table, "fixed_xi_m", where, required=False)
+    if fixed_xi is not None and fixed_xi < 0:
+        problems.add(f"{where}.fixed_xi_m", fixed_xi, "m, must be >= 0")
+    parts = {}
+    for part in ("proximal", "distal"):
+        if part not in table:
+            problems.add_text(f"{where}.{part}", " is missing (a table of the section)")
+        else:
+            parts[part] = _section(problems, table[part], f"{where}.{part}")
+    attachments = []
+    raw = table.get("attachments", [])
+    if not isinstance(raw, list):
+        problems.add(f"{where}.attachments", raw, "must be an array of tables")
+    else:
+        attachments = [_attachment(problems, a, f"{where}.attachments[{k}]")
+                       for k, a in enumerate(raw)]
+    if len(problems.items) > before:
+        return None
+    return Link(parts["proximal"], parts["distal"], name=name, hinge=hinge,
+                fixed_xi=fixed_xi, attachments=tuple(attachments))
+
+
+def read_model(path: str | os.PathLike) -> Chain:
+    """Read a model file into a `Chain`.
+
+    Parameters
+    ----------
+    path : path-like
+        A TOML file of the schema in ``docs/model-files.md``.
+
+    Raises
+    ------
+    ModelError
+        Listing every problem found, each naming the file, the key path and the value.
+    """
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ModelError([f"{source}: cannot read ({exc.strerror})"]) from None
+    except UnicodeDecodeError as exc:
+        raise ModelError([f"{source}: not UTF-8 text ({exc.reason})"]) from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError([f"{source}: not valid TOML ({exc})"]) from None
+    return chain_from_document(doc, source)
+
+
+def chain_from_document(doc: dict, source: str = "<model>") -> Chain:
+    """A `Chain` from a parsed model document (see `read_model`); ``source`` labels errors."""
+    problems = _Problems(source)
+    if "schema" in doc and doc["schema"] != SCHEMA:  # another kind of file: say only that
+        problems.add("schema", doc["schema"], f"must be {SCHEMA!r}: not a model file")
+        raise ModelError(problems.items)
+    problems.unknown_keys(doc, _TOP_KEYS, "")
+    g = _number(problems, doc, "g_m_s2", "", required=False)
+    links = []
+    raw = doc.get("links")
+    if raw is None:
+        problems.add_text("links", " is missing (an array of tables [[links]])")
+    elif not isinstance(raw, list) or not raw:
+        problems.add("links", raw, "must be a non-empty array of tables [[links]]")
+    else:
+        links = [_link(problems, link, f"links[{k}]", k) for k, link in enumerate(raw)]
+    if problems.items:
+        raise ModelError(problems.items)
+    return Chain(tuple(links), g=9.81 if g is None else g)
+
+
+def _number_out(x):
+    return x if isinstance(x, int) else float(x)
+
+
+def _section_doc(s: Section) -> dict:
+    doc = {"length_m": _number_out(s.length), "mass_kg": _number_out(s.mass),
+           "inertia_kg_m2": _number_out(s.inertia),
+           "axial_inertia_kg_m2": _number_out(s.axial_inertia)}
+    if s.com is not None:
+        doc["com_m"] = _number_out(s.com)
+    return doc
+
+
+def chain_to_document(chain: Chain) -> dict:
+    """The model document of a chain (the inverse of `chain_from_document`)."""
+    links = []
+    for link in chain.links:
+        doc: dict = {}
+        if link.name is not None:
+            doc["name"] = link.name
+        if link.hinge is not None:
+            doc["hinge"] = Hinge(link.hinge).value
+        if link.fixed_xi is not None:
+            doc["fixed_xi_m"] = _number_out(link.fixed_xi)
+        doc["proximal"] = _section_doc(link.proximal)
+        doc["distal"] = _section_doc(link.distal)
+        if link.attachments:
+            doc["attachments"] = []
+            for a in link.attachments:
+                item = {"name": a.name} if a.name is not None else {}
+                item.update(section=a.section, mass_kg=_number_out(a.mass),
+                            position_m=[_number_out(x) for x in a.position],
+                            inertia_kg_m2=[_number_out(x) for x in a.inertia])
+                doc["attachments"].append(item)
+        links.append(doc)
+    return {"schema": SCHEMA, "g_m_s2": _number_out(chain.g), "links": links}
+
+
+_HEADER = """\
+# exolink model file (schema: docs/model-files.md). SI units, named in the keys.
+# Sections: length_m [m], mass_kg [kg], inertia_kg_m2 [kg*m^2] about the section's
+# proximal end perpendicular to the link, axial_inertia_kg_m2 [kg*m^2], com_m [m].
+"""
+
+
+def write_model(chain: Chain, path: str | os.PathLike) -> None:
+    """Write ``chain`` as a model file, atomically; reading it back gives an equal chain."""
+    atomic_write_text(path, _HEADER + "\n" + tomli_w.dumps(chain_to_document(chain)))

@@ -1,0 +1,137 @@
+"""Motions given as analytic expressions of time, differentiated exactly by SymPy."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+
+import numpy as np
+import sympy as sp
+
+from .base import Trajectory
+from .expression import RESERVED, T, ExpressionError, numeric, parse_expression
+
+__all__ = ["AnalyticMotion", "COORDINATE_NAME", "PARAMETER_NAME"]
+
+#: A coordinate name of ``MODEL.md``.
+COORDINATE_NAME = re.compile(r"(alpha|beta|xi)_[1-9]\d*|gamma_[1-9]\d*")
+#: A parameter or definition name: a letter, then letters, digits or ``_``.
+PARAMETER_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+
+
+def _short(text: object) -> str:
+    text = repr(text)
+    return text if len(text) <= 60 else text[:57] + "...'"
+
+
+class AnalyticMotion(Trajectory):
+    """Coordinates given as expressions of ``t`` [s], with exact first and second derivatives.
+
+    Parameters
+    ----------
+    expressions : mapping of str to str
+        Coordinate name (``MODEL.md``) -> expression of ``t`` giving it [rad or m]
+        (grammar: `exolink.motion.expression`). The order is the order of the arrays.
+    parameters : mapping of str to (float or str), optional
+        Named constants the expressions use; a string is a constant expression, which
+        may use the parameters before it (e.g. ``"pi/2"``).
+    definitions : mapping of str to str, optional
+        Named auxiliary expressions of ``t``, each may use the parameters and the
+        definitions before it (e.g. the phase ``s(t)`` of the article's law).
+    t_start, t_end : float
+        The interval of the motion [s], ``t_start < t_end``.
+
+    Raises
+    ------
+    ValueError
+        Listing every problem, each with its key (``coordinates.beta_1``, ...), the
+        text and the reason. No part of any text is executed.
+    """
+
+    def __init__(self, expressions: Mapping[str, str], *, parameters: Mapping[str, float | str] = (),
+                 definitions: Mapping[str, str] = (), t_start: float, t_end: float):
+        parameters, definitions = dict(parameters), dict(definitions)
+        problems: list[str] = []
+        names: dict[str, sp.Expr] = {}
+        values: dict[str, float] = {}
+        for group, table in (("parameters", parameters), ("definitions", definitions)):
+            for name, text in table.items():
+                key = f"{group}.{name}"
+                if not isinstance(name, str) or not PARAMETER_NAME.fullmatch(name):
+                    problems.append(f"{key}: invalid name (a letter, then letters, digits or _)")
+                    continue
+                if name in RESERVED or name in names:
+                    problems.append(f"{key}: the name {name!r} is reserved or already defined")
+                    continue
+                try:
+                    expr = self._entry(group, text, names)
+                except ExpressionError as exc:
+                    problems.append(f"{key} = {_short(text)}: {exc}")
+                    continue
+                names[name] = expr
+                if group == "parameters":
+                    values[name] = float(expr)
+        self.coordinates = tuple(expressions)
+        q = []
+        for name in self.coordinates:
+            key = f"coordinates.{name}"
+            if not isinstance(name, str) or not COORDINATE_NAME.fullmatch(name):
+                problems.append(f"{key}: not a coordinate name (alpha_i, beta_i, xi_i, gamma_i)")
+                continue
+            try:
+                q.append(parse_expression(expressions[name], names))
+            except ExpressionError as exc:
+                problems.append(f"{key} = {_short(expressions[name])}: {exc}")
+        if not self.coordinates:
+            problems.append("coordinates: none given (one expression per free coordinate)")
+        for key, value in (("t_start_s", t_start), ("t_end_s", t_end)):
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or not np.isfinite(value):
+                problems.append(f"{key} = {value!r} (must be a finite number of seconds)")
+        if not problems and not t_start < t_end:
+            problems.append(f"t_end_s = {t_end!r} (must be > t_start_s = {t_start!r})")
+        if problems:
+            raise ValueError("; ".join(problems))
+        self.t_start, self.t_end = float(t_start), float(t_end)
+        self.parameters = values
+        self.definitions = definitions
+        self.texts = dict(expressions)
+        self.q_expr = tuple(q)
+        self.qd_expr = tuple(sp.diff(e, T) for e in q)
+        self.qdd_expr = tuple(sp.diff(e, T) for e in self.qd_expr)
+        self._functions = [[numeric(e) for e in exprs]
+                           for exprs in (self.q_expr, self.qd_expr, self.qdd_expr)]
+
+    @staticmethod
+    def _entry(group: str, text: object, names: dict[str, sp.Expr]) -> sp.Expr:
+        if group == "parameters" and isinstance(text, (int, float)) and not isinstance(text, bool):
+            if not np.isfinite(text):
+                raise ExpressionError("not a finite number")
+            return sp.Float(float(text)) if isinstance(text, float) else sp.Integer(text)
+        if group == "parameters" and not isinstance(text, str):
+            raise ExpressionError("must be a number or a constant expression (a string)")
+        expr = parse_expression(text, names)
+        if group == "parameters" and expr.has(T):
+            raise ExpressionError("a parameter must not depend on t (use [definitions])")
+        return expr
+
+    def evaluate(self, t):
+        """Coordinates, velocities and accelerations at times ``t`` [s] (see `Trajectory`).
+
+        Raises
+        ------
+        ValueError
+            If an expression is not finite at some time (e.g. ``log`` of a negative).
+        """
+        t = np.asarray(t, dtype=float)
+        out = []
+        for what, functions in zip(("q", "qd", "qdd"), self._functions):
+            with np.errstate(all="ignore"):
+                cols = [np.broadcast_to(f(t), t.shape) for f in functions]
+            arr = np.stack(cols, axis=-1)
+            if not np.all(np.isfinite(arr)):
+                idx = np.argwhere(~np.isfinite(arr))[0]
+                name = self.coordinates[idx[-1]]
+                raise ValueError(f"{what} of {name} = {self.texts[name]!r} is not finite "
+                                 f"at t = {t[tuple(idx[:-1])]!r} s")
+            out.append(arr)
+        return tuple(out)

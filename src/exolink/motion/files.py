@@ -1,0 +1,136 @@
+"""Motion files: TOML (analytic or sampled, schema in ``docs/motion-files.md``) or CSV."""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from pathlib import Path
+
+from .analytic import AnalyticMotion
+from .base import Trajectory
+from .sampled import SampledMotion, read_samples
+
+__all__ = ["SCHEMA", "load_motion"]
+
+#: The value of the optional top-level ``schema`` key.
+SCHEMA = "exolink.motion/1"
+
+_KEYS = {
+    "analytic": ("schema", "kind", "t_start_s", "t_end_s", "parameters", "definitions",
+                 "coordinates"),
+    "sampled": ("schema", "kind", "csv", "periodic", "degree", "smoothing_rms_rad",
+                "smoothing_rms_m"),
+}
+
+
+def load_motion(path: str | os.PathLike) -> Trajectory:
+    """Load a motion file.
+
+    Parameters
+    ----------
+    path : path-like
+        A ``.toml`` motion file (``kind = "analytic"`` or ``"sampled"``), or a ``.csv``
+        of samples (read as a non-periodic ``sampled`` motion with default settings).
+
+    Returns
+    -------
+    AnalyticMotion or SampledMotion
+
+    Raises
+    ------
+    ValueError
+        Naming the file, the key (or line and column) and the value.
+    """
+    path = Path(path)
+    source = str(path)
+    if path.suffix.lower() == ".csv":
+        t, q, names = read_samples(path)
+        return SampledMotion(t, q, names, source=source)
+    try:
+        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ValueError(f"{source}: cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{source}: not UTF-8 text ({exc.reason})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{source}: not valid TOML ({exc})") from None
+    if "schema" in doc and doc["schema"] != SCHEMA:
+        raise ValueError(f"{source}: schema = {_short(doc['schema'])} (must be {SCHEMA!r}: "
+                         "not a motion file)")
+    if "kind" not in doc:
+        raise ValueError(f"{source}: kind is missing ('analytic' or 'sampled')")
+    kind = doc["kind"]
+    if kind not in _KEYS:
+        raise ValueError(f"{source}: kind = {_short(kind)} (must be 'analytic' or 'sampled')")
+    problems = []
+    for key in doc:
+        if key not in _KEYS[kind]:
+            problems.append(f"{key} = {_short(doc[key])} (unknown key for a {kind} motion; "
+                            f"allowed: {', '.join(_KEYS[kind])})")
+    reader = _analytic if kind == "analytic" else _sampled
+    try:
+        motion = reader(doc, path, problems)
+    except ValueError as exc:
+        problems.append(str(exc))
+        motion = None
+    if problems:
+        raise ValueError("; ".join(f"{source}: {p}" for p in problems))
+    return motion
+
+
+def _short(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _analytic(doc: dict, path: Path, problems: list[str]) -> AnalyticMotion | None:
+    tables = {}
+    for key in ("parameters", "definitions", "coordinates"):
+        value = doc.get(key, {})
+        if not isinstance(value, dict):
+            problems.append(f"{key} = {_short(value)} (must be a table)")
+            value = {}
+        tables[key] = value
+    for key in ("definitions", "coordinates"):
+        for name, text in tables[key].items():
+            if not isinstance(text, str):
+                problems.append(f"{key}.{name} = {_short(text)} (must be a string: an expression of t)")
+    times = {}
+    for key in ("t_start_s", "t_end_s"):
+        if key not in doc:
+            problems.append(f"{key} is missing (a number of seconds)")
+        else:
+            times[key] = doc[key]
+    if problems:
+        return None
+    return AnalyticMotion(tables["coordinates"], parameters=tables["parameters"],
+                          definitions=tables["definitions"],
+                          t_start=times["t_start_s"], t_end=times["t_end_s"])
+
+
+def _sampled(doc: dict, path: Path, problems: list[str]) -> SampledMotion | None:
+    csv_name = doc.get("csv")
+    if not isinstance(csv_name, str) or not csv_name:
+        problems.append(f"csv = {_short(csv_name)} (must be the path of the samples, "
+                        "relative to this file)")
+    periodic = doc.get("periodic", False)
+    if not isinstance(periodic, bool):
+        problems.append(f"periodic = {_short(periodic)} (must be true or false)")
+    degree = doc.get("degree", 5)
+    if degree not in (3, 5) or isinstance(degree, bool):
+        problems.append(f"degree = {_short(degree)} (must be 3 or 5)")
+    rms = {}
+    for key in ("smoothing_rms_rad", "smoothing_rms_m"):
+        value = doc.get(key, 0.0)
+        if (not isinstance(value, (int, float)) or isinstance(value, bool)
+                or not math.isfinite(value) or value < 0):
+            problems.append(f"{key} = {_short(value)} (must be a finite number >= 0)")
+        rms[key] = value
+    if problems:
+        return None
+    t, q, names = read_samples(path.parent / csv_name)
+    smoothing = [rms["smoothing_rms_m" if n.startswith("xi_") else "smoothing_rms_rad"]
+                 for n in names]
+    return SampledMotion(t, q, names, periodic=periodic, degree=degree, smoothing=smoothing,
+                         source=str(path.parent / csv_name))

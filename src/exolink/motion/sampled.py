@@ -1,0 +1,198 @@
+"""Motions given as sampled data, fitted with splines for ``q``, ``q'`` and ``q''``.
+
+The CSV format (``docs/motion-files.md``): a header ``t`` then coordinate names; an
+angle column may carry the suffix ``_deg`` (degrees, converted to radians); instead
+of suffixes, a unit row may follow the header (``s`` for ``t``; ``rad`` or ``deg`` for
+angles; ``m`` or ``mm`` for ``xi_i``).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import BSpline, splrep
+
+from .analytic import COORDINATE_NAME
+from .base import Trajectory
+
+__all__ = ["SampledMotion", "read_samples"]
+
+_UNITS = {"s": ("time", 1.0), "rad": ("angle", 1.0), "deg": ("angle", math.pi / 180),
+          "m": ("length", 1.0), "mm": ("length", 1e-3)}
+
+
+def _dimension(coordinate: str) -> str:
+    return "length" if coordinate.startswith("xi_") else "angle"
+
+
+class SampledMotion(Trajectory):
+    """A motion through sampled coordinates: one smoothing spline per coordinate.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Strictly increasing sample times [s].
+    q : array_like, shape (N, len(coordinates))
+        Coordinates at those times [rad, m].
+    coordinates : sequence of str
+        Their names (``MODEL.md``).
+    periodic : bool, optional
+        The samples are one period ``t[-1] - t[0]``: the last row must repeat the first
+        (to ``1e-9`` of the column's range) and the fit is periodic (C^(degree-1) across
+        the seam). The motion then extends periodically beyond the samples.
+    degree : {3, 5}, optional
+        Spline degree: 5 (default) gives a C^4 fit, so ``q''`` is smooth; 3 gives C^2.
+    smoothing : sequence of float, optional
+        Per coordinate, the root-mean-square residual the fit may leave [rad or m];
+        0 (default) interpolates the samples. (SciPy's ``s`` is ``N * rms^2``.)
+    source : str, optional
+        A label for error messages (the file).
+
+    Raises
+    ------
+    ValueError
+        Naming the source, the column and the value.
+    """
+
+    def __init__(self, t, q, coordinates: Sequence[str], *, periodic: bool = False,
+                 degree: int = 5, smoothing: Sequence[float] | None = None,
+                 source: str = "samples"):
+        t = np.asarray(t, dtype=float)
+        q = np.asarray(q, dtype=float)
+        self.coordinates = tuple(coordinates)
+        width = len(self.coordinates)
+        if t.ndim != 1 or q.shape != (t.size, width):
+            raise ValueError(f"{source}: t has shape {t.shape} and q {q.shape}; "
+                             f"expected (N,) and (N, {width})")
+        bad = [c for c in self.coordinates if not COORDINATE_NAME.fullmatch(c)]
+        if bad:
+            raise ValueError(f"{source}: column {bad[0]!r} is not a coordinate name "
+                             "(alpha_i, beta_i, xi_i, gamma_i, optionally with _deg)")
+        if degree not in (3, 5):
+            raise ValueError(f"{source}: degree = {degree!r} (must be 3 or 5)")
+        if t.size < degree + 2:
+            raise ValueError(f"{source}: {t.size} samples; a degree-{degree} fit needs at least {degree + 2}")
+        steps = np.diff(t)
+        if not np.all(steps > 0):
+            k = int(np.argmin(steps > 0))
+            raise ValueError(f"{source}: times must increase strictly; t = {t[k + 1]!r} s "
+                             f"follows t = {t[k]!r} s (sample {k + 2})")
+        smoothing = [0.0] * width if smoothing is None else list(smoothing)
+        if len(smoothing) != width or not all(np.isfinite(s) and s >= 0 for s in smoothing):
+            raise ValueError(f"{source}: smoothing = {smoothing!r} (one finite value >= 0 per coordinate)")
+        self.periodic = bool(periodic)
+        self.degree = degree
+        self.t_start, self.t_end = float(t[0]), float(t[-1])
+        self.samples = (t.copy(), q.copy())
+        splines = []
+        for k, name in enumerate(self.coordinates):
+            y = q[:, k]
+            if self.periodic:
+                span = max(float(np.ptp(y)), 1e-300)
+                if abs(y[-1] - y[0]) > 1e-9 * span + 1e-15:
+                    raise ValueError(
+                        f"{source}: column {name!r} is declared periodic but its last value "
+                        f"{y[-1]!r} differs from its first {y[0]!r}"
+                    )
+            tck = splrep(t, y, k=degree, s=t.size * smoothing[k] ** 2, per=int(self.periodic))
+            splines.append(BSpline(*tck, extrapolate="periodic" if self.periodic else False))
+        self._splines = [(s, s.derivative(1), s.derivative(2)) for s in splines]
+
+    def evaluate(self, t):
+        """Coordinates, velocities and accelerations of the fit at times ``t`` [s].
+
+        Raises
+        ------
+        ValueError
+            For a non-periodic motion, at times outside ``[t_start, t_end]``.
+        """
+        t = np.asarray(t, dtype=float)
+        if not self.periodic and t.size:
+            tol = 1e-12 * max(1.0, abs(self.t_end))
+            low, high = float(np.min(t)), float(np.max(t))
+            if low < self.t_start - tol or high > self.t_end + tol:
+                raise ValueError(f"t outside the samples [{self.t_start!r}, {self.t_end!r}] s: "
+                                 f"{low if low < self.t_start - tol else high!r}")
+            t = np.clip(t, self.t_start, self.t_end)
+        return tuple(np.stack([s[d](t) for s in self._splines], axis=-1) for d in range(3))
+
+
+def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Read a motion CSV: times [s], coordinates ``(N, m)`` [rad, m] and their names.
+
+    Degree (``_deg`` suffix or unit ``deg``) and millimetre (unit ``mm``) columns are
+    converted; errors name the file, the line, the column and the value.
+    """
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ValueError(f"{source}: cannot read ({exc.strerror})") from None
+    reader = csv.reader(io.StringIO(text))
+    numbered = [(reader.line_num, r) for r in reader if any(c.strip() for c in r)]
+    rows = [r for _, r in numbered]
+    if not rows:
+        raise ValueError(f"{source}: empty file (expected a header t, coordinates...)")
+    header = [h.strip() for h in rows[0]]
+    if not header or header[0] != "t":
+        raise ValueError(f"{source}: line 1: the first column must be 't' (time [s]), got {header[0]!r}")
+    if len(set(header)) != len(header):
+        raise ValueError(f"{source}: line 1: repeated column names in {header!r}")
+    names, scale = [], []
+    for h in header[1:]:
+        name = h.removesuffix("_deg")
+        if h.endswith("_deg") and _dimension(name) != "angle":
+            raise ValueError(f"{source}: line 1: column {h!r}: only angles can be in degrees")
+        if not COORDINATE_NAME.fullmatch(name):
+            raise ValueError(f"{source}: line 1: column {h!r} is not a coordinate name "
+                             "(alpha_i, beta_i, xi_i, gamma_i, optionally with _deg)")
+        names.append(name)
+        scale.append(math.pi / 180 if h.endswith("_deg") else 1.0)
+    if len(set(names)) != len(names):
+        raise ValueError(f"{source}: line 1: a coordinate appears twice in {header!r}")
+    body = numbered[1:]
+    if body and not _numeric(body[0][1][0]):
+        unit_line, units = body[0][0], [u.strip() for u in body[0][1]]
+        if len(units) != len(header):
+            raise ValueError(f"{source}: line {unit_line} (units) has {len(units)} fields, "
+                             f"the header {len(header)}")
+        for k, (h, u) in enumerate(zip(header, units)):
+            dim = "time" if k == 0 else _dimension(names[k - 1])
+            if u not in _UNITS or _UNITS[u][0] != dim:
+                allowed = [x for x, (d, _) in _UNITS.items() if d == dim]
+                raise ValueError(f"{source}: line {unit_line}, column {h!r}: unit {u!r} "
+                                 f"(a {dim}: one of {', '.join(allowed)})")
+            if k and h.endswith("_deg") and u != "deg":
+                raise ValueError(f"{source}: line {unit_line}, column {h!r}: unit {u!r} "
+                                 "contradicts the _deg suffix")
+            if k:
+                scale[k - 1] = _UNITS[u][1]
+        body = body[1:]
+    values = np.empty((len(body), len(header)))
+    for i, (line, row) in enumerate(body):
+        if len(row) != len(header):
+            raise ValueError(f"{source}: line {line} has {len(row)} fields, the header {len(header)}")
+        for k, cell in enumerate(row):
+            try:
+                x = float(cell)
+            except ValueError:
+                raise ValueError(f"{source}: line {line}, column {header[k]!r}: "
+                                 f"{cell!r} is not a number") from None
+            if not math.isfinite(x):
+                raise ValueError(f"{source}: line {line}, column {header[k]!r}: {cell!r} is not finite")
+            values[i, k] = x
+    return values[:, 0], values[:, 1:] * np.array(scale), tuple(names)
+
+
+def _numeric(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
