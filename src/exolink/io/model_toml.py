@@ -134,6 +134,8 @@ def _attachment(problems: _Problems, value: object, where: str) -> Attachment | 
     section = _string(problems, table, "section", where)
     if section is None and "section" not in table:
         problems.add_text(f"{where}.section", " is missing ('proximal' or 'distal')")
+    elif section is not None and section not in ("proximal", "distal"):
+        problems.add(f"{where}.section", section, "must be 'proximal' or 'distal'")
     mass = _number(problems, table, "mass_kg", where, required=True)
     position = _numbers(problems, table, "position_m", where, 3)
     inertia = _numbers(problems, table, "inertia_kg_m2", where, 6)
