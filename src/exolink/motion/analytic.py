@@ -84,10 +84,12 @@ class AnalyticMotion(Trajectory):
                 problems.append(f"{key} = {_short(expressions[name])}: {exc}")
         if not self.coordinates:
             problems.append("coordinates: none given (one expression per free coordinate)")
+        times_ok = True
         for key, value in (("t_start_s", t_start), ("t_end_s", t_end)):
             if not isinstance(value, (int, float)) or isinstance(value, bool) or not np.isfinite(value):
                 problems.append(f"{key} = {value!r} (must be a finite number of seconds)")
-        if not problems and not t_start < t_end:
+                times_ok = False
+        if times_ok and not t_start < t_end:
             problems.append(f"t_end_s = {t_end!r} (must be > t_start_s = {t_start!r})")
         if problems:
             raise ValueError("; ".join(problems))
@@ -132,6 +134,6 @@ class AnalyticMotion(Trajectory):
                 idx = np.argwhere(~np.isfinite(arr))[0]
                 name = self.coordinates[idx[-1]]
                 raise ValueError(f"{what} of {name} = {self.texts[name]!r} is not finite "
-                                 f"at t = {t[tuple(idx[:-1])]!r} s")
+                                 f"at t = {float(t[tuple(idx[:-1])])!r} s")
             out.append(arr)
         return tuple(out)

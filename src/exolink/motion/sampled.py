@@ -50,7 +50,8 @@ class SampledMotion(Trajectory):
         Spline degree: 5 (default) gives a C^4 fit, so ``q''`` is smooth; 3 gives C^2.
     smoothing : sequence of float, optional
         Per coordinate, the root-mean-square residual the fit may leave [rad or m];
-        0 (default) interpolates the samples. (SciPy's ``s`` is ``N * rms^2``.)
+        0 (default) interpolates the samples. (SciPy's ``s`` is ``N * rms^2``, with N the
+        samples used: a periodic fit leaves out the repeated last row.)
     source : str, optional
         A label for error messages (the file).
 
@@ -81,8 +82,8 @@ class SampledMotion(Trajectory):
         steps = np.diff(t)
         if not np.all(steps > 0):
             k = int(np.argmin(steps > 0))
-            raise ValueError(f"{source}: times must increase strictly; t = {t[k + 1]!r} s "
-                             f"follows t = {t[k]!r} s (sample {k + 2})")
+            raise ValueError(f"{source}: times must increase strictly; t = {float(t[k + 1])!r} s "
+                             f"follows t = {float(t[k])!r} s (sample {k + 2})")
         smoothing = [0.0] * width if smoothing is None else list(smoothing)
         if len(smoothing) != width or not all(np.isfinite(s) and s >= 0 for s in smoothing):
             raise ValueError(f"{source}: smoothing = {smoothing!r} (one finite value >= 0 per coordinate)")
@@ -98,9 +99,10 @@ class SampledMotion(Trajectory):
                 if abs(y[-1] - y[0]) > 1e-9 * span + 1e-15:
                     raise ValueError(
                         f"{source}: column {name!r} is declared periodic but its last value "
-                        f"{y[-1]!r} differs from its first {y[0]!r}"
+                        f"{float(y[-1])!r} differs from its first {float(y[0])!r}"
                     )
-            tck = splrep(t, y, k=degree, s=t.size * smoothing[k] ** 2, per=int(self.periodic))
+            used = t.size - int(self.periodic)  # a periodic fit ignores the repeated last row
+            tck = splrep(t, y, k=degree, s=used * smoothing[k] ** 2, per=int(self.periodic))
             splines.append(BSpline(*tck, extrapolate="periodic" if self.periodic else False))
         self._splines = [(s, s.derivative(1), s.derivative(2)) for s in splines]
 
