@@ -24,7 +24,8 @@ def test_article_files_give_the_outputs_of_exolink_paper(tmp_path, capsys, axial
                  "--axial-inertia", axial]) == 0
     assert main(["synthesize", "--model", str(EXAMPLES / "article.toml"),
                  "--motion", str(EXAMPLES / "article_motion.toml"),
-                 "--out", str(tmp_path / "files"), "--samples", "21", "--axial-inertia", axial]) == 0
+                 "--out", str(tmp_path / "files"), "--samples", "21",
+                 "--axial-inertia", axial]) == 0
     assert "exolink synthesize: 2 links, 7 coordinates, 21 samples" in capsys.readouterr().out
     assert sorted(p.name for p in (tmp_path / "files").iterdir()) == OUTPUTS
     t1, paper = Controls.read_csv(tmp_path / "paper" / "controls.csv")
@@ -145,7 +146,8 @@ def test_ten_link_chain_from_files_end_to_end(tmp_path, capsys):
     ("motion", "--motion"),
 ])
 def test_missing_files_exit_2_in_one_line(tmp_path, capsys, which, message):
-    args = {"model": str(EXAMPLES / "article.toml"), "motion": str(EXAMPLES / "article_motion.toml")}
+    args = {"model": str(EXAMPLES / "article.toml"),
+            "motion": str(EXAMPLES / "article_motion.toml")}
     args[which] = str(tmp_path / "nowhere.toml")
     code = main(["synthesize", "--model", args["model"], "--motion", args["motion"],
                  "--out", str(tmp_path / "out")])

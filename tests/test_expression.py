@@ -64,7 +64,7 @@ def test_derivatives_are_exact():
     qdd = (a * ex * (2 * w**2 * (c**2 - s**2) - 2 * w * s * c - (2 * w * s * c - s**2))
            + (2 * (1 + t**2) - 4 * t**2) / (1 + t**2) ** 2)
     got = m.evaluate(t)
-    for x, y in zip(got, (q, qd, qdd)):
+    for x, y in zip(got, (q, qd, qdd), strict=True):
         np.testing.assert_allclose(x[:, 0], y, rtol=1e-13, atol=1e-14)
 
 
@@ -124,7 +124,8 @@ HOSTILE = [
 
 
 @pytest.mark.parametrize("text, message", HOSTILE, ids=[t[:24] for t, _ in HOSTILE])
-def test_hostile_expressions_are_rejected_without_running_code(text, message, monkeypatch, tmp_path):
+def test_hostile_expressions_are_rejected_without_running_code(text, message, monkeypatch,
+                                                               tmp_path):
     monkeypatch.chdir(tmp_path)
 
     def forbidden(*args, **kwargs):  # pragma: no cover - must not be reached
@@ -159,7 +160,8 @@ def test_non_string_rejected():
 
 @pytest.mark.parametrize("kwargs, message", [
     (dict(expressions={"beta_1": "x*t"}), "coordinates.beta_1 = 'x*t': unknown name 'x'"),
-    (dict(expressions={"beta_1": "t"}, parameters={"t": 1.0}), "parameters.t: the name 't' is reserved"),
+    (dict(expressions={"beta_1": "t"}, parameters={"t": 1.0}),
+     "parameters.t: the name 't' is reserved"),
     (dict(expressions={"beta_1": "t"}, parameters={"sin": 1.0}), "reserved"),
     (dict(expressions={"beta_1": "t"}, parameters={"__x": 1.0}), "parameters.__x: invalid name"),
     (dict(expressions={"beta_1": "t"}, parameters={"a": "t"}), "must not depend on t"),

@@ -45,7 +45,7 @@ def test_round_trip_is_lossless(tmp_path):
     back = Chain.from_toml(path)
     assert back == chain
     assert back.coordinates == chain.coordinates and back.locked == chain.locked
-    for a, b in zip(back.links, chain.links):
+    for a, b in zip(back.links, chain.links, strict=True):
         for part in ("proximal", "distal"):
             for field in ("length", "mass", "inertia", "axial_inertia", "com"):
                 x, y = getattr(getattr(a, part), field), getattr(getattr(b, part), field)

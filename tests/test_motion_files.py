@@ -22,7 +22,7 @@ def test_article_motion_file_equals_the_built_in_law():
     assert motion.coordinates == law.coordinates
     assert (motion.t_start, motion.t_end) == (law.t_start, law.t_end)
     t = law.times(361)
-    for mine, theirs in zip(motion.evaluate(t), law.evaluate(t)):
+    for mine, theirs in zip(motion.evaluate(t), law.evaluate(t), strict=True):
         np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-12)
     chain = article_chain()
     a, b = synthesize(chain, motion, t), synthesize(chain, law, t)
@@ -61,13 +61,13 @@ def test_spline_derivatives_against_an_analytic_signal(periodic):
         motion = SampledMotion(t, signal(t)[0][:, None], ["beta_1"], periodic=periodic)
         tt = np.linspace(0.0, 1.0, 2001)
         got = motion.evaluate(tt)
-        err = [np.abs(g[:, 0] - e).max() for g, e in zip(got, signal(tt))]
+        err = [np.abs(g[:, 0] - e).max() for g, e in zip(got, signal(tt), strict=True)]
         h = 1.0 / (n - 1)
         for r in range(3):
             assert err[r] <= K[periodic][r] * h ** (6 - r) * F6, (n, r, err[r])
         errors.append(err)
     # and the order of convergence: halving h divides the error by at least 2^(6 - r - 1)
-    for coarse, fine in zip(errors, errors[1:]):
+    for coarse, fine in zip(errors, errors[1:], strict=False):
         for r in range(3):
             assert coarse[r] / fine[r] >= 2 ** (5 - r), (r, coarse[r] / fine[r])
 
@@ -76,7 +76,7 @@ def test_periodic_fit_extends_periodically():
     t = np.linspace(0.0, 1.0, 101)
     motion = SampledMotion(t, signal(t)[0][:, None], ["beta_1"], periodic=True)
     a, b = motion.evaluate(np.array([0.3])), motion.evaluate(np.array([2.3]))
-    for x, y in zip(a, b):
+    for x, y in zip(a, b, strict=True):
         np.testing.assert_allclose(x, y, rtol=1e-10, atol=1e-12)
 
 
@@ -163,7 +163,8 @@ def test_sampled_motion_errors():
     with pytest.raises(ValueError, match="declared periodic but its last value"):
         SampledMotion(t, t[:, None], ["beta_1"], periodic=True)
     with pytest.raises(ValueError, match=r"t = 0.1 s follows t = 0.1 s \(sample 3\)"):
-        SampledMotion(np.array([0, 0.1, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]), np.zeros((8, 1)), ["beta_1"])
+        SampledMotion(np.array([0, 0.1, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]), np.zeros((8, 1)),
+                      ["beta_1"])
     with pytest.raises(ValueError, match="at least 7"):
         SampledMotion(t[:5], np.zeros((5, 1)), ["beta_1"])
     motion = SampledMotion(t, t[:, None], ["beta_1"])
@@ -219,7 +220,7 @@ def test_gait_cycle_percentages():
     cycle = gait_cycle(law, 5)
     np.testing.assert_array_equal(cycle.percent, [0, 25, 50, 75, 100])
     np.testing.assert_allclose(cycle.t, [0, 0.09, 0.18, 0.27, 0.36], rtol=1e-15)
-    for got, ref in zip((cycle.q, cycle.qd, cycle.qdd), law.evaluate(cycle.t)):
+    for got, ref in zip((cycle.q, cycle.qd, cycle.qdd), law.evaluate(cycle.t), strict=True):
         np.testing.assert_array_equal(got, ref)
     # a sampled motion resampled to the cycle follows the underlying signal
     t = np.linspace(2.0, 3.0, 101)  # one period, starting at 2 s

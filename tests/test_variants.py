@@ -124,7 +124,8 @@ def test_variant_energy_balance(kind):
     """dE/dt = Q . qd along a smooth motion of a variant with payloads (central differences)."""
     rng = np.random.default_rng(7)
     chain = build(rng, [(kind, None, ("distal",)), (kind, 0.05, ("proximal",)), (None, None, ())])
-    a, w, p = rng.uniform(0.1, 0.4, chain.dof), rng.uniform(1, 4, chain.dof), rng.uniform(0, 6, chain.dof)
+    a, w = rng.uniform(0.1, 0.4, chain.dof), rng.uniform(1, 4, chain.dof)
+    p = rng.uniform(0, 6, chain.dof)
     base = np.where([c.startswith("xi_") for c in chain.coordinates], 0.1, 1.4)
     amp = np.where([c.startswith("xi_") for c in chain.coordinates], 0.05, 1.0) * a
 
@@ -209,7 +210,8 @@ def test_point_mass_static_torque_by_hand():
     m, p, g = 3.0, 0.05, 9.81
     chain = Chain([Link(massless, massless, attachments=[Attachment("distal", m, (0, 0, p))])], g=g)
     rng = np.random.default_rng(11)
-    q = np.column_stack([rng.uniform(0.3, 2.8, 10), rng.uniform(0.3, 2.8, 10), rng.uniform(0, 0.2, 10)])
+    q = np.column_stack([rng.uniform(0.3, 2.8, 10), rng.uniform(0.3, 2.8, 10),
+                         rng.uniform(0, 0.2, 10)])
     alpha, beta, xi = q.T
     L = 0.2 + xi + p
     expected = m * g * np.column_stack([L * np.sin(beta) * np.cos(alpha),
@@ -224,7 +226,8 @@ def test_off_axis_point_mass_static_torque_by_finite_differences():
     """Off the axis, z of the mass from R_1 = Rx(alpha - pi/2) Ry(pi/2 - beta) (MODEL.md)."""
     massless = Section(0.2, 0.0, 0.0)
     m, pos, g = 2.5, np.array([0.04, -0.03, 0.07]), 9.81
-    chain = Chain([Link(massless, massless, attachments=[Attachment("proximal", m, tuple(pos))])], g=g)
+    load = Attachment("proximal", m, tuple(pos))
+    chain = Chain([Link(massless, massless, attachments=[load])], g=g)
 
     def height(alpha, beta):
         return (_rx(alpha - math.pi / 2) @ _ry(math.pi / 2 - beta) @ pos)[2]
@@ -248,7 +251,8 @@ def test_rigid_attachment_moments_about_the_hinge_axes():
     m, pos = 4.0, np.array([0.03, 0.05, 0.02])
     Ic = np.array([[0.04, 0.004, -0.002], [0.004, 0.05, 0.001], [-0.002, 0.001, 0.03]])
     six = (Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2])
-    chain = Chain([Link(massless, massless, attachments=[Attachment("distal", m, tuple(pos), six)])])
+    load = Attachment("distal", m, tuple(pos), six)
+    chain = Chain([Link(massless, massless, attachments=[load])])
     xi = 0.08
     p = pos + np.array([0, 0, 0.15 + xi])
     Io = Ic + m * (p @ p * np.eye(3) - np.outer(p, p))
@@ -275,4 +279,5 @@ def test_point_attachment_equals_adding_mass_to_the_section():
     q, qd, qdd = random_state(rng, plain, 12)
     np.testing.assert_allclose(inverse_dynamics(loaded, q=q, qd=qd, qdd=qdd),
                                inverse_dynamics(plain, q=q, qd=qd, qdd=qdd), rtol=1e-12, atol=1e-10)
-    np.testing.assert_allclose(mass_matrix(loaded, q=q), mass_matrix(plain, q=q), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(mass_matrix(loaded, q=q), mass_matrix(plain, q=q),
+                               rtol=1e-12, atol=1e-12)

@@ -9,7 +9,7 @@ import numpy as np
 import sympy as sp
 
 from .base import Trajectory
-from .expression import RESERVED, T, ExpressionError, numeric, parse_expression
+from .expression import RESERVED, ExpressionError, T, numeric, parse_expression
 
 __all__ = ["AnalyticMotion", "COORDINATE_NAME", "PARAMETER_NAME"]
 
@@ -48,7 +48,8 @@ class AnalyticMotion(Trajectory):
         text and the reason. No part of any text is executed.
     """
 
-    def __init__(self, expressions: Mapping[str, str], *, parameters: Mapping[str, float | str] = (),
+    def __init__(self, expressions: Mapping[str, str], *,
+                 parameters: Mapping[str, float | str] = (),
                  definitions: Mapping[str, str] = (), t_start: float, t_end: float):
         parameters, definitions = dict(parameters), dict(definitions)
         problems: list[str] = []
@@ -86,7 +87,8 @@ class AnalyticMotion(Trajectory):
             problems.append("coordinates: none given (one expression per free coordinate)")
         times_ok = True
         for key, value in (("t_start_s", t_start), ("t_end_s", t_end)):
-            if not isinstance(value, (int, float)) or isinstance(value, bool) or not np.isfinite(value):
+            if (not isinstance(value, (int, float)) or isinstance(value, bool)
+                    or not np.isfinite(value)):
                 problems.append(f"{key} = {value!r} (must be a finite number of seconds)")
                 times_ok = False
         if times_ok and not t_start < t_end:
@@ -126,7 +128,7 @@ class AnalyticMotion(Trajectory):
         """
         t = np.asarray(t, dtype=float)
         out = []
-        for what, functions in zip(("q", "qd", "qdd"), self._functions):
+        for what, functions in zip(("q", "qd", "qdd"), self._functions, strict=True):
             with np.errstate(all="ignore"):
                 cols = [np.broadcast_to(f(t), t.shape) for f in functions]
             arr = np.stack(cols, axis=-1)

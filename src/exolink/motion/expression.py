@@ -161,7 +161,8 @@ class _Parser:
         if kind == "name":
             if text in FUNCTIONS:
                 if self.peek()[1] != "(":
-                    raise ExpressionError(f"function {text!r} at column {col} needs an argument in parentheses")
+                    raise ExpressionError(f"function {text!r} at column {col} needs an "
+                                          "argument in parentheses")
                 self.take()
                 self.nest(col)
                 argument = self.sum()

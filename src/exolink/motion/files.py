@@ -95,7 +95,8 @@ def _analytic(doc: dict, path: Path, problems: list[str]) -> AnalyticMotion | No
     for key in ("definitions", "coordinates"):
         for name, text in tables[key].items():
             if not isinstance(text, str):
-                problems.append(f"{key}.{name} = {_short(text)} (must be a string: an expression of t)")
+                problems.append(f"{key}.{name} = {_short(text)} "
+                                "(must be a string: an expression of t)")
     times = {}
     for key in ("t_start_s", "t_end_s"):
         if key not in doc:

@@ -78,7 +78,8 @@ class SampledMotion(Trajectory):
         if degree not in (3, 5):
             raise ValueError(f"{source}: degree = {degree!r} (must be 3 or 5)")
         if t.size < degree + 2:
-            raise ValueError(f"{source}: {t.size} samples; a degree-{degree} fit needs at least {degree + 2}")
+            raise ValueError(f"{source}: {t.size} samples; a degree-{degree} fit needs "
+                             f"at least {degree + 2}")
         steps = np.diff(t)
         if not np.all(steps > 0):
             k = int(np.argmin(steps > 0))
@@ -86,7 +87,8 @@ class SampledMotion(Trajectory):
                              f"follows t = {float(t[k])!r} s (sample {k + 2})")
         smoothing = [0.0] * width if smoothing is None else list(smoothing)
         if len(smoothing) != width or not all(np.isfinite(s) and s >= 0 for s in smoothing):
-            raise ValueError(f"{source}: smoothing = {smoothing!r} (one finite value >= 0 per coordinate)")
+            raise ValueError(f"{source}: smoothing = {smoothing!r} "
+                             "(one finite value >= 0 per coordinate)")
         self.periodic = bool(periodic)
         self.degree = degree
         self.t_start, self.t_end = float(t[0]), float(t[-1])
@@ -143,7 +145,8 @@ def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple
         raise ValueError(f"{source}: empty file (expected a header t, coordinates...)")
     header = [h.strip() for h in rows[0]]
     if not header or header[0] != "t":
-        raise ValueError(f"{source}: line 1: the first column must be 't' (time [s]), got {header[0]!r}")
+        raise ValueError(f"{source}: line 1: the first column must be 't' (time [s]), "
+                         f"got {header[0]!r}")
     if len(set(header)) != len(header):
         raise ValueError(f"{source}: line 1: repeated column names in {header!r}")
     names, scale = [], []
@@ -164,7 +167,7 @@ def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple
         if len(units) != len(header):
             raise ValueError(f"{source}: line {unit_line} (units) has {len(units)} fields, "
                              f"the header {len(header)}")
-        for k, (h, u) in enumerate(zip(header, units)):
+        for k, (h, u) in enumerate(zip(header, units, strict=True)):
             dim = "time" if k == 0 else _dimension(names[k - 1])
             if u not in _UNITS or _UNITS[u][0] != dim:
                 allowed = [x for x, (d, _) in _UNITS.items() if d == dim]
@@ -179,7 +182,8 @@ def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple
     values = np.empty((len(body), len(header)))
     for i, (line, row) in enumerate(body):
         if len(row) != len(header):
-            raise ValueError(f"{source}: line {line} has {len(row)} fields, the header {len(header)}")
+            raise ValueError(f"{source}: line {line} has {len(row)} fields, "
+                             f"the header {len(header)}")
         for k, cell in enumerate(row):
             try:
                 x = float(cell)
@@ -187,7 +191,8 @@ def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple
                 raise ValueError(f"{source}: line {line}, column {header[k]!r}: "
                                  f"{cell!r} is not a number") from None
             if not math.isfinite(x):
-                raise ValueError(f"{source}: line {line}, column {header[k]!r}: {cell!r} is not finite")
+                raise ValueError(f"{source}: line {line}, column {header[k]!r}: "
+                                 f"{cell!r} is not finite")
             values[i, k] = x
     return values[:, 0], values[:, 1:] * np.array(scale), tuple(names)
 
