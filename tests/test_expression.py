@@ -193,3 +193,26 @@ def test_not_finite_at_runtime_names_coordinate_and_time():
 def test_numeric_rejects_unbound_symbols():
     with pytest.raises(ExpressionError, match="unbound names: a"):
         numeric(sp.Symbol("a") * T)
+
+
+def test_definitions_that_blow_up_are_rejected_once():
+    """Definitions of definitions double the tree each time: caught before any tree walk."""
+    doubling = {"d0": "sin(t)"}
+    for k in range(1, 60):
+        doubling[f"d{k}"] = f"sin(d{k - 1}) + cos(d{k - 1})"
+    with pytest.raises(ValueError) as err:
+        AnalyticMotion({"beta_1": "d59"}, definitions=doubling, t_start=0, t_end=1)
+    assert "expression too large once its names are substituted" in str(err.value)
+    assert str(err.value).count("too large") == 1  # its users are not reported again
+    deep = {"d0": "t"}
+    for k in range(1, 400):
+        deep[f"d{k}"] = f"sin(d{k - 1})"
+    with pytest.raises(ValueError, match="levels"):
+        AnalyticMotion({"beta_1": "d399"}, definitions=deep, t_start=0, t_end=1)
+
+
+def test_a_failed_parameter_is_reported_once():
+    with pytest.raises(ValueError) as err:
+        AnalyticMotion({"beta_1": "b*t"}, parameters={"a": "1/0", "b": "a + 1"},
+                       t_start=0, t_end=1)
+    assert str(err.value) == "parameters.a = '1/0': division by zero at column 2"

@@ -137,6 +137,13 @@ def test_degrees_by_suffix_and_by_unit_row(tmp_path):
     np.testing.assert_allclose(qa[:, 0], beta * math.pi / 180, rtol=1e-15)
 
 
+def test_csv_with_byte_order_mark(tmp_path):
+    path = tmp_path / "excel.csv"
+    path.write_bytes("\ufefft,beta_1\n0,1\n1,2\n".encode())
+    t, q, names = read_samples(path)
+    assert names == ("beta_1",) and t.tolist() == [0.0, 1.0] and q[:, 0].tolist() == [1.0, 2.0]
+
+
 @pytest.mark.parametrize("text, message", [
     ("x,beta_1\n0,1\n", "the first column must be 't'"),
     ("t,knee\n0,1\n", "column 'knee' is not a coordinate name"),

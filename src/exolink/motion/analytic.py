@@ -19,6 +19,10 @@ COORDINATE_NAME = re.compile(r"(alpha|beta|xi)_[1-9]\d*|gamma_[1-9]\d*")
 PARAMETER_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
 
+#: Stands for a parameter or definition that failed (already reported).
+_BROKEN = sp.Symbol("<failed>")
+
+
 def _short(text: object) -> str:
     text = repr(text)
     return text if len(text) <= 60 else text[:57] + "...'"
@@ -68,9 +72,9 @@ class AnalyticMotion(Trajectory):
                     expr = self._entry(group, text, names)
                 except ExpressionError as exc:
                     problems.append(f"{key} = {_short(text)}: {exc}")
-                    continue
-                names[name] = expr
-                if group == "parameters":
+                    expr = _BROKEN  # its users still parse, and are not reported again
+                names[name] = _BROKEN if expr.has(_BROKEN) else expr
+                if group == "parameters" and not expr.free_symbols:
                     values[name] = float(expr)
         self.coordinates = tuple(expressions)
         q = []

@@ -28,7 +28,8 @@ import numpy as np
 import sympy as sp
 
 __all__ = ["ExpressionError", "FUNCTIONS", "MAX_DEPTH", "MAX_EXPONENT", "MAX_LENGTH",
-           "RESERVED", "T", "numeric", "parse_expression"]
+           "MAX_NODES", "MAX_TREE_DEPTH", "RESERVED", "T", "check_size", "numeric",
+           "parse_expression"]
 
 MAX_LENGTH = 2000
 """Longest accepted expression [characters]."""
@@ -36,6 +37,10 @@ MAX_DEPTH = 40
 """Deepest accepted nesting of parentheses, function calls, signs and powers."""
 MAX_EXPONENT = 100
 """Largest accepted magnitude of a constant exponent."""
+MAX_NODES = 20000
+"""Largest accepted expression tree (nodes, counted as a tree) after substituting names."""
+MAX_TREE_DEPTH = 200
+"""Deepest accepted expression tree after substituting names."""
 
 #: The time symbol [s] (real, so that ``abs`` differentiates to ``sign``).
 T = sp.Symbol("t", real=True)
@@ -242,7 +247,34 @@ def parse_expression(text: object, names: Mapping[str, sp.Expr] | None = None) -
     if not text.strip():
         raise ExpressionError("empty expression")
     allowed = {"t": T, **(names or {})}
-    return _Parser(text, allowed).parse()
+    return check_size(_Parser(text, allowed).parse())
+
+
+def check_size(expr: sp.Expr) -> sp.Expr:
+    """``expr`` itself if its tree is within `MAX_NODES` and `MAX_TREE_DEPTH`.
+
+    Names substituted into names (definitions using definitions) can make a tree
+    exponentially larger than its text; this measures it in time linear in the number
+    of distinct subexpressions, before anything walks the tree.
+    """
+    memo: dict[sp.Basic, tuple[int, int]] = {}
+    stack = [(expr, False)]
+    while stack:  # iterative post-order: no recursion limit to hit
+        node, ready = stack.pop()
+        if node in memo:
+            continue
+        if not ready:
+            stack.append((node, True))
+            stack.extend((a, False) for a in node.args if a not in memo)
+            continue
+        sizes = [memo[a] for a in node.args]
+        memo[node] = (1 + sum(n for n, _ in sizes), 1 + max((d for _, d in sizes), default=0))
+        if memo[node][0] > MAX_NODES or memo[node][1] > MAX_TREE_DEPTH:
+            raise ExpressionError(
+                f"expression too large once its names are substituted (over {MAX_NODES} "
+                f"nodes or {MAX_TREE_DEPTH} levels)"
+            )
+    return expr
 
 
 # --- numeric evaluation by walking the tree (no code generation) ------------------------

@@ -135,7 +135,7 @@ def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple
     """
     source = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8-sig")  # tolerates a byte-order mark
     except OSError as exc:
         raise ValueError(f"{source}: cannot read ({exc.strerror})") from None
     reader = csv.reader(io.StringIO(text))
