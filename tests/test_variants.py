@@ -2,9 +2,11 @@
 
 Every variant is checked against the full 3-D chain with the locked coordinates held
 (inverse dynamics restricted to the free coordinates, mass matrix = the sub-block),
-and against closed forms derived by hand: the planar double pendulum for sagittal
-hinges with fixed links, the static torque of a point mass, and the moments of
-inertia of a rigid attachment about the hinge axes.
+against Pinocchio's own reduction of the full model (built from the links, attachments
+as separate bodies, the held values taken from the docs), and against closed forms
+derived by hand: the planar double pendulum for sagittal hinges with fixed links, the
+static torque of a point mass, and the moments of inertia of a rigid attachment about
+the hinge axes.
 """
 
 from __future__ import annotations
@@ -281,3 +283,74 @@ def test_point_attachment_equals_adding_mass_to_the_section():
                                inverse_dynamics(plain, q=q, qd=qd, qdd=qdd), rtol=1e-12, atol=1e-10)
     np.testing.assert_allclose(mass_matrix(loaded, q=q), mass_matrix(plain, q=q),
                                rtol=1e-12, atol=1e-12)
+
+
+def _pinocchio_reduced(pin, chain: Chain):
+    """Pinocchio's model of the full chain, built from the links (not from exolink's compiled
+    structure), attachments as separate bodies, then reduced by Pinocchio itself with the
+    variant's locked joints held."""
+    model = pin.Model()
+    parent, names = 0, []
+    joint_model = {"rx": pin.JointModelRX, "ry": pin.JointModelRY, "rz": pin.JointModelRZ,
+                   "pz": pin.JointModelPZ}
+    for i, link in enumerate(chain.links, start=1):
+        joints = [("rz", f"gamma_{i - 1}", chain.links[i - 2].distal.length)] if i > 1 else []
+        joints += [("rx", f"alpha_{i}", 0.0), ("ry", f"beta_{i}", 0.0),
+                   ("pz", f"xi_{i}", link.proximal.length)]
+        for kind, name, shift in joints:
+            parent = model.addJoint(parent, joint_model[kind](),
+                                    pin.SE3(np.eye(3), np.array([0.0, 0.0, shift])), name)
+            model.addJointFrame(parent)  # buildReducedModel needs the joints' frames
+            names.append((kind, name))
+            if kind in ("ry", "pz"):
+                part = "proximal" if kind == "ry" else "distal"
+                sec = getattr(link, part)
+                c, m = sec.com_distance, sec.mass
+                perp = sec.inertia - m * c * c
+                body = pin.Inertia(m, np.array([0.0, 0.0, c]),
+                                   np.diag([perp, perp, sec.axial_inertia]))
+                model.appendBodyToJoint(parent, body, pin.SE3.Identity())
+                for a in link.attachments:
+                    if a.section == part:
+                        model.appendBodyToJoint(
+                            parent, pin.Inertia(a.mass, np.array(a.position),
+                                                np.array(a.inertia_matrix())), pin.SE3.Identity())
+    model.gravity.linear = np.array([0.0, 0.0, -chain.g])
+    offset = np.array([{"rx": -math.pi / 2, "ry": math.pi / 2}.get(k, 0.0) for k, _ in names])
+    sign = np.array([-1.0 if k == "ry" else 1.0 for k, _ in names])
+    locked = {}  # from docs/variants.md, not from Chain.locked
+    for i, link in enumerate(chain.links, start=1):
+        hinge = link.hinge or ("universal" if i == 1 else "spherical")
+        if i > 1 and hinge != "spherical":
+            locked[f"gamma_{i - 1}"] = 0.0
+        if hinge == "sagittal":
+            locked[f"alpha_{i}"] = math.pi / 2
+        if link.fixed_xi is not None:
+            locked[f"xi_{i}"] = link.fixed_xi
+    held = np.array([locked.get(n, 0.0) for _, n in names])
+    reference = offset + sign * held
+    lock = [model.getJointId(n) for _, n in names if n in locked]
+    reduced = pin.buildReducedModel(model, lock, reference) if lock else model
+    free = [k for k, (_, n) in enumerate(names) if n not in locked]
+    assert [names[k][1] for k in free] == list(chain.coordinates)
+    return reduced, offset[free], sign[free]
+
+
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_variant_against_pinocchio_reduced_model(name):
+    pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin) is not installed")
+    rng = np.random.default_rng(sum(map(ord, name)) + 1)
+    chain = build(rng, VARIANTS[name])
+    model, offset, sign = _pinocchio_reduced(pin, chain)
+    data = model.createData()
+    q, qd, qdd = random_state(rng, chain, 4)
+    Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    M = mass_matrix(chain, q=q)
+    for k in range(len(q)):
+        qp = offset + sign * q[k]
+        tau = pin.rnea(model, data, qp, sign * qd[k], sign * qdd[k]) * sign
+        np.testing.assert_allclose(Q[k], tau, rtol=0, atol=1e-10 * np.abs(tau).max())
+        Mp = pin.crba(model, data, qp)
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        np.testing.assert_allclose(M[k], sign[:, None] * Mp * sign[None, :], rtol=0,
+                                   atol=1e-10 * np.abs(Mp).max())
