@@ -239,3 +239,26 @@ def test_gait_cycle_percentages():
         gait_cycle(motion, [-1.0, 50.0])
     with pytest.raises(ValueError, match="count must be"):
         gait_cycle(motion, 1)
+
+
+def test_samples_in_percent_of_a_gait_cycle(tmp_path):
+    t = np.linspace(0.0, 1.1, 56)
+    f = signal(t / 1.1)[0]
+    (tmp_path / "pct.csv").write_text(
+        "percent,beta_1\n%,rad\n"
+        + "\n".join(f"{float(100 * x / 1.1)!r},{float(y)!r}" for x, y in zip(t, f, strict=True))
+        + "\n")
+    (tmp_path / "pct.toml").write_text(
+        'kind = "sampled"\ncsv = "pct.csv"\ncycle_s = 1.1\nperiodic = true\n')
+    motion = load_motion(tmp_path / "pct.toml")
+    assert (motion.t_start, motion.t_end) == (0.0, pytest.approx(1.1, rel=1e-15))
+    cycle = gait_cycle(motion, 11)
+    np.testing.assert_allclose(cycle.t, np.linspace(0, 1.1, 11), rtol=1e-14)
+    np.testing.assert_allclose(cycle.q[:, 0], signal(cycle.t / 1.1)[0], atol=1e-7)
+    # the time derivative of f(t / 1.1) is f'(t / 1.1) / 1.1
+    np.testing.assert_allclose(cycle.qd[:, 0], signal(cycle.t / 1.1)[1] / 1.1, atol=1e-5)
+    with pytest.raises(ValueError, match="the cycle duration is needed"):
+        read_samples(tmp_path / "pct.csv")
+    with pytest.raises(ValueError, match="cycle_s = 2.0 is given but the first column is 't'"):
+        (tmp_path / "t.csv").write_text("t,beta_1\n0,1\n1,2\n")
+        read_samples(tmp_path / "t.csv", 2.0)

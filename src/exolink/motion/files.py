@@ -19,7 +19,7 @@ SCHEMA = "exolink.motion/1"
 _KEYS = {
     "analytic": ("schema", "kind", "t_start_s", "t_end_s", "parameters", "definitions",
                  "coordinates"),
-    "sampled": ("schema", "kind", "csv", "periodic", "degree", "smoothing_rms_rad",
+    "sampled": ("schema", "kind", "csv", "cycle_s", "periodic", "degree", "smoothing_rms_rad",
                 "smoothing_rms_m"),
 }
 
@@ -71,12 +71,18 @@ def load_motion(path: str | os.PathLike) -> Trajectory:
     reader = _analytic if kind == "analytic" else _sampled
     try:
         motion = reader(doc, path, problems)
+    except _SamplesError as exc:  # names the CSV file already
+        raise ValueError(str(exc)) from None
     except ValueError as exc:
         problems.append(str(exc))
         motion = None
     if problems:
         raise ValueError("; ".join(f"{source}: {p}" for p in problems))
     return motion
+
+
+class _SamplesError(ValueError):
+    """A problem of the samples file (its message names that file)."""
 
 
 def _short(value: object) -> str:
@@ -128,10 +134,17 @@ def _sampled(doc: dict, path: Path, problems: list[str]) -> SampledMotion | None
                 or not math.isfinite(value) or value < 0):
             problems.append(f"{key} = {_short(value)} (must be a finite number >= 0)")
         rms[key] = value
+    cycle = doc.get("cycle_s")
+    if cycle is not None and (not isinstance(cycle, (int, float)) or isinstance(cycle, bool)
+                              or not math.isfinite(cycle) or cycle <= 0):
+        problems.append(f"cycle_s = {_short(cycle)} (must be a number of seconds > 0)")
     if problems:
         return None
-    t, q, names = read_samples(path.parent / csv_name)
-    smoothing = [rms["smoothing_rms_m" if n.startswith("xi_") else "smoothing_rms_rad"]
-                 for n in names]
-    return SampledMotion(t, q, names, periodic=periodic, degree=degree, smoothing=smoothing,
-                         source=str(path.parent / csv_name))
+    try:
+        t, q, names = read_samples(path.parent / csv_name, cycle)
+        smoothing = [rms["smoothing_rms_m" if n.startswith("xi_") else "smoothing_rms_rad"]
+                     for n in names]
+        return SampledMotion(t, q, names, periodic=periodic, degree=degree,
+                             smoothing=smoothing, source=str(path.parent / csv_name))
+    except ValueError as exc:
+        raise _SamplesError(str(exc)) from None

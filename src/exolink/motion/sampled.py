@@ -1,9 +1,10 @@
 """Motions given as sampled data, fitted with splines for ``q``, ``q'`` and ``q''``.
 
-The CSV format (``docs/motion-files.md``): a header ``t`` then coordinate names; an
-angle column may carry the suffix ``_deg`` (degrees, converted to radians); instead
-of suffixes, a unit row may follow the header (``s`` for ``t``; ``rad`` or ``deg`` for
-angles; ``m`` or ``mm`` for ``xi_i``).
+The CSV format (``docs/motion-files.md``): a header ``t`` (or ``percent`` of a gait
+cycle of given duration) then coordinate names; an angle column may carry the suffix
+``_deg`` (degrees, converted to radians); instead of suffixes, a unit row may follow
+the header (``s`` for ``t``, ``%`` for ``percent``; ``rad`` or ``deg`` for angles; ``m``
+or ``mm`` for ``xi_i``).
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ from .base import Trajectory
 
 __all__ = ["SampledMotion", "read_samples"]
 
-_UNITS = {"s": ("time", 1.0), "rad": ("angle", 1.0), "deg": ("angle", math.pi / 180),
-          "m": ("length", 1.0), "mm": ("length", 1e-3)}
+_UNITS = {"s": ("time", 1.0), "%": ("percent", 1.0), "rad": ("angle", 1.0),
+          "deg": ("angle", math.pi / 180), "m": ("length", 1.0), "mm": ("length", 1e-3)}
 
 
 def _dimension(coordinate: str) -> str:
@@ -127,11 +128,20 @@ class SampledMotion(Trajectory):
         return tuple(np.stack([s[d](t) for s in self._splines], axis=-1) for d in range(3))
 
 
-def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+def read_samples(path: str | os.PathLike, cycle_s: float | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
     """Read a motion CSV: times [s], coordinates ``(N, m)`` [rad, m] and their names.
 
     Degree (``_deg`` suffix or unit ``deg``) and millimetre (unit ``mm``) columns are
     converted; errors name the file, the line, the column and the value.
+
+    Parameters
+    ----------
+    path : path-like
+    cycle_s : float, optional
+        The duration of the gait cycle [s], needed (and only allowed) when the first
+        column is ``percent`` (of the cycle) instead of ``t``: then ``t = percent/100 *
+        cycle_s``.
     """
     source = str(path)
     try:
@@ -144,23 +154,30 @@ def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple
     if not rows:
         raise ValueError(f"{source}: empty file (expected a header t, coordinates...)")
     header = [h.strip() for h in rows[0]]
-    if not header or header[0] != "t":
-        raise ValueError(f"{source}: line 1: the first column must be 't' (time [s]), "
-                         f"got {header[0]!r}")
+    at = f"{source}: line {numbered[0][0]}"
+    if header[0] not in ("t", "percent"):
+        raise ValueError(f"{at}: the first column must be 't' (time [s]) or 'percent' "
+                         f"(of the gait cycle), got {header[0]!r}")
+    if header[0] == "percent" and (cycle_s is None or not cycle_s > 0 or cycle_s == math.inf):
+        raise ValueError(f"{at}: the first column is 'percent': the cycle duration is needed "
+                         f"(cycle_s in the motion file, a number of seconds > 0), got {cycle_s!r}")
+    if header[0] == "t" and cycle_s is not None:
+        raise ValueError(f"{at}: cycle_s = {cycle_s!r} is given but the first column is 't' "
+                         "(cycle_s goes with a 'percent' column)")
     if len(set(header)) != len(header):
-        raise ValueError(f"{source}: line 1: repeated column names in {header!r}")
+        raise ValueError(f"{at}: repeated column names in {header!r}")
     names, scale = [], []
     for h in header[1:]:
         name = h.removesuffix("_deg")
         if h.endswith("_deg") and _dimension(name) != "angle":
-            raise ValueError(f"{source}: line 1: column {h!r}: only angles can be in degrees")
+            raise ValueError(f"{at}: column {h!r}: only angles can be in degrees")
         if not COORDINATE_NAME.fullmatch(name):
-            raise ValueError(f"{source}: line 1: column {h!r} is not a coordinate name "
+            raise ValueError(f"{at}: column {h!r} is not a coordinate name "
                              "(alpha_i, beta_i, xi_i, gamma_i, optionally with _deg)")
         names.append(name)
         scale.append(math.pi / 180 if h.endswith("_deg") else 1.0)
     if len(set(names)) != len(names):
-        raise ValueError(f"{source}: line 1: a coordinate appears twice in {header!r}")
+        raise ValueError(f"{at}: a coordinate appears twice in {header!r}")
     body = numbered[1:]
     if body and not _numeric(body[0][1][0]):
         unit_line, units = body[0][0], [u.strip() for u in body[0][1]]
@@ -168,7 +185,7 @@ def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple
             raise ValueError(f"{source}: line {unit_line} (units) has {len(units)} fields, "
                              f"the header {len(header)}")
         for k, (h, u) in enumerate(zip(header, units, strict=True)):
-            dim = "time" if k == 0 else _dimension(names[k - 1])
+            dim = ("time" if h == "t" else "percent") if k == 0 else _dimension(names[k - 1])
             if u not in _UNITS or _UNITS[u][0] != dim:
                 allowed = [x for x, (d, _) in _UNITS.items() if d == dim]
                 raise ValueError(f"{source}: line {unit_line}, column {h!r}: unit {u!r} "
@@ -194,7 +211,8 @@ def read_samples(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, tuple
                 raise ValueError(f"{source}: line {line}, column {header[k]!r}: "
                                  f"{cell!r} is not finite")
             values[i, k] = x
-    return values[:, 0], values[:, 1:] * np.array(scale), tuple(names)
+    t = values[:, 0] if header[0] == "t" else values[:, 0] / 100.0 * cycle_s
+    return t, values[:, 1:] * np.array(scale), tuple(names)
 
 
 def _numeric(cell: str) -> bool:
