@@ -123,9 +123,9 @@ class _Parser:
     def sum(self) -> sp.Expr:
         value = self.product()
         while self.peek()[1] in ("+", "-"):
-            op = self.take()[1]
+            _, op, col = self.take()
             right = self.product()
-            value = value + right if op == "+" else value - right
+            value = _in_range(value + right if op == "+" else value - right, col)
         return value
 
     def product(self) -> sp.Expr:
@@ -135,7 +135,7 @@ class _Parser:
             right = self.unary()
             if op == "/" and right.is_zero:
                 raise ExpressionError(f"division by zero at column {col}")
-            value = value * right if op == "*" else value / right
+            value = _in_range(value * right if op == "*" else value / right, col)
         return value
 
     def unary(self) -> sp.Expr:
@@ -207,17 +207,31 @@ def _number(text: str, col: int) -> sp.Expr:
     return sp.Float(x)
 
 
+def _log10_abs(number: sp.Number) -> float:
+    """``log10 |number|`` of a nonzero SymPy number, without converting it to a float."""
+    if number.is_Rational:  # exact integers of any size: math.log10 takes big ints
+        return math.log10(abs(number.p)) - math.log10(number.q)
+    return float(sp.log(abs(number))) / math.log(10)  # a Float may exceed the float range
+
+
+def _in_range(value: sp.Expr, col: int) -> sp.Expr:
+    """Reject a constant beyond the float range (it would overflow when evaluated)."""
+    if value.is_Number and value != 0 and _log10_abs(value) > _MAX_LOG10:
+        raise ExpressionError(f"constant at column {col} overflows a float")
+    return value
+
+
 def _checked_power(base: sp.Expr, exponent: sp.Expr, col: int) -> sp.Expr:
     if exponent.is_Number:
-        if abs(float(exponent)) > MAX_EXPONENT:
+        if abs(exponent) > MAX_EXPONENT:  # exact comparison: no float conversion
+            text = str(exponent) if len(str(exponent)) < 30 else str(exponent)[:20] + "..."
             raise ExpressionError(
-                f"exponent {exponent} at column {col} is too large (limit {MAX_EXPONENT})"
+                f"exponent {text} at column {col} is too large (limit {MAX_EXPONENT})"
             )
         if base.is_Number:
-            b = abs(float(base))
-            if b == 0 and exponent < 0:
+            if base == 0 and exponent < 0:
                 raise ExpressionError(f"0 to a negative power at column {col}")
-            if b != 0 and abs(math.log10(b) * float(exponent)) > _MAX_LOG10:
+            if base != 0 and abs(_log10_abs(base) * float(exponent)) > _MAX_LOG10:
                 raise ExpressionError(f"constant power at column {col} overflows a float")
     value = base**exponent
     if value.has(sp.zoo, sp.nan, sp.oo, -sp.oo, sp.I) or value.is_real is False:
@@ -302,7 +316,10 @@ def _compile(expr: sp.Expr) -> Callable[[np.ndarray], np.ndarray]:
     if expr == T:
         return lambda t: t
     if expr.is_Number or expr.is_NumberSymbol:
-        value = float(expr)
+        try:
+            value = float(expr)
+        except OverflowError:
+            raise ExpressionError(f"constant {str(expr)[:20]}... overflows a float") from None
         return lambda t: np.full(np.shape(t), value)
     args = [_compile(a) for a in expr.args]
     if expr.is_Add:
