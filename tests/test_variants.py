@@ -354,3 +354,27 @@ def test_variant_against_pinocchio_reduced_model(name):
         Mp = np.triu(Mp) + np.triu(Mp, 1).T
         np.testing.assert_allclose(M[k], sign[:, None] * Mp * sign[None, :], rtol=0,
                                    atol=1e-10 * np.abs(Mp).max())
+
+
+@pytest.mark.parametrize("hinges, nullity", [
+    ((None, None, None), 2),  # the base model: n - 1
+    ((None, "universal", None), 1),  # only the last link spins freely
+    ((None, None, "universal"), 1),  # link 2 spins, link 3 re-aimed by alpha_3, beta_3
+    ((None, None, "sagittal"), 0),  # a sagittal A_2 cannot re-aim link 3
+    (("sagittal", "universal", "universal"), 0),
+    (("sagittal", "spherical", "sagittal"), 0),  # link 2's spin would tilt link 3's plane
+    (("universal", "spherical", "spherical", "sagittal"), 1),  # link 2 only
+])
+def test_thin_link_nullity_follows_the_spherical_hinges(hinges, nullity):
+    """docs/variants.md: links i >= 2 with A_{i-1} spherical whose spin the links beyond
+    can follow (the next hinge that is not universal is spherical, or none)."""
+    rng = np.random.default_rng(len(hinges) + 10 * nullity)
+    chain = Chain(tuple(Link(section(rng, axial=False), section(rng, axial=False), hinge=h)
+                        for h in hinges))
+    q, _, _ = random_state(rng, chain, 3)
+    for M in mass_matrix(chain, q=q):
+        eig = np.linalg.eigvalsh(M)
+        assert int(np.sum(eig < 1e-10 * eig.max())) == nullity
+    # with axial inertia every variant's mass matrix is positive definite
+    stiff = chain.with_axial_inertia(1e-3)
+    assert np.all(np.linalg.eigvalsh(mass_matrix(stiff, q=q)) > 0)
