@@ -25,8 +25,10 @@ def section(rng, *, axial=True):
     length = rng.uniform(0.05, 0.4)
     mass = rng.uniform(0.3, 5.0)
     com = rng.uniform(0.1, 0.9) * length
-    return Section(length=length, mass=mass, inertia=mass * com**2 + rng.uniform(0.001, 0.05),
-                   axial_inertia=rng.uniform(0.001, 0.02) if axial else 0.0, com=com)
+    transverse = rng.uniform(0.001, 0.05)  # about the centre of mass
+    return Section(length=length, mass=mass, inertia=mass * com**2 + transverse,
+                   axial_inertia=rng.uniform(0.05, 1.0) * 2 * transverse if axial else 0.0,
+                   com=com)
 
 
 def payload(rng, part):
