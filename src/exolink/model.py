@@ -11,6 +11,7 @@ when it is built; all problems of one call are reported together in one
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -338,7 +339,7 @@ class Chain:
         return compile_chain(self)
 
     @classmethod
-    def from_toml(cls, path) -> Chain:
+    def from_toml(cls, path: str | os.PathLike) -> Chain:
         """Read a model file (``docs/model-files.md``); see `exolink.io.model_toml`.
 
         Raises `ModelError` listing every problem, each with the file, key path and value.
@@ -347,7 +348,7 @@ class Chain:
 
         return read_model(path)
 
-    def to_toml(self, path) -> None:
+    def to_toml(self, path: str | os.PathLike) -> None:
         """Write this chain as a model file, atomically and losslessly."""
         from .io.model_toml import write_model
 
