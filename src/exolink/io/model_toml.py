@@ -18,7 +18,7 @@ import tomli_w
 from ..model import Attachment, Chain, Hinge, Link, ModelError, Section, section_problems
 from .atomic import atomic_write_text
 
-__all__ = ["SCHEMA", "chain_to_document", "read_model", "write_model"]
+__all__ = ["SCHEMA", "chain_from_document", "chain_to_document", "read_model", "write_model"]
 
 #: The value of the optional top-level ``schema`` key.
 SCHEMA = "exolink.model/1"
