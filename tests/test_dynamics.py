@@ -377,3 +377,19 @@ def _pinocchio_model(pin, chain):
         return offset + sign * q, sign
 
     return model, to_pin
+
+
+def test_attachment_points(rng):
+    from exolink import Attachment
+
+    s = Section(0.2, 1.0, 0.02)
+    load = Attachment("distal", 3.0, position=(0.01, -0.02, 0.05), name="load")
+    chain = Chain([Link(s, s, attachments=(load,))])
+    q = np.array([1.2, 1.9, 0.08])
+    p = ex.points(chain, q=q)
+    W, r = ex.frame_poses(chain, q=q)
+    np.testing.assert_allclose(r[2], p["C_1"])  # the xi joint's frame sits at C_1
+    np.testing.assert_allclose(p["P_1_1"], p["C_1"] + W[2] @ np.array([0.01, -0.02, 0.05]))
+    # Along the link, the z offset alone moves the point towards A_1.
+    e = (p["A_1"] - p["C_1"]) / 0.2
+    np.testing.assert_allclose((p["P_1_1"] - p["C_1"]) @ e, 0.05, atol=1e-15)

@@ -109,6 +109,10 @@ def test_attachment_validation():
         Attachment("distal", -3.0, name="load")
     with pytest.raises(ValueError, match="section = 'middle'"):
         Attachment("middle", 1.0)
+    with pytest.raises(ValueError, match=r"position = 3\.0 m \(must be 3 finite numbers\)"):
+        Attachment("distal", 1.0, position=3.0)
+    with pytest.raises(ValueError, match=r"inertia = 'abc'"):
+        Attachment("distal", 1.0, inertia="abc")
     with pytest.raises(ValueError, match="triangle"):
         Attachment("distal", 1.0, inertia=(1.0, 0.1, 0.1, 0, 0, 0))
 

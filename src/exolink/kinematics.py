@@ -118,7 +118,8 @@ def points(chain, *, q) -> dict[str, np.ndarray]:
     dict of str to ndarray, each of shape (..., 3) [m]
         ``A_0 .. A_n`` (hinges), ``B_i`` and ``C_i`` (ends of the drive section
         ``i``), ``G_i1`` and ``G_i2`` (centres of mass of the sections, attachments
-        not included).
+        not included), and ``P_i_k`` (the centre of mass of the ``k``-th attachment
+        of link ``i``, both 1-based).
     """
     q, lead = state_array(chain, "q", q)
     st = chain.structure
@@ -135,7 +136,11 @@ def points(chain, *, q) -> dict[str, np.ndarray]:
         out[f"A_{i}"] = r[:, j_xi] + link.distal.length * z
         out[f"G_{i}1"] = origin + link.proximal.com_distance * z
         out[f"G_{i}2"] = r[:, j_xi] + link.distal.com_distance * z
+        for k, a in enumerate(link.attachments, start=1):
+            frame = j_beta if a.section == "proximal" else j_xi
+            out[f"P_{i}_{k}"] = r[:, frame] + W[:, frame] @ np.asarray(a.position, dtype=float)
         j = j_xi + 1
     order = ["A_0"] + [f"{p}_{i}" for i in range(1, chain.n_links + 1) for p in ("B", "C", "A")]
     order += [f"G_{i}{k}" for i in range(1, chain.n_links + 1) for k in (1, 2)]
+    order += [name for name in out if name.startswith("P_")]
     return {name: out[name].reshape(lead + (3,)) for name in order}

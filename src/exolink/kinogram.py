@@ -1,7 +1,8 @@
 """Kinograms: stick frames of a chain over a motion (the article's Fig. 5).
 
 Rigid sections are drawn as thick lines, the variable (drive) sections as thin dashed
-lines, hinges as dots; colour runs from early (light) to late (dark) frames.
+lines (thin solid where the link is fixed), hinges as dots, attachments as squares;
+colour runs from early (dark) to late (light) frames.
 """
 
 from __future__ import annotations
@@ -17,13 +18,20 @@ from .kinematics import points
 __all__ = ["kinogram"]
 
 
+_STYLE = {
+    "rigid": dict(lw=3.2, ls="-"),
+    "drive": dict(lw=1.2, ls="--"),
+    "fixed drive": dict(lw=1.2, ls="-"),
+}
+
+
 def _segments(chain, pts: dict[str, np.ndarray], k: int):
-    """(start, end, is_rigid) for every section of frame ``k``."""
-    for i in range(1, chain.n_links + 1):
+    """(start, end, style key) for every section of frame ``k``."""
+    for i, link in enumerate(chain.links, start=1):
         a0, b, c, a1 = (pts[f"A_{i - 1}"][k], pts[f"B_{i}"][k], pts[f"C_{i}"][k], pts[f"A_{i}"][k])
-        yield a0, b, True
-        yield b, c, False
-        yield c, a1, True
+        yield a0, b, "rigid"
+        yield b, c, "drive" if link.fixed_xi is None else "fixed drive"
+        yield c, a1, "rigid"
 
 
 def kinogram(chain, t: np.ndarray, q: np.ndarray, *, frames: int = 9, title: str = ""):
@@ -54,14 +62,18 @@ def kinogram(chain, t: np.ndarray, q: np.ndarray, *, frames: int = 9, title: str
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     ax2 = fig.add_subplot(1, 2, 2)
     for k, colour in enumerate(colours):
-        for start, end, rigid in _segments(chain, pts, k):
-            style = dict(color=colour, lw=3.2 if rigid else 1.2, ls="-" if rigid else "--")
+        for start, end, key in _segments(chain, pts, k):
+            style = dict(color=colour, **_STYLE[key])
             seg = np.array([start, end])
             ax3.plot(seg[:, 0], seg[:, 1], seg[:, 2], **style)
             ax2.plot(seg[:, 0], seg[:, 2], **style)
         hinges = np.array([pts[f"A_{i}"][k] for i in range(chain.n_links + 1)])
         ax3.scatter(hinges[:, 0], hinges[:, 1], hinges[:, 2], color=colour, s=14)
         ax2.scatter(hinges[:, 0], hinges[:, 2], color=colour, s=14, zorder=3)
+        loads = np.array([p[k] for name, p in pts.items() if name.startswith("P_")])
+        if loads.size:
+            ax3.scatter(loads[:, 0], loads[:, 1], loads[:, 2], color=colour, s=40, marker="s")
+            ax2.scatter(loads[:, 0], loads[:, 2], color=colour, s=40, marker="s", zorder=3)
     every = np.concatenate([p.reshape(-1, 3) for p in pts.values()])
     lo, hi = every.min(axis=0), every.max(axis=0)
     centre, half = (lo + hi) / 2, max((hi - lo).max() / 2, 1e-3) * 1.05
@@ -78,9 +90,14 @@ def kinogram(chain, t: np.ndarray, q: np.ndarray, *, frames: int = 9, title: str
     ax2.set_ylabel("z [m] (up)")
     ax2.grid(alpha=0.3)
     ax2.set_title("sagittal view (x–z)")
-    ax2.plot([], [], color="k", lw=3.2, label="rigid section")
-    ax2.plot([], [], color="k", lw=1.2, ls="--", label="variable section ξ")
-    ax2.legend(loc="upper center", fontsize=8, ncols=2, bbox_to_anchor=(0.5, -0.12))
+    labels = {"rigid": "rigid section", "drive": "variable section ξ", "fixed drive": "fixed ξ"}
+    shown = {key for k in range(len(index)) for _, _, key in _segments(chain, pts, k)}
+    for key in _STYLE:
+        if key in shown:
+            ax2.plot([], [], color="k", label=labels[key], **_STYLE[key])
+    if any(name.startswith("P_") for name in pts):
+        ax2.scatter([], [], color="k", marker="s", s=40, label="attachment")
+    ax2.legend(loc="upper center", fontsize=8, ncols=4, bbox_to_anchor=(0.5, -0.12))
     times = t[index]
     shades = ListedColormap([cmap(x) for x in np.linspace(0.15, 0.9, 256)])
     span = Normalize(times[0], times[-1] if times[-1] > times[0] else times[0] + 1.0)

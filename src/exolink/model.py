@@ -156,16 +156,26 @@ class Attachment:
     name: str | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", tuple(self.position))
-        object.__setattr__(self, "inertia", tuple(self.inertia))
+        for name in ("position", "inertia"):
+            value = getattr(self, name)
+            if isinstance(value, Iterable) and not isinstance(value, (str, bytes)):
+                object.__setattr__(self, name, tuple(value))
         problems = []
         if self.section not in ("proximal", "distal"):
             problems.append(f"section = {self.section!r} (must be 'proximal' or 'distal')")
         if not _finite(self.mass) or self.mass < 0:
             problems.append(f"mass = {self.mass!r} kg (must be a finite number >= 0)")
-        if len(self.position) != 3 or not all(map(_finite, self.position)):
+        if (
+            not isinstance(self.position, tuple)
+            or len(self.position) != 3
+            or not all(map(_finite, self.position))
+        ):
             problems.append(f"position = {self.position!r} m (must be 3 finite numbers)")
-        if len(self.inertia) != 6 or not all(map(_finite, self.inertia)):
+        if (
+            not isinstance(self.inertia, tuple)
+            or len(self.inertia) != 6
+            or not all(map(_finite, self.inertia))
+        ):
             problems.append(f"inertia = {self.inertia!r} kg*m^2 (must be 6 finite numbers)")
         elif not _physical_inertia(self.inertia):
             problems.append(
