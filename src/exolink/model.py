@@ -11,6 +11,7 @@ when it is built; all problems of one call are reported together in one
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -155,16 +156,26 @@ class Attachment:
     name: str | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", tuple(self.position))
-        object.__setattr__(self, "inertia", tuple(self.inertia))
+        for name in ("position", "inertia"):
+            value = getattr(self, name)
+            if isinstance(value, Iterable) and not isinstance(value, (str, bytes)):
+                object.__setattr__(self, name, tuple(value))
         problems = []
         if self.section not in ("proximal", "distal"):
             problems.append(f"section = {self.section!r} (must be 'proximal' or 'distal')")
         if not _finite(self.mass) or self.mass < 0:
             problems.append(f"mass = {self.mass!r} kg (must be a finite number >= 0)")
-        if len(self.position) != 3 or not all(map(_finite, self.position)):
+        if (
+            not isinstance(self.position, tuple)
+            or len(self.position) != 3
+            or not all(map(_finite, self.position))
+        ):
             problems.append(f"position = {self.position!r} m (must be 3 finite numbers)")
-        if len(self.inertia) != 6 or not all(map(_finite, self.inertia)):
+        if (
+            not isinstance(self.inertia, tuple)
+            or len(self.inertia) != 6
+            or not all(map(_finite, self.inertia))
+        ):
             problems.append(f"inertia = {self.inertia!r} kg*m^2 (must be 6 finite numbers)")
         elif not _physical_inertia(self.inertia):
             problems.append(
@@ -343,6 +354,22 @@ class Chain:
         from .structure import compile_chain
 
         return compile_chain(self)
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike) -> Chain:
+        """Read a model file (``docs/model-files.md``); see `exolink.io.model_toml`.
+
+        Raises `ModelError` listing every problem, each with the file, key path and value.
+        """
+        from .io.model_toml import read_model
+
+        return read_model(path)
+
+    def to_toml(self, path: str | os.PathLike) -> None:
+        """Write this chain as a model file, atomically and losslessly."""
+        from .io.model_toml import write_model
+
+        write_model(self, path)
 
     def with_axial_inertia(self, extra: float) -> Chain:
         """A copy with ``extra`` [kg*m^2] added to the axial inertia of every section."""
