@@ -4,6 +4,7 @@ Conventions (frames, angles, names, units) are those of ``MODEL.md``: angles in
 radians between the links, lengths in metres, SI throughout.
 """
 
+from .drives import TrackingController
 from .dynamics import (
     bias_forces,
     gravity_forces,
@@ -12,8 +13,10 @@ from .dynamics import (
     mass_matrix,
     potential_energy,
 )
+from .forward import SingularConfigurationError, forward_dynamics
 from .kinematics import frame_poses, points
 from .model import Attachment, Chain, Hinge, Link, ModelError, Section
+from .simulation import Simulation, simulate
 
 __version__ = "0.1.0"
 
@@ -24,7 +27,11 @@ __all__ = [
     "Link",
     "ModelError",
     "Section",
+    "Simulation",
+    "SingularConfigurationError",
+    "TrackingController",
     "bias_forces",
+    "forward_dynamics",
     "frame_poses",
     "gravity_forces",
     "inverse_dynamics",
@@ -32,4 +39,5 @@ __all__ = [
     "mass_matrix",
     "points",
     "potential_energy",
+    "simulate",
 ]

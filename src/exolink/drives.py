@@ -1,0 +1,176 @@
+"""What the drives deliver during a simulation: the generalized forces ``Q(t, q, qd)``.
+
+Every drive kind becomes a function ``(t, q, qd) -> Q`` on one state (``q, qd`` of
+shape (dof,), ``Q`` of shape (dof,), in ``chain.forces`` order, [N*m] and [N]):
+
+- ``None``: ballistic, every drive idle (``Q = 0``);
+- a controls table (a `Controls`, or the path of a CSV such as ``exolink paper``
+  writes): the force columns interpolated by SciPy cubic splines (``not-a-knot``);
+- a callable ``(t, q, qd) -> Q``;
+- a `TrackingController` (or a bare `Trajectory`, tracked with default gains):
+  computed torque plus PD feedback.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from .dynamics import inverse_dynamics
+from .motion.base import Trajectory
+from .synthesis import Controls
+
+__all__ = ["ControlsDrive", "Drive", "TrackingController", "make_drive"]
+
+
+@dataclass(frozen=True, eq=False)
+class Drive:
+    """A drive bound to a chain: ``Q = drive(t, q, qd)``.
+
+    Attributes
+    ----------
+    function : callable
+        ``(t [s], q (dof,), qd (dof,)) -> Q (dof,)``.
+    kind : str
+        ``"none"``, ``"controls"``, ``"callable"`` or ``"tracking"``.
+    t_range : tuple of float
+        The times on which it is defined [s] (``(-inf, inf)`` unless a table or a
+        trajectory bounds it).
+    """
+
+    function: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+    kind: str
+    t_range: tuple[float, float] = (-np.inf, np.inf)
+
+    def __call__(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        return self.function(t, q, qd)
+
+
+class ControlsDrive:
+    """A controls table interpolated in time, one cubic spline per force column.
+
+    Parameters
+    ----------
+    chain : Chain
+    controls : Controls or path-like
+        A `Controls` or a CSV with a ``t`` column [s] and one column per force of the
+        chain (``chain.forces``, [N*m] or [N]); coordinate columns are allowed, and
+        used only by `initial_state`.
+    """
+
+    def __init__(self, chain, controls: Controls | str | os.PathLike):
+        if isinstance(controls, Controls):
+            source = "controls"
+            t = controls.t
+            cols = dict(zip(controls.forces, controls.Q.T, strict=True))
+            cols.update(zip(controls.coordinates, controls.q.T, strict=True))
+        else:
+            source = os.fspath(controls)
+            t, cols = Controls.read_csv(controls)
+        unknown = [c for c in cols if c != "t" and c not in chain.forces
+                   and c not in chain.coordinates]
+        missing = [f for f in chain.forces if f not in cols]
+        if unknown or missing:
+            parts = [missing and f"missing force column(s) {', '.join(missing)}",
+                     unknown and f"column(s) {', '.join(unknown)} not of this chain"]
+            raise ValueError(f"{source}: " + "; ".join(filter(None, parts))
+                             + f" (the chain's forces: {', '.join(chain.forces)})")
+        t = np.asarray(t, dtype=float)
+        if t.size < 2 or not np.all(np.diff(t) > 0):
+            raise ValueError(f"{source}: column 't' must hold at least 2 strictly increasing "
+                             f"times, got {t.size} value(s)")
+        self.source = source
+        self.t = t
+        self.Q = np.column_stack([cols[f] for f in chain.forces])
+        self.spline = CubicSpline(t, self.Q, axis=0)
+        self._coordinates = {c: cols[c] for c in chain.coordinates if c in cols}
+        self._chain = chain
+
+    def __call__(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        return self.spline(t)
+
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The table's coordinates at its first time and their spline derivatives.
+
+        Returns ``q0`` [rad, m] and ``qd0`` [rad/s, m/s], shape (dof,) each.
+        """
+        missing = [c for c in self._chain.coordinates if c not in self._coordinates]
+        if missing:
+            raise ValueError(f"{self.source}: missing coordinate column(s) {', '.join(missing)} "
+                             "(needed for the initial state)")
+        q = np.column_stack([self._coordinates[c] for c in self._chain.coordinates])
+        spline = CubicSpline(self.t, q, axis=0)
+        return spline(self.t[0]), spline(self.t[0], 1)
+
+
+@dataclass(frozen=True)
+class TrackingController:
+    """Computed torque plus PD feedback along a prescribed trajectory.
+
+    ``Q = M(q) (qdd_ref + kd (qd_ref - qd) + kp (q_ref - q)) + h(q, qd)``, which makes
+    the error ``e = q_ref - q`` obey ``e'' + kd e' + kp e = 0`` (critically damped
+    for ``kd = 2 sqrt(kp)``).
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        Must prescribe exactly the chain's coordinates (any order).
+    kp : float or array_like, shape (dof,)
+        Position gain [1/s^2], >= 0 (default 400: a 20 rad/s error bandwidth).
+    kd : float or array_like, shape (dof,)
+        Velocity gain [1/s], >= 0 (default 40).
+    """
+
+    trajectory: Trajectory
+    kp: float | tuple[float, ...] = 400.0
+    kd: float | tuple[float, ...] = 40.0
+
+    def bind(self, chain) -> Drive:
+        """The drive function on ``chain``'s coordinates."""
+        traj = self.trajectory
+        missing = [c for c in chain.coordinates if c not in traj.coordinates]
+        extra = [c for c in traj.coordinates if c not in chain.coordinates]
+        if missing or extra:
+            parts = [missing and f"missing {', '.join(missing)}",
+                     extra and f"not in the chain {', '.join(extra)}"]
+            raise ValueError("tracking: trajectory coordinates do not match the chain: "
+                             + "; ".join(filter(None, parts)))
+        order = [traj.coordinates.index(c) for c in chain.coordinates]
+        gains = {}
+        for name in ("kp", "kd"):
+            value = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (chain.dof,))
+            if not np.all(np.isfinite(value)) or np.any(value < 0):
+                raise ValueError(f"tracking: {name} = {getattr(self, name)!r} "
+                                 "(must be finite and >= 0)")
+            gains[name] = value
+
+        def function(t, q, qd):
+            q_ref, qd_ref, qdd_ref = (a[order] for a in traj.evaluate(t))
+            qdd = qdd_ref + gains["kd"] * (qd_ref - qd) + gains["kp"] * (q_ref - q)
+            return inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+
+        return Drive(function, "tracking", (traj.t_start, traj.t_end))
+
+
+def make_drive(chain, drives) -> Drive:
+    """Bind any accepted drive specification to ``chain`` (see the module docstring)."""
+    if drives is None:
+        zero = np.zeros(chain.dof)
+        return Drive(lambda t, q, qd: zero, "none")
+    if isinstance(drives, (Controls, str, os.PathLike)):
+        table = ControlsDrive(chain, drives)
+        return Drive(table, "controls", (float(table.t[0]), float(table.t[-1])))
+    if isinstance(drives, Trajectory):
+        drives = TrackingController(drives)
+    if isinstance(drives, TrackingController):
+        return drives.bind(chain)
+    if isinstance(drives, Drive):
+        return drives
+    if callable(drives):
+        return Drive(drives, "callable")
+    raise ValueError(f"drives = {drives!r} (must be None, a Controls or CSV path, a callable "
+                     "(t, q, qd) -> Q, or a TrackingController)")

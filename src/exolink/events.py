@@ -1,0 +1,111 @@
+"""The events that end a simulation: a closing or over-stretched drive, gimbal lock.
+
+Each event is a continuous function ``g(q)`` of the coordinates, positive while the
+motion is admissible; a run stops where ``g`` falls to 0:
+
+- ``closed``: ``xi_i`` reaches 0, the variable section of link ``i`` has closed (the
+  rigid sections meet at ``B_i = C_i``);
+- ``stroke``: ``xi_i`` reaches its stroke limit (the drive's largest length);
+- ``gimbal_lock``: ``|sin alpha_i|`` falls to `GIMBAL_LOCK_SIN` at a spherical hinge
+  ``A_{i-1}`` (i >= 2), where ``gamma_{i-1}`` and ``beta_i`` turn about the same axis
+  and the mass matrix becomes singular.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import Hinge
+
+__all__ = ["GIMBAL_LOCK_SIN", "Event", "chain_events"]
+
+GIMBAL_LOCK_SIN = 1e-3
+"""A run stops when ``|sin alpha_i|`` (i >= 2, spherical hinge) falls to this value:
+``alpha_i`` within about 0.057 degrees of 0 or pi. There the mass matrix's condition
+number has grown by about ``1 / GIMBAL_LOCK_SIN**2 = 1e6`` over an ordinary posture,
+still well inside `exolink.forward.CONDITION_LIMIT`, so the stop comes before the
+solve degrades."""
+
+
+@dataclass(frozen=True)
+class Event:
+    """One stopping condition.
+
+    Attributes
+    ----------
+    kind : str
+        ``"closed"``, ``"stroke"`` or ``"gimbal_lock"``.
+    coordinate : str
+        The coordinate it watches.
+    index : int
+        That coordinate's position in ``chain.coordinates``.
+    limit : float
+        ``0`` for ``closed``, the stroke [m], or `GIMBAL_LOCK_SIN`.
+    """
+
+    kind: str
+    coordinate: str
+    index: int
+    limit: float
+
+    def value(self, q: np.ndarray) -> float:
+        """``g(q)``: positive while admissible [m, or dimensionless for gimbal lock]."""
+        x = q[self.index]
+        if self.kind == "closed":
+            return float(x)
+        if self.kind == "stroke":
+            return float(self.limit - x)
+        return float(abs(math.sin(x)) - self.limit)
+
+    def describe(self, t: float, q: np.ndarray) -> str:
+        """The stop message at time ``t`` [s] and state ``q``."""
+        i = self.coordinate.split("_")[1]
+        if self.kind == "closed":
+            return (f"{self.coordinate} reached 0 at t = {t:.9g} s: the variable section of "
+                    f"link {i} closed (the rigid sections meet)")
+        if self.kind == "stroke":
+            return (f"{self.coordinate} reached its stroke limit {self.limit!r} m at "
+                    f"t = {t:.9g} s")
+        return (f"{self.coordinate} = {q[self.index]:.9g} rad at t = {t:.9g} s: hinge "
+                f"A_{int(i) - 1} reached gimbal lock (|sin {self.coordinate}| = "
+                f"{self.limit:g}); gamma_{int(i) - 1} and beta_{i} turn about one axis there")
+
+
+def chain_events(chain, stroke: float | Mapping[str, float] | None = None) -> list[Event]:
+    """The events of ``chain``.
+
+    Parameters
+    ----------
+    chain : Chain
+    stroke : float or mapping or None
+        Largest length of the drive sections [m]: one value for every free ``xi_i``,
+        or ``{"xi_1": 0.12, ...}`` for some; None: no stroke limit.
+    """
+    coords = chain.coordinates
+    free_xi = [c for c in coords if c.startswith("xi_")]
+    if stroke is None:
+        limits: dict[str, float] = {}
+    elif isinstance(stroke, Mapping):
+        unknown = [k for k in stroke if k not in free_xi]
+        if unknown:
+            raise ValueError(f"stroke: {', '.join(map(repr, unknown))} not a free length of the "
+                             f"chain ({', '.join(free_xi) or 'none'})")
+        limits = dict(stroke)
+    else:
+        limits = dict.fromkeys(free_xi, stroke)
+    events = []
+    for name, value in limits.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value) or value <= 0:
+            raise ValueError(f"stroke[{name!r}] = {value!r} m (must be a finite number > 0)")
+        events.append(Event("stroke", name, coords.index(name), float(value)))
+    events += [Event("closed", c, coords.index(c), 0.0) for c in free_xi]
+    for i in range(2, chain.n_links + 1):
+        name = f"alpha_{i}"
+        if chain.hinge(i) == Hinge.SPHERICAL and name in coords:
+            events.append(Event("gimbal_lock", name, coords.index(name), GIMBAL_LOCK_SIN))
+    return events

@@ -1,0 +1,181 @@
+"""Forward dynamics: the accelerations that given drive forces produce.
+
+``qdd = M(q)^-1 (Q - h(q, qd))`` with the mass matrix from the composite-rigid-body
+pass (`exolink.mass_matrix`), the bias forces from Newton-Euler (`exolink.bias_forces`)
+and a batched Cholesky solve. Before solving, every sample's mass matrix is checked:
+if it is not positive definite or its 2-norm condition number exceeds
+`CONDITION_LIMIT`, a `SingularConfigurationError` names the coordinates of the null
+direction (the largest components of the eigenvector of the smallest eigenvalue).
+
+With thin links (axial inertia 0, the article's data) the mass matrix is singular at
+every configuration (``MODEL.md``, "Checks"): the error then says so and what to do.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .dynamics import crba, rnea
+from .model import Hinge
+from .validation import states
+
+__all__ = ["CONDITION_LIMIT", "SingularConfigurationError", "forward_dynamics"]
+
+CONDITION_LIMIT = 1e10
+"""Largest accepted 2-norm condition number of the mass matrix, ``lambda_max / lambda_min``.
+
+Beyond it a solve loses more than ten of the sixteen significant digits. For the
+article's chain with axial inertia ``1e-3 kg*m^2`` the condition number is about 1e2
+to 1e6 over random postures; ``1e-6 kg*m^2`` gives about 1e8; thin links (0) give
+1e16 or a negative smallest eigenvalue.
+"""
+
+#: A coordinate is named in the null direction when its eigenvector component
+#: reaches this fraction of the largest component.
+_NAMED_FRACTION = 0.3
+
+
+class SingularConfigurationError(ValueError):
+    """The mass matrix is singular (or too ill-conditioned) at some state.
+
+    Attributes
+    ----------
+    coordinates : tuple of str
+        The coordinates of the null direction, largest component first.
+    direction : ndarray, shape (dof,)
+        The unit eigenvector of the smallest eigenvalue (free-coordinate order).
+    condition : float
+        The condition number ``lambda_max / lambda_min`` (``inf`` if not positive).
+    sample : tuple of int
+        Index of the offending sample in the leading (sample) axes.
+    """
+
+    def __init__(self, message: str, *, coordinates: tuple[str, ...] = (),
+                 direction: np.ndarray | None = None, condition: float = float("inf"),
+                 sample: tuple[int, ...] = ()):
+        super().__init__(message)
+        self.coordinates = tuple(coordinates)
+        self.direction = direction
+        self.condition = condition
+        self.sample = tuple(sample)
+
+
+def thin_links(chain) -> list[int]:
+    """Links (1-based) whose own axial spin costs no kinetic energy: M is then singular.
+
+    Link ``i >= 2`` behind a spherical hinge can spin about its own axis (``gamma_{i-1},
+    alpha_i, beta_i`` together) with the links beyond it held by their own hinges; with
+    no axial inertia in either section and no attachment that spin is free.
+    """
+    out = []
+    for i, link in enumerate(chain.links, start=1):
+        if i == 1 or chain.hinge(i) != Hinge.SPHERICAL or link.attachments:
+            continue
+        if link.proximal.axial_inertia == 0 and link.distal.axial_inertia == 0:
+            beyond_free = i == chain.n_links or chain.hinge(i + 1) == Hinge.SPHERICAL
+            if beyond_free:
+                out.append(i)
+    return out
+
+
+def gimbal_sines(chain, q: np.ndarray) -> list[tuple[int, float]]:
+    """``(i, sin alpha_i)`` for every spherical hinge ``A_{i-1}`` (i >= 2) with a free
+    ``alpha_i``, at one state ``q`` of shape (dof,)."""
+    out = []
+    for i in range(2, chain.n_links + 1):
+        name = f"alpha_{i}"
+        if chain.hinge(i) == Hinge.SPHERICAL and name in chain.coordinates:
+            out.append((i, float(np.sin(q[chain.coordinates.index(name)]))))
+    return out
+
+
+def _diagnose(chain, q: np.ndarray, M: np.ndarray, bad: int,
+              lead: tuple[int, ...]) -> SingularConfigurationError:
+    w, v = np.linalg.eigh(M[bad])
+    direction = v[:, 0] * np.sign(v[np.argmax(np.abs(v[:, 0])), 0])
+    size = np.abs(direction)
+    order = [k for k in np.argsort(-size) if size[k] >= _NAMED_FRACTION * size.max()]
+    names = tuple(chain.coordinates[k] for k in order)
+    condition = float(w[-1] / w[0]) if w[0] > 0 else float("inf")
+    sample = tuple(int(i) for i in np.unravel_index(bad, lead)) if lead else ()
+    where = f" at sample {sample}" if lead else ""
+    combo = ", ".join(f"{direction[k]:+.3f} {chain.coordinates[k]}" for k in order)
+    if np.isfinite(condition):
+        why = f"condition number {condition:.3g} exceeds {CONDITION_LIMIT:.0e}"
+    else:
+        why = f"not positive definite (smallest eigenvalue {w[0]:.3g})"
+    message = f"singular mass matrix{where}: {why}; null direction {combo}"
+    thin = thin_links(chain)
+    if thin:
+        message += (
+            f"; link(s) {', '.join(map(str, thin))} have no axial inertia (thin rods), so "
+            "spinning such a link about its own axis costs no kinetic energy and the mass "
+            "matrix is singular at every configuration (MODEL.md, Checks): give the "
+            "sections an axial inertia, e.g. J = m r^2 / 2 for a solid cylinder of radius "
+            "r (Section(axial_inertia=J), Chain.with_axial_inertia(J), or --axial-inertia J)"
+        )
+    else:
+        locked = [f"hinge A_{i - 1} is in gimbal lock (sin alpha_{i} = {s:.2g})"
+                  for i, s in gimbal_sines(chain, q[bad]) if abs(s) < 1e-2]
+        message += "; " + ("; ".join(locked) if locked else "an unusual posture or inertia")
+    return SingularConfigurationError(message, coordinates=names, direction=direction,
+                                      condition=condition, sample=sample)
+
+
+def _cholesky_solve(L: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve ``L L^T x = b`` for every sample: L (N, n, n) lower, b (N, n)."""
+    n = b.shape[1]
+    y = np.empty_like(b)
+    for i in range(n):
+        y[:, i] = (b[:, i] - np.einsum("nj,nj->n", L[:, i, :i], y[:, :i])) / L[:, i, i]
+    x = np.empty_like(b)
+    for i in range(n - 1, -1, -1):
+        x[:, i] = (y[:, i] - np.einsum("nj,nj->n", L[:, i + 1:, i], x[:, i + 1:])) / L[:, i, i]
+    return x
+
+
+def solve_flat(chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
+               lead: tuple[int, ...] = ()) -> np.ndarray:
+    """Forward dynamics on checked flat arrays ``(N, dof)``; the kernel behind the API."""
+    st = chain.structure
+    q_full = st.full(q)
+    free = st.free
+    M = crba(st, q_full)[:, free[:, None], free[None, :]]
+    zero = np.zeros_like(q)
+    h = rnea(st, q_full, st.full(qd, velocity=True), st.full(zero, velocity=True),
+             chain.g)[:, free]
+    w = np.linalg.eigvalsh(M)
+    bad = np.flatnonzero(~(w[:, 0] > 0) | (w[:, -1] > CONDITION_LIMIT * w[:, 0]))
+    if bad.size:
+        raise _diagnose(chain, q, M, int(bad[0]), lead)
+    return _cholesky_solve(np.linalg.cholesky(M), Q - h)
+
+
+def forward_dynamics(chain, *, q, qd, Q) -> np.ndarray:
+    """Accelerations produced by generalized forces: ``qdd = M(q)^-1 (Q - h(q, qd))``.
+
+    Parameters
+    ----------
+    chain : Chain
+    q : array_like, shape (..., dof)
+        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
+    qd : array_like, shape (..., dof)
+        Their velocities [rad/s, m/s].
+    Q : array_like, shape (..., dof)
+        Generalized forces in ``chain.forces`` order: hinge torques [N*m] and
+        lengthwise forces [N].
+
+    Returns
+    -------
+    ndarray, shape (..., dof)
+        Accelerations [rad/s^2, m/s^2].
+
+    Raises
+    ------
+    SingularConfigurationError
+        If at some sample the mass matrix is not positive definite or its condition
+        number exceeds `CONDITION_LIMIT`; the message names the sample and the
+        coordinates of the null direction (and, for thin links, what to do).
+    """
+    (q, qd, Q), lead = states(chain, q=q, qd=qd, Q=Q)
+    return solve_flat(chain, q, qd, Q, lead).reshape(lead + (chain.dof,))

@@ -1,0 +1,339 @@
+"""Forward simulation (the Cauchy problem) under given drives, with the energy balance.
+
+The state is ``y = (q, qd, W)``: the coordinates, their velocities and the work ``W``
+done by the drives, ``dW/dt = Q . qd`` [W], integrated with the motion so that the
+energy balance ``E(t) - E(0) - W(t) = 0`` is a check of the integration (and of the
+dynamics) rather than a tautology. Steps are taken by SciPy's `solve_ivp` integrator
+classes (``DOP853`` by default; ``Radau`` or ``BDF`` for stiff cases) driven by a loop
+of the same shape as `scipy.integrate.solve_ivp`'s, so that a singular configuration
+met inside a step ends the run with the motion so far and a message instead of an
+exception that would lose it. Events (`exolink.events`) are located on the dense
+output with Brent's method, as `solve_ivp` does.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import integrate, optimize
+
+from .drives import Drive, make_drive
+from .dynamics import kinetic_energy, potential_energy
+from .events import Event, chain_events
+from .forward import SingularConfigurationError, solve_flat
+from .io.tables import write_table
+from .validation import state_array
+
+__all__ = ["METHODS", "Simulation", "simulate", "velocity_name"]
+
+#: The integrators `simulate` accepts (SciPy's `solve_ivp` methods).
+METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+
+
+def velocity_name(coordinate: str) -> str:
+    """The column name of a coordinate's velocity: ``alpha_1 -> alpha_1_dot``."""
+    return f"{coordinate}_dot"
+
+
+@dataclass(frozen=True, eq=False)
+class Simulation:
+    """A simulated motion; time is the leading axis of every array.
+
+    Attributes
+    ----------
+    chain : Chain
+    t : ndarray, shape (N,)
+        Times [s], from the start to where the run stopped.
+    q, qd : ndarray, shape (N, dof)
+        Coordinates [rad, m] and velocities [rad/s, m/s].
+    Q : ndarray, shape (N, dof)
+        Generalized forces of the drives [N*m, N].
+    T, Pi : ndarray, shape (N,)
+        Kinetic and potential energy [J].
+    W : ndarray, shape (N,)
+        Work done by the drives since the start [J].
+    status : str
+        ``"finished"`` (reached the end of ``t_span``), ``"event"`` (an event stopped
+        it), ``"singular"`` (the mass matrix became singular) or ``"failed"`` (the
+        integrator gave up).
+    message : str
+        Why it stopped, naming the time and, for events, the coordinate.
+    event : Event or None
+        The event that stopped the run.
+    nfev : int
+        Evaluations of the right-hand side.
+    """
+
+    chain: object
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    Q: np.ndarray
+    T: np.ndarray
+    Pi: np.ndarray
+    W: np.ndarray
+    status: str
+    message: str
+    event: Event | None = None
+    nfev: int = 0
+    dense: object = field(default=None, repr=False)
+
+    @property
+    def E(self) -> np.ndarray:
+        """Total mechanical energy ``T + Pi`` [J], shape (N,)."""
+        return self.T + self.Pi
+
+    @property
+    def residual(self) -> np.ndarray:
+        """The energy balance ``E(t) - E(0) - W(t)`` [J], shape (N,); 0 for exact motion."""
+        return self.E - self.E[0] - self.W
+
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        return self.chain.coordinates
+
+    @property
+    def forces(self) -> tuple[str, ...]:
+        return self.chain.forces
+
+    def state(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Coordinates and velocities at any times in ``[t[0], t[-1]]`` (dense output).
+
+        Parameters
+        ----------
+        t : array_like, shape (...)
+            Times [s].
+
+        Returns
+        -------
+        q, qd : ndarray, shape (..., dof)
+        """
+        t = np.asarray(t, dtype=float)
+        if np.any(t < self.t[0]) or np.any(t > self.t[-1]):
+            raise ValueError(f"t must lie in [{self.t[0]!r}, {self.t[-1]!r}] s, the simulated span")
+        y = np.moveaxis(np.asarray(self.dense(t.ravel())), 0, -1).reshape(t.shape + (-1,))
+        n = self.chain.dof
+        return y[..., :n], y[..., n:2 * n]
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The table header: ``t``, the coordinates, their velocities (``alpha_1_dot``,
+        ...), the forces, ``T``, ``Pi``, ``E``, ``W``."""
+        return ("t", *self.coordinates, *map(velocity_name, self.coordinates),
+                *self.forces, "T", "Pi", "E", "W")
+
+    def table(self) -> np.ndarray:
+        """The columns of `columns` side by side, shape (N, 5 + 3 dof)."""
+        return np.column_stack([self.t, self.q, self.qd, self.Q, self.T, self.Pi, self.E,
+                                self.W])
+
+    def to_csv(self, path: str | os.PathLike) -> None:
+        """Write `table` as CSV with the header `columns`, repr-exact, atomically."""
+        write_table(path, self.columns, self.table())
+
+    def to_pandas(self):
+        """A pandas DataFrame of `table` (needs pandas); ``attrs`` holds status and message."""
+        try:
+            import pandas as pd
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install pandas") from None
+        frame = pd.DataFrame(self.table(), columns=list(self.columns))
+        frame.attrs.update(status=self.status, message=self.message)
+        return frame
+
+    def plot(self, *, title: str = ""):
+        """Angles, lengths, energies and the energy balance over time.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from .simulation_plots import plot_simulation
+
+        return plot_simulation(self, title=title)
+
+
+class _Stop(Exception):
+    """A singular configuration met inside a step."""
+
+    def __init__(self, t: float, error: SingularConfigurationError):
+        self.t, self.error = t, error
+
+
+def _rhs(chain, drive: Drive):
+    n = chain.dof
+
+    def rhs(t, y):
+        q, qd = y[:n], y[n:2 * n]
+        Q = _drive_output(chain, drive, t, q, qd)
+        try:
+            qdd = solve_flat(chain, q[None], qd[None], Q[None])[0]
+        except SingularConfigurationError as exc:
+            raise _Stop(t, exc) from None
+        return np.concatenate([qd, qdd, [Q @ qd]])
+
+    return rhs
+
+
+def _drive_output(chain, drive: Drive, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    Q = np.asarray(drive(t, q.copy(), qd.copy()), dtype=float)
+    if Q.shape != (chain.dof,):
+        raise ValueError(f"drives returned shape {Q.shape} at t = {t!r} s; expected "
+                         f"({chain.dof},): {', '.join(chain.forces)}")
+    if not np.all(np.isfinite(Q)):
+        k = int(np.flatnonzero(~np.isfinite(Q))[0])
+        raise ValueError(f"drives returned {chain.forces[k]} = {Q[k]!r} at t = {t!r} s "
+                         "(must be finite)")
+    return Q
+
+
+def _locate(event: Event, sol, n: int, t_a: float, t_b: float) -> float:
+    """The time in ``[t_a, t_b]`` where ``event`` reaches 0 on the dense output ``sol``."""
+    eps = 4 * np.finfo(float).eps
+    return optimize.brentq(lambda t: event.value(sol(t)[:n]), t_a, t_b, xtol=eps, rtol=eps)
+
+
+def _check_start(chain, t_span, q0, qd0, drive: Drive, events: list[Event]):
+    try:
+        t0, t1 = (float(x) for x in t_span)
+    except (TypeError, ValueError):
+        raise ValueError(f"t_span = {t_span!r} (must be two times (t0, t1) [s])") from None
+    if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
+        raise ValueError(f"t_span = {t_span!r} (must be finite with t1 > t0)")
+    lo, hi = drive.t_range
+    if t0 < lo or t1 > hi:
+        raise ValueError(f"t_span = ({t0!r}, {t1!r}) s leaves the interval [{lo!r}, {hi!r}] s "
+                         f"on which the {drive.kind} drives are defined")
+    q0 = state_array(chain, "q0", q0)[0]
+    qd0 = state_array(chain, "qd0", qd0)[0]
+    if q0.shape[0] != 1 or qd0.shape[0] != 1:
+        raise ValueError(f"q0 and qd0 must each be one state of {chain.dof} values")
+    for ev in events:
+        if not ev.value(q0[0]) > 0:
+            what = {"closed": "must be > 0", "stroke": f"must be below the stroke {ev.limit!r} m",
+                    "gimbal_lock": f"|sin| must exceed {ev.limit:g} (gimbal lock)"}[ev.kind]
+            raise ValueError(f"q0: {ev.coordinate} = {q0[0, ev.index]!r} ({what})")
+    return t0, t1, q0[0], qd0[0]
+
+
+def simulate(chain, t_span, *, q0, qd0, drives=None, method: str = "DOP853",
+             rtol: float = 1e-9, atol: float = 1e-12,
+             stroke: float | Mapping[str, float] | None = None, samples: int | None = None,
+             **options) -> Simulation:
+    """Integrate the Lagrange equations from an initial state under given drives.
+
+    Parameters
+    ----------
+    chain : Chain
+        Its sections need axial inertia > 0 where a link can spin about its own axis
+        (thin links make the mass matrix singular everywhere: refused at once).
+    t_span : (float, float)
+        Start and end time [s].
+    q0 : array_like, shape (dof,)
+        Initial coordinates [rad, m], ``chain.coordinates`` order.
+    qd0 : array_like, shape (dof,)
+        Initial velocities [rad/s, m/s].
+    drives : None, Controls, path-like, callable, TrackingController or Trajectory
+        ``None``: ballistic (all drives idle); a controls table (``t`` plus the
+        ``chain.forces`` columns), interpolated by cubic splines; a function
+        ``(t, q, qd) -> Q``; or a tracking controller (see `exolink.drives`).
+    method : str
+        A `solve_ivp` method: ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``,
+        ``"Radau"``, ``"BDF"``, ``"LSODA"``.
+    rtol, atol : float
+        Relative and absolute tolerances of the integrator (``atol`` in the units of
+        each state component: rad, m, rad/s, m/s, J).
+    stroke : float or mapping or None
+        Largest length of the drive sections [m] (one value, or per ``xi_i``); the run
+        stops when one reaches it.
+    samples : int or None
+        None: output at the integrator's steps; an integer >= 2: that many evenly
+        spaced times from the start to where the run stopped (dense output).
+    **options
+        Passed to the integrator (e.g. ``max_step``, ``first_step``).
+
+    Returns
+    -------
+    Simulation
+        The motion until ``t_span[1]`` or the first event; ``status`` and ``message``
+        say why it stopped.
+
+    Raises
+    ------
+    SingularConfigurationError
+        If the mass matrix is singular at the initial state (thin links: always).
+    ValueError
+        On bad arguments, an inadmissible initial state (``xi_i <= 0``, beyond the
+        stroke, gimbal lock), or drives that return a wrong shape or non-finite values.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r} (must be one of {', '.join(METHODS)})")
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} = {value!r} (must be a finite number > 0)")
+    if samples is not None and (not isinstance(samples, int) or samples < 2):
+        raise ValueError(f"samples = {samples!r} (must be None or an integer >= 2)")
+    drive = make_drive(chain, drives)
+    events = chain_events(chain, stroke)
+    t0, t1, q0, qd0 = _check_start(chain, t_span, q0, qd0, drive, events)
+    Q0 = _drive_output(chain, drive, t0, q0, qd0)
+    solve_flat(chain, q0[None], qd0[None], Q0[None])  # singular (thin links): refuse now
+
+    y0 = np.concatenate([q0, qd0, [0.0]])
+    solver = getattr(integrate, method)(_rhs(chain, drive), t0, y0, t1, rtol=rtol, atol=atol,
+                                        **options)
+    ts, ys, pieces = [t0], [y0], []
+    n = chain.dof
+    g_old = [ev.value(q0) for ev in events]
+    status, message, hit = None, "", None
+    while status is None:
+        t_prev = solver.t
+        try:
+            failure = solver.step()
+        except _Stop as stop:
+            status = "singular"
+            message = (f"stopped at t = {t_prev:.9g} s: the mass matrix became singular within "
+                       f"the next step (near t = {stop.t:.9g} s): {stop.error}")
+            break
+        if solver.status == "failed":
+            status, message = "failed", f"integrator failed at t = {solver.t:.9g} s: {failure}"
+            break
+        if not np.all(np.isfinite(solver.y)):
+            status, message = "failed", f"the state became non-finite at t = {solver.t:.9g} s"
+            break
+        sol = solver.dense_output()
+        t_new, y_new = solver.t, solver.y
+        g_new = [ev.value(y_new[:n]) for ev in events]
+        crossed = [k for k, (a, b) in enumerate(zip(g_old, g_new, strict=True)) if a > 0 >= b]
+        if crossed:
+            t_new, k = min((_locate(events[k], sol, n, t_prev, t_new), k) for k in crossed)
+            y_new = sol(t_new)
+            hit = events[k]
+            status, message = "event", hit.describe(t_new, y_new[:n])
+        elif solver.status == "finished":
+            status, message = "finished", f"reached the end of t_span, t = {t_new:.9g} s"
+        g_old = g_new
+        ts.append(t_new)
+        ys.append(y_new)
+        pieces.append(sol)
+
+    t_out = np.array(ts)
+    dense = integrate.OdeSolution(np.array([t0, *[p.t for p in pieces]]), pieces) if pieces \
+        else None
+    if samples is not None and pieces:
+        t_out = np.linspace(t0, ts[-1], samples)
+        y = dense(t_out).T
+        y[-1] = ys[-1]
+    else:
+        y = np.array(ys)
+    q, qd, W = y[:, :n], y[:, n:2 * n], y[:, 2 * n]
+    Q = np.array([_drive_output(chain, drive, float(t), a, b)
+                  for t, a, b in zip(t_out, q, qd, strict=True)])
+    return Simulation(chain=chain, t=t_out, q=q, qd=qd, Q=Q,
+                      T=kinetic_energy(chain, q=q, qd=qd), Pi=potential_energy(chain, q=q),
+                      W=W, status=status, message=message, event=hit, nfev=solver.nfev,
+                      dense=dense)
