@@ -281,7 +281,12 @@ def simulate(chain, t_span, *, q0, qd0, drives=None, method: str = "DOP853",
     events = chain_events(chain, stroke)
     t0, t1, q0, qd0 = _check_start(chain, t_span, q0, qd0, drive, events)
     Q0 = _drive_output(chain, drive, t0, q0, qd0)
-    solve_flat(chain, q0[None], qd0[None], Q0[None])  # singular (thin links): refuse now
+    try:  # singular at the start (thin links: everywhere): refuse at once
+        solve_flat(chain, q0[None], qd0[None], Q0[None])
+    except SingularConfigurationError as exc:
+        raise SingularConfigurationError(
+            f"cannot simulate: at the initial state, {exc}", coordinates=exc.coordinates,
+            direction=exc.direction, condition=exc.condition) from None
 
     y0 = np.concatenate([q0, qd0, [0.0]])
     solver = getattr(integrate, method)(_rhs(chain, drive), t0, y0, t1, rtol=rtol, atol=atol,
