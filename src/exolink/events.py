@@ -45,12 +45,17 @@ class Event:
         That coordinate's position in ``chain.coordinates``.
     limit : float
         ``0`` for ``closed``, the stroke [m], or `GIMBAL_LOCK_SIN`.
+    side : float
+        For gimbal lock, the sign of ``sin alpha_i`` at the start: ``g = side sin alpha_i
+        - limit`` changes sign even when a step carries ``alpha_i`` right through the
+        lock (``|sin|`` would dip and rise again unseen between two steps).
     """
 
     kind: str
     coordinate: str
     index: int
     limit: float
+    side: float = 1.0
 
     def value(self, q: np.ndarray) -> float:
         """``g(q)``: positive while admissible [m, or dimensionless for gimbal lock]."""
@@ -59,7 +64,7 @@ class Event:
             return float(x)
         if self.kind == "stroke":
             return float(self.limit - x)
-        return float(abs(math.sin(x)) - self.limit)
+        return float(self.side * math.sin(x) - self.limit)
 
     def describe(self, t: float, q: np.ndarray) -> str:
         """The stop message at time ``t`` [s] and state ``q``."""
@@ -75,7 +80,8 @@ class Event:
                 f"{self.limit:g}); gamma_{int(i) - 1} and beta_{i} turn about one axis there")
 
 
-def chain_events(chain, stroke: float | Mapping[str, float] | None = None) -> list[Event]:
+def chain_events(chain, stroke: float | Mapping[str, float] | None = None,
+                 q0: np.ndarray | None = None) -> list[Event]:
     """The events of ``chain``.
 
     Parameters
@@ -84,6 +90,8 @@ def chain_events(chain, stroke: float | Mapping[str, float] | None = None) -> li
     stroke : float or mapping or None
         Largest length of the drive sections [m]: one value for every free ``xi_i``,
         or ``{"xi_1": 0.12, ...}`` for some; None: no stroke limit.
+    q0 : ndarray, shape (dof,), optional
+        The initial coordinates, which fix the side of each gimbal lock watched.
     """
     coords = chain.coordinates
     free_xi = [c for c in coords if c.startswith("xi_")]
@@ -107,5 +115,7 @@ def chain_events(chain, stroke: float | Mapping[str, float] | None = None) -> li
     for i in range(2, chain.n_links + 1):
         name = f"alpha_{i}"
         if chain.hinge(i) == Hinge.SPHERICAL and name in coords:
-            events.append(Event("gimbal_lock", name, coords.index(name), GIMBAL_LOCK_SIN))
+            k = coords.index(name)
+            side = 1.0 if q0 is None or math.sin(q0[k]) >= 0 else -1.0
+            events.append(Event("gimbal_lock", name, k, GIMBAL_LOCK_SIN, side))
     return events

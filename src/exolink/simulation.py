@@ -197,7 +197,7 @@ def _locate(event: Event, sol, n: int, t_a: float, t_b: float) -> float:
     return optimize.brentq(lambda t: event.value(sol(t)[:n]), t_a, t_b, xtol=eps, rtol=eps)
 
 
-def _check_start(chain, t_span, q0, qd0, drive: Drive, events: list[Event]):
+def _check_start(chain, t_span, q0, qd0, drive: Drive):
     try:
         t0, t1 = (float(x) for x in t_span)
     except (TypeError, ValueError):
@@ -212,12 +212,15 @@ def _check_start(chain, t_span, q0, qd0, drive: Drive, events: list[Event]):
     qd0 = state_array(chain, "qd0", qd0)[0]
     if q0.shape[0] != 1 or qd0.shape[0] != 1:
         raise ValueError(f"q0 and qd0 must each be one state of {chain.dof} values")
+    return t0, t1, q0[0], qd0[0]
+
+
+def _check_admissible(events: list[Event], q0: np.ndarray) -> None:
     for ev in events:
-        if not ev.value(q0[0]) > 0:
+        if not ev.value(q0) > 0:
             what = {"closed": "must be > 0", "stroke": f"must be below the stroke {ev.limit!r} m",
                     "gimbal_lock": f"|sin| must exceed {ev.limit:g} (gimbal lock)"}[ev.kind]
-            raise ValueError(f"q0: {ev.coordinate} = {q0[0, ev.index]!r} ({what})")
-    return t0, t1, q0[0], qd0[0]
+            raise ValueError(f"q0: {ev.coordinate} = {q0[ev.index]!r} ({what})")
 
 
 def simulate(chain, t_span, *, q0, qd0, drives=None, method: str = "DOP853",
@@ -278,8 +281,9 @@ def simulate(chain, t_span, *, q0, qd0, drives=None, method: str = "DOP853",
     if samples is not None and (not isinstance(samples, int) or samples < 2):
         raise ValueError(f"samples = {samples!r} (must be None or an integer >= 2)")
     drive = make_drive(chain, drives)
-    events = chain_events(chain, stroke)
-    t0, t1, q0, qd0 = _check_start(chain, t_span, q0, qd0, drive, events)
+    t0, t1, q0, qd0 = _check_start(chain, t_span, q0, qd0, drive)
+    events = chain_events(chain, stroke, q0)
+    _check_admissible(events, q0)
     Q0 = _drive_output(chain, drive, t0, q0, qd0)
     try:  # singular at the start (thin links: everywhere): refuse at once
         solve_flat(chain, q0[None], qd0[None], Q0[None])
