@@ -1,0 +1,75 @@
+"""``exolink simulate``: output files, drive kinds, one-line errors with exit code 2."""
+
+import numpy as np
+import pytest
+
+from exolink.article import article_chain, walking_law
+from exolink.cli import main
+from exolink.io.tables import read_table
+from exolink.model import Chain
+from exolink.synthesis import synthesize
+
+
+def _one_line_error(capsys, argv, *needles):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    for needle in needles:
+        assert needle in err
+    return err
+
+
+def test_article_ballistic_writes_states_energy_and_kinogram(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["simulate", "--article", "--t-end", "1", "--axial-inertia", "1e-3",
+                 "--samples", "51", "--out", str(out)]) == 0
+    assert "xi_1 reached 0" in capsys.readouterr().out
+    for name in ("states.csv", "energy.png", "kinogram.png"):
+        assert (out / name).stat().st_size > 0
+    cols = read_table(out / "states.csv")
+    chain = article_chain(1e-3)
+    assert list(cols) == ["t", *chain.coordinates, *(c + "_dot" for c in chain.coordinates),
+                          *chain.forces, "T", "Pi", "E", "W"]
+    assert len(cols["t"]) == 51
+    q0, qd0, _ = walking_law().evaluate(0.0)
+    assert cols["beta_1"][0] == q0[1] and cols["xi_2_dot"][0] == qd0[6]
+    assert np.abs(cols["E"] - cols["E"][0]).max() < 1e-8 * abs(cols["E"][0])
+
+
+def test_controls_table_and_tracking(tmp_path, capsys):
+    law = walking_law()
+    table = tmp_path / "controls.csv"
+    synthesize(article_chain(1e-2), law, law.times(37)).to_csv(table)
+    for drives in (str(table), "track"):
+        out = tmp_path / drives.replace("/", "_")
+        assert main(["simulate", "--article", "--drives", drives, "--t-end", "0.05",
+                     "--axial-inertia", "1e-2", "--out", str(out)]) == 0
+        cols = read_table(out / "states.csv")
+        assert np.abs(cols["W"]).max() > 0  # the drives did work
+    capsys.readouterr()
+
+
+def test_thin_links_are_refused(tmp_path, capsys):
+    _one_line_error(capsys, ["simulate", "--article", "--t-end", "1", "--out", str(tmp_path)],
+                    "axial inertia", "--axial-inertia")
+    assert not (tmp_path / "states.csv").exists()
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--article", "--t-end", "-1"], "--t-end"),
+    (["--article", "--t-end", "0"], "--t-end"),
+    (["--t-end", "1"], "--article"),
+    (["--article", "--t-end", "1", "--drives", "nosuch.csv"], "nosuch.csv"),
+    (["--article", "--t-end", "1", "--drives", "track"], "0.36"),
+    (["--article", "--t-end", "1", "--method", "Euler"], "--method"),
+])
+def test_bad_arguments(tmp_path, capsys, argv, needle):
+    _one_line_error(capsys, ["simulate", *argv, "--axial-inertia", "1e-2",
+                             "--out", str(tmp_path / "o")], needle)
+
+
+def test_model_files(tmp_path, capsys):
+    if hasattr(Chain, "from_toml"):
+        pytest.skip("Chain.from_toml exists: model files are tested with the loader")
+    _one_line_error(capsys, ["simulate", "--model", str(tmp_path / "m.toml"), "--t-end", "1",
+                             "--out", str(tmp_path / "o")], "model files are not available")
