@@ -43,7 +43,7 @@ def test_controls_table_and_tracking(tmp_path, capsys):
     for drives in (str(table), "track"):
         out = tmp_path / drives.replace("/", "_")
         assert main(["simulate", "--article", "--drives", drives, "--t-end", "0.05",
-                     "--axial-inertia", "1e-2", "--out", str(out)]) == 0
+                     "--axial-inertia", "1e-2", "--spline-degree", "5", "--out", str(out)]) == 0
         cols = read_table(out / "states.csv")
         assert np.abs(cols["W"]).max() > 0  # the drives did work
     capsys.readouterr()

@@ -8,6 +8,7 @@ from matplotlib.figure import Figure
 
 import exolink as ex
 from exolink.article import T_K, article_chain, walking_law
+from exolink.drives import ControlsDrive
 from exolink.events import GIMBAL_LOCK_SIN
 from exolink.io.tables import read_table
 from exolink.synthesis import synthesize
@@ -113,14 +114,17 @@ def test_thin_links_are_refused_at_once():
 
 
 @pytest.mark.slow
-def test_replay_of_synthesized_controls_reproduces_the_motion():
-    """Open-loop replay of 361 samples (axial inertia 1e-2 kg m^2; see docs/simulation.md
-    for why 1e-3 is too unstable open-loop for a 1e-6 bound)."""
+@pytest.mark.parametrize("axial_inertia, degree", [(1e-2, 3), (5e-3, 5)])
+def test_replay_of_synthesized_controls_reproduces_the_motion(axial_inertia, degree):
+    """Open-loop replay of 361 samples. The open-loop motion is unstable (growth rates
+    of 10-100 1/s) and amplifies the interpolation error of the forces: cubic splines
+    meet 1e-6 at J = 1e-2 kg m^2, quintic ones at 5e-3 (docs/simulation.md)."""
     law = walking_law()
-    chain = article_chain(1e-2)
+    chain = article_chain(axial_inertia)
     controls = synthesize(chain, law, law.times(361))
+    drives = controls if degree == 3 else ControlsDrive(chain, controls, degree=degree)
     q0, qd0, _ = law.evaluate(0.0)
-    sim = ex.simulate(chain, (0.0, T_K), q0=q0, qd0=qd0, drives=controls,
+    sim = ex.simulate(chain, (0.0, T_K), q0=q0, qd0=qd0, drives=drives,
                       rtol=1e-12, atol=1e-14)
     assert sim.status == "finished", sim.message
     t = np.linspace(0.0, T_K, 721)

@@ -5,7 +5,8 @@ shape (dof,), ``Q`` of shape (dof,), in ``chain.forces`` order, [N*m] and [N]):
 
 - ``None``: ballistic, every drive idle (``Q = 0``);
 - a controls table (a `Controls`, or the path of a CSV such as ``exolink paper``
-  writes): the force columns interpolated by SciPy cubic splines (``not-a-knot``);
+  writes): the force columns interpolated by SciPy cubic splines (``not-a-knot``), or
+  by quintic splines with a `ControlsDrive` of ``degree=5``;
 - a callable ``(t, q, qd) -> Q``;
 - a `TrackingController` (or a bare `Trajectory`, tracked with default gains):
   computed torque plus PD feedback.
@@ -18,7 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, make_interp_spline
 
 from .dynamics import inverse_dynamics
 from .motion.base import Trajectory
@@ -51,7 +52,7 @@ class Drive:
 
 
 class ControlsDrive:
-    """A controls table interpolated in time, one cubic spline per force column.
+    """A controls table interpolated in time, one spline per force column.
 
     Parameters
     ----------
@@ -60,9 +61,16 @@ class ControlsDrive:
         A `Controls` or a CSV with a ``t`` column [s] and one column per force of the
         chain (``chain.forces``, [N*m] or [N]); coordinate columns are allowed, and
         used only by `initial_state`.
+    degree : {3, 5}
+        3: SciPy's `CubicSpline` (not-a-knot ends), the default; 5: a quintic
+        interpolating B-spline (`make_interp_spline`, not-a-knot ends), whose error
+        falls as ``h^6`` instead of ``h^4`` in the sample spacing ``h`` (see
+        ``docs/simulation.md``: open-loop replay amplifies interpolation error).
     """
 
-    def __init__(self, chain, controls: Controls | str | os.PathLike):
+    def __init__(self, chain, controls: Controls | str | os.PathLike, degree: int = 3):
+        if degree not in (3, 5):
+            raise ValueError(f"degree = {degree!r} (must be 3 or 5)")
         if isinstance(controls, Controls):
             source = "controls"
             t = controls.t
@@ -80,13 +88,17 @@ class ControlsDrive:
             raise ValueError(f"{source}: " + "; ".join(filter(None, parts))
                              + f" (the chain's forces: {', '.join(chain.forces)})")
         t = np.asarray(t, dtype=float)
-        if t.size < 2 or not np.all(np.diff(t) > 0):
-            raise ValueError(f"{source}: column 't' must hold at least 2 strictly increasing "
-                             f"times, got {t.size} value(s)")
+        need = 2 if degree == 3 else 6
+        if t.size < need or not np.all(np.diff(t) > 0):
+            raise ValueError(f"{source}: column 't' must hold at least {need} strictly "
+                             f"increasing times, got {t.size} value(s)")
         self.source = source
+        self.forces = chain.forces
         self.t = t
         self.Q = np.column_stack([cols[f] for f in chain.forces])
-        self.spline = CubicSpline(t, self.Q, axis=0)
+        self.degree = degree
+        self.spline = (CubicSpline(t, self.Q, axis=0) if degree == 3
+                       else make_interp_spline(t, self.Q, k=5, axis=0))
         self._coordinates = {c: cols[c] for c in chain.coordinates if c in cols}
         self._chain = chain
 
@@ -161,8 +173,10 @@ def make_drive(chain, drives) -> Drive:
     if drives is None:
         zero = np.zeros(chain.dof)
         return Drive(lambda t, q, qd: zero, "none")
-    if isinstance(drives, (Controls, str, os.PathLike)):
-        table = ControlsDrive(chain, drives)
+    if isinstance(drives, (Controls, str, os.PathLike, ControlsDrive)):
+        table = drives if isinstance(drives, ControlsDrive) else ControlsDrive(chain, drives)
+        if table.forces != chain.forces:
+            raise ValueError("drives: the ControlsDrive was built for another chain")
         return Drive(table, "controls", (float(table.t[0]), float(table.t[-1])))
     if isinstance(drives, Trajectory):
         drives = TrackingController(drives)

@@ -49,6 +49,8 @@ def register(sub) -> None:
                    help="largest length of every drive section xi_i [m] (default: none)")
     p.add_argument("--samples", type=at_least(2), default=201, metavar="N",
                    help="output samples, evenly spaced up to where the run stopped (default 201)")
+    p.add_argument("--spline-degree", type=int, choices=(3, 5), default=3,
+                   help="degree of the splines through a controls table (default 3: cubic)")
     p.add_argument("--kp", type=non_negative, default=400.0,
                    help="tracking position gain [1/s^2] (default 400)")
     p.add_argument("--kd", type=non_negative, default=40.0,
@@ -90,10 +92,10 @@ def _setup(args):
         return chain, TrackingController(law, kp=args.kp, kd=args.kd), q0, qd0
     if not Path(kind).is_file():
         raise UsageError(f"--drives {kind!r}: not 'none', 'track' or an existing CSV file")
-    table = ControlsDrive(chain, kind)
+    table = ControlsDrive(chain, kind, degree=args.spline_degree)
     if not args.article:
         q0, qd0 = table.initial_state()
-    return chain, table.source, q0, qd0
+    return chain, table, q0, qd0
 
 
 def run(args) -> int:

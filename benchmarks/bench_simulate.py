@@ -1,0 +1,193 @@
+"""Speed of forward dynamics and simulation, beside Pinocchio and MuJoCo.
+
+Measures, for the article's chain with axial inertia 5e-3 kg*m^2:
+
+- ``exolink.forward_dynamics`` per sample on a batch of states (default 10,000);
+- Pinocchio's ``aba`` per call in a Python loop over the same states (equivalent model
+  built from ``chain.structure``; its accelerations are compared with ours);
+- 1 s of ballistic motion from a hanging state with ``exolink.simulate`` (DOP853,
+  rtol 1e-9), beside MuJoCo's ``mj_step`` with RK4 and dt = 1e-4 (10,000 steps) on
+  an equivalent MJCF model (its mass matrix is compared with ours).
+
+Prints one JSON object (and writes it with ``--out FILE``). Ratios are exolink's time
+over the other's: above 1 means exolink is slower. Run:
+``PYTHONPATH=src python benchmarks/bench_simulate.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+
+import numpy as np
+
+import exolink as ex
+from exolink.article import article_chain
+
+HANGING = np.array([-math.pi / 2, math.pi / 2, 0.085, 0.0, math.pi / 2, math.pi / 2, 0.077])
+
+
+def _best(fn, repeat: int = 3) -> float:
+    best = math.inf
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def _joint_maps(st):
+    prismatic = np.array([k == "pz" for k in st.kinds])
+    sign = np.where(prismatic, 1.0, st.sign)
+
+    def position(q):
+        return np.where(prismatic, q, st.offset + st.sign * q)
+
+    return position, sign
+
+
+def pinocchio_model(chain):
+    import pinocchio as pin
+
+    st = chain.structure
+    model = pin.Model()
+    parent = 0
+    for j, kind in enumerate(st.kinds):
+        place = pin.SE3(np.eye(3), np.array([0.0, 0.0, st.shift[j]]))
+        joint = {"rx": pin.JointModelRX, "ry": pin.JointModelRY, "rz": pin.JointModelRZ,
+                 "pz": pin.JointModelPZ}[kind]()
+        parent = model.addJoint(parent, joint, place, f"j{j}")
+        b = st.body[j]
+        if b is not None:
+            m, h = st.mass[b], st.first_moment[b]
+            c = h / m
+            ic = st.inertia[b] - m * (c @ c * np.eye(3) - np.outer(c, c))
+            model.appendBodyToJoint(parent, pin.Inertia(m, c, ic), pin.SE3.Identity())
+    model.gravity.linear = np.array([0.0, 0.0, -chain.g])
+    return model
+
+
+def mjcf(chain) -> str:
+    """An MJCF model with one body per elementary joint of ``chain.structure``."""
+    st = chain.structure
+    axes = {"rx": "1 0 0", "ry": "0 1 0", "rz": "0 0 1", "pz": "0 0 1"}
+    opened = []
+    for j, kind in enumerate(st.kinds):
+        kind_attr = "slide" if kind == "pz" else "hinge"
+        body = [f'<body name="b{j}" pos="0 0 {float(st.shift[j])!r}">',
+                f'<joint name="j{j}" type="{kind_attr}" axis="{axes[kind]}" limited="false"/>']
+        b = st.body[j]
+        if b is not None:
+            m, h = st.mass[b], st.first_moment[b]
+            c = h / m
+            ic = st.inertia[b] - m * (c @ c * np.eye(3) - np.outer(c, c))
+            full = " ".join(repr(float(x)) for x in (ic[0, 0], ic[1, 1], ic[2, 2], ic[0, 1],
+                                                      ic[0, 2], ic[1, 2]))
+            pos = " ".join(repr(float(x)) for x in c)
+            body.append(f'<inertial pos="{pos}" mass="{float(m)!r}" '
+                        f'fullinertia="{full}"/>')
+        else:  # MuJoCo needs a mass on every moving body: a negligible one
+            body.append('<inertial pos="0 0 0" mass="1e-12" diaginertia="1e-14 1e-14 1e-14"/>')
+        opened.append("".join(body))
+    tree = "".join(opened) + "</body>" * len(opened)
+    return (f'<mujoco><option gravity="0 0 {-chain.g!r}" timestep="1e-4" integrator="RK4">'
+            '<flag contact="disable"/></option>'
+            f"<worldbody>{tree}</worldbody></mujoco>")
+
+
+def main() -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=10_000)
+    parser.add_argument("--out", help="also write the JSON here")
+    args = parser.parse_args()
+
+    chain = article_chain(5e-3)
+    st = chain.structure
+    rng = np.random.default_rng(0)
+    n = args.samples
+    q = rng.uniform(0.4, 2.7, (n, 7))
+    q[:, [2, 6]] = rng.uniform(0.0, 0.2, (n, 2))
+    qd, Q = rng.normal(size=(n, 7)), 10 * rng.normal(size=(n, 7))
+    report: dict = {"chain": "article, axial inertia 5e-3 kg*m^2", "samples": n}
+
+    t_fd = _best(lambda: ex.forward_dynamics(chain, q=q, qd=qd, Q=Q))
+    report["forward_dynamics_us_per_sample"] = 1e6 * t_fd / n
+    ours = ex.forward_dynamics(chain, q=q, qd=qd, Q=Q)
+
+    qd0 = np.random.default_rng(1).normal(size=7)
+    qd0[[2, 6]] = 0.0
+    sims = []
+    t_sim = _best(lambda: sims.append(ex.simulate(chain, (0.0, 1.0), q0=HANGING, qd0=qd0,
+                                                  rtol=1e-9, atol=1e-12)), repeat=2)
+    sim = sims[-1]
+    report["simulate_1s_wall_s"] = t_sim
+    report["simulate_1s_rhs_evaluations"] = sim.nfev
+    report["simulate_us_per_rhs_evaluation"] = 1e6 * t_sim / sim.nfev
+    report["simulate_1s_energy_drift_relative"] = float(
+        np.abs(sim.E - sim.E[0]).max() / abs(sim.E[0]))
+    position, sign = _joint_maps(st)
+
+    try:
+        import pinocchio as pin
+    except ImportError:
+        report["pinocchio"] = "not installed: skipped"
+    else:
+        model = pinocchio_model(chain)
+        data = model.createData()
+        qp, vp, tp = position(q), sign * qd, sign * Q
+
+        def loop():
+            for k in range(n):
+                pin.aba(model, data, qp[k], vp[k], tp[k])
+
+        t_aba = _best(loop)
+        check = np.array([sign * pin.aba(model, data, qp[k], vp[k], tp[k]) for k in range(100)])
+        report["pinocchio_aba_us_per_call"] = 1e6 * t_aba / n
+        report["ratio_forward_dynamics_over_aba"] = t_fd / t_aba
+        report["pinocchio_max_qdd_difference"] = float(np.abs(check - ours[:100]).max())
+
+    try:
+        import mujoco
+    except ImportError:
+        report["mujoco"] = "not installed: skipped"
+    else:
+        m = mujoco.MjModel.from_xml_string(mjcf(chain))
+        d = mujoco.MjData(m)
+        d.qpos[:] = position(q[0])
+        mujoco.mj_forward(m, d)
+        full = np.zeros((7, 7))
+        mujoco.mj_fullM(m, full, d.qM)
+        M = ex.mass_matrix(chain, q=q[0])
+        report["mujoco_max_mass_matrix_difference"] = float(
+            np.abs(sign[:, None] * full * sign[None, :] - M).max())
+        steps = int(round(1.0 / m.opt.timestep))
+
+        def run():
+            mujoco.mj_resetData(m, d)
+            d.qpos[:] = position(HANGING)
+            d.qvel[:] = sign * qd0
+            for _ in range(steps):
+                mujoco.mj_step(m, d)
+
+        t_mj = _best(run, repeat=2)
+        report["mujoco_rk4_steps"] = steps
+        report["mujoco_rk4_us_per_step"] = 1e6 * t_mj / steps
+        report["mujoco_rk4_1s_wall_s"] = t_mj
+        report["ratio_simulate_over_mujoco_1s"] = t_sim / t_mj
+        q_mj = np.where(np.array([k == "pz" for k in st.kinds]), d.qpos,
+                        (d.qpos - st.offset) / np.where(st.sign == 0, 1, st.sign))
+        report["mujoco_final_state_difference"] = float(np.abs(q_mj - sim.q[-1]).max())
+
+    text = json.dumps(report, indent=2)
+    print(text)
+    if args.out:
+        from exolink.io.atomic import atomic_write_text
+
+        atomic_write_text(args.out, text + "\n")
+    return report
+
+
+if __name__ == "__main__":
+    main()
