@@ -158,7 +158,7 @@ def main() -> dict:
         d.qpos[:] = position(q[0])
         mujoco.mj_forward(m, d)
         full = np.zeros((7, 7))
-        mujoco.mj_fullM(m, full, d.qM)
+        mujoco.mj_fullM(m, d, full)
         M = ex.mass_matrix(chain, q=q[0])
         report["mujoco_max_mass_matrix_difference"] = float(
             np.abs(sign[:, None] * full * sign[None, :] - M).max())
