@@ -226,3 +226,15 @@ def test_outputs(tmp_path):
     assert isinstance(sim.plot(), Figure)
     q, qd = sim.state(sim.t[13])
     assert np.abs(q - sim.q[13]).max() < 1e-12
+
+
+def test_singular_configuration_met_mid_run_is_recorded():
+    """One thin link (J = 0) is regular except along the x axis (sin beta_1 = 0), where
+    alpha_1 only spins it; started just above, gravity carries it into that posture."""
+    chain = ex.Chain([ex.Link(ex.Section(0.15, 1.3, 0.012), ex.Section(0.2, 1.3, 0.02))])
+    sim = ex.simulate(chain, (0.0, 0.5), q0=[math.pi / 2, 3e-5, 0.1], qd0=np.zeros(3),
+                      rtol=1e-10)
+    assert sim.status == "singular"
+    assert "alpha_1" in sim.message and "sin beta_1" in sim.message
+    assert f"t = {sim.t[-1]:.9g} s" in sim.message
+    assert 0 < sim.t[-1] < 0.01 and np.all(np.isfinite(sim.table()))

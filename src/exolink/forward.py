@@ -117,6 +117,11 @@ def _diagnose(chain, q: np.ndarray, M: np.ndarray, bad: int,
     else:
         locked = [f"hinge A_{i - 1} is in gimbal lock (sin alpha_{i} = {s:.2g})"
                   for i, s in gimbal_sines(chain, q[bad]) if abs(s) < 1e-2]
+        if "beta_1" in chain.coordinates and "alpha_1" in chain.coordinates:
+            s1 = float(np.sin(q[bad][chain.coordinates.index("beta_1")]))
+            if abs(s1) < 1e-2:
+                locked.append(f"link 1 lies along the x axis (sin beta_1 = {s1:.2g}), where "
+                              "alpha_1 only spins it about its own axis")
         message += "; " + ("; ".join(locked) if locked else "an unusual posture or inertia")
     return SingularConfigurationError(message, coordinates=names, direction=direction,
                                       condition=condition, sample=sample)
