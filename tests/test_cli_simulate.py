@@ -39,11 +39,11 @@ def test_article_ballistic_writes_states_energy_and_kinogram(tmp_path, capsys):
 def test_controls_table_and_tracking(tmp_path, capsys):
     law = walking_law()
     table = tmp_path / "controls.csv"
-    synthesize(article_chain(1e-2), law, law.times(37)).to_csv(table)
+    synthesize(article_chain(5e-3), law, law.times(37)).to_csv(table)
     for drives in (str(table), "track"):
         out = tmp_path / drives.replace("/", "_")
         assert main(["simulate", "--article", "--drives", drives, "--t-end", "0.05",
-                     "--axial-inertia", "1e-2", "--spline-degree", "5", "--out", str(out)]) == 0
+                     "--axial-inertia", "5e-3", "--spline-degree", "5", "--out", str(out)]) == 0
         cols = read_table(out / "states.csv")
         assert np.abs(cols["W"]).max() > 0  # the drives did work
     capsys.readouterr()
@@ -64,7 +64,7 @@ def test_thin_links_are_refused(tmp_path, capsys):
     (["--article", "--t-end", "1", "--method", "Euler"], "--method"),
 ])
 def test_bad_arguments(tmp_path, capsys, argv, needle):
-    _one_line_error(capsys, ["simulate", *argv, "--axial-inertia", "1e-2",
+    _one_line_error(capsys, ["simulate", *argv, "--axial-inertia", "5e-3",
                              "--out", str(tmp_path / "o")], needle)
 
 

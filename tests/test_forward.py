@@ -21,7 +21,7 @@ def _random_states(rng, shape, dof=7):
 
 def test_inverts_inverse_dynamics_batched():
     rng = np.random.default_rng(11)
-    chain = article_chain(1e-2)
+    chain = article_chain(5e-3)
     q, qd, qdd = _random_states(rng, (4, 3))
     Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
     out = ex.forward_dynamics(chain, q=q, qd=qd, Q=Q)
@@ -31,7 +31,7 @@ def test_inverts_inverse_dynamics_batched():
 
 def test_broadcasts_state_arguments():
     rng = np.random.default_rng(12)
-    chain = article_chain(1e-2)
+    chain = article_chain(5e-3)
     q, qd, Q = _random_states(rng, (5,))
     together = ex.forward_dynamics(chain, q=q, qd=qd[0], Q=Q)
     one_by_one = np.array([ex.forward_dynamics(chain, q=q[k], qd=qd[0], Q=Q[k]) for k in range(5)])
@@ -118,7 +118,7 @@ def test_thin_links_are_singular_and_the_error_says_what_to_do():
 
 
 def test_gimbal_lock_is_singular_and_named():
-    chain = article_chain(1e-2)
+    chain = article_chain(5e-3)
     q = walking_law().evaluate(0.0)[0].copy()
     q[4] = 0.0  # alpha_2 = 0: gamma_1 and beta_2 turn about the same axis
     with pytest.raises(ex.SingularConfigurationError) as info:
@@ -136,7 +136,7 @@ def test_condition_bound_separates_small_from_zero_axial_inertia():
 
 
 def test_bad_input_names_the_argument():
-    chain = article_chain(1e-2)
+    chain = article_chain(5e-3)
     with pytest.raises(ValueError, match="Q"):
         ex.forward_dynamics(chain, q=np.ones(7), qd=np.zeros(7), Q=np.zeros(6))
     with pytest.raises(ValueError, match="qd"):

@@ -114,11 +114,18 @@ def test_thin_links_are_refused_at_once():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("axial_inertia, degree", [(1e-2, 3), (5e-3, 5)])
-def test_replay_of_synthesized_controls_reproduces_the_motion(axial_inertia, degree):
-    """Open-loop replay of 361 samples. The open-loop motion is unstable (growth rates
-    of 10-100 1/s) and amplifies the interpolation error of the forces: cubic splines
-    meet 1e-6 at J = 1e-2 kg m^2, quintic ones at 5e-3 (docs/simulation.md)."""
+@pytest.mark.parametrize("degree", [
+    5,
+    pytest.param(3, marks=pytest.mark.xfail(strict=True, reason=(
+        "cubic splines through 361 samples: 3.7e-6, amplified by the open-loop "
+        "instability (docs/simulation.md)"))),
+])
+def test_replay_of_synthesized_controls_reproduces_the_motion(degree):
+    """Open-loop replay of 361 samples at J = 5e-3 kg m^2 (about the largest the shin's
+    sections admit). The open-loop motion is unstable (growth rates of 10-100 1/s) and
+    amplifies the interpolation error of the forces: quintic splines meet 1e-6, cubic
+    ones do not (docs/simulation.md)."""
+    axial_inertia = 5e-3
     law = walking_law()
     chain = article_chain(axial_inertia)
     controls = synthesize(chain, law, law.times(361))
@@ -136,7 +143,7 @@ def test_replay_of_synthesized_controls_reproduces_the_motion(axial_inertia, deg
 def test_tracking_error_follows_the_closed_loop_law():
     """Computed torque + PD: the error obeys e'' + kd e' + kp e = 0 exactly."""
     law = walking_law()
-    chain = article_chain(1e-2)
+    chain = article_chain(5e-3)
     kp, kd = 400.0, 40.0  # critically damped, omega = 20 rad/s
     q0, qd0, _ = law.evaluate(0.0)
     delta = np.linspace(0.01, -0.01, 7)
@@ -154,7 +161,7 @@ def test_gimbal_lock_stops_the_run():
     q0[4] = 0.05  # alpha_2 close to 0 and moving towards it, fast: steps straddle the lock
     qd0 = np.zeros(7)
     qd0[4] = -20.0
-    sim = ex.simulate(article_chain(1e-2), (0.0, 1.0), q0=q0, qd0=qd0, rtol=1e-10)
+    sim = ex.simulate(article_chain(5e-3), (0.0, 1.0), q0=q0, qd0=qd0, rtol=1e-10)
     assert sim.status == "event" and sim.event.kind == "gimbal_lock", sim.message
     assert abs(math.sin(sim.q[-1, 4]) - GIMBAL_LOCK_SIN) < 1e-9
     assert np.all(np.sin(sim.q[:, 4]) >= GIMBAL_LOCK_SIN - 1e-9)
@@ -166,14 +173,14 @@ def test_inadmissible_initial_state_is_refused():
     q0 = UPRIGHT.copy()
     q0[6] = -0.01
     with pytest.raises(ValueError, match="xi_2"):
-        ex.simulate(article_chain(1e-2), (0.0, 1.0), q0=q0, qd0=np.zeros(7))
+        ex.simulate(article_chain(5e-3), (0.0, 1.0), q0=q0, qd0=np.zeros(7))
     with pytest.raises(ValueError, match="stroke"):
-        ex.simulate(article_chain(1e-2), (0.0, 1.0), q0=UPRIGHT, qd0=np.zeros(7), stroke=0.05)
+        ex.simulate(article_chain(5e-3), (0.0, 1.0), q0=UPRIGHT, qd0=np.zeros(7), stroke=0.05)
 
 
 def test_controls_table_columns_are_checked(tmp_path):
     law = walking_law()
-    chain = article_chain(1e-2)
+    chain = article_chain(5e-3)
     controls = synthesize(chain, law, law.times(11))
     path = tmp_path / "controls.csv"
     controls.to_csv(path)
@@ -196,17 +203,17 @@ def test_bad_drives_output_is_named():
         return Q
 
     with pytest.raises(ValueError, match="M_gamma_1"):
-        ex.simulate(article_chain(1e-2), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7), drives=drives)
+        ex.simulate(article_chain(5e-3), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7), drives=drives)
     with pytest.raises(ValueError, match="shape"):
-        ex.simulate(article_chain(1e-2), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7),
+        ex.simulate(article_chain(5e-3), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7),
                     drives=lambda t, q, qd: np.zeros(3))
     with pytest.raises(ValueError, match="method"):
-        ex.simulate(article_chain(1e-2), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7), method="Euler")
+        ex.simulate(article_chain(5e-3), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7), method="Euler")
 
 
 def test_radau_integrates_too():
     rng = np.random.default_rng(23)
-    sim = ex.simulate(article_chain(1e-2), (0.0, 0.05), q0=HANGING, qd0=rng.normal(size=7),
+    sim = ex.simulate(article_chain(5e-3), (0.0, 0.05), q0=HANGING, qd0=rng.normal(size=7),
                       method="Radau", rtol=1e-10, atol=1e-12)
     assert sim.status == "finished"
     assert _drift(sim) < 1e-7
@@ -214,7 +221,7 @@ def test_radau_integrates_too():
 
 def test_outputs(tmp_path):
     q0, qd0, _ = walking_law().evaluate(0.0)
-    sim = ex.simulate(article_chain(1e-2), (0.0, 0.05), q0=q0, qd0=qd0, samples=26)
+    sim = ex.simulate(article_chain(5e-3), (0.0, 0.05), q0=q0, qd0=qd0, samples=26)
     assert len(sim.t) == 26 and sim.t[0] == 0.0 and sim.t[-1] == 0.05
     sim.to_csv(tmp_path / "s.csv")
     cols = read_table(tmp_path / "s.csv")
