@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from .common import UsageError, at_least, non_negative, output_dir
+from .model_source import add_model_arguments, load_chain
 
 HELP = "simulate a chain from an initial state under given drives (the Cauchy problem)"
 
@@ -25,20 +26,14 @@ def register(sub) -> None:
     from ..simulation import METHODS
 
     p = sub.add_parser("simulate", help=HELP, description=HELP)
-    source = p.add_mutually_exclusive_group(required=True)
-    source.add_argument("--article", action="store_true",
-                        help="the article's two-link leg, from its walking law at t = 0")
-    source.add_argument("--model", metavar="FILE",
-                        help="a TOML model file (initial state: the first row of --drives CSV)")
+    add_model_arguments(p)  # --article (from its law at t = 0) | --model FILE, --axial-inertia
     p.add_argument("--drives", default="none", metavar="none|CONTROLS.csv|track",
                    help="none: ballistic (default); a controls CSV (t and the force columns, "
-                        "e.g. from 'exolink paper'), cubic-spline interpolated; track: "
-                        "computed torque + PD along the article's law (--article only)")
+                        "e.g. from 'exolink paper'), spline-interpolated; track: computed "
+                        "torque + PD along the article's law (--article only); with --model "
+                        "the initial state is the first row of the CSV")
     p.add_argument("--t-end", type=_positive, required=True, metavar="T",
                    help="end time [s] (the run starts at t = 0)")
-    p.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
-                   help="axial moment of inertia added to every section [kg*m^2] (default 0; "
-                        "thin links cannot be simulated)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--method", choices=METHODS, default="DOP853",
                    help="integrator (default DOP853)")
@@ -58,34 +53,19 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _load_model(path: str):
-    from ..model import Chain
-
-    if not hasattr(Chain, "from_toml"):
-        raise UsageError("--model: model files are not available yet in this version of "
-                         "exolink (use --article)")
-    if not Path(path).is_file():
-        raise UsageError(f"--model {path!r}: no such file")
-    return Chain.from_toml(path)
-
-
 def _setup(args):
     """The chain, the drives and the initial state the arguments describe."""
-    from ..article import article_chain, walking_law
+    from ..article import walking_law
     from ..drives import ControlsDrive, TrackingController
 
     kind = args.drives
+    chain = load_chain(args)
     if args.article:
-        chain = article_chain(args.axial_inertia)
         law = walking_law()
         q0, qd0, _ = law.evaluate(0.0)
-    else:
-        chain = _load_model(args.model)
-        if args.axial_inertia:
-            chain = chain.with_axial_inertia(args.axial_inertia)
-        if kind in ("none", "track"):
-            raise UsageError(f"--model with --drives {kind}: the initial state comes from a "
-                             "controls table; give --drives CONTROLS.csv")
+    elif kind in ("none", "track"):
+        raise UsageError(f"--model with --drives {kind}: the initial state comes from a "
+                         "controls table; give --drives CONTROLS.csv")
     if kind == "none":
         return chain, None, q0, qd0
     if kind == "track":
