@@ -141,3 +141,20 @@ def test_bad_input_names_the_argument():
         ex.forward_dynamics(chain, q=np.ones(7), qd=np.zeros(7), Q=np.zeros(6))
     with pytest.raises(ValueError, match="qd"):
         ex.forward_dynamics(chain, q=np.ones(7), qd=np.full(7, math.nan), Q=np.zeros(7))
+
+
+def test_variants_with_locked_coordinates():
+    """Sagittal and universal hinges, a fixed link, three links: still the inverse."""
+    from tests.conftest import random_section
+
+    rng = np.random.default_rng(15)
+    links = [ex.Link(random_section(rng, axial=True), random_section(rng, axial=True),
+                     hinge=h, fixed_xi=f)
+             for h, f in (("sagittal", None), ("universal", 0.05), (None, None))]
+    chain = ex.Chain(links)
+    assert chain.coordinates == ("beta_1", "xi_1", "alpha_2", "beta_2", "gamma_2", "alpha_3",
+                                 "beta_3", "xi_3")
+    q = rng.uniform(0.4, 2.7, (8, chain.dof))
+    qd, qdd = rng.normal(size=(2, 8, chain.dof))
+    Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    assert np.abs(ex.forward_dynamics(chain, q=q, qd=qd, Q=Q) - qdd).max() < 1e-9

@@ -114,26 +114,20 @@ def test_thin_links_are_refused_at_once():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("degree", [
-    5,
-    pytest.param(3, marks=pytest.mark.xfail(strict=True, reason=(
-        "cubic splines through 361 samples: 3.7e-6, amplified by the open-loop "
-        "instability (docs/simulation.md)"))),
-])
-def test_replay_of_synthesized_controls_reproduces_the_motion(degree):
-    """Open-loop replay of 361 samples at J = 5e-3 kg m^2 (about the largest the shin's
-    sections admit). The open-loop motion is unstable (growth rates of 10-100 1/s) and
-    amplifies the interpolation error of the forces: quintic splines meet 1e-6, cubic
-    ones do not (docs/simulation.md)."""
+def test_replay_of_synthesized_controls_reproduces_the_motion():
+    """Open-loop replay of 361 cubic-spline samples at J = 5e-3 kg m^2 (about the largest
+    the shin's sections admit). The open-loop motion is unstable (growth rates of 10-100
+    1/s), so this needs the integrator restarted at every spline knot (docs/simulation.md)."""
     axial_inertia = 5e-3
     law = walking_law()
     chain = article_chain(axial_inertia)
     controls = synthesize(chain, law, law.times(361))
-    drives = controls if degree == 3 else ControlsDrive(chain, controls, degree=degree)
+    drives = controls
     q0, qd0, _ = law.evaluate(0.0)
     sim = ex.simulate(chain, (0.0, T_K), q0=q0, qd0=qd0, drives=drives,
                       rtol=1e-12, atol=1e-14)
     assert sim.status == "finished", sim.message
+    assert set(controls.t[1:-1]) <= set(sim.t)  # restarted at every knot
     t = np.linspace(0.0, T_K, 721)
     q, qd = sim.state(t)
     assert np.abs(q - law.evaluate(t)[0]).max() < 1e-6
@@ -245,3 +239,37 @@ def test_singular_configuration_met_mid_run_is_recorded():
     assert "alpha_1" in sim.message and "sin beta_1" in sim.message
     assert f"t = {sim.t[-1]:.9g} s" in sim.message
     assert 0 < sim.t[-1] < 0.01 and np.all(np.isfinite(sim.table()))
+
+
+def test_energy_integral_of_a_random_three_link_chain():
+    from tests.conftest import random_chain
+
+    rng = np.random.default_rng(24)
+    chain = random_chain(rng, 3)
+    q0 = np.full(chain.dof, math.pi / 2)
+    for k, name in enumerate(chain.coordinates):
+        if name.startswith("xi_"):
+            q0[k] = 0.3
+        elif name.startswith("gamma_"):
+            q0[k] = 0.2
+    q0[0] = -math.pi / 2 + 0.3  # hanging, tilted
+    sim = ex.simulate(chain, (0.0, 0.3), q0=q0, qd0=rng.normal(size=chain.dof),
+                      rtol=1e-12, atol=1e-14)
+    assert sim.status in ("finished", "event"), sim.message
+    assert sim.t[-1] > 0.05
+    assert _drift(sim) < 1e-9
+
+
+@pytest.mark.parametrize("degree, bound", [(3, 1e-6), (5, 1e-8)])
+def test_controls_splines_interpolate_the_synthesized_forces(degree, bound):
+    """Between the samples the splines approach inverse dynamics (h^4 cubic, h^6 quintic)."""
+    law = walking_law()
+    chain = article_chain(5e-3)
+    t = law.times(361)
+    table = ControlsDrive(chain, synthesize(chain, law, t), degree=degree)
+    mid = (t[:-1] + t[1:]) / 2
+    exact = synthesize(chain, law, mid).Q
+    between = np.array([table(x, None, None) for x in mid])
+    assert np.abs(between - exact).max() < bound * np.abs(exact).max()
+    assert np.abs(np.array([table(x, None, None) for x in t]) - table.Q).max() < 1e-9
+    assert set(table.breaks) <= set(t[1:-1].tolist()) and len(table.breaks) >= 350

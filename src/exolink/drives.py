@@ -41,11 +41,16 @@ class Drive:
     t_range : tuple of float
         The times on which it is defined [s] (``(-inf, inf)`` unless a table or a
         trajectory bounds it).
+    breaks : tuple of float
+        Times where the forces are not smooth (a spline's knots) [s]: `simulate`
+        restarts the integrator there, since a step across a jump in a derivative of
+        ``Q`` spoils the integrator's error estimate.
     """
 
     function: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
     kind: str
     t_range: tuple[float, float] = (-np.inf, np.inf)
+    breaks: tuple[float, ...] = ()
 
     def __call__(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         return self.function(t, q, qd)
@@ -104,6 +109,12 @@ class ControlsDrive:
 
     def __call__(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         return self.spline(t)
+
+    @property
+    def breaks(self) -> tuple[float, ...]:
+        """The interior knots of the splines [s], where a derivative of ``Q`` jumps."""
+        knots = self.spline.x if self.degree == 3 else np.unique(self.spline.t)
+        return tuple(float(x) for x in knots if self.t[0] < x < self.t[-1])
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         """The table's coordinates at its first time and their spline derivatives.
@@ -177,7 +188,7 @@ def make_drive(chain, drives) -> Drive:
         table = drives if isinstance(drives, ControlsDrive) else ControlsDrive(chain, drives)
         if table.forces != chain.forces:
             raise ValueError("drives: the ControlsDrive was built for another chain")
-        return Drive(table, "controls", (float(table.t[0]), float(table.t[-1])))
+        return Drive(table, "controls", (float(table.t[0]), float(table.t[-1])), table.breaks)
     if isinstance(drives, Trajectory):
         drives = TrackingController(drives)
     if isinstance(drives, TrackingController):

@@ -13,6 +13,7 @@ output with Brent's method, as `solve_ivp` does.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Mapping
@@ -197,6 +198,56 @@ def _locate(event: Event, sol, n: int, t_a: float, t_b: float) -> float:
     return optimize.brentq(lambda t: event.value(sol(t)[:n]), t_a, t_b, xtol=eps, rtol=eps)
 
 
+def _integrate(solver_class, rhs, events: list[Event], n: int, t0: float, y0: np.ndarray,
+               t1: float, breaks: tuple[float, ...], options: dict):
+    """Step from ``t0`` to ``t1``, restarting the integrator at every break (a time where
+    the drive forces are not smooth, such as a spline knot), and stop at the first event.
+
+    Returns the step times and states, the dense-output pieces, the status, the
+    message, the event hit (or None) and the number of right-hand-side evaluations.
+    """
+    bounds = [t0, *sorted(b for b in set(breaks) if t0 < b < t1), t1]
+    ts, ys, pieces = [t0], [y0], []
+    g_old = [ev.value(y0[:n]) for ev in events]
+    status, message, hit, nfev = None, "", None, 0
+    for t_a, t_b in itertools.pairwise(bounds):
+        solver = solver_class(rhs, t_a, ys[-1], t_b, **options)
+        while status is None and solver.status == "running":
+            t_prev = solver.t
+            try:
+                failure = solver.step()
+            except _Stop as stop:
+                status = "singular"
+                message = (f"stopped at t = {t_prev:.9g} s: the mass matrix became singular "
+                           f"within the next step (near t = {stop.t:.9g} s): {stop.error}")
+                break
+            if solver.status == "failed":
+                status, message = "failed", f"integrator failed at t = {solver.t:.9g} s: {failure}"
+                break
+            if not np.all(np.isfinite(solver.y)):
+                status, message = "failed", f"the state became non-finite at t = {solver.t:.9g} s"
+                break
+            sol = solver.dense_output()
+            t_new, y_new = solver.t, solver.y
+            g_new = [ev.value(y_new[:n]) for ev in events]
+            crossed = [k for k, (a, b) in enumerate(zip(g_old, g_new, strict=True)) if a > 0 >= b]
+            if crossed:
+                t_new, k = min((_locate(events[k], sol, n, t_prev, t_new), k) for k in crossed)
+                y_new = sol(t_new)
+                hit = events[k]
+                status, message = "event", hit.describe(t_new, y_new[:n])
+            g_old = g_new
+            ts.append(t_new)
+            ys.append(y_new)
+            pieces.append(sol)
+        nfev += solver.nfev
+        if status is not None:
+            break
+    if status is None:
+        status, message = "finished", f"reached the end of t_span, t = {ts[-1]:.9g} s"
+    return ts, ys, pieces, status, message, hit, nfev
+
+
 def _check_start(chain, t_span, q0, qd0, drive: Drive):
     try:
         t0, t1 = (float(x) for x in t_span)
@@ -293,43 +344,10 @@ def simulate(chain, t_span, *, q0, qd0, drives=None, method: str = "DOP853",
             direction=exc.direction, condition=exc.condition) from None
 
     y0 = np.concatenate([q0, qd0, [0.0]])
-    solver = getattr(integrate, method)(_rhs(chain, drive), t0, y0, t1, rtol=rtol, atol=atol,
-                                        **options)
-    ts, ys, pieces = [t0], [y0], []
+    run = _integrate(getattr(integrate, method), _rhs(chain, drive), events, chain.dof,
+                     t0, y0, t1, drive.breaks, dict(rtol=rtol, atol=atol, **options))
+    ts, ys, pieces, status, message, hit, nfev = run
     n = chain.dof
-    g_old = [ev.value(q0) for ev in events]
-    status, message, hit = None, "", None
-    while status is None:
-        t_prev = solver.t
-        try:
-            failure = solver.step()
-        except _Stop as stop:
-            status = "singular"
-            message = (f"stopped at t = {t_prev:.9g} s: the mass matrix became singular within "
-                       f"the next step (near t = {stop.t:.9g} s): {stop.error}")
-            break
-        if solver.status == "failed":
-            status, message = "failed", f"integrator failed at t = {solver.t:.9g} s: {failure}"
-            break
-        if not np.all(np.isfinite(solver.y)):
-            status, message = "failed", f"the state became non-finite at t = {solver.t:.9g} s"
-            break
-        sol = solver.dense_output()
-        t_new, y_new = solver.t, solver.y
-        g_new = [ev.value(y_new[:n]) for ev in events]
-        crossed = [k for k, (a, b) in enumerate(zip(g_old, g_new, strict=True)) if a > 0 >= b]
-        if crossed:
-            t_new, k = min((_locate(events[k], sol, n, t_prev, t_new), k) for k in crossed)
-            y_new = sol(t_new)
-            hit = events[k]
-            status, message = "event", hit.describe(t_new, y_new[:n])
-        elif solver.status == "finished":
-            status, message = "finished", f"reached the end of t_span, t = {t_new:.9g} s"
-        g_old = g_new
-        ts.append(t_new)
-        ys.append(y_new)
-        pieces.append(sol)
-
     t_out = np.array(ts)
     dense = integrate.OdeSolution(np.array([t0, *[p.t for p in pieces]]), pieces) if pieces \
         else None
@@ -344,5 +362,5 @@ def simulate(chain, t_span, *, q0, qd0, drives=None, method: str = "DOP853",
                   for t, a, b in zip(t_out, q, qd, strict=True)])
     return Simulation(chain=chain, t=t_out, q=q, qd=qd, Q=Q,
                       T=kinetic_energy(chain, q=q, qd=qd), Pi=potential_energy(chain, q=q),
-                      W=W, status=status, message=message, event=hit, nfev=solver.nfev,
+                      W=W, status=status, message=message, event=hit, nfev=nfev,
                       dense=dense)
