@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dynamics import crba, rnea
+from .dynamics import bias_forces, mass_matrix
 from .model import Hinge
 from .validation import states
 
@@ -141,14 +141,13 @@ def _cholesky_solve(L: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def solve_flat(chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
                lead: tuple[int, ...] = ()) -> np.ndarray:
-    """Forward dynamics on checked flat arrays ``(N, dof)``; the kernel behind the API."""
-    st = chain.structure
-    q_full = st.full(q)
-    free = st.free
-    M = crba(st, q_full)[:, free[:, None], free[None, :]]
-    zero = np.zeros_like(q)
-    h = rnea(st, q_full, st.full(qd, velocity=True), st.full(zero, velocity=True),
-             chain.g)[:, free]
+    """Forward dynamics on checked flat arrays ``(N, dof)``; the kernel behind the API.
+
+    ``M`` and ``h`` come from the public `mass_matrix` and `bias_forces`, so that any
+    faster kernel behind those serves this too.
+    """
+    M = mass_matrix(chain, q=q)
+    h = bias_forces(chain, q=q, qd=qd)
     w = np.linalg.eigvalsh(M)
     bad = np.flatnonzero(~(w[:, 0] > 0) | (w[:, -1] > CONDITION_LIMIT * w[:, 0]))
     if bad.size:
