@@ -14,6 +14,7 @@ every configuration (``MODEL.md``, "Checks"): the error then says so and what to
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import lapack
 
 from .dynamics import bias_forces, mass_matrix
 from .model import Hinge
@@ -128,14 +129,16 @@ def _diagnose(chain, q: np.ndarray, M: np.ndarray, bad: int,
 
 
 def _cholesky_solve(L: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve ``L L^T x = b`` for every sample: L (N, n, n) lower, b (N, n)."""
-    n = b.shape[1]
-    y = np.empty_like(b)
-    for i in range(n):
-        y[:, i] = (b[:, i] - np.einsum("nj,nj->n", L[:, i, :i], y[:, :i])) / L[:, i, i]
+    """Solve ``L L^T x = b`` for every sample: L (N, n, n) lower, b (N, n).
+
+    LAPACK's ``potrs`` per sample: about 1 us each, so the single states of a
+    simulation pay no batching overhead.
+    """
     x = np.empty_like(b)
-    for i in range(n - 1, -1, -1):
-        x[:, i] = (y[:, i] - np.einsum("nj,nj->n", L[:, i + 1:, i], x[:, i + 1:])) / L[:, i, i]
+    for k in range(b.shape[0]):
+        x[k], info = lapack.dpotrs(L[k], b[k], lower=1)
+        if info != 0:  # pragma: no cover - potrs fails only on bad arguments
+            raise RuntimeError(f"LAPACK dpotrs failed with info = {info}")
     return x
 
 
