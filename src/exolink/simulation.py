@@ -7,8 +7,10 @@ dynamics) rather than a tautology. Steps are taken by SciPy's `solve_ivp` integr
 classes (``DOP853`` by default; ``Radau`` or ``BDF`` for stiff cases) driven by a loop
 of the same shape as `scipy.integrate.solve_ivp`'s, so that a singular configuration
 met inside a step ends the run with the motion so far and a message instead of an
-exception that would lose it. Events (`exolink.events`) are located on the dense
-output with Brent's method, as `solve_ivp` does.
+exception that would lose it, and so that the integrator restarts at the times where
+the drive forces are not smooth (a controls table's spline knots). Events
+(`exolink.events`) are located on the dense output with Brent's method, as `solve_ivp`
+does.
 """
 
 from __future__ import annotations
@@ -293,8 +295,9 @@ def simulate(chain, t_span, *, q0, qd0, drives=None, method: str = "DOP853",
         Initial velocities [rad/s, m/s].
     drives : None, Controls, path-like, callable, TrackingController or Trajectory
         ``None``: ballistic (all drives idle); a controls table (``t`` plus the
-        ``chain.forces`` columns), interpolated by cubic splines; a function
-        ``(t, q, qd) -> Q``; or a tracking controller (see `exolink.drives`).
+        ``chain.forces`` columns), interpolated by cubic splines, with the integrator
+        restarted at every knot; a function ``(t, q, qd) -> Q``; or a tracking
+        controller (see `exolink.drives`).
     method : str
         A `solve_ivp` method: ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``,
         ``"Radau"``, ``"BDF"``, ``"LSODA"``.
