@@ -1,12 +1,13 @@
 """``exolink simulate``: output files, drive kinds, one-line errors with exit code 2."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from exolink.article import article_chain, walking_law
 from exolink.cli import main
 from exolink.io.tables import read_table
-from exolink.model import Chain
 from exolink.synthesis import synthesize
 
 
@@ -68,8 +69,21 @@ def test_bad_arguments(tmp_path, capsys, argv, needle):
                              "--out", str(tmp_path / "o")], needle)
 
 
-def test_model_files(tmp_path, capsys):
-    if hasattr(Chain, "from_toml"):
-        pytest.skip("Chain.from_toml exists: model files are tested with the loader")
-    _one_line_error(capsys, ["simulate", "--model", str(tmp_path / "m.toml"), "--t-end", "1",
-                             "--out", str(tmp_path / "o")], "model files are not available")
+def test_model_file_with_a_controls_table(tmp_path, capsys):
+    """--model: the initial state is the table's first row (velocities: spline slope)."""
+    model = Path(__file__).resolve().parents[1] / "examples" / "article.toml"
+    law = walking_law()
+    table = tmp_path / "controls.csv"
+    synthesize(article_chain(5e-3), law, law.times(361)).to_csv(table)
+    out = tmp_path / "model"
+    assert main(["simulate", "--model", str(model), "--axial-inertia", "5e-3", "--drives",
+                 str(table), "--t-end", "0.02", "--out", str(out)]) == 0
+    cols = read_table(out / "states.csv")
+    q0, qd0, _ = law.evaluate(0.0)
+    chain = article_chain(5e-3)
+    assert np.array_equal([cols[c][0] for c in chain.coordinates], q0)
+    # the spline's slope through 361 samples approximates the law's velocity
+    assert np.abs(np.array([cols[c + "_dot"][0] for c in chain.coordinates]) - qd0).max() < 1e-4
+    capsys.readouterr()
+    _one_line_error(capsys, ["simulate", "--model", str(model), "--axial-inertia", "5e-3",
+                             "--t-end", "0.02", "--out", str(out)], "--drives CONTROLS.csv")
