@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Union
 
 import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
@@ -25,7 +26,7 @@ from .dynamics import inverse_dynamics
 from .motion.base import Trajectory
 from .synthesis import Controls
 
-__all__ = ["ControlsDrive", "Drive", "TrackingController", "make_drive"]
+__all__ = ["ControlsDrive", "Drive", "DriveSpec", "TrackingController", "make_drive"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -179,7 +180,12 @@ class TrackingController:
         return Drive(function, "tracking", (traj.t_start, traj.t_end))
 
 
-def make_drive(chain, drives) -> Drive:
+DriveSpec = Union[None, Controls, str, os.PathLike, ControlsDrive, TrackingController,
+                  Trajectory, Drive, Callable[[float, np.ndarray, np.ndarray], np.ndarray]]
+"""Everything `make_drive` (and so `exolink.simulate`) accepts as ``drives``."""
+
+
+def make_drive(chain, drives: DriveSpec) -> Drive:
     """Bind any accepted drive specification to ``chain`` (see the module docstring)."""
     if drives is None:
         zero = np.zeros(chain.dof)

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate, optimize
 
-from .drives import Drive, make_drive
+from .drives import Drive, DriveSpec, make_drive
 from .dynamics import kinetic_energy, potential_energy
 from .events import Event, chain_events
 from .forward import SingularConfigurationError, solve_flat
@@ -276,7 +276,7 @@ def _check_admissible(events: list[Event], q0: np.ndarray) -> None:
             raise ValueError(f"q0: {ev.coordinate} = {q0[ev.index]!r} ({what})")
 
 
-def simulate(chain, t_span, *, q0, qd0, drives=None, method: str = "DOP853",
+def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = "DOP853",
              rtol: float = 1e-9, atol: float = 1e-12,
              stroke: float | Mapping[str, float] | None = None, samples: int | None = None,
              **options) -> Simulation:
