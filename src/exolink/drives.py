@@ -17,7 +17,6 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Union
 
 import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
@@ -180,8 +179,8 @@ class TrackingController:
         return Drive(function, "tracking", (traj.t_start, traj.t_end))
 
 
-DriveSpec = Union[None, Controls, str, os.PathLike, ControlsDrive, TrackingController,
-                  Trajectory, Drive, Callable[[float, np.ndarray, np.ndarray], np.ndarray]]
+DriveSpec = (None | Controls | str | os.PathLike | ControlsDrive | TrackingController
+             | Trajectory | Drive | Callable[[float, np.ndarray, np.ndarray], np.ndarray])
 """Everything `make_drive` (and so `exolink.simulate`) accepts as ``drives``."""
 
 
