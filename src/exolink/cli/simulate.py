@@ -1,0 +1,100 @@
+"""``exolink simulate``: forward simulation of a chain under given drives."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .common import UsageError, at_least, non_negative, output_dir
+from .model_source import add_model_arguments, load_chain
+
+HELP = "simulate a chain from an initial state under given drives (the Cauchy problem)"
+
+
+def _positive(text: str) -> float:
+    """An argparse type: a finite float > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def register(sub) -> None:
+    from ..simulation import METHODS
+
+    p = sub.add_parser("simulate", help=HELP, description=HELP)
+    add_model_arguments(p)  # --article (from its law at t = 0) | --model FILE, --axial-inertia
+    p.add_argument("--drives", default="none", metavar="none|CONTROLS.csv|track",
+                   help="none: ballistic (default); a controls CSV (t and the force columns, "
+                        "e.g. from 'exolink paper'), spline-interpolated; track: computed "
+                        "torque + PD along the article's law (--article only); with --model "
+                        "the initial state is the first row of the CSV")
+    p.add_argument("--t-end", type=_positive, required=True, metavar="T",
+                   help="end time [s] (the run starts at t = 0)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--method", choices=METHODS, default="DOP853",
+                   help="integrator (default DOP853)")
+    p.add_argument("--rtol", type=_positive, default=1e-9, help="relative tolerance (default 1e-9)")
+    p.add_argument("--atol", type=_positive, default=1e-12,
+                   help="absolute tolerance [rad, m, rad/s, m/s, J] (default 1e-12)")
+    p.add_argument("--stroke", type=_positive, default=None, metavar="L",
+                   help="largest length of every drive section xi_i [m] (default: none)")
+    p.add_argument("--samples", type=at_least(2), default=201, metavar="N",
+                   help="output samples, evenly spaced up to where the run stopped (default 201)")
+    p.add_argument("--spline-degree", type=int, choices=(3, 5), default=3,
+                   help="degree of the splines through a controls table (default 3: cubic)")
+    p.add_argument("--kp", type=non_negative, default=400.0,
+                   help="tracking position gain [1/s^2] (default 400)")
+    p.add_argument("--kd", type=non_negative, default=40.0,
+                   help="tracking velocity gain [1/s] (default 40)")
+    p.set_defaults(func=run)
+
+
+def _setup(args):
+    """The chain, the drives and the initial state the arguments describe."""
+    from ..article import walking_law
+    from ..drives import ControlsDrive, TrackingController
+
+    kind = args.drives
+    chain = load_chain(args)
+    if args.article:
+        law = walking_law()
+        q0, qd0, _ = law.evaluate(0.0)
+    elif kind in ("none", "track"):
+        raise UsageError(f"--model with --drives {kind}: the initial state comes from a "
+                         "controls table; give --drives CONTROLS.csv")
+    if kind == "none":
+        return chain, None, q0, qd0
+    if kind == "track":
+        return chain, TrackingController(law, kp=args.kp, kd=args.kd), q0, qd0
+    if not Path(kind).is_file():
+        raise UsageError(f"--drives {kind!r}: not 'none', 'track' or an existing CSV file")
+    table = ControlsDrive(chain, kind, degree=args.spline_degree)
+    if not args.article:
+        q0, qd0 = table.initial_state()
+    return chain, table, q0, qd0
+
+
+def run(args) -> int:
+    from ..kinogram import kinogram
+    from ..plots import save_figure
+    from ..simulation import simulate
+    from ..simulation_plots import plot_energy
+
+    chain, drives, q0, qd0 = _setup(args)
+    out = output_dir(args.out)
+    sim = simulate(chain, (0.0, args.t_end), q0=q0, qd0=qd0, drives=drives,
+                   method=args.method, rtol=args.rtol, atol=args.atol, stroke=args.stroke,
+                   samples=args.samples)
+    sim.to_csv(out / "states.csv")
+    save_figure(plot_energy(sim), out / "energy.png")
+    save_figure(kinogram(chain, sim.t, sim.q, title="Simulated motion"), out / "kinogram.png")
+    scale = max(abs(float(sim.E[0])), float(abs(sim.T).max()), float(abs(sim.Pi).max()), 1e-300)
+    print(f"exolink simulate: {sim.status}: {sim.message}")
+    print(f"  {len(sim.t)} samples on [0, {sim.t[-1]:.6g}] s, {sim.nfev} evaluations; "
+          f"largest |E - E(0) - W| = {abs(sim.residual).max():.3g} J "
+          f"({abs(sim.residual).max() / scale:.3g} relative) -> {out}")
+    return 0 if sim.status in ("finished", "event") else 1
