@@ -108,6 +108,19 @@ def test_inputs_that_need_conversion(name):
     for kw in cases:
         _close(*_both(ex.inverse_dynamics, chain, **kw))
         _close(*_both(ex.mass_matrix, chain, q=kw["q"]))
+    if name == "16 links":  # regular: forward dynamics on the same conversions
+        Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+        plain, first = compiled.forward_dynamics(chain, q, qd, Q, 1e-12)
+        assert first == -1
+        frozen = np.broadcast_to(Q, Q.shape)  # read-only
+        for args in [(q.tolist(), qd, frozen), (np.asfortranarray(q), qd, Q),
+                     (q[:, None], qd[:, None], frozen[:, None])]:
+            got, first = compiled.forward_dynamics(chain, *args, 1e-12)
+            assert first == -1
+            _close(got.reshape(plain.shape), plain)
+        got, first = compiled.forward_dynamics(chain, q[2], qd[2], Q[2], 1e-12)
+        assert first == -1
+        _close(got, plain[2])
 
 
 def test_angles_far_from_zero_and_on_the_quadrant_edges():

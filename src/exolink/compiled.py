@@ -469,17 +469,21 @@ def crba_kernel(P, q, out):
 
 @_inline
 def _cholesky_solve(M, b, dof, rtol):
-    """Solve ``M x = b`` in place (``b`` becomes ``x``) by Cholesky; False if not SPD.
+    """Solve ``M x = b`` in place (``b`` becomes ``x``) by Cholesky; False if singular.
 
-    ``M`` (dof x dof, flat) is overwritten by its factor. A pivot at or below
-    ``rtol`` times its diagonal entry of ``M`` means singular.
+    ``M`` (dof x dof, flat) is overwritten by its factor. A pivot at or below ``rtol``
+    times the largest diagonal entry of ``M`` means singular: then the condition number
+    exceeds ``1 / rtol`` (every pivot is at least the smallest eigenvalue, and the
+    largest eigenvalue at least the largest diagonal entry).
     """
+    scale = 0.0
     for k in range(dof):
-        diag = M[k * dof + k]
-        p = diag
+        scale = max(scale, M[k * dof + k])
+    for k in range(dof):
+        p = M[k * dof + k]
         for r in range(k):
             p -= M[k * dof + r] * M[k * dof + r]
-        if not p > rtol * diag:
+        if not p > rtol * scale:
             return False
         p = math.sqrt(p)
         M[k * dof + k] = p
@@ -518,7 +522,8 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     g : float
         Gravity along ``-z`` [m/s^2].
     rtol : float
-        Singularity threshold: a Cholesky pivot ``<= rtol * M_kk`` fails the sample.
+        Singularity threshold: a Cholesky pivot ``<= rtol * max_k M_kk`` fails the
+        sample (its condition number then exceeds ``1 / rtol``).
     out : ndarray, shape (N * dof,), C-contiguous float64
         Receives the accelerations [rad/s^2, m/s^2]; rows of failed samples are NaN.
 
@@ -594,18 +599,38 @@ def _one_state(dof: int, q, qd, qdd) -> bool:
             and q.shape == (dof,))
 
 
-def _batch(dof: int, *arrays) -> bool:
-    """Float64 arrays of one shape (N, dof), C-contiguous, aligned and writeable."""
-    shape = arrays[0].shape if type(arrays[0]) is _ND else None
-    return len(shape or ()) == 2 and shape[1] == dof and all(
-        type(a) is _ND and a.dtype is _F64 and a.shape == shape and a.flags.carray
-        for a in arrays)
+def _flat(chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
+    """The arrays as flat C-contiguous writeable float64 arrays, and their leading shape.
+
+    Float64 arrays of one shape ``(..., dof)`` are copied only if they must be (the
+    kernel checks finiteness); anything else goes through `exolink.validation.states`.
+    """
+    arrays = list(named.values())
+    shape = getattr(arrays[0], "shape", ())
+    if not (shape and shape[-1] == dof and all(
+            type(a) is _ND and a.dtype is _F64 and a.shape == shape for a in arrays)):
+        arrays, lead = states(chain, **named)
+        shape = lead + (dof,)
+    flat = [a.reshape(-1) for a in arrays]
+    return [a if a.flags.carray else np.require(a, requirements=("C", "A", "W"))
+            for a in flat], shape[:-1]
 
 
-def _prepared(chain, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
-    """`exolink.validation.states`, then flat C-contiguous writeable float64 arrays."""
-    arrays, lead = states(chain, **named)
-    return [np.require(a, requirements=("C", "A", "W")).reshape(-1) for a in arrays], lead
+def _checked(chain, named: dict, kernel, *args):
+    """``kernel(*args)``; a non-finite input is reported by `states`, naming the entry."""
+    try:
+        return kernel(*args)
+    except ValueError:
+        states(chain, **named)
+        raise
+
+
+def _named(mode: int, q, qd, qdd) -> dict:
+    if mode == GRAVITY:
+        return {"q": q}
+    if mode == BIAS:
+        return {"q": q, "qd": qd}
+    return {"q": q, "qd": qd, "qdd": qdd}
 
 
 def inverse_dynamics(chain, q, qd, qdd, mode: int = FULL) -> np.ndarray:
@@ -619,50 +644,30 @@ def inverse_dynamics(chain, q, qd, qdd, mode: int = FULL) -> np.ndarray:
         qdd = q
         if mode == GRAVITY:
             qd = q
-    one = _one_state(dof, q, qd, qdd)
-    if one or _batch(dof, q, qd, qdd):
-        out = np.empty(q.shape)
+    if _one_state(dof, q, qd, qdd):  # the short path of a controller's call
+        out = np.empty(dof)
         try:
-            if one:
-                rnea_kernel(P, q, qd, qdd, g, mode, out)
-            else:
-                rnea_kernel(P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, mode,
-                            out.reshape(-1))
+            rnea_kernel(P, q, qd, qdd, g, mode, out)
         except ValueError:
             states(chain, **_named(mode, q, qd, qdd))  # raises, naming the entry
             raise
         return out
-    arrays, lead = _prepared(chain, _named(mode, q, qd, qdd))
+    named = _named(mode, q, qd, qdd)
+    arrays, lead = _flat(chain, dof, named)
     q = arrays[0]
     qd = arrays[1] if mode < GRAVITY else q
     qdd = arrays[2] if mode == FULL else q
     out = np.empty(q.shape)
-    rnea_kernel(P, q, qd, qdd, g, mode, out)
+    _checked(chain, named, rnea_kernel, P, q, qd, qdd, g, mode, out)
     return out.reshape(lead + (dof,))
-
-
-def _named(mode: int, q, qd, qdd) -> dict:
-    if mode == GRAVITY:
-        return {"q": q}
-    if mode == BIAS:
-        return {"q": q, "qd": qd}
-    return {"q": q, "qd": qd, "qdd": qdd}
 
 
 def mass_matrix(chain, q) -> np.ndarray:
     """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg]."""
     P, dof, _ = _CHAINS.get(id(chain)) or _args(chain)
-    if _one_state(dof, q, q, q) or _batch(dof, q):
-        out = np.empty(q.shape + (dof,))
-        try:
-            crba_kernel(P, q.reshape(-1), out.reshape(-1))
-        except ValueError:
-            states(chain, q=q)
-            raise
-        return out
-    (q,), lead = _prepared(chain, {"q": q})
-    out = np.empty(q.size * dof)
-    crba_kernel(P, q, out)
+    (flat,), lead = _flat(chain, dof, {"q": q})
+    out = np.empty(flat.size * dof)
+    _checked(chain, {"q": q}, crba_kernel, P, flat, out)
     return out.reshape(lead + (dof, dof))
 
 
@@ -675,8 +680,9 @@ def forward_dynamics(chain, q, qd, Q, rtol: float) -> tuple[np.ndarray, int]:
     q, qd, Q : array_like, shape (..., dof)
         Coordinates [rad, m], velocities [rad/s, m/s], generalized forces [N*m, N].
     rtol : float
-        A Cholesky pivot of ``M`` at or below ``rtol`` times its diagonal entry makes
-        the sample singular.
+        A Cholesky pivot of ``M`` at or below ``rtol`` times the largest diagonal entry
+        of ``M`` makes the sample singular; its 2-norm condition number then exceeds
+        ``1 / rtol`` (the converse holds up to a factor of order dof).
 
     Returns
     -------
@@ -691,16 +697,11 @@ def forward_dynamics(chain, q, qd, Q, rtol: float) -> tuple[np.ndarray, int]:
         A state argument of the wrong shape or not finite (named).
     """
     P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
-    if _one_state(dof, q, qd, Q) or _batch(dof, q, qd, Q):
-        out = np.empty(q.shape)
-        try:
-            first = forward_kernel(P, q.reshape(-1), qd.reshape(-1), Q.reshape(-1), g, rtol,
-                                   out.reshape(-1))
-        except ValueError:
-            states(chain, q=q, qd=qd, Q=Q)
-            raise
-        return out, first
-    (q, qd, Q), lead = _prepared(chain, {"q": q, "qd": qd, "Q": Q})
+    named = {"q": q, "qd": qd, "Q": Q}
+    if _one_state(dof, q, qd, Q):  # a simulation's step
+        out = np.empty(dof)
+        return out, _checked(chain, named, forward_kernel, P, q, qd, Q, g, rtol, out)
+    (q, qd, Q), lead = _flat(chain, dof, named)
     out = np.empty(q.shape)
-    first = forward_kernel(P, q, qd, Q, g, rtol, out)
+    first = _checked(chain, named, forward_kernel, P, q, qd, Q, g, rtol, out)
     return out.reshape(lead + (dof,)), first
