@@ -227,6 +227,8 @@ def main(argv=None) -> int:
     if forward is not None:
         fd["check_inverse"] = float(np.abs(forward() - qdd).max() / np.abs(qdd).max())
         fd_fns["exolink_us"] = forward
+        if fast is not None and fd_name == "exolink.forward_dynamics":
+            fd_fns["compiled_kernel_us"] = lambda: fast.forward_dynamics(chain_j, q, qd, Q, RTOL)
     else:
         skipped["forward"] = "no forward dynamics in this exolink without numba"
     if pin:
@@ -266,6 +268,8 @@ def main(argv=None) -> int:
     if forward is not None:
         print(f"forward dynamics ({fd_name}), article chain with axial inertia 0.003 kg*m^2")
         print(f"  exolink                    {fd['exolink_us']:8.3f}")
+        if "compiled_kernel_us" in fd:
+            print(f"  (exolink.compiled.forward_dynamics {fd['compiled_kernel_us']:.3f})")
         if pin:
             print(f"  pin.aba, Python loop       {fd['aba_loop_us']:8.3f}"
                   f"   ratio {ratio(fd['exolink_us'], fd['aba_loop_us'])}")
