@@ -226,3 +226,45 @@ def test_without_numba_jit_true_is_an_error(monkeypatch):
     q, qd, qdd = _states(chain, (2,), seed=0)
     _close(ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd),
            dynamics.rnea(chain.structure, q, qd, qdd, chain.g))  # all coordinates free
+
+
+def _kernel_pair(chain, q, qd, Q, rtol=1e-12):
+    P, _, g = compiled._args(chain)
+    flat = [np.ascontiguousarray(a).reshape(-1) for a in (q, qd, Q)]
+    outs = []
+    for kernel in (compiled.forward_kernel, compiled.aba_kernel):
+        out = np.empty(flat[0].size)
+        outs.append((out.reshape(q.shape), kernel(P, *flat, g, rtol, out)))
+    return outs
+
+
+@pytest.mark.parametrize("name", ["article J", "attachments", "fixed_xi", "sagittal",
+                                  "one link", "8 links", "16 links"])
+def test_articulated_body_kernel_matches_mass_matrix_and_cholesky(name):
+    chain = CHAINS[name]
+    if name in ("fixed_xi", "sagittal", "one link", "8 links"):
+        chain = chain.with_axial_inertia(0.004)
+    q, qd, qdd = _states(chain, (9,), seed=17)
+    Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=False)
+    (crba, first_crba), (aba, first_aba) = _kernel_pair(chain, q, qd, Q)
+    assert first_crba == first_aba == -1
+    M = ex.mass_matrix(chain, q=q, jit=False)
+    h = ex.bias_forces(chain, q=q, qd=qd, jit=False)
+    residual = np.einsum("...ij,...j->...i", M, aba) - (Q - h)
+    assert np.abs(residual).max() <= 1e-11 * np.abs(M).max() * np.abs(aba).max()
+    _close(aba, crba, rtol=max(1e-12, 1e-14 * np.linalg.cond(M).max()))
+
+
+def test_articulated_body_kernel_flags_thin_links():
+    thin = _long(12)  # spherical hinges and no axial inertia: singular everywhere
+    q, qd, qdd = _states(thin, (3,), seed=4)
+    Q = np.zeros_like(q)
+    (crba, first_crba), (aba, first_aba) = _kernel_pair(thin, q, qd, Q)
+    assert first_crba == first_aba == 0
+    assert np.isnan(aba).all() and np.isnan(crba).all()
+    regular = thin.with_axial_inertia(0.004)
+    (_, first), (_, first_aba) = _kernel_pair(regular, q, qd, Q)
+    assert first == first_aba == -1
+    assert regular.dof >= compiled.ABA_FROM_DOF  # the wrapper's choice for such a chain
+    qdd_out, first = compiled.forward_dynamics(thin, q, qd, Q, 1e-12)
+    assert first == 0 and np.isnan(qdd_out).all()
