@@ -279,12 +279,14 @@ def main(argv=None) -> int:
     # 3b. Forward dynamics against the number of links (mass matrix + Cholesky: O(n^3)).
     if forward is not None:
         fd_n = []
-        for n in (2, 4, 8, 16, 32):
+        for n in LINKS:
             ch = long_chain(n, 0.003)
             samples = 200
             q, qd, qdd = states(ch, samples)
             Q = ex.inverse_dynamics(ch, q=q, qd=qd, qdd=qdd)
-            fns = {"exolink_us": forward_for(ch, q, qd, Q)}
+            fns = {"exolink_us": (forward_for(ch, q, qd, Q) if fast is None else
+                                  lambda ch=ch, q=q, qd=qd, Q=Q:
+                                  fast.forward_dynamics(ch, q, qd, Q, RTOL))}
             if pin:
                 p = Pin(pin, ch, q, qd, qdd)
                 rows = [(r[0], r[1], np.ascontiguousarray(t))
@@ -298,7 +300,10 @@ def main(argv=None) -> int:
             fd_n.append({"links": n, "dof": ch.dof, "samples": samples,
                          **race(fns, 1, repeat, samples)})
         results["links_forward_dynamics"] = fd_n
-        print("\nforward dynamics per sample against n (exolink: mass matrix + Cholesky)")
+        kind = "exolink.compiled.forward_dynamics" if fast is not None else fd_name
+        print(f"\nforward dynamics per sample against n ({kind}; compiled: mass matrix"
+              f" + Cholesky below {getattr(fast, 'ABA_FROM_DOF', '-')} coordinates,"
+              " articulated body from there)")
         for f in fd_n:
             line = f"  n={f['links']:3d} ({f['dof']:3d} DOF): exolink {f['exolink_us']:9.3f}"
             if pin:
