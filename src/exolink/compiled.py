@@ -85,7 +85,8 @@ def packed(st: Structure) -> np.ndarray:
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 # The per-sample passes are inlined into the kernels: a call between compiled functions
 # passes every array as a struct and counts references on it, which costs as much as
-# the arithmetic of a short chain.
+# the arithmetic of a short chain. (The articulated-body pass is not: it is used for
+# long chains only, where that cost is small, and inlining it triples its compile time.)
 _inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
 
 # Cosines and sines of a block of joint angles at once, in a loop without branches or
@@ -575,7 +576,7 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     return first
 
 
-@_inline
+@_jit
 def _rot(kind, c, s, x, y, z):
     """``R v`` for the rotation of a joint of ``kind`` (identity for prismatic)."""
     if kind == 0:
@@ -587,13 +588,13 @@ def _rot(kind, c, s, x, y, z):
     return x, y, z
 
 
-@_inline
+@_jit
 def _rot_back(kind, c, s, x, y, z):
     """``R^T v`` (see `_rot`)."""
     return _rot(kind, c, -s, x, y, z)
 
 
-@_inline
+@_jit
 def _force_up(kind, c, s, d, n0, n1, n2, f0, f1, f2):
     """A spatial force (moment about the origin, force) from a joint's child frame to
     its parent frame: rotate, then move the reference point back by ``d e_z``."""
@@ -602,7 +603,7 @@ def _force_up(kind, c, s, d, n0, n1, n2, f0, f1, f2):
     return n0 - d * f1, n1 + d * f0, n2, f0, f1, f2
 
 
-@_inline
+@_jit
 def _motion_down(kind, c, s, d, w0, w1, w2, v0, v1, v2):
     """A spatial motion (angular, velocity of the origin) from a joint's parent frame to
     its child frame: move the reference point by ``d e_z``, then rotate back."""
@@ -612,7 +613,7 @@ def _motion_down(kind, c, s, d, w0, w1, w2, v0, v1, v2):
     return w0, w1, w2, v0, v1, v2
 
 
-@_inline
+@_jit
 def _aba_sample(P, q, qd, tau, base, g, cos, sin, cbase, rtol, S, A, out):
     """One sample of the articulated-body algorithm into ``out[base:]``; False if singular.
 
