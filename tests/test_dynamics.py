@@ -10,6 +10,7 @@ from exolink import Chain, Link, Section
 from exolink.article import article_chain, walking_law
 
 from .conftest import random_chain, random_state
+from .engines import pinocchio_model
 
 G = 9.81
 
@@ -323,7 +324,7 @@ def test_against_pinocchio(rng):
     pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin) is not installed")
     for n in (1, 2, 4):
         chain = random_chain(rng, n)
-        model, to_pin = _pinocchio_model(pin, chain)
+        model, to_pin = pinocchio_model(pin, chain)
         data = model.createData()
         q, qd, qdd = random_state(rng, chain, 5)
         Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
@@ -338,45 +339,6 @@ def test_against_pinocchio(rng):
                 sign[:, None] * Mp * sign[None, :], M[k], atol=1e-10 * np.abs(M[k]).max()
             )
 
-
-def _pinocchio_model(pin, chain):
-    """An equivalent Pinocchio model built joint by joint (no exolink export code)."""
-    model = pin.Model()
-    parent = 0
-    kinds = []
-    for i, link in enumerate(chain.links, start=1):
-        joints = ([("rz", chain.links[i - 2].distal.length)] if i > 1 else []) + [
-            ("rx", 0.0),
-            ("ry", 0.0),
-            ("pz", link.proximal.length),
-        ]
-        for kind, shift in joints:
-            jm = {
-                "rx": pin.JointModelRX,
-                "ry": pin.JointModelRY,
-                "rz": pin.JointModelRZ,
-                "pz": pin.JointModelPZ,
-            }[kind]()
-            parent = model.addJoint(
-                parent, jm, pin.SE3(np.eye(3), np.array([0.0, 0.0, shift])), f"j{len(kinds)}"
-            )
-            kinds.append(kind)
-            if kind in ("ry", "pz"):
-                sec = link.proximal if kind == "ry" else link.distal
-                c, m = sec.com_distance, sec.mass
-                inertia_c = np.diag(
-                    [sec.inertia - m * c * c, sec.inertia - m * c * c, sec.axial_inertia]
-                )
-                model.appendBodyToJoint(
-                    parent, pin.Inertia(m, np.array([0.0, 0.0, c]), inertia_c), pin.SE3.Identity()
-                )
-    offset = np.array([{"rx": -math.pi / 2, "ry": math.pi / 2}.get(k, 0.0) for k in kinds])
-    sign = np.array([-1.0 if k == "ry" else 1.0 for k in kinds])
-
-    def to_pin(q):
-        return offset + sign * q, sign
-
-    return model, to_pin
 
 
 def test_attachment_points(rng):

@@ -11,6 +11,8 @@ import exolink as ex
 from exolink.article import article_chain, walking_law
 from exolink.forward import CONDITION_LIMIT
 
+from .engines import pinocchio_model
+
 
 def _random_states(rng, shape, dof=7):
     q = rng.uniform(0.4, 2.7, shape + (dof,))
@@ -39,39 +41,17 @@ def test_broadcasts_state_arguments():
     assert np.abs(together - one_by_one).max() < 1e-12
 
 
-def _pinocchio_model(chain):
-    pin = pytest.importorskip("pinocchio")
-    st = chain.structure
-    model = pin.Model()
-    parent = 0
-    for j, kind in enumerate(st.kinds):
-        place = pin.SE3(np.eye(3), np.array([0.0, 0.0, st.shift[j]]))
-        joint = {"rx": pin.JointModelRX, "ry": pin.JointModelRY, "rz": pin.JointModelRZ,
-                 "pz": pin.JointModelPZ}[kind]()
-        parent = model.addJoint(parent, joint, place, f"j{j}")
-        b = st.body[j]
-        if b is not None:
-            m, h = st.mass[b], st.first_moment[b]
-            c = h / m
-            ic = st.inertia[b] - m * (c @ c * np.eye(3) - np.outer(c, c))
-            model.appendBodyToJoint(parent, pin.Inertia(m, c, ic), pin.SE3.Identity())
-    model.gravity.linear = np.array([0.0, 0.0, -chain.g])
-    return pin, model
-
-
 def test_matches_pinocchio_aba():
+    pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin) is not installed")
     chain = article_chain(3e-3)
-    pin, model = _pinocchio_model(chain)
+    model, to_pin = pinocchio_model(pin, chain)
     data = model.createData()
-    st = chain.structure
-    prismatic = np.array([k == "pz" for k in st.kinds])
-    sign = np.where(prismatic, 1.0, st.sign)
     rng = np.random.default_rng(13)
     q, qd, Q = _random_states(rng, (6,))
     Q = 20 * Q
     ours = ex.forward_dynamics(chain, q=q, qd=qd, Q=Q)
     for k in range(6):
-        qp = np.where(prismatic, q[k], st.offset + st.sign * q[k])
+        qp, sign = to_pin(q[k])
         theirs = sign * pin.aba(model, data, qp, sign * qd[k], sign * Q[k])
         assert np.abs(ours[k] - theirs).max() < 1e-8 * max(1.0, np.abs(theirs).max())
 
