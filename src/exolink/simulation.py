@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -28,7 +27,7 @@ from .drives import Drive, DriveSpec, make_drive
 from .dynamics import kinetic_energy, potential_energy
 from .events import Event, chain_events
 from .forward import SingularConfigurationError, solve_flat
-from .io.tables import write_table
+from .io.tables import Tabular
 from .validation import state_array
 
 __all__ = ["METHODS", "Simulation", "simulate", "velocity_name"]
@@ -43,7 +42,7 @@ def velocity_name(coordinate: str) -> str:
 
 
 @dataclass(frozen=True, eq=False)
-class Simulation:
+class Simulation(Tabular):
     """A simulated motion; time is the leading axis of every array.
 
     Attributes
@@ -134,19 +133,9 @@ class Simulation:
         return np.column_stack([self.t, self.q, self.qd, self.Q, self.T, self.Pi, self.E,
                                 self.W])
 
-    def to_csv(self, path: str | os.PathLike) -> None:
-        """Write `table` as CSV with the header `columns`, repr-exact, atomically."""
-        write_table(path, self.columns, self.table())
-
-    def to_pandas(self):
-        """A pandas DataFrame of `table` (needs pandas); ``attrs`` holds status and message."""
-        try:
-            import pandas as pd
-        except ImportError:  # pragma: no cover - depends on the environment
-            raise ImportError("to_pandas() needs pandas: pip install pandas") from None
-        frame = pd.DataFrame(self.table(), columns=list(self.columns))
-        frame.attrs.update(status=self.status, message=self.message)
-        return frame
+    def _table_attrs(self) -> dict:
+        """``to_pandas().attrs``: why the run ended."""
+        return {"status": self.status, "message": self.message}
 
     def plot(self, *, title: str = ""):
         """Angles, lengths, energies and the energy balance over time.

@@ -8,14 +8,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .dynamics import inverse_dynamics
-from .io.tables import read_table, write_table
+from .io.tables import Tabular, read_table
 from .motion.base import Trajectory
 
 __all__ = ["Controls", "synthesize"]
 
 
 @dataclass(frozen=True, eq=False)
-class Controls:
+class Controls(Tabular):
     """Controls synthesized for a motion; time is the leading axis of every array.
 
     Attributes
@@ -47,17 +47,6 @@ class Controls:
         """``t``, ``q`` and ``Q`` side by side, shape (N, 1 + 2 dof)."""
         return np.column_stack([self.t, self.q, self.Q])
 
-    def to_csv(self, path: str | os.PathLike) -> None:
-        """Write ``t``, ``q`` and ``Q`` as CSV (header `columns`), repr-exact, atomically."""
-        write_table(path, self.columns, self.table())
-
-    def to_pandas(self):
-        """A pandas DataFrame of ``t``, ``q`` and ``Q`` (needs pandas)."""
-        try:
-            import pandas as pd
-        except ImportError:  # pragma: no cover - depends on the environment
-            raise ImportError("to_pandas() needs pandas: pip install pandas") from None
-        return pd.DataFrame(self.table(), columns=list(self.columns))
 
     def summary(self) -> dict[str, dict[str, float]]:
         """Per generalized force: peak ``|Q|``, the time of that peak, and the RMS.

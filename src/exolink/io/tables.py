@@ -12,7 +12,7 @@ import numpy as np
 
 from .atomic import atomic_write_text
 
-__all__ = ["read_table", "write_table"]
+__all__ = ["Tabular", "read_table", "write_table"]
 
 
 def write_table(path: str | os.PathLike, columns: Sequence[str], data: np.ndarray) -> None:
@@ -71,3 +71,33 @@ def read_table(path: str | os.PathLike, required: Sequence[str] = ()) -> dict[st
             if not np.isfinite(values[i - 2, k]):
                 raise ValueError(f"{path}: line {i}, column {header[k]!r}: {cell!r} is not finite")
     return {name: values[:, k] for k, name in enumerate(header)}
+
+
+class Tabular:
+    """Mixin for results that are one table: provide ``columns`` and ``table()``.
+
+    Gives ``to_csv(path)`` (repr-exact, atomic) and ``to_pandas()`` (needs pandas); a
+    subclass may fill the DataFrame's ``attrs`` through ``_table_attrs()``.
+    """
+
+    columns: tuple[str, ...]
+
+    def table(self) -> np.ndarray:  # pragma: no cover - provided by the subclass
+        raise NotImplementedError
+
+    def _table_attrs(self) -> dict:
+        return {}
+
+    def to_csv(self, path: str | os.PathLike) -> None:
+        """Write `table` as CSV with the header `columns`, repr-exact, atomically."""
+        write_table(path, self.columns, self.table())
+
+    def to_pandas(self):
+        """A pandas DataFrame of `table` with the `columns` as names (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install pandas") from None
+        frame = pd.DataFrame(self.table(), columns=list(self.columns))
+        frame.attrs.update(self._table_attrs())
+        return frame
