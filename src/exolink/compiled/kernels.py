@@ -1,0 +1,505 @@
+"""Compiled kernels: the angles pass, inverse dynamics, mass matrix, and forward
+dynamics by the mass matrix and a Cholesky solve (see `exolink.compiled`)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .packing import (
+    BIAS,
+    BLOCK,
+    FULL,
+    GRAVITY,
+    H0,
+    HAS_BODY,
+    HELD,
+    I0,
+    KIND,
+    MASS,
+    OFFSET,
+    SHIFT,
+    SIGN,
+    SLOT,
+    _inline,
+    _jit,
+)
+
+# Cosines and sines of a block of joint angles at once, in a loop without branches or
+# calls that the compiler vectorizes (libm's sin and cos are scalar calls, most of the
+# cost of a pass otherwise): Cody-Waite reduction by pi/2 in three parts, then fdlibm's
+# minimax polynomials on [-pi/4, pi/4], errors of about 1 ulp; libm beyond |x| = 1e5.
+_TWO_OVER_PI = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e+00  # pi/2 in three parts of 33 bits
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_3 = 2.02226624871116645580e-21
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+_REDUCED = 1e5  # |x| below which the three-part reduction is exact enough
+
+
+@_jit
+def sincos_into(x, cos, sin, n):
+    """``cos[i], sin[i] = cos(x[i]), sin(x[i])`` [x in rad] for ``i < n``."""
+    for i in range(n):
+        xi = x[i]
+        k = math.floor(xi * _TWO_OVER_PI + 0.5)
+        r = ((xi - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+        z = r * r
+        sn = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+        cs = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+        quadrant = np.int64(k) & 3
+        swap = (quadrant & 1) == 1
+        a = sn if swap else cs
+        b = cs if swap else sn
+        cos[i] = -a if (quadrant == 1 or quadrant == 2) else a
+        sin[i] = -b if quadrant >= 2 else b
+    for i in range(n):
+        if not abs(x[i]) < _REDUCED:  # large or not finite
+            cos[i] = math.cos(x[i])
+            sin[i] = math.sin(x[i])
+
+
+@_inline
+def _angles(P, q, base, count, dof, theta, cos, sin):
+    """Cosines and sines of the joint angles of ``count`` samples from ``q[base:]``.
+
+    Entry ``s * J + j`` is joint ``j`` of sample ``s`` (a prismatic joint's entry is
+    not used). Returns 0.0, or NaN if a coordinate is not finite.
+    """
+    J = P.shape[0]
+    bad = 0.0
+    for s in range(count):
+        for j in range(J):
+            slot = int(P[j, SLOT])
+            if slot >= 0:
+                x = q[base + s * dof + slot]
+                bad += x * 0.0
+            else:
+                x = P[j, HELD]
+            theta[s * J + j] = P[j, OFFSET] + P[j, SIGN] * x
+    sincos_into(theta, cos, sin, count * J)
+    return bad
+
+
+@_inline
+def _joint_state(P, j, q, qd, qdd, base, mode):
+    """Value, rate and acceleration of joint ``j`` for the sample at ``base``; check."""
+    slot = int(P[j, SLOT])
+    if slot < 0:
+        return P[j, HELD], 0.0, 0.0, 0.0
+    x = q[base + slot]
+    v = qd[base + slot] if mode < GRAVITY else 0.0
+    a = qdd[base + slot] if mode == FULL else 0.0
+    return x, v, a, x * 0.0 + v * 0.0 + a * 0.0
+
+
+@_inline
+def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
+    """One sample of inverse dynamics; returns 0.0, or NaN if an input is not finite.
+
+    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`_angles`).
+    """
+    J = P.shape[0]
+    bad = 0.0
+    w0 = w1 = w2 = 0.0  # angular velocity
+    e0 = e1 = e2 = 0.0  # angular acceleration
+    a0 = a1 = 0.0  # acceleration of the origin (gravity as a support acceleration)
+    a2 = g
+    for j in range(J):
+        kind = int(P[j, KIND])
+        x, v, acc, chk = _joint_state(P, j, q, qd, qdd, base, mode)
+        bad += chk
+        d = P[j, SHIFT]
+        if kind == 3:
+            d += x
+        if d != 0.0:
+            a0 += d * (e1 + w0 * w2)
+            a1 += d * (w1 * w2 - e0)
+            a2 -= d * (w0 * w0 + w1 * w1)
+        c, s = 1.0, 0.0
+        if kind == 3:
+            a0 += 2.0 * v * w1
+            a1 -= 2.0 * v * w0
+            a2 += acc
+        else:
+            sg = P[j, SIGN]
+            c, s = cos[cbase + j], sin[cbase + j]
+            u, ua = sg * v, sg * acc
+            if kind == 0:  # about x: mixes y, z
+                a1, a2 = c * a1 + s * a2, c * a2 - s * a1
+                w1, w2 = c * w1 + s * w2, c * w2 - s * w1
+                e1, e2 = c * e1 + s * e2, c * e2 - s * e1
+                w0 += u
+                e0 += ua
+                e1 += u * w2
+                e2 -= u * w1
+            elif kind == 1:  # about y: mixes z, x
+                a2, a0 = c * a2 + s * a0, c * a0 - s * a2
+                w2, w0 = c * w2 + s * w0, c * w0 - s * w2
+                e2, e0 = c * e2 + s * e0, c * e0 - s * e2
+                w1 += u
+                e1 += ua
+                e2 += u * w0
+                e0 -= u * w2
+            else:  # about z: mixes x, y
+                a0, a1 = c * a0 + s * a1, c * a1 - s * a0
+                w0, w1 = c * w0 + s * w1, c * w1 - s * w0
+                e0, e1 = c * e0 + s * e1, c * e1 - s * e0
+                w2 += u
+                e2 += ua
+                e0 += u * w1
+                e1 -= u * w0
+        W[j, 0] = c
+        W[j, 1] = s
+        W[j, 2] = d
+        if P[j, HAS_BODY] != 0.0:
+            m = P[j, MASS]
+            h0, h1, h2 = P[j, H0], P[j, H0 + 1], P[j, H0 + 2]
+            ixx, iyy, izz = P[j, I0], P[j, I0 + 1], P[j, I0 + 2]
+            ixy, ixz, iyz = P[j, I0 + 3], P[j, I0 + 4], P[j, I0 + 5]
+            # f = m a + e x h + w x (w x h)
+            t0 = w1 * h2 - w2 * h1
+            t1 = w2 * h0 - w0 * h2
+            t2 = w0 * h1 - w1 * h0
+            W[j, 3] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
+            W[j, 4] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
+            W[j, 5] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
+            # n = I e + w x (I w) + h x a
+            l0 = ixx * w0 + ixy * w1 + ixz * w2
+            l1 = ixy * w0 + iyy * w1 + iyz * w2
+            l2 = ixz * w0 + iyz * w1 + izz * w2
+            W[j, 6] = ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1 + h1 * a2 - h2 * a1
+            W[j, 7] = ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2 + h2 * a0 - h0 * a2
+            W[j, 8] = ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0 + h0 * a1 - h1 * a0
+    f0 = f1 = f2 = 0.0
+    n0 = n1 = n2 = 0.0
+    for j in range(J - 1, -1, -1):
+        if P[j, HAS_BODY] != 0.0:
+            f0 += W[j, 3]
+            f1 += W[j, 4]
+            f2 += W[j, 5]
+            n0 += W[j, 6]
+            n1 += W[j, 7]
+            n2 += W[j, 8]
+        kind = int(P[j, KIND])
+        c, s = W[j, 0], W[j, 1]
+        if kind == 3:
+            tau = f2
+        elif kind == 0:
+            tau = P[j, SIGN] * n0
+            f1, f2 = c * f1 - s * f2, s * f1 + c * f2
+            n1, n2 = c * n1 - s * n2, s * n1 + c * n2
+        elif kind == 1:
+            tau = P[j, SIGN] * n1
+            f2, f0 = c * f2 - s * f0, s * f2 + c * f0
+            n2, n0 = c * n2 - s * n0, s * n2 + c * n0
+        else:
+            tau = P[j, SIGN] * n2
+            f0, f1 = c * f0 - s * f1, s * f0 + c * f1
+            n0, n1 = c * n0 - s * n1, s * n0 + c * n1
+        slot = int(P[j, SLOT])
+        if slot >= 0:
+            out[obase + slot] = tau
+        d = W[j, 2]
+        n0 -= d * f1
+        n1 += d * f0
+    return bad
+
+
+@_inline
+def _dof(P):
+    n = 0
+    for j in range(P.shape[0]):
+        if P[j, SLOT] >= 0.0:
+            n += 1
+    return n
+
+
+@_jit
+def rnea_kernel(P, q, qd, qdd, g, mode, out):
+    """Inverse dynamics of the free coordinates, batched, into ``out``.
+
+    Parameters
+    ----------
+    P : ndarray, shape (J, 17)
+        The packed structure (`packed`).
+    q, qd, qdd : ndarray, shape (N * dof,), C-contiguous float64
+        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2]
+        of N samples, one after the other.
+        With ``mode`` `BIAS`, ``qdd`` is not read; with `GRAVITY`, neither ``qd`` nor
+        ``qdd`` (pass ``q``).
+    g : float
+        Gravity along ``-z`` [m/s^2].
+    mode : int
+        `FULL` (``M qdd + h``), `BIAS` (``h``) or `GRAVITY` (gravity forces).
+    out : ndarray, shape (N * dof,), C-contiguous float64
+        Receives the generalized forces [N*m, N].
+
+    Raises
+    ------
+    ValueError
+        If an input read is not finite.
+    """
+    dof = _dof(P)
+    J, n = P.shape[0], q.size // dof
+    m = min(n, BLOCK) * J
+    T = np.empty(3 * m + 9 * J)  # one allocation: angles, cosines, sines, body wrenches
+    theta, cos, sin, W = T[:m], T[m:2 * m], T[2 * m:3 * m], T[3 * m:].reshape((J, 9))
+    bad = 0.0
+    for b in range(0, n, BLOCK):
+        count = min(BLOCK, n - b)
+        bad += _angles(P, q, b * dof, count, dof, theta, cos, sin)
+        for s in range(count):
+            i = (b + s) * dof
+            bad += _rnea_sample(P, q, qd, qdd, i, mode, g, cos, sin, s * J, W, out, i)
+    if bad != 0.0:
+        raise ValueError("a state argument is not finite")
+
+
+@_inline
+def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
+    """One sample of the mass matrix (free rows and columns) into ``M[mbase:]``.
+
+    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`_angles`); ``C`` (J, 3)
+    and ``K`` (6, dof): scratch.
+    """
+    J = P.shape[0]
+    for j in range(J):
+        d = P[j, SHIFT]
+        c, s = 1.0, 0.0
+        if int(P[j, KIND]) == 3:
+            slot = int(P[j, SLOT])
+            d += q[base + slot] if slot >= 0 else P[j, HELD]
+        else:
+            c, s = cos[cbase + j], sin[cbase + j]
+        C[j, 0] = c
+        C[j, 1] = s
+        C[j, 2] = d
+    # Composite body of the joints j.. in joint j's child frame.
+    m = h0 = h1 = h2 = 0.0
+    ixx = iyy = izz = ixy = ixz = iyz = 0.0
+    lo = dof  # the columns of the free joints from j on
+    for j in range(J - 1, -1, -1):
+        if P[j, HAS_BODY] != 0.0:
+            m += P[j, MASS]
+            h0 += P[j, H0]
+            h1 += P[j, H0 + 1]
+            h2 += P[j, H0 + 2]
+            ixx += P[j, I0]
+            iyy += P[j, I0 + 1]
+            izz += P[j, I0 + 2]
+            ixy += P[j, I0 + 3]
+            ixz += P[j, I0 + 4]
+            iyz += P[j, I0 + 5]
+        kind = int(P[j, KIND])
+        col = int(P[j, SLOT])
+        if col >= 0:
+            # Column col: the spatial force (moment n, force f) the composite needs for a
+            # unit rate of joint j; the columns lo.. are kept in joint j's child frame.
+            lo = col
+            sg = P[j, SIGN]
+            if kind == 3:
+                K[0, col], K[1, col], K[2, col] = h1, -h0, 0.0
+                K[3, col], K[4, col], K[5, col] = 0.0, 0.0, m
+            elif kind == 0:
+                K[0, col], K[1, col], K[2, col] = sg * ixx, sg * ixy, sg * ixz
+                K[3, col], K[4, col], K[5, col] = 0.0, -sg * h2, sg * h1
+            elif kind == 1:
+                K[0, col], K[1, col], K[2, col] = sg * ixy, sg * iyy, sg * iyz
+                K[3, col], K[4, col], K[5, col] = sg * h2, 0.0, -sg * h0
+            else:
+                K[0, col], K[1, col], K[2, col] = sg * ixz, sg * iyz, sg * izz
+                K[3, col], K[4, col], K[5, col] = -sg * h1, sg * h0, 0.0
+            # Row col: joint j's motion axis against every column.
+            comp = 5 if kind == 3 else kind
+            rs = 1.0 if kind == 3 else sg
+            for c in range(col, dof):
+                val = rs * K[comp, c]
+                M[mbase + col * dof + c] = val
+                M[mbase + c * dof + col] = val
+        if j == 0:
+            break
+        # Carry the columns into the parent frame: rotate, then shift by d e_z (independent
+        # columns: no chain of dependent operations).
+        c, s = C[j, 0], C[j, 1]
+        if kind != 3:
+            ia, ib = (kind + 1) % 3, (kind + 2) % 3
+            for k in range(lo, dof):
+                fa, fb = K[3 + ia, k], K[3 + ib, k]
+                K[3 + ia, k], K[3 + ib, k] = c * fa - s * fb, s * fa + c * fb
+                na, nb = K[ia, k], K[ib, k]
+                K[ia, k], K[ib, k] = c * na - s * nb, s * na + c * nb
+        d = C[j, 2]
+        if d != 0.0:
+            for k in range(lo, dof):
+                K[0, k] -= d * K[4, k]
+                K[1, k] += d * K[3, k]
+        # Carry the composite into the parent frame: rotate (R I R^T), then shift by d e_z.
+        c, s = C[j, 0], C[j, 1]
+        cc, ss, cs = c * c, s * s, c * s
+        if kind == 0:  # plane (y, z)
+            h1, h2 = c * h1 - s * h2, s * h1 + c * h2
+            ixy, ixz = c * ixy - s * ixz, s * ixy + c * ixz
+            iyy, izz, iyz = (cc * iyy - 2.0 * cs * iyz + ss * izz,
+                             ss * iyy + 2.0 * cs * iyz + cc * izz,
+                             cs * (iyy - izz) + (cc - ss) * iyz)
+        elif kind == 1:  # plane (z, x)
+            h2, h0 = c * h2 - s * h0, s * h2 + c * h0
+            iyz, ixy = c * iyz - s * ixy, s * iyz + c * ixy
+            izz, ixx, ixz = (cc * izz - 2.0 * cs * ixz + ss * ixx,
+                             ss * izz + 2.0 * cs * ixz + cc * ixx,
+                             cs * (izz - ixx) + (cc - ss) * ixz)
+        elif kind == 2:  # plane (x, y)
+            h0, h1 = c * h0 - s * h1, s * h0 + c * h1
+            ixz, iyz = c * ixz - s * iyz, s * ixz + c * iyz
+            ixx, iyy, ixy = (cc * ixx - 2.0 * cs * ixy + ss * iyy,
+                             ss * ixx + 2.0 * cs * ixy + cc * iyy,
+                             cs * (ixx - iyy) + (cc - ss) * ixy)
+        d = C[j, 2]
+        if d != 0.0:
+            t = m * d * d + 2.0 * d * h2
+            ixx += t
+            iyy += t
+            ixz -= d * h0
+            iyz -= d * h1
+            h2 += m * d
+
+
+@_jit
+def crba_kernel(P, q, out):
+    """The mass matrix of the free coordinates, batched, into ``out``.
+
+    Parameters
+    ----------
+    P : ndarray, shape (J, 17)
+        The packed structure (`packed`).
+    q : ndarray, shape (N * dof,), C-contiguous float64
+        Coordinates [rad, m] of N samples, one after the other.
+    out : ndarray, shape (N * dof * dof,), C-contiguous float64
+        Receives ``M(q)`` of each sample, row-major, symmetric [kg*m^2, kg*m, kg].
+
+    Raises
+    ------
+    ValueError
+        If ``q`` is not finite.
+    """
+    dof = _dof(P)
+    J, n = P.shape[0], q.size // dof
+    C = np.empty((J, 3))
+    K = np.empty((6, dof))
+    T = np.empty((3, min(n, BLOCK) * J))
+    bad = 0.0
+    for b in range(0, n, BLOCK):
+        count = min(BLOCK, n - b)
+        bad += _angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
+        for s in range(count):
+            i = b + s
+            _crba_sample(P, q, i * dof, T[1], T[2], s * J, C, K, out, i * dof * dof, dof)
+    if bad != 0.0:
+        raise ValueError("q is not finite")
+
+
+@_inline
+def _cholesky_solve(M, b, dof, rtol):
+    """Solve ``M x = b`` in place (``b`` becomes ``x``) by Cholesky; False if singular.
+
+    ``M`` (dof x dof, flat) is overwritten by its factor. A pivot at or below ``rtol``
+    times the largest diagonal entry of ``M`` means singular: then the condition number
+    exceeds ``1 / rtol`` (every pivot is at least the smallest eigenvalue, and the
+    largest eigenvalue at least the largest diagonal entry).
+    """
+    scale = 0.0
+    for k in range(dof):
+        scale = max(scale, M[k * dof + k])
+    for k in range(dof):
+        p = M[k * dof + k]
+        for r in range(k):
+            p -= M[k * dof + r] * M[k * dof + r]
+        if not p > rtol * scale:
+            return False
+        p = math.sqrt(p)
+        M[k * dof + k] = p
+        for i in range(k + 1, dof):
+            t = M[i * dof + k]
+            for r in range(k):
+                t -= M[i * dof + r] * M[k * dof + r]
+            M[i * dof + k] = t / p
+    for i in range(dof):  # L y = b
+        t = b[i]
+        for r in range(i):
+            t -= M[i * dof + r] * b[r]
+        b[i] = t / M[i * dof + i]
+    for i in range(dof - 1, -1, -1):  # L^T x = y
+        t = b[i]
+        for r in range(i + 1, dof):
+            t -= M[r * dof + i] * b[r]
+        b[i] = t / M[i * dof + i]
+    return True
+
+
+@_jit
+def forward_kernel(P, q, qd, tau, g, rtol, out):
+    """Accelerations from forces, ``qdd = M(q)^-1 (tau - h(q, qd))``, batched.
+
+    The mass matrix (composite-rigid-body recursion) and the bias forces (Newton-Euler
+    with ``qdd = 0``) of each sample, then a Cholesky solve.
+
+    Parameters
+    ----------
+    P : ndarray, shape (J, 17)
+        The packed structure (`packed`).
+    q, qd, tau : ndarray, shape (N * dof,), C-contiguous float64
+        Coordinates [rad, m], velocities [rad/s, m/s], generalized forces [N*m, N] of N
+        samples, one after the other.
+    g : float
+        Gravity along ``-z`` [m/s^2].
+    rtol : float
+        Singularity threshold: a Cholesky pivot ``<= rtol * max_k M_kk`` fails the
+        sample (its condition number then exceeds ``1 / rtol``).
+    out : ndarray, shape (N * dof,), C-contiguous float64
+        Receives the accelerations [rad/s^2, m/s^2]; rows of failed samples are NaN.
+
+    Returns
+    -------
+    int
+        The flat index of the first sample whose mass matrix is not positive definite
+        at that threshold, or -1.
+
+    Raises
+    ------
+    ValueError
+        If an input is not finite.
+    """
+    dof = _dof(P)
+    n = q.size // dof
+    J = P.shape[0]
+    W = np.empty((J, 9))
+    C = np.empty((J, 3))
+    K = np.empty((6, dof))
+    T = np.empty((3, min(n, BLOCK) * J))
+    M = np.empty(dof * dof)
+    first = -1
+    bad = 0.0
+    for b in range(0, n, BLOCK):
+        count = min(BLOCK, n - b)
+        bad += _angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
+        for s in range(count):
+            i = b + s
+            base = i * dof
+            bad += _rnea_sample(P, q, qd, qd, base, BIAS, g, T[1], T[2], s * J, W, out, base)
+            _crba_sample(P, q, base, T[1], T[2], s * J, C, K, M, 0, dof)
+            for k in range(dof):
+                x = tau[base + k]
+                bad += x * 0.0
+                out[base + k] = x - out[base + k]
+            if not _cholesky_solve(M, out[base:base + dof], dof, rtol):
+                out[base:base + dof] = np.nan
+                if first < 0:
+                    first = i
+    if bad != 0.0:
+        raise ValueError("a state argument is not finite")
+    return first

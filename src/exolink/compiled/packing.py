@@ -1,0 +1,56 @@
+"""The chain packed for the compiled kernels, and the numba decorators they share."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..structure import Structure
+
+#: Columns of a packed joint row (see `packed`).
+KIND, SHIFT, SIGN, OFFSET, HELD, SLOT, HAS_BODY, MASS = range(8)
+H0 = 8  # first moment m*c: columns 8, 9, 10 [kg*m]
+I0 = 11  # inertia about the frame origin: xx, yy, zz, xy, xz, yz in 11..16 [kg*m^2]
+WIDTH = 17
+_KIND_CODE = {"rx": 0, "ry": 1, "rz": 2, "pz": 3}
+
+#: Modes of `rnea_kernel`: Q = M qdd + h; h(q, qd) (qdd = 0); gravity only (qd = qdd = 0).
+FULL, BIAS, GRAVITY = 0, 1, 2
+
+
+def packed(st: Structure) -> np.ndarray:
+    """The structure as one array, shape (J, 17), one row per elementary joint.
+
+    Columns: kind code (0 rx, 1 ry, 2 rz, 3 pz), shift [m], sign, offset [rad],
+    held value [rad, m], slot (index among the free coordinates, -1 if locked),
+    has-body flag, body mass [kg], first moment (3) [kg*m], inertia about the frame
+    origin ``xx, yy, zz, xy, xz, yz`` [kg*m^2].
+    """
+    J = st.n_joints
+    P = np.zeros((J, WIDTH))
+    slot = np.full(J, -1.0)
+    slot[st.free] = np.arange(len(st.free))
+    for j, kind in enumerate(st.kinds):
+        P[j, :SLOT + 1] = (_KIND_CODE[kind], st.shift[j], st.sign[j], st.offset[j],
+                           0.0 if np.isnan(st.held[j]) else st.held[j], slot[j])
+        b = st.body[j]
+        if b is not None:
+            inertia = st.inertia[b]
+            P[j, HAS_BODY] = 1.0
+            P[j, MASS] = st.mass[b]
+            P[j, H0:H0 + 3] = st.first_moment[b]
+            P[j, I0:I0 + 6] = (inertia[0, 0], inertia[1, 1], inertia[2, 2],
+                               inertia[0, 1], inertia[0, 2], inertia[1, 2])
+    P.setflags(write=False)
+    return P
+
+
+_jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+# The per-sample passes are inlined into the kernels: a call between compiled functions
+# passes every array as a struct and counts references on it, which costs as much as
+# the arithmetic of a short chain. (The articulated-body pass is not: it is used for
+# long chains only, where that cost is small, and inlining it triples its compile time.)
+_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
+
+#: Samples per block: the angles of a block are computed together.
+BLOCK = 64
