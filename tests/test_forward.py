@@ -138,3 +138,16 @@ def test_variants_with_locked_coordinates():
     qd, qdd = rng.normal(size=(2, 8, chain.dof))
     Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
     assert np.abs(ex.forward_dynamics(chain, q=q, qd=qd, Q=Q) - qdd).max() < 1e-9
+
+
+@pytest.mark.parametrize("jit", [False, True])
+def test_both_paths_agree_and_refuse_thin_links(jit):
+    pytest.importorskip("numba", reason="the compiled path needs numba")
+    chain = article_chain(3e-3)
+    rng = np.random.default_rng(5)
+    q, qd, Q = _random_states(rng, (4, 3))
+    reference = ex.forward_dynamics(chain, q=q, qd=qd, Q=Q, jit=False)
+    ours = ex.forward_dynamics(chain, q=q, qd=qd, Q=Q, jit=jit)
+    np.testing.assert_allclose(ours, reference, rtol=1e-10, atol=1e-12 * np.abs(reference).max())
+    with pytest.raises(ex.SingularConfigurationError, match="axial inertia"):
+        ex.forward_dynamics(article_chain(), q=q, qd=qd, Q=Q, jit=jit)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
-from .dynamics import bias_forces, mass_matrix
+from .dynamics import bias_forces, compiled_kernels, mass_matrix
 from .model import Hinge
 from .validation import states
 
@@ -29,6 +29,12 @@ Beyond it a solve loses more than ten of the sixteen significant digits. For the
 article's chain with axial inertia ``1e-3 kg*m^2`` the condition number is about 1e2
 to 1e6 over random postures; ``1e-6 kg*m^2`` gives about 1e8; thin links (0) give
 1e16 or a negative smallest eigenvalue.
+
+The compiled path screens samples by their Cholesky pivots first (a pivot at most
+``1 / CONDITION_LIMIT`` times the largest diagonal entry of M implies a condition
+number above the limit) and hands flagged samples to the eigenvalue test; a sample
+whose condition number exceeds the limit by less than a factor of about ``dof`` may
+pass that screen and be solved.
 """
 
 #: A coordinate is named in the null direction when its eigenvector component
@@ -143,14 +149,21 @@ def _cholesky_solve(L: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def solve_flat(chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
-               lead: tuple[int, ...] = ()) -> np.ndarray:
+               lead: tuple[int, ...] = (), jit: bool | None = None) -> np.ndarray:
     """Forward dynamics on checked flat arrays ``(N, dof)``; the kernel behind the API.
 
-    ``M`` and ``h`` come from the public `mass_matrix` and `bias_forces`, so that any
-    faster kernel behind those serves this too.
+    With numba, the compiled kernel (`exolink.compiled.forward_dynamics`) solves first
+    and flags a sample whose Cholesky pivot is at most ``1 / CONDITION_LIMIT`` times
+    the largest diagonal entry of ``M``; only then do the eigenvalues decide, here,
+    so that the documented criterion holds and the error is diagnosed the same way.
     """
-    M = mass_matrix(chain, q=q)
-    h = bias_forces(chain, q=q, qd=qd)
+    fast = compiled_kernels(jit)
+    if fast is not None:
+        qdd, first = fast.forward_dynamics(chain, q, qd, Q, 1.0 / CONDITION_LIMIT)
+        if first < 0:
+            return qdd
+    M = mass_matrix(chain, q=q, jit=jit)
+    h = bias_forces(chain, q=q, qd=qd, jit=jit)
     w = np.linalg.eigvalsh(M)
     bad = np.flatnonzero(~(w[:, 0] > 0) | (w[:, -1] > CONDITION_LIMIT * w[:, 0]))
     if bad.size:
@@ -158,7 +171,7 @@ def solve_flat(chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
     return _cholesky_solve(np.linalg.cholesky(M), Q - h)
 
 
-def forward_dynamics(chain, *, q, qd, Q) -> np.ndarray:
+def forward_dynamics(chain, *, q, qd, Q, jit: bool | None = None) -> np.ndarray:
     """Accelerations produced by generalized forces: ``qdd = M(q)^-1 (Q - h(q, qd))``.
 
     Parameters
@@ -171,6 +184,9 @@ def forward_dynamics(chain, *, q, qd, Q) -> np.ndarray:
     Q : array_like, shape (..., dof)
         Generalized forces in ``chain.forces`` order: hinge torques [N*m] and
         lengthwise forces [N].
+    jit : bool or None
+        None: the compiled kernels when numba is installed (and ``EXOLINK_NO_JIT`` is
+        unset); False: the numpy reference; True: compiled or ImportError.
 
     Returns
     -------
@@ -184,5 +200,10 @@ def forward_dynamics(chain, *, q, qd, Q) -> np.ndarray:
         number exceeds `CONDITION_LIMIT`; the message names the sample and the
         coordinates of the null direction (and, for thin links, what to do).
     """
+    fast = compiled_kernels(jit)
+    if fast is not None:  # validates, naming a bad entry, itself
+        qdd, first = fast.forward_dynamics(chain, q, qd, Q, 1.0 / CONDITION_LIMIT)
+        if first < 0:
+            return qdd
     (q, qd, Q), lead = states(chain, q=q, qd=qd, Q=Q)
-    return solve_flat(chain, q, qd, Q, lead).reshape(lead + (chain.dof,))
+    return solve_flat(chain, q, qd, Q, lead, jit=False).reshape(lead + (chain.dof,))
