@@ -4,14 +4,15 @@ Measures, for the article's chain with axial inertia 5e-3 kg*m^2:
 
 - ``exolink.forward_dynamics`` per sample on a batch of states (default 10,000);
 - Pinocchio's ``aba`` per call in a Python loop over the same states (equivalent model
-  built from ``chain.structure``; its accelerations are compared with ours);
+  built from ``chain.structure`` in ``equivalent.py``; its accelerations are compared
+  with ours);
 - 1 s of ballistic motion from a hanging state with ``exolink.simulate`` (DOP853,
   rtol 1e-9), beside MuJoCo's ``mj_step`` with RK4 and dt = 1e-4 (10,000 steps) on
   an equivalent MJCF model (its mass matrix is compared with ours).
 
 Prints one JSON object (and writes it with ``--out FILE``). Ratios are exolink's time
 over the other's: above 1 means exolink is slower. Run:
-``PYTHONPATH=src python benchmarks/bench_simulate.py``.
+``python benchmarks/bench_simulate.py``.
 """
 
 from __future__ import annotations
@@ -19,12 +20,17 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-import exolink as ex
-from exolink.article import article_chain
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from equivalent import mujoco_model, pinocchio_model, state_map  # noqa: E402
+
+import exolink as ex  # noqa: E402
+from exolink.article import article_chain  # noqa: E402
 
 HANGING = np.array([-math.pi / 2, math.pi / 2, 0.085, 0.0, math.pi / 2, math.pi / 2, 0.077])
 
@@ -38,75 +44,10 @@ def _best(fn, repeat: int = 3) -> float:
     return best
 
 
-def _joint_maps(st):
-    prismatic = np.array([k == "pz" for k in st.kinds])
-    sign = np.where(prismatic, 1.0, st.sign)
-
-    def position(q):
-        return np.where(prismatic, q, st.offset + st.sign * q)
-
-    return position, sign
-
-
-def pinocchio_model(chain):
-    import pinocchio as pin
-
-    st = chain.structure
-    model = pin.Model()
-    parent = 0
-    for j, kind in enumerate(st.kinds):
-        place = pin.SE3(np.eye(3), np.array([0.0, 0.0, st.shift[j]]))
-        joint = {"rx": pin.JointModelRX, "ry": pin.JointModelRY, "rz": pin.JointModelRZ,
-                 "pz": pin.JointModelPZ}[kind]()
-        parent = model.addJoint(parent, joint, place, f"j{j}")
-        b = st.body[j]
-        if b is not None:
-            m, h = st.mass[b], st.first_moment[b]
-            c = h / m
-            ic = st.inertia[b] - m * (c @ c * np.eye(3) - np.outer(c, c))
-            model.appendBodyToJoint(parent, pin.Inertia(m, c, ic), pin.SE3.Identity())
-    model.gravity.linear = np.array([0.0, 0.0, -chain.g])
-    return model
-
-
-def mjcf(chain) -> str:
-    """An MJCF model with one body per elementary joint of ``chain.structure``."""
-    st = chain.structure
-    axes = {"rx": "1 0 0", "ry": "0 1 0", "rz": "0 0 1", "pz": "0 0 1"}
-    opened = []
-    for j, kind in enumerate(st.kinds):
-        kind_attr = "slide" if kind == "pz" else "hinge"
-        body = [f'<body name="b{j}" pos="0 0 {float(st.shift[j])!r}">',
-                f'<joint name="j{j}" type="{kind_attr}" axis="{axes[kind]}" limited="false"/>']
-        b = st.body[j]
-        if b is not None:
-            m, h = st.mass[b], st.first_moment[b]
-            c = h / m
-            ic = st.inertia[b] - m * (c @ c * np.eye(3) - np.outer(c, c))
-            full = " ".join(repr(float(x)) for x in (ic[0, 0], ic[1, 1], ic[2, 2], ic[0, 1],
-                                                      ic[0, 2], ic[1, 2]))
-            pos = " ".join(repr(float(x)) for x in c)
-            body.append(f'<inertial pos="{pos}" mass="{float(m)!r}" '
-                        f'fullinertia="{full}"/>')
-        else:  # MuJoCo needs a mass on every moving body: a negligible one
-            body.append('<inertial pos="0 0 0" mass="1e-12" diaginertia="1e-14 1e-14 1e-14"/>')
-        opened.append("".join(body))
-    tree = "".join(opened) + "</body>" * len(opened)
-    return (f'<mujoco><option gravity="0 0 {-chain.g!r}" timestep="1e-4" integrator="RK4">'
-            '<flag contact="disable"/></option>'
-            f"<worldbody>{tree}</worldbody></mujoco>")
-
-
-def main() -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--samples", type=int, default=10_000)
-    parser.add_argument("--out", help="also write the JSON here")
-    args = parser.parse_args()
-
+def measure(n: int = 10_000) -> dict:
+    """Every figure of this benchmark, for ``n`` batched states, as a JSON-ready dict."""
     chain = article_chain(5e-3)
-    st = chain.structure
     rng = np.random.default_rng(0)
-    n = args.samples
     q = rng.uniform(0.4, 2.7, (n, 7))
     q[:, [2, 6]] = rng.uniform(0.0, 0.2, (n, 2))
     qd, Q = rng.normal(size=(n, 7)), 10 * rng.normal(size=(n, 7))
@@ -127,7 +68,10 @@ def main() -> dict:
     report["simulate_us_per_rhs_evaluation"] = 1e6 * t_sim / sim.nfev
     report["simulate_1s_energy_drift_relative"] = float(
         np.abs(sim.E - sim.E[0]).max() / abs(sim.E[0]))
-    position, sign = _joint_maps(st)
+    offset, sign = state_map(chain)
+
+    def position(q):
+        return offset + sign * q
 
     try:
         import pinocchio as pin
@@ -153,7 +97,9 @@ def main() -> dict:
     except ImportError:
         report["mujoco"] = "not installed: skipped"
     else:
-        m = mujoco.MjModel.from_xml_string(mjcf(chain))
+        m = mujoco_model(chain)
+        m.opt.timestep = 1e-4
+        m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
         d = mujoco.MjData(m)
         d.qpos[:] = position(q[0])
         mujoco.mj_forward(m, d)
@@ -176,18 +122,25 @@ def main() -> dict:
         report["mujoco_rk4_us_per_step"] = 1e6 * t_mj / steps
         report["mujoco_rk4_1s_wall_s"] = t_mj
         report["ratio_simulate_over_mujoco_1s"] = t_sim / t_mj
-        q_mj = np.where(np.array([k == "pz" for k in st.kinds]), d.qpos,
-                        (d.qpos - st.offset) / np.where(st.sign == 0, 1, st.sign))
+        q_mj = (d.qpos - offset) / sign
         report["mujoco_final_state_difference"] = float(np.abs(q_mj - sim.q[-1]).max())
 
-    text = json.dumps(report, indent=2)
+    return report
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=10_000)
+    parser.add_argument("--out", help="also write the JSON here")
+    args = parser.parse_args(argv)
+    text = json.dumps(measure(args.samples), indent=2)
     print(text)
     if args.out:
         from exolink.io.atomic import atomic_write_text
 
         atomic_write_text(args.out, text + "\n")
-    return report
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -28,6 +28,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "src"))
 
+import bench_simulate  # noqa: E402
 from equivalent import mujoco_model, pinocchio_model, state_map  # noqa: E402
 
 import exolink as ex  # noqa: E402
@@ -361,6 +362,19 @@ def main(argv=None) -> int:
             print(f"  n={f['links']:3d} ({f['dof']:3d} DOF): exolink {f['exolink_us']:8.3f}"
                   f"  mj_inverse {f['mj_inverse_loop_us']:8.3f}"
                   f"   ratio {ratio(f['exolink_us'], f['mj_inverse_loop_us'])}")
+
+    # 6. Forward dynamics and simulation (bench_simulate.py).
+    sim = bench_simulate.measure(big)
+    results["simulation"] = sim
+    print("\nforward dynamics and simulation, article chain with axial inertia 5e-3 kg*m^2")
+    print(f"  forward_dynamics {sim['forward_dynamics_us_per_sample']:8.3f} us per sample")
+    if "pinocchio_aba_us_per_call" in sim:
+        fd, aba = sim["forward_dynamics_us_per_sample"], sim["pinocchio_aba_us_per_call"]
+        print(f"  pin.aba loop     {aba:8.3f}   ratio {ratio(fd, aba)}")
+    print(f"  1 s ballistic, DOP853 rtol 1e-9: {sim['simulate_1s_wall_s']:.4f} s")
+    if "mujoco_rk4_1s_wall_s" in sim:
+        print(f"  MuJoCo mj_step RK4 dt 1e-4:      {sim['mujoco_rk4_1s_wall_s']:.4f} s"
+              f"   ratio {ratio(sim['simulate_1s_wall_s'], sim['mujoco_rk4_1s_wall_s'])}")
 
     atomic_write_text(args.out, json.dumps(results, indent=2) + "\n")
     print(f"\nresults written to {args.out}")
