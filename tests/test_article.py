@@ -1,5 +1,6 @@
 """The article's case: its walking law, the synthesized controls and their table."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -94,3 +95,28 @@ def test_trajectory_must_match_chain():
     s = Section(0.1, 1.0, 0.01)
     with pytest.raises(ValueError, match="missing gamma_2, alpha_3, beta_3, xi_3"):
         synthesize(Chain([Link(s, s)] * 3), walking_law(), [0.0])
+
+
+def test_table_reader_rejects_repeated_columns_and_non_utf8(tmp_path):
+    repeated = tmp_path / "dup.csv"
+    repeated.write_text("t,M_beta_1,M_beta_1\n0.0,1.0,900.0\n")
+    with pytest.raises(ValueError, match="repeated column name.*M_beta_1"):
+        Controls.read_csv(repeated)
+    binary = tmp_path / "bin.csv"
+    binary.write_bytes(b"t,F_1\n0.0,\xff\n")
+    with pytest.raises(ValueError, match=r"bin\.csv: not UTF-8 text"):
+        Controls.read_csv(binary)
+
+
+def test_synthesis_refuses_a_negative_drive_length():
+    law = walking_law()
+    shortened = dataclasses.replace(law, xi_star=(0.085, -0.01))
+    with pytest.raises(ValueError, match=r"xi_2 = -0\.01 m at t = 0\.0 s"):
+        synthesize(article_chain(), shortened, law.times(5))
+
+
+def test_single_sample_summary_is_finite():
+    law = walking_law()
+    summary = synthesize(article_chain(), law, [0.1]).summary()
+    assert all(math.isfinite(v) for s in summary.values() for v in s.values())
+    assert summary["F_1"]["rms"] == summary["F_1"]["peak"]

@@ -100,3 +100,23 @@ def test_atomic_write_leaves_nothing_on_failure(tmp_path):
             raise RuntimeError("disk full")
     assert target.read_text() == "old\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.csv"]
+
+
+def test_a_folder_in_the_way_is_one_line_exit_2(tmp_path, capsys):
+    out = tmp_path / "run"
+    (out / "kinogram.png").mkdir(parents=True)
+    assert main(["paper", "--out", str(out), "--samples", "5"]) == 2
+    err = capsys.readouterr().err
+    assert "kinogram.png: cannot write" in err and err.count("\n") == 1
+    assert not [p for p in out.iterdir() if p.name.startswith(".")], "temporary files left"
+
+
+def test_atomic_files_get_the_usual_mode(tmp_path):
+    import os
+
+    umask = os.umask(0o022)
+    try:
+        atomic_write_text(tmp_path / "a.txt", "x")
+    finally:
+        os.umask(umask)
+    assert (tmp_path / "a.txt").stat().st_mode & 0o777 == 0o644

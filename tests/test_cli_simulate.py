@@ -7,7 +7,7 @@ import pytest
 
 from exolink.article import article_chain, walking_law
 from exolink.cli import main
-from exolink.io.tables import read_table
+from exolink.io.tables import read_table, write_table
 from exolink.synthesis import synthesize
 
 
@@ -29,11 +29,11 @@ def test_article_ballistic_writes_states_energy_and_kinogram(tmp_path, capsys):
         assert (out / name).stat().st_size > 0
     cols = read_table(out / "states.csv")
     chain = article_chain(1e-3)
-    assert list(cols) == ["t", *chain.coordinates, *(c + "_dot" for c in chain.coordinates),
+    assert list(cols) == ["t", *chain.coordinates, *("qd_" + c for c in chain.coordinates),
                           *chain.forces, "T", "Pi", "E", "W"]
     assert len(cols["t"]) == 51
     q0, qd0, _ = walking_law().evaluate(0.0)
-    assert cols["beta_1"][0] == q0[1] and cols["xi_2_dot"][0] == qd0[6]
+    assert cols["beta_1"][0] == q0[1] and cols["qd_xi_2"][0] == qd0[6]
     assert np.abs(cols["E"] - cols["E"][0]).max() < 1e-8 * abs(cols["E"][0])
 
 
@@ -83,7 +83,39 @@ def test_model_file_with_a_controls_table(tmp_path, capsys):
     chain = article_chain(5e-3)
     assert np.array_equal([cols[c][0] for c in chain.coordinates], q0)
     # the spline's slope through 361 samples approximates the law's velocity
-    assert np.abs(np.array([cols[c + "_dot"][0] for c in chain.coordinates]) - qd0).max() < 1e-4
+    assert np.abs(np.array([cols["qd_" + c][0] for c in chain.coordinates]) - qd0).max() < 1e-4
     capsys.readouterr()
     _one_line_error(capsys, ["simulate", "--model", str(model), "--axial-inertia", "5e-3",
                              "--t-end", "0.02", "--out", str(out)], "--drives CONTROLS.csv")
+
+
+def test_model_run_starts_at_the_table_first_time(tmp_path):
+    """A table that starts at t0 != 0 is replayed from t0 with the state of its first row."""
+    model = Path(__file__).resolve().parents[1] / "examples" / "article.toml"
+    law = walking_law()
+    controls = synthesize(article_chain(5e-3), law, law.times(61))
+    shifted = tmp_path / "shifted.csv"
+    table = controls.table().copy()
+    table[:, 0] += 0.1
+    write_table(shifted, controls.columns, table)
+    out = tmp_path / "shifted"
+    assert main(["simulate", "--model", str(model), "--axial-inertia", "5e-3", "--drives",
+                 str(shifted), "--t-end", "0.12", "--out", str(out)]) == 0
+    cols = read_table(out / "states.csv")
+    assert cols["t"][0] == 0.1
+    assert cols["beta_1"][0] == controls.q[0, 1]
+    # the forces the run applies at its start are the table's first row
+    assert cols["M_beta_1"][0] == pytest.approx(controls.Q[0, 1], rel=1e-12)
+
+
+def test_a_states_table_drives_a_replay_with_its_own_velocities(tmp_path):
+    """states.csv (with qd_ columns, T, Pi, E, W) is a controls table for simulate."""
+    first = tmp_path / "first"
+    assert main(["simulate", "--article", "--axial-inertia", "5e-3", "--drives", "track",
+                 "--t-end", "0.05", "--out", str(first)]) == 0
+    model = Path(__file__).resolve().parents[1] / "examples" / "article.toml"
+    second = tmp_path / "second"
+    assert main(["simulate", "--model", str(model), "--axial-inertia", "5e-3", "--drives",
+                 str(first / "states.csv"), "--t-end", "0.01", "--out", str(second)]) == 0
+    a, b = read_table(first / "states.csv"), read_table(second / "states.csv")
+    assert b["qd_beta_1"][0] == a["qd_beta_1"][0]  # exact, not a spline slope

@@ -274,7 +274,7 @@ def test_broadcast_of_state_arguments(rng):
     "bad, match",
     [
         (dict(q=np.zeros(6)), r"q has shape \(6,\); its last axis must have 7 entries"),
-        (dict(q=[0.0] * 6 + [float("nan")]), r"q is not finite at index \(6,\)"),
+        (dict(q=[0.0] * 6 + [float("nan")]), r"q is not finite at index \(6,\) \(xi_2\): nan"),
         (dict(q="abc"), "q must be a numeric array"),
     ],
 )

@@ -138,3 +138,9 @@ def test_variant_coordinates():
 def test_with_axial_inertia():
     chain = article_chain().with_axial_inertia(2e-3)
     assert all(s.axial_inertia == 2e-3 for k in chain.links for s in (k.proximal, k.distal))
+
+
+def test_negative_gravity_is_refused():
+    s = Section(0.1, 1.0, 0.01)
+    with pytest.raises(ValueError, match=r"g = -9\.81"):
+        Chain([Link(s, s)], g=-9.81)

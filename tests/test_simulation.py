@@ -220,13 +220,17 @@ def test_outputs(tmp_path):
     sim.to_csv(tmp_path / "s.csv")
     cols = read_table(tmp_path / "s.csv")
     assert tuple(cols) == sim.columns
-    assert sim.columns[8] == "alpha_1_dot" and sim.columns[-4:] == ("T", "Pi", "E", "W")
+    assert sim.columns[8] == "qd_alpha_1" and sim.columns[-4:] == ("T", "Pi", "E", "W")
     assert np.array_equal(np.column_stack(list(cols.values())), sim.table())  # repr-exact
     frame = sim.to_pandas()
     assert list(frame.columns) == list(sim.columns) and frame.attrs["status"] == "finished"
     assert isinstance(sim.plot(), Figure)
-    q, qd = sim.state(sim.t[13])
-    assert np.abs(q - sim.q[13]).max() < 1e-12
+    # Dense output between samples against a separate run that ends there.
+    t_mid = 0.5 * (sim.t[13] + sim.t[14])
+    q, qd = sim.state(t_mid)
+    short = ex.simulate(article_chain(5e-3), (0.0, t_mid), q0=q0, qd0=qd0, samples=2)
+    assert np.abs(q - short.q[-1]).max() < 1e-7
+    assert np.abs(qd - short.qd[-1]).max() < 1e-5
 
 
 def test_singular_configuration_met_mid_run_is_recorded():

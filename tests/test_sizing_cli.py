@@ -168,8 +168,9 @@ def test_bad_input_in_a_real_process(tmp_path):
     assert proc.stderr.count("\n") == 1
 
 
-def test_outputs_are_atomic(tmp_path, monkeypatch):
-    """A run that fails while writing a plot leaves complete files or none, no temp files."""
+def test_outputs_are_atomic(tmp_path, monkeypatch, capsys):
+    """A run that fails while writing a plot leaves complete files or none, no temp files,
+    and says so in one line (exit code 2)."""
     from matplotlib.figure import Figure
 
     def broken(self, path, **kw):
@@ -178,9 +179,10 @@ def test_outputs_are_atomic(tmp_path, monkeypatch):
 
     monkeypatch.setattr(Figure, "savefig", broken)
     out = tmp_path / "out"
-    with pytest.raises(OSError, match="disk full"):
-        main(["size", "--controls", _bad(tmp_path, "c.csv", GOOD), "--drives",
-              _bad(tmp_path, "d.toml", DRIVE), "--out", str(out)])
+    assert main(["size", "--controls", _bad(tmp_path, "c.csv", GOOD), "--drives",
+                 _bad(tmp_path, "d.toml", DRIVE), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "cannot write (disk full)" in err and err.count("\n") == 1
     names = sorted(p.name for p in out.iterdir())
     assert not any(n.startswith(".") for n in names) and "torque_speed_beta_1.png" not in names
     assert "sizing.md" not in names

@@ -22,6 +22,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
 from .dynamics import inverse_dynamics
+from .model import acceleration_name, velocity_name
 from .motion.base import Trajectory
 from .synthesis import Controls
 
@@ -84,8 +85,9 @@ class ControlsDrive:
         else:
             source = os.fspath(controls)
             t, cols = Controls.read_csv(controls)
-        unknown = [c for c in cols if c != "t" and c not in chain.forces
-                   and c not in chain.coordinates]
+        known = {"t", "T", "Pi", "E", "W", *chain.forces, *chain.coordinates,
+                 *map(velocity_name, chain.coordinates), *map(acceleration_name, chain.coordinates)}
+        unknown = [c for c in cols if c not in known]
         missing = [f for f in chain.forces if f not in cols]
         if unknown or missing:
             parts = [missing and f"missing force column(s) {', '.join(missing)}",
@@ -105,6 +107,8 @@ class ControlsDrive:
         self.spline = (CubicSpline(t, self.Q, axis=0) if degree == 3
                        else make_interp_spline(t, self.Q, k=5, axis=0))
         self._coordinates = {c: cols[c] for c in chain.coordinates if c in cols}
+        self._velocities = {c: cols[velocity_name(c)] for c in chain.coordinates
+                            if velocity_name(c) in cols}
         self._chain = chain
 
     def __call__(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -117,7 +121,9 @@ class ControlsDrive:
         return tuple(float(x) for x in knots if self.t[0] < x < self.t[-1])
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """The table's coordinates at its first time and their spline derivatives.
+        """The table's coordinates at its first time, and their velocities there: the
+        ``qd_<coordinate>`` columns where the table has them (as `exolink simulate`
+        writes), else the slope of a cubic spline through the coordinates.
 
         Returns ``q0`` [rad, m] and ``qd0`` [rad/s, m/s], shape (dof,) each.
         """
@@ -126,6 +132,8 @@ class ControlsDrive:
             raise ValueError(f"{self.source}: missing coordinate column(s) {', '.join(missing)} "
                              "(needed for the initial state)")
         q = np.column_stack([self._coordinates[c] for c in self._chain.coordinates])
+        if len(self._velocities) == self._chain.dof:
+            return q[0], np.array([self._velocities[c][0] for c in self._chain.coordinates])
         spline = CubicSpline(self.t, q, axis=0)
         return spline(self.t[0]), spline(self.t[0], 1)
 

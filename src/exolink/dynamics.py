@@ -64,10 +64,6 @@ def _unit(k: int, n: int) -> np.ndarray:
     return e
 
 
-def _matvec(m: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return np.einsum("...ij,...j->...i", m, v)
-
-
 def rnea(st: Structure, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, g: float) -> np.ndarray:
     """Recursive Newton-Euler inverse dynamics over all joints.
 

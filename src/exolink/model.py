@@ -262,7 +262,7 @@ class Chain:
     links : sequence of Link
         Links in order from the support, at least one.
     g : float, optional
-        Gravitational acceleration along ``-z`` [m/s^2].
+        Gravitational acceleration along ``-z`` [m/s^2], >= 0.
 
     Attributes
     ----------
@@ -295,8 +295,9 @@ class Chain:
                     f"{label}: hinge = 'spherical' (the support hinge A_0 has no gamma_0; "
                     "use 'universal' or 'sagittal')"
                 )
-        if not _finite(self.g):
-            problems.append(f"chain: g = {self.g!r} m/s^2 (must be a finite number)")
+        if not _finite(self.g) or self.g < 0:
+            problems.append(f"chain: g = {self.g!r} m/s^2 (must be a finite number >= 0: "
+                            "gravity acts along -z)")
         if problems:
             raise ModelError(problems)
 
@@ -391,3 +392,13 @@ def force_name(coordinate: str) -> str:
     if coordinate.startswith("xi_"):
         return "F_" + coordinate[3:]
     return "M_" + coordinate
+
+
+def velocity_name(coordinate: str) -> str:
+    """The table column of a coordinate's velocity: ``alpha_1 -> qd_alpha_1`` [rad/s, m/s]."""
+    return "qd_" + coordinate
+
+
+def acceleration_name(coordinate: str) -> str:
+    """The table column of a coordinate's acceleration: ``xi_2 -> qdd_xi_2`` [rad/s^2, m/s^2]."""
+    return "qdd_" + coordinate

@@ -28,17 +28,13 @@ from .dynamics import kinetic_energy, potential_energy
 from .events import Event, chain_events
 from .forward import SingularConfigurationError, solve_flat
 from .io.tables import Tabular
+from .model import velocity_name
 from .validation import state_array
 
-__all__ = ["METHODS", "Simulation", "simulate", "velocity_name"]
+__all__ = ["METHODS", "Simulation", "simulate"]
 
 #: The integrators `simulate` accepts (SciPy's `solve_ivp` methods).
 METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
-
-
-def velocity_name(coordinate: str) -> str:
-    """The column name of a coordinate's velocity: ``alpha_1 -> alpha_1_dot``."""
-    return f"{coordinate}_dot"
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,7 +119,7 @@ class Simulation(Tabular):
 
     @property
     def columns(self) -> tuple[str, ...]:
-        """The table header: ``t``, the coordinates, their velocities (``alpha_1_dot``,
+        """The table header: ``t``, the coordinates, their velocities (``qd_alpha_1``,
         ...), the forces, ``T``, ``Pi``, ``E``, ``W``."""
         return ("t", *self.coordinates, *map(velocity_name, self.coordinates),
                 *self.forces, "T", "Pi", "E", "W")

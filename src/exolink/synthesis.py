@@ -52,14 +52,16 @@ class Controls(Tabular):
         """Per generalized force: peak ``|Q|``, the time of that peak, and the RMS.
 
         The RMS is the time average over ``[t_0, t_end]`` by the trapezoidal rule,
-        ``sqrt(integral Q^2 dt / (t_end - t_0))``, in the force's unit.
+        ``sqrt(integral Q^2 dt / (t_end - t_0))``, in the force's unit (for a single
+        sample, its ``|Q|``).
         """
         out = {}
         span = self.t[-1] - self.t[0]
         for k, name in enumerate(self.forces):
             col = self.Q[:, k]
             peak = int(np.argmax(np.abs(col)))
-            rms = float(np.sqrt(np.trapezoid(col * col, self.t) / span))
+            rms = float(np.sqrt(np.trapezoid(col * col, self.t) / span) if span > 0
+                        else abs(col[0]))
             out[name] = {"peak": float(abs(col[peak])), "t_peak": float(self.t[peak]), "rms": rms}
         return out
 
@@ -109,6 +111,12 @@ def synthesize(chain, trajectory: Trajectory, t) -> Controls:
         )
     order = [trajectory.coordinates.index(c) for c in chain.coordinates]
     q, qd, qdd = (a[:, order] for a in trajectory.evaluate(t))
+    for k, name in enumerate(chain.coordinates):
+        if name.startswith("xi_") and np.any(q[:, k] < 0):
+            first = int(np.argmax(q[:, k] < 0))
+            value, when = float(q[first, k]), float(t[first])
+            raise ValueError(f"{name} = {value!r} m at t = {when!r} s: a drive section cannot "
+                             "be shorter than 0 (the rigid sections would overlap)")
     Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
     return Controls(
         t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=chain.coordinates, forces=chain.forces

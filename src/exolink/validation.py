@@ -39,8 +39,10 @@ def state_array(
         )
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
+        which = f" ({chain.coordinates[bad[-1]]})" if width == chain.dof else ""
         raise ValueError(
-            f"{name} is not finite at index {tuple(int(i) for i in bad)}: {arr[tuple(bad)]!r}"
+            f"{name} is not finite at index {tuple(int(i) for i in bad)}{which}: "
+            f"{float(arr[tuple(bad)])!r}"
         )
     lead = arr.shape[:-1]
     return arr.reshape(-1, width), lead

@@ -67,15 +67,19 @@ def _setup(args):
         raise UsageError(f"--model with --drives {kind}: the initial state comes from a "
                          "controls table; give --drives CONTROLS.csv")
     if kind == "none":
-        return chain, None, q0, qd0
+        return chain, None, q0, qd0, 0.0
     if kind == "track":
-        return chain, TrackingController(law, kp=args.kp, kd=args.kd), q0, qd0
+        return chain, TrackingController(law, kp=args.kp, kd=args.kd), q0, qd0, 0.0
     if not Path(kind).is_file():
         raise UsageError(f"--drives {kind!r}: not 'none', 'track' or an existing CSV file")
     table = ControlsDrive(chain, kind, degree=args.spline_degree)
-    if not args.article:
-        q0, qd0 = table.initial_state()
-    return chain, table, q0, qd0
+    if args.article:
+        return chain, table, q0, qd0, 0.0
+    q0, qd0 = table.initial_state()  # at the table's first time, where the run starts
+    t0 = float(table.t[0])
+    if not args.t_end > t0:
+        raise UsageError(f"--t-end {args.t_end!r} s: must be after the table's first time {t0!r} s")
+    return chain, table, q0, qd0, t0
 
 
 def run(args) -> int:
@@ -84,17 +88,17 @@ def run(args) -> int:
     from ..simulation import simulate
     from ..simulation_plots import plot_energy
 
-    chain, drives, q0, qd0 = _setup(args)
-    out = output_dir(args.out)
-    sim = simulate(chain, (0.0, args.t_end), q0=q0, qd0=qd0, drives=drives,
+    chain, drives, q0, qd0, t0 = _setup(args)
+    sim = simulate(chain, (t0, args.t_end), q0=q0, qd0=qd0, drives=drives,
                    method=args.method, rtol=args.rtol, atol=args.atol, stroke=args.stroke,
                    samples=args.samples)
+    out = output_dir(args.out)
     sim.to_csv(out / "states.csv")
     save_figure(plot_energy(sim), out / "energy.png")
     save_figure(kinogram(chain, sim.t, sim.q, title="Simulated motion"), out / "kinogram.png")
     scale = max(abs(float(sim.E[0])), float(abs(sim.T).max()), float(abs(sim.Pi).max()), 1e-300)
     print(f"exolink simulate: {sim.status}: {sim.message}")
-    print(f"  {len(sim.t)} samples on [0, {sim.t[-1]:.6g}] s, {sim.nfev} evaluations; "
+    print(f"  {len(sim.t)} samples on [{sim.t[0]:.6g}, {sim.t[-1]:.6g}] s, {sim.nfev} evaluations; "
           f"largest |E - E(0) - W| = {abs(sim.residual).max():.3g} J "
           f"({abs(sim.residual).max() / scale:.3g} relative) -> {out}")
     return 0 if sim.status in ("finished", "event") else 1

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
+import secrets
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -19,22 +19,41 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path in the target's folder; rename it to ``path`` on success.
 
     The temporary file keeps the target's suffix, so that writers which infer the
-    format from it (e.g. Matplotlib's ``savefig``) work unchanged.
+    format from it (e.g. Matplotlib's ``savefig``) work unchanged; it is created with
+    the usual mode (``0o666`` less the umask). On any failure it is removed and the
+    target is left as it was.
+
+    Raises
+    ------
+    ValueError
+        When the file cannot be written (a folder in the way, no permission, a full
+        disk): one line naming the target and the reason.
     """
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix,
-                               dir=target.parent or ".")
-    os.close(fd)
-    tmp_path = Path(tmp)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp_path, 0o666 & ~umask)  # mkstemp makes 0600; give the usual mode
+    try:
+        tmp_path = _new_temporary(target)
+    except OSError as exc:
+        raise ValueError(f"{target}: cannot write ({exc.strerror or exc})") from None
     try:
         yield tmp_path
         os.replace(tmp_path, target)
-    except BaseException:
+    except BaseException as exc:
         tmp_path.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise ValueError(f"{target}: cannot write ({exc.strerror or exc})") from None
         raise
+
+
+def _new_temporary(target: Path) -> Path:
+    """Create an empty, uniquely named file beside ``target`` (mode 0o666 less umask)."""
+    folder = target.parent
+    while True:
+        candidate = folder / f".{target.name}.{secrets.token_hex(6)}{target.suffix}"
+        try:
+            os.close(os.open(candidate, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+        except FileExistsError:  # pragma: no cover - 48 random bits
+            continue
+        return candidate
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:

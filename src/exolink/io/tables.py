@@ -12,7 +12,7 @@ import numpy as np
 
 from .atomic import atomic_write_text
 
-__all__ = ["Tabular", "read_table", "write_table"]
+__all__ = ["Tabular", "read_table", "read_text", "write_table"]
 
 
 def write_table(path: str | os.PathLike, columns: Sequence[str], data: np.ndarray) -> None:
@@ -35,6 +35,22 @@ def write_table(path: str | os.PathLike, columns: Sequence[str], data: np.ndarra
     atomic_write_text(path, buf.getvalue())
 
 
+def read_text(path: str | os.PathLike) -> str:
+    """A user's text file as a string (UTF-8, a byte-order mark tolerated).
+
+    Raises
+    ------
+    ValueError
+        One line naming the file: it cannot be read, or it is not UTF-8 text.
+    """
+    try:
+        return Path(path).read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+
+
 def read_table(path: str | os.PathLike, required: Sequence[str] = ()) -> dict[str, np.ndarray]:
     """Read a numeric CSV table with a header into named float columns.
 
@@ -45,14 +61,13 @@ def read_table(path: str | os.PathLike, required: Sequence[str] = ()) -> dict[st
         a value that is not a finite number (with its row and column).
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read ({exc.strerror})") from None
-    rows = list(csv.reader(io.StringIO(text)))
+    rows = list(csv.reader(io.StringIO(read_text(path))))
     if not rows:
         raise ValueError(f"{path}: empty file (expected a header row)")
     header = [h.strip() for h in rows[0]]
+    repeated = sorted({h for h in header if header.count(h) > 1})
+    if repeated:
+        raise ValueError(f"{path}: repeated column name(s) {', '.join(repeated)}")
     missing = [c for c in required if c not in header]
     if missing:
         raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")

@@ -14,11 +14,11 @@ import io
 import math
 import os
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import BSpline, splrep
 
+from ..io.tables import read_text
 from .analytic import COORDINATE_NAME
 from .base import Trajectory
 
@@ -144,10 +144,7 @@ def read_samples(path: str | os.PathLike, cycle_s: float | None = None
         cycle_s``.
     """
     source = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")  # tolerates a byte-order mark
-    except OSError as exc:
-        raise ValueError(f"{source}: cannot read ({exc.strerror})") from None
+    text = read_text(path)
     reader = csv.reader(io.StringIO(text))
     numbered = [(reader.line_num, r) for r in reader if any(c.strip() for c in r)]
     rows = [r for _, r in numbered]
