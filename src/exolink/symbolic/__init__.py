@@ -1,0 +1,14 @@
+"""Symbolic equations of motion: Lagrange's equations from the kinetic and potential
+energy of ``MODEL.md``'s kinematics, the article's eq. (5) blocks, LaTeX, Markdown and
+generated NumPy code.
+
+    >>> from exolink.symbolic import derive
+    >>> eqs = derive(1, cache=False)
+    >>> eqs.coordinates
+    ('alpha_1', 'beta_1', 'xi_1')
+"""
+
+from .derive import derive, parameter_values
+from .equations import ARTICLE_MATRICES, Equations
+
+__all__ = ["ARTICLE_MATRICES", "Equations", "derive", "parameter_values"]

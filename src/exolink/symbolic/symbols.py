@@ -1,0 +1,95 @@
+"""The SymPy symbols of the equations: coordinates, their rates, parameters, forces.
+
+Names follow ``MODEL.md`` (``alpha_1``, ``xi_2``, ``M_beta_1``, ``F_2``). Velocities
+and accelerations are ``alphadot_1`` and ``alphaddot_1``, which SymPy prints as
+``\\dot{\\alpha}_{1}`` and ``\\ddot{\\alpha}_{1}``. Section parameters are ``l_ij``,
+``m_ij``, ``I_ij``, ``J_ij``, ``c_ij`` (link ``i``, section ``j = 1`` proximal, ``2``
+distal) and ``g``; for ``i >= 10`` the indices are separated (``l_10_1``).
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..model import force_name
+
+__all__ = [
+    "PARAMETER_KINDS",
+    "acceleration",
+    "coordinate_names",
+    "force_symbol",
+    "kind_of",
+    "latex_names",
+    "parameter",
+    "parameter_symbols",
+    "velocity",
+]
+
+#: Section parameters, in the order of `parameter_symbols`: length [m], mass [kg],
+#: transverse inertia about the section's proximal end [kg*m^2], axial inertia
+#: [kg*m^2], centre of mass from the section's proximal end [m].
+PARAMETER_KINDS = ("l", "m", "I", "J", "c")
+
+
+def coordinate_names(n_links: int) -> tuple[str, ...]:
+    """All ``4n - 1`` coordinates of the full model, in chain order."""
+    names: list[str] = []
+    for i in range(1, n_links + 1):
+        if i > 1:
+            names.append(f"gamma_{i - 1}")
+        names += [f"alpha_{i}", f"beta_{i}", f"xi_{i}"]
+    return tuple(names)
+
+
+def kind_of(coordinate: str) -> str:
+    """``"alpha"``, ``"beta"``, ``"gamma"`` or ``"xi"``."""
+    return coordinate.split("_")[0]
+
+
+def _split(coordinate: str) -> tuple[str, str]:
+    kind, _, index = coordinate.partition("_")
+    return kind, index
+
+
+def coordinate(name: str) -> sp.Symbol:
+    return sp.Symbol(name)
+
+
+def velocity(name: str) -> sp.Symbol:
+    kind, index = _split(name)
+    return sp.Symbol(f"{kind}dot_{index}")
+
+
+def acceleration(name: str) -> sp.Symbol:
+    kind, index = _split(name)
+    return sp.Symbol(f"{kind}ddot_{index}")
+
+
+def force_symbol(name: str) -> sp.Symbol:
+    return sp.Symbol(force_name(name))
+
+
+def parameter(kind: str, link: int, section: int) -> sp.Symbol:
+    sep = "_" if link >= 10 else ""
+    return sp.Symbol(f"{kind}_{link}{sep}{section}")
+
+
+def parameter_symbols(n_links: int) -> tuple[sp.Symbol, ...]:
+    """Every parameter symbol: per link and section the `PARAMETER_KINDS`, then ``g``."""
+    out = [parameter(k, i, j) for i in range(1, n_links + 1) for j in (1, 2)
+           for k in PARAMETER_KINDS]
+    return (*out, sp.Symbol("g"))
+
+
+_GREEK = {"alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "xi": r"\xi"}
+
+
+def latex_names(coordinates: tuple[str, ...]) -> dict[sp.Symbol, str]:
+    """LaTeX for the force symbols (``M_{\\alpha_1}``, ``F_{2}``); SymPy's own names
+    already print the coordinates and their rates well."""
+    out = {}
+    for c in coordinates:
+        kind, index = _split(c)
+        text = f"F_{{{index}}}" if kind == "xi" else f"M_{{{_GREEK[kind]}_{{{index}}}}}"
+        out[force_symbol(c)] = text
+    return out
