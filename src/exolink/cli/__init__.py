@@ -18,7 +18,7 @@ from .common import UsageError
 __all__ = ["UsageError", "main"]
 
 #: Subcommand modules, in the order ``exolink --help`` lists them.
-COMMANDS = ("paper",)
+COMMANDS = ("paper", "equations")
 
 
 class _Parser(argparse.ArgumentParser):

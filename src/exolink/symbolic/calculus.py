@@ -57,3 +57,51 @@ class Differentiator:
             out = sp.Add(*[r * sp.diff(e, s) for s, r in x.items()])
         memo[e] = out
         return out
+
+
+def gradient(expr: sp.Expr, wrt: tuple[sp.Symbol, ...]) -> list[sp.Expr]:
+    """``[d expr / d s for s in wrt]`` by reverse accumulation over the expression graph.
+
+    Every distinct node gets one adjoint (the derivative of ``expr`` with respect to
+    it), built from its parents' adjoints, so the partial derivatives share their
+    subexpressions: after elimination the code is far shorter than ``len(wrt)``
+    separate forward derivatives.
+    """
+    order: list[sp.Basic] = []
+    seen: set = set()
+    stack = [(sp.sympify(expr), False)]
+    while stack:  # post-order: children before parents
+        node, done = stack.pop()
+        if done:
+            order.append(node)
+            continue
+        if node in seen:
+            continue
+        seen.add(node)
+        stack.append((node, True))
+        if not node.is_Atom:
+            stack.extend((a, False) for a in node.args if a not in seen)
+    parts: dict[sp.Basic, list[sp.Expr]] = {order[-1]: [sp.S.One]}
+    adjoint: dict[sp.Basic, sp.Expr] = {}
+    for node in reversed(order):  # parents before children
+        adj = sp.Add(*parts.pop(node, ()))
+        adjoint[node] = adj
+        if adj == 0 or node.is_Atom:
+            continue
+        args = node.args
+        if node.is_Add:
+            pieces = [(a, adj) for a in args]
+        elif node.is_Mul:
+            pieces = [(a, sp.Mul(adj, *args[:i], *args[i + 1:])) for i, a in enumerate(args)]
+        elif node.is_Pow and node.exp.is_Number:
+            pieces = [(node.base, adj * node.exp * node.base ** (node.exp - 1))]
+        elif isinstance(node, sp.sin):
+            pieces = [(args[0], adj * sp.cos(args[0]))]
+        elif isinstance(node, sp.cos):
+            pieces = [(args[0], -adj * sp.sin(args[0]))]
+        else:
+            raise ValueError(f"gradient: unsupported node {type(node).__name__}")
+        for a, contribution in pieces:
+            if not a.is_Number:
+                parts.setdefault(a, []).append(contribution)
+    return [adjoint.get(s, sp.S.Zero) for s in wrt]

@@ -41,7 +41,7 @@ from .symbols import (
     velocity,
 )
 
-__all__ = ["derive", "parameter_values"]
+__all__ = ["derive", "parameter_values", "tidy"]
 
 
 def _dot(a, b) -> sp.Expr:
@@ -164,12 +164,27 @@ def _kinetic(bodies: list[Body]) -> sp.Expr:
     return sp.Add(*total)
 
 
-def _tidy(e: sp.Expr) -> sp.Expr:
-    """Readable form of a short entry: expanded, trigonometrically simplified, factored."""
+def tidy(e: sp.Expr) -> sp.Expr:
+    """Readable form of an entry: a polynomial in sines and cosines (each ``cos^2``
+    replaced by ``1 - sin^2``), each coefficient collected by the masses ``m_ij`` and
+    factored."""
     e = sp.expand(e)
-    if e == 0:
-        return e
-    return sp.factor_terms(sp.trigsimp(e))
+    squares = {p: (1 - sp.sin(p.base.args[0]) ** 2) ** (p.exp // 2) * p.base ** (p.exp % 2)
+               for p in e.atoms(sp.Pow)
+               if isinstance(p.base, sp.cos) and p.exp.is_Integer and p.exp >= 2}
+    if squares:
+        e = sp.expand(e.xreplace(squares))
+    masses = sorted((s for s in e.free_symbols if s.name.startswith("m_")), key=str)
+
+    def coefficient(c: sp.Expr) -> sp.Expr:
+        return sp.factor(c) if not masses else sp.collect(c, masses, func=sp.factor)
+
+    trig = sorted(e.atoms(sp.sin, sp.cos), key=sp.default_sort_key)
+    if e == 0 or not trig:
+        return coefficient(e)
+    poly = sp.Poly(e, *trig)
+    return sp.Add(*[coefficient(c) * sp.Mul(*[t ** k for t, k in zip(trig, m)])
+                    for m, c in poly.terms()])
 
 
 def derive(source, *, simplify: bool | None = None, cache: bool = True,
@@ -183,8 +198,9 @@ def derive(source, *, simplify: bool | None = None, cache: bool = True,
         m_ij, I_ij, J_ij, c_ij, g``) or a `exolink.Chain`, whose numbers (attachments,
         locked coordinates and gravity included) are used instead.
     simplify : bool or None
-        Simplify every entry (expand, trigonometric simplification, factoring): for
-        reading, slow beyond two links. None: for ``n <= 2`` only.
+        Simplify the entries of ``M``, ``Gamma`` and ``R`` for reading (`tidy`); slow
+        beyond two links. None: for ``n <= 2`` only. ``T`` and ``Pi`` stay compact
+        (the generated code is built from them); `tidy` them to read them.
     cache : bool
         Load from / store to the disk cache (`exolink.symbolic.cache`).
     progress : bool or None
@@ -261,11 +277,9 @@ def _derive(source, n: int, simplify: bool, advance: Callable) -> Equations:
     d = Differentiator()
     R = [d(V, x) for x in q]
     if simplify:
-        M = [[_tidy(M[a][c]) if c >= a else None for c in range(dof)] for a in range(dof)]
+        M = [[tidy(M[a][c]) if c >= a else None for c in range(dof)] for a in range(dof)]
         M = [[M[min(a, c)][max(a, c)] for c in range(dof)] for a in range(dof)]
-        R = [_tidy(r) for r in R]
-        V = _tidy(V)
-        T = _tidy(T)
+        R = [tidy(r) for r in R]
 
     # dM[k][a][c] = dM_ac/dq_k, symmetric in (a, c).
     dM = []
@@ -284,7 +298,7 @@ def _derive(source, n: int, simplify: bool, advance: Callable) -> Equations:
             for j in range(i, dof):
                 e = half * (dM[j][k][i] + dM[i][k][j] - dM[k][i][j])
                 if simplify:
-                    e = _tidy(e)
+                    e = tidy(e)
                 gamma[k][i][j] = gamma[k][j][i] = e
         advance(0.7 + 0.3 * (k + 1) / dof, "Christoffel symbols")
     advance(1.0, "done")

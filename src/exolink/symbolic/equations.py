@@ -109,14 +109,20 @@ class Equations:
     @cached_property
     def lagrange_lhs(self) -> sp.ImmutableMatrix:
         """The same left-hand sides straight from the energies, shape (dof, 1):
-        ``d/dt dT/dqd_k - dT/dq_k + dPi/dq_k`` (compact: for generated code)."""
-        from .calculus import Differentiator
+        ``d/dt dT/dqd_k - dT/dq_k + dPi/dq_k``.
+
+        The gradients of ``T`` and ``Pi`` are taken by reverse accumulation and the
+        time derivative forward, so the terms share their subexpressions: this is the
+        compact form the generated code uses."""
+        from .calculus import Differentiator, gradient
 
         d = Differentiator()
         rates = dict(zip(self.q, self.qd)) | dict(zip(self.qd, self.qdd))
-        return sp.ImmutableMatrix([
-            d.along(d(self.T, self.qd[k]), rates) - d(self.T, self.q[k]) + d(self.Pi, self.q[k])
-            for k in range(self.dof)])
+        momentum = gradient(self.T, self.qd)
+        dT = gradient(self.T, self.q)
+        dPi = gradient(self.Pi, self.q)
+        return sp.ImmutableMatrix([d.along(momentum[k], rates) - dT[k] + dPi[k]
+                                   for k in range(self.dof)])
 
     @property
     def equations(self) -> list[sp.Eq]:
