@@ -14,8 +14,9 @@ __all__ = ["ARTICLE_MATRICES", "Equations"]
 #: The article's eq. (5): the name of each block and the coordinate kinds it couples.
 #: One kind: a block of ``M`` (accelerations); two kinds: a block of Christoffel
 #: symbols (velocity products; a cross block appears twice in the sum, the article's
-#: factor 2). ``"S"`` (xi-xi) is missing from the article's (5); it is zero for one
-#: link but not for two or more.
+#: factor 2). ``"S"`` (xi-xi) is not in the article's (5), rightly: it vanishes
+#: identically, since the lengths ``xi`` do not change any direction, so that
+#: ``d^2 r / dxi_i dxi_j = 0`` for every point (kept here as a check).
 ARTICLE_MATRICES: dict[str, tuple[str, ...]] = {
     "A": ("alpha",), "B": ("beta",), "C": ("gamma",), "D": ("xi",),
     "E": ("alpha", "alpha"), "F": ("beta", "beta"), "G": ("gamma", "gamma"),
