@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -33,13 +33,13 @@ def random_states(dof: int, seed: int, samples: int = 6):
     return q, rng.normal(size=(samples, dof)), rng.normal(size=(samples, dof))
 
 
-@lru_cache(maxsize=None)
+@cache
 def symbolic(n: int):
     """``derive(n)`` without simplification or disk cache, once per test session."""
     return derive(n, simplify=False, cache=False, progress=False)
 
 
-@lru_cache(maxsize=None)
+@cache
 def numeric(n: int, seed: int, form: str = "lagrange"):
     chain = random_chain(n, seed)
     return chain, symbolic(n).numeric(chain, form=form)

@@ -7,11 +7,11 @@ import dataclasses
 import numpy as np
 import pytest
 import sympy as sp
-from symbolic_helpers import numeric, random_chain, random_states, symbolic
 
 import exolink
 from exolink import Attachment, Chain, Link, Section
 from exolink.symbolic import ARTICLE_MATRICES, derive, parameter_values
+from symbolic_helpers import numeric, random_chain, random_states, symbolic
 
 
 def _relative(a, b):
@@ -89,7 +89,7 @@ def test_mass_matrix_is_the_hessian_of_T():
     eqs = symbolic(2)
     values = parameter_values(random_chain(2, seed=7))
     q, _, _ = random_states(eqs.dof, seed=3, samples=1)
-    point = {**values, **dict(zip(eqs.q, q[0]))}
+    point = {**values, **dict(zip(eqs.q, q[0], strict=True))}
     hessian = sp.hessian(eqs.T, eqs.qd)
     for a in range(eqs.dof):
         for c in range(a, eqs.dof):
@@ -107,8 +107,8 @@ def test_christoffel_form_equals_lagrange_with_sympy_diff(n):
     lagrange = []
     for k in range(eqs.dof):
         p = sp.diff(T, eqs.qd[k])
-        dt = sum(sp.diff(p, x) * xd for x, xd in zip(eqs.q, eqs.qd))
-        dt += sum(sp.diff(p, xd) * xdd for xd, xdd in zip(eqs.qd, eqs.qdd))
+        dt = sum(sp.diff(p, x) * xd for x, xd in zip(eqs.q, eqs.qd, strict=True))
+        dt += sum(sp.diff(p, xd) * xdd for xd, xdd in zip(eqs.qd, eqs.qdd, strict=True))
         lagrange.append(dt - sp.diff(T, eqs.q[k]) + sp.diff(Pi, eqs.q[k]))
     f_lagrange = sp.lambdify([eqs.q, eqs.qd, eqs.qdd], lagrange, cse=True)
     for s in range(3):

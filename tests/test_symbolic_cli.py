@@ -14,12 +14,14 @@ def _cache_dir(tmp_path, monkeypatch):
     monkeypatch.setenv("EXOLINK_CACHE_DIR", str(tmp_path / "cache"))
 
 
-@pytest.mark.parametrize("fmt, marker", [("latex", "\\documentclass"), ("markdown", "## "),
-                                         ("json", '"coordinates"'), ("python", "def inverse_dynamics")])
+@pytest.mark.parametrize("fmt, marker", [
+    ("latex", "\\documentclass"), ("markdown", "## "), ("json", '"coordinates"'),
+    ("python", "def inverse_dynamics"),
+])
 def test_formats_to_file(fmt, marker, tmp_path, capsys):
     out = tmp_path / f"eqs.{fmt}"
     assert main(["equations", "--links", "1", "--format", fmt, "--out", str(out)]) == 0
-    assert out.read_text().lstrip().startswith(marker) or marker in out.read_text()
+    assert marker in out.read_text()
     err = capsys.readouterr().err
     assert str(out) in err and "deriving" not in err  # no progress bar off a terminal
 

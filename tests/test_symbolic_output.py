@@ -9,10 +9,10 @@ import subprocess
 import numpy as np
 import pytest
 import sympy as sp
-from symbolic_helpers import random_chain, random_states, symbolic
 
 import exolink
 from exolink.symbolic import derive, parameter_values
+from symbolic_helpers import random_chain, random_states, symbolic
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,6 @@ whose key differs, is ignored and the equations are derived again.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import os

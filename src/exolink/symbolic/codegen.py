@@ -60,7 +60,7 @@ def _function(eqs, name: str, args: tuple[str, ...], exprs: list[sp.Expr], shape
     lines += _inputs(eqs, used, arrays)
     lines += [f"    {s} = {printer.doprint(e)}" for s, e in assignments]
     lines.append(f"    out = numpy.zeros(numpy.broadcast_shapes({lead}) + {shape})")
-    for slot, e in zip(slots, reduced):
+    for slot, e in zip(slots, reduced, strict=True):
         if e != 0:
             lines.append(f"    out[..., {slot}] = {printer.doprint(e)}")
     if name == "mass_matrix":

@@ -106,7 +106,7 @@ def _chain_model(chain):
     st = chain.structure
     free = {int(j): k for k, j in enumerate(st.free)}
     joints, bodies = [], {}
-    for j, (kind, name) in enumerate(zip(st.kinds, chain.all_coordinates)):
+    for j, (kind, name) in enumerate(zip(st.kinds, chain.all_coordinates, strict=True)):
         locked = j not in free
         q = _number(float(st.held[j])) if locked else sp.Symbol(name)
         shift = _number(float(st.shift[j]))
@@ -142,7 +142,7 @@ def parameter_values(chain) -> dict[sp.Symbol, float]:
             raise ValueError(f"link {i} has attachments: use derive(chain)")
         for j, s in ((1, link.proximal), (2, link.distal)):
             for kind, x in zip("lmIJc", (s.length, s.mass, s.inertia, s.axial_inertia,
-                                          s.com_distance)):
+                                          s.com_distance), strict=True):
                 values[parameter(kind, i, j)] = float(x)
     values[sp.Symbol("g")] = float(chain.g)
     return values
@@ -183,7 +183,7 @@ def tidy(e: sp.Expr) -> sp.Expr:
     if e == 0 or not trig:
         return coefficient(e)
     poly = sp.Poly(e, *trig)
-    return sp.Add(*[coefficient(c) * sp.Mul(*[t ** k for t, k in zip(trig, m)])
+    return sp.Add(*[coefficient(c) * sp.Mul(*[t ** k for t, k in zip(trig, m, strict=True)])
                     for m, c in poly.terms()])
 
 

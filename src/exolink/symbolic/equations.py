@@ -118,7 +118,7 @@ class Equations:
         from .calculus import Differentiator, gradient
 
         d = Differentiator()
-        rates = dict(zip(self.q, self.qd)) | dict(zip(self.qd, self.qdd))
+        rates = dict(zip(self.q, self.qd, strict=True)) | dict(zip(self.qd, self.qdd, strict=True))
         momentum = gradient(self.T, self.qd)
         dT = gradient(self.T, self.q)
         dPi = gradient(self.Pi, self.q)
