@@ -98,11 +98,12 @@ def timed(f, *args):
     return time.perf_counter() - start, out
 
 
-def plain(expr, q, qd, qdd, pairs):
-    """Dynamic symbols -> the plain symbols of exolink (``alpha_1``, ``alphadot_1``, ...)."""
+def plain(expr, q, qd, pairs):
+    """Dynamic symbols -> the plain symbols of exolink (``alpha_1``, ``alphadot_1``, ...);
+    ``qd`` are the speeds (Kane's ``u``, or ``q'``)."""
     t = me.dynamicsymbols._t
     subs = {}
-    for a, b, c, (s, sd, sdd) in zip(q, qd, qdd, pairs, strict=True):
+    for a, b, (s, sd, sdd) in zip(q, qd, pairs, strict=True):
         subs[a.diff(t, 2)] = sdd
         subs[b.diff(t)] = sdd
         subs[a.diff(t)] = sd
@@ -149,10 +150,9 @@ def main() -> int:
         pairs = list(zip(eqs.q, eqs.qd, eqs.qdd, strict=True))
         q, u, kane_q = two["kane"]
         qd_dyn = [qi.diff() for qi in q]
-        kane_plain = plain(list(kane_q), q, u, [ui.diff() for ui in u], pairs)
+        kane_plain = plain(list(kane_q), q, u, pairs)
         ql, lag_q = two["lagrange"]
-        lag_plain = plain(list(lag_q), ql, qd_dyn, [qi.diff(me.dynamicsymbols._t, 2) for qi in ql],
-                          pairs)
+        lag_plain = plain(list(lag_q), ql, qd_dyn, pairs)
         rng = np.random.default_rng(1)
         point = dict(zip((*eqs.q, *eqs.qd, *eqs.qdd, *eqs.parameters),
                          rng.uniform(0.1, 1.0, 3 * eqs.dof + len(eqs.parameters)), strict=True))

@@ -57,6 +57,10 @@ def _printed(s, v):
         + lever * xid * bd - g * mu * sp.sin(a) * sp.sin(b),
         "4 corrected, alpha_a = alpha": -lever * (ad**2 * sp.cos(b)**2 + bd**2) / 2
         + g * m12 * sp.sin(a) * sp.cos(b) + m12 * xidd,
+        "2 corrected, alpha_a = alpha":
+        K * (add * sp.cos(b)**2 - 2 * ad * bd * sp.cos(b) * sp.sin(b))
+        + lever * sp.cos(b)**2 * xid * ad + g * mu * sp.cos(a) * sp.cos(b),
+        "6 corrected, alpha_a = alpha": g * mu * sp.sin(a) * sp.cos(b),
     }
 
 
@@ -83,7 +87,8 @@ def test_printed_2_is_wrong_and_the_corrected_form_holds(article):
     with_parentheses = p["2"] - s["I_11"] - s["I_12"] + (s["I_11"] + s["I_12"]) * (
         v[4] * sp.cos(b)**2 - 2 * v[2] * v[3] * sp.cos(b) * sp.sin(b))
     mu = m11 * l11 / 2 + s["m_12"] * (l11 + s["l_12"] / 2 + s["xi_1"])
-    assert _same(lhs[0] - with_parentheses, -g * mu * sp.sin(a) * sp.cos(b) - 2 * g * mu * sp.cos(b))
+    gravity = -g * mu * sp.sin(a) * sp.cos(b) - 2 * g * mu * sp.cos(b)
+    assert _same(lhs[0] - with_parentheses, gravity)
 
 
 def test_printed_energy_6_has_the_wrong_factor_in_beta(article):
@@ -95,8 +100,10 @@ def test_printed_energy_6_has_the_wrong_factor_in_beta(article):
 
 def test_with_alpha_as_printed_3_and_4_need_sin_alpha(article):
     s, v, convert = article
-    lhs, _ = convert(False)
+    lhs, Pi = convert(False)
     p = _printed(s, v)
     assert not _same(lhs[1], p["3"]) and not _same(lhs[2], p["4"])
+    assert _same(lhs[0], p["2 corrected, alpha_a = alpha"])
+    assert _same(Pi, p["6 corrected, alpha_a = alpha"])
     assert _same(lhs[1], p["3 corrected, alpha_a = alpha"])
     assert _same(lhs[2], p["4 corrected, alpha_a = alpha"])

@@ -72,3 +72,14 @@ def test_python_module_runs_standalone():
     Q = exolink.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
     np.testing.assert_allclose(namespace["inverse_dynamics"](q, qd, qdd, p), Q,
                                rtol=0, atol=1e-10 * np.abs(Q).max())
+
+
+@pytest.mark.parametrize("n", [1, pytest.param(2, marks=pytest.mark.slow)])
+def test_docs_list_the_current_equations(n):
+    """docs/equations.md carries the output of `exolink equations --links n`."""
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "equations.md").read_text()
+    eqs = derive(n, cache=False, progress=False)
+    lines = [line for line in eqs.to_markdown().splitlines() if line.startswith("&")]
+    assert lines and all(line in doc for line in lines)
