@@ -11,6 +11,7 @@ when it is built; all problems of one call are reported together in one
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -50,8 +51,12 @@ def section_problems(
 ) -> list[str]:
     """Every problem with one section's parameters, as ``field = value (reason)`` texts."""
     problems = []
-    for name, value in (("length", length), ("mass", mass), ("inertia", inertia),
-                        ("axial_inertia", axial_inertia)):
+    for name, value in (
+        ("length", length),
+        ("mass", mass),
+        ("inertia", inertia),
+        ("axial_inertia", axial_inertia),
+    ):
         if not _finite(value):
             problems.append(f"{name} = {value!r} (must be a finite number)")
     if com is not None and not _finite(com):
@@ -64,6 +69,8 @@ def section_problems(
         problems.append(f"mass = {mass!r} kg (must be >= 0)")
     if axial_inertia < 0:
         problems.append(f"axial_inertia = {axial_inertia!r} kg*m^2 (must be >= 0)")
+    if length <= 0:
+        return problems
     c = length / 2 if com is None else com
     if not 0 <= c <= length:
         problems.append(f"com = {com!r} m (must lie on the section, in [0, {length!r}])")
@@ -71,6 +78,11 @@ def section_problems(
         problems.append(
             f"inertia = {inertia!r} kg*m^2 (must be >= mass*com^2 = {mass * c * c!r}: "
             "the moment about the centre of mass would be negative)"
+        )
+    elif axial_inertia > 2 * (inertia - mass * c * c) * (1 + 1e-12) + 1e-300:
+        problems.append(
+            f"axial_inertia = {axial_inertia!r} kg*m^2 (must be <= 2*(inertia - mass*com^2) = "
+            f"{2 * (inertia - mass * c * c)!r}: principal moments obey A + B >= C)"
         )
     return problems
 
@@ -90,7 +102,9 @@ class Section:
         perpendicular to the link [kg*m^2] (as the article gives it); it must be at
         least ``mass * com**2``.
     axial_inertia : float, optional
-        Moment of inertia about the link axis [kg*m^2]; 0 is a thin rod.
+        Moment of inertia about the link axis [kg*m^2]; 0 is a thin rod. At most
+        ``2 * (inertia - mass * com**2)``, twice the transverse moment about the centre
+        of mass (principal moments of a body obey A + B >= C).
     com : float or None, optional
         Distance of the centre of mass from the section's proximal end [m];
         None means ``length / 2``.
@@ -103,8 +117,9 @@ class Section:
     com: float | None = None
 
     def __post_init__(self) -> None:
-        problems = section_problems(self.length, self.mass, self.inertia,
-                                    self.axial_inertia, self.com)
+        problems = section_problems(
+            self.length, self.mass, self.inertia, self.axial_inertia, self.com
+        )
         if problems:
             raise ModelError([f"section: {p}" for p in problems])
 
@@ -141,16 +156,26 @@ class Attachment:
     name: str | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", tuple(self.position))
-        object.__setattr__(self, "inertia", tuple(self.inertia))
+        for name in ("position", "inertia"):
+            value = getattr(self, name)
+            if isinstance(value, Iterable) and not isinstance(value, (str, bytes)):
+                object.__setattr__(self, name, tuple(value))
         problems = []
         if self.section not in ("proximal", "distal"):
             problems.append(f"section = {self.section!r} (must be 'proximal' or 'distal')")
         if not _finite(self.mass) or self.mass < 0:
             problems.append(f"mass = {self.mass!r} kg (must be a finite number >= 0)")
-        if len(self.position) != 3 or not all(map(_finite, self.position)):
+        if (
+            not isinstance(self.position, tuple)
+            or len(self.position) != 3
+            or not all(map(_finite, self.position))
+        ):
             problems.append(f"position = {self.position!r} m (must be 3 finite numbers)")
-        if len(self.inertia) != 6 or not all(map(_finite, self.inertia)):
+        if (
+            not isinstance(self.inertia, tuple)
+            or len(self.inertia) != 6
+            or not all(map(_finite, self.inertia))
+        ):
             problems.append(f"inertia = {self.inertia!r} kg*m^2 (must be 6 finite numbers)")
         elif not _physical_inertia(self.inertia):
             problems.append(
@@ -258,7 +283,9 @@ class Chain:
         object.__setattr__(self, "links", links)
         problems = []
         if not isinstance(links, tuple) or not links:
-            raise ModelError([f"chain: links = {self.links!r} (must be a non-empty sequence of Link)"])
+            raise ModelError(
+                [f"chain: links = {self.links!r} (must be a non-empty sequence of Link)"]
+            )
         for i, link in enumerate(links, start=1):
             label = f"link {i}" + (f" ({link.name!r})" if getattr(link, "name", None) else "")
             if not isinstance(link, Link):
@@ -328,6 +355,22 @@ class Chain:
 
         return compile_chain(self)
 
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike) -> Chain:
+        """Read a model file (``docs/model-files.md``); see `exolink.io.model_toml`.
+
+        Raises `ModelError` listing every problem, each with the file, key path and value.
+        """
+        from .io.model_toml import read_model
+
+        return read_model(path)
+
+    def to_toml(self, path: str | os.PathLike) -> None:
+        """Write this chain as a model file, atomically and losslessly."""
+        from .io.model_toml import write_model
+
+        write_model(self, path)
+
     def with_axial_inertia(self, extra: float) -> Chain:
         """A copy with ``extra`` [kg*m^2] added to the axial inertia of every section."""
         from dataclasses import replace
@@ -335,9 +378,12 @@ class Chain:
         def bump(s: Section) -> Section:
             return replace(s, axial_inertia=s.axial_inertia + extra)
 
-        return replace(self, links=tuple(
-            replace(k, proximal=bump(k.proximal), distal=bump(k.distal)) for k in self.links
-        ))
+        return replace(
+            self,
+            links=tuple(
+                replace(k, proximal=bump(k.proximal), distal=bump(k.distal)) for k in self.links
+            ),
+        )
 
 
 def force_name(coordinate: str) -> str:
