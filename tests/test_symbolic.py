@@ -11,7 +11,8 @@ import sympy as sp
 import exolink
 from exolink import Attachment, Chain, Link, Section
 from exolink.symbolic import ARTICLE_MATRICES, derive, parameter_values
-from symbolic_helpers import numeric, random_chain, random_states, symbolic
+
+from ._symbolic_helpers import numeric, random_chain, random_states, symbolic
 
 
 def _relative(a, b):

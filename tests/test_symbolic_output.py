@@ -12,7 +12,8 @@ import sympy as sp
 
 import exolink
 from exolink.symbolic import derive, parameter_values
-from symbolic_helpers import random_chain, random_states, symbolic
+
+from ._symbolic_helpers import random_chain, random_states, symbolic
 
 
 @pytest.fixture(scope="module")

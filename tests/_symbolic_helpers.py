@@ -20,8 +20,9 @@ def random_chain(n: int, seed: int) -> Chain:
             length = rng.uniform(0.1, 0.4)
             mass = rng.uniform(0.5, 5.0)
             com = rng.uniform(0.2, 0.8) * length
-            sections.append(Section(length, mass, mass * com**2 + rng.uniform(1e-3, 5e-2),
-                                    rng.uniform(1e-4, 1e-2), com))
+            transverse = rng.uniform(1e-3, 5e-2)  # about the centre of mass
+            sections.append(Section(length, mass, mass * com**2 + transverse,
+                                    rng.uniform(0.05, 1.9) * transverse, com))
         links.append(Link(*sections))
     return Chain(links, g=9.81)
 
