@@ -41,6 +41,12 @@ def symbolic(n: int):
 
 
 @cache
+def simplified(n: int):
+    """``derive(n, simplify=True)`` without the disk cache, once per test session."""
+    return derive(n, simplify=True, cache=False, progress=False)
+
+
+@cache
 def numeric(n: int, seed: int, form: str = "lagrange"):
     chain = random_chain(n, seed)
     return chain, symbolic(n).numeric(chain, form=form)

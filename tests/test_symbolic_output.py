@@ -13,7 +13,7 @@ import sympy as sp
 import exolink
 from exolink.symbolic import derive, parameter_values
 
-from ._symbolic_helpers import random_chain, random_states, symbolic
+from ._symbolic_helpers import random_chain, random_states, simplified, symbolic
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +25,7 @@ def test_markdown_lists_every_equation(one_link):
     text = one_link.to_markdown()
     for force in (r"M_{\alpha_{1}}", r"M_{\beta_{1}}", "F_{1}"):
         assert f"= {force}" in text
-    assert text.count("\\begin{aligned}") == 3
+    assert text.count("\\begin{aligned}") == 5  # T, Pi and three equations
     assert r"\ddot{\alpha}_{1}" in text and r"\dot{\alpha}_{1} \dot{\beta}_{1}" in text
 
 
@@ -38,9 +38,10 @@ def test_latex_is_a_document_with_balanced_environments(one_link):
 
 
 @pytest.mark.skipif(shutil.which("pdflatex") is None, reason="pdflatex is not installed")
-@pytest.mark.parametrize("n", [1, 2])
-def test_latex_compiles_with_pdflatex(n, tmp_path, one_link):
-    eqs = one_link if n == 1 else symbolic(2)
+@pytest.mark.parametrize("n, simple", [(1, True), (2, False),
+                                       pytest.param(2, True, marks=pytest.mark.slow)])
+def test_latex_compiles_with_pdflatex(n, simple, tmp_path):
+    eqs = simplified(n) if simple else symbolic(n)
     (tmp_path / "eqs.tex").write_text(eqs.to_latex())
     run = subprocess.run(["pdflatex", "-interaction=nonstopmode", "-halt-on-error", "eqs.tex"],
                          cwd=tmp_path, capture_output=True, text=True, timeout=120)
@@ -81,6 +82,6 @@ def test_docs_list_the_current_equations(n):
     from pathlib import Path
 
     doc = (Path(__file__).resolve().parents[1] / "docs" / "equations.md").read_text()
-    eqs = derive(n, cache=False, progress=False)
+    eqs = simplified(n)
     lines = [line for line in eqs.to_markdown().splitlines() if line.startswith("&")]
     assert lines and all(line in doc for line in lines)

@@ -70,6 +70,15 @@ def _equation(eqs, k: int) -> list[str]:
     return ["&" + line for line in lines]
 
 
+def _broken(eqs, name: str, e: sp.Expr) -> str:
+    """``name &= t_1 + t_2 + t_3 \\\\ &\\quad + ...``: a long sum over several lines."""
+    terms = e.as_ordered_terms() if e.is_Add else [e]
+    chunks = [terms[i:i + TERMS_PER_LINE] for i in range(0, len(terms), TERMS_PER_LINE)]
+    lines = [" ".join(_signed(eqs, t, first=(n == 0 and k == 0)) for k, t in enumerate(chunk))
+             for n, chunk in enumerate(chunks)]
+    return f"{name} &= " + " \\\\\n&\\quad ".join(lines)
+
+
 def _energies(eqs) -> tuple[sp.Expr, sp.Expr]:
     if eqs.simplified:
         return tidy(eqs.T), tidy(eqs.Pi)
@@ -98,8 +107,8 @@ def latex(eqs, *, document: bool = True) -> str:
         r" $\sum_j M_{kj}\ddot q_j + \sum_{i,j}\Gamma_{kij}\dot q_i\dot q_j + g R_k = Q_k$.",
         r"\subsection*{Energies}",
         r"\begin{align*}",
-        rf"T &= {_tex(eqs, T)} \\",
-        rf"\Pi &= {_tex(eqs, Pi)}",
+        _broken(eqs, "T", T) + " \\\\",
+        _broken(eqs, r"\Pi", Pi),
         r"\end{align*}",
         r"\subsection*{Equations}",
     ]
@@ -123,9 +132,9 @@ def markdown(eqs) -> str:
         "",
         "### Energies",
         "",
-        f"$$T = {_tex(eqs, T)}$$",
+        "$$\\begin{aligned}", _broken(eqs, "T", T), "\\end{aligned}$$",
         "",
-        f"$$\\Pi = {_tex(eqs, Pi)}$$",
+        "$$\\begin{aligned}", _broken(eqs, r"\Pi", Pi), "\\end{aligned}$$",
         "",
         "### Equations",
         "",
