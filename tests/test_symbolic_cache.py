@@ -87,3 +87,10 @@ def test_reader_rejects_anything_but_known_nodes():
     e = sp.sin(x) ** 2 * sp.Rational(3, 7) + sp.Float(0.1) * sp.cos(x + sp.pi / 2) - 4
     i = w.add(e)
     assert Reader(json.loads(json.dumps(w.nodes)))[i] == e
+
+
+def test_progress_bar_only_when_asked_or_on_a_terminal(capsys):
+    derive(1, cache=False, progress=True)
+    assert "deriving 1-link equations" in capsys.readouterr().err
+    derive(1, cache=False)  # standard error is not a terminal here
+    assert capsys.readouterr().err == ""
