@@ -30,6 +30,7 @@ import sympy.physics.mechanics as me
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from exolink import __version__  # noqa: E402
+from exolink.io.atomic import atomic_write_text  # noqa: E402
 from exolink.symbolic import derive  # noqa: E402
 from exolink.symbolic.codegen import count_operations  # noqa: E402
 from exolink.symbolic.symbols import coordinate_names, parameter  # noqa: E402
@@ -171,7 +172,7 @@ def main() -> int:
             "kane": count_operations(kane_plain),
         }
         print(json.dumps(result["two_link_agreement"]), json.dumps(result["two_link_cse_ops"]))
-    Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
+    atomic_write_text(args.out, json.dumps(result, indent=1) + "\n")
     print(f"-> {args.out}")
     return 0
 

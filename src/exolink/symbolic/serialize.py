@@ -13,9 +13,11 @@ import sympy as sp
 
 __all__ = ["Reader", "Writer"]
 
+# Every stored expression is commutative (real symbols and functions of them); saying
+# so spares SymPy from asking every argument again.
 OPS = {
-    "Add": lambda args: sp.Add._from_args(args),
-    "Mul": lambda args: sp.Mul._from_args(args),
+    "Add": lambda args: sp.Add._from_args(args, True),
+    "Mul": lambda args: sp.Mul._from_args(args, True),
     "Pow": lambda args: sp.Pow(*args, evaluate=False),
     "sin": lambda args: sp.sin(*args, evaluate=False),
     "cos": lambda args: sp.cos(*args, evaluate=False),
