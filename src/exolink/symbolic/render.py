@@ -48,19 +48,52 @@ def _signed(eqs, term: sp.Expr, first: bool) -> str:
     return _tex(eqs, term) if first else f"+ {_tex(eqs, term)}"
 
 
-def _equation(eqs, k: int) -> list[str]:
+class _Display:
+    """What is printed: the entries of ``M``, ``Gamma``, ``R`` and the energies, in the
+    per-link abbreviations (`exolink.symbolic.abbreviations`) for simplified equations
+    with symbolic parameters, as derived otherwise."""
+
+    def __init__(self, eqs):
+        from .abbreviations import MAX_LINKS, abbreviate, definitions
+
+        self.short = bool(eqs.simplified and eqs.parameters and eqs.n_links <= MAX_LINKS)
+        memo: dict = {}
+
+        def show(e):
+            if not self.short or e == 0:
+                return e
+            if e not in memo:
+                memo[e] = abbreviate(e, eqs.n_links)
+            return memo[e]
+
+        self.show = show
+        self.definitions = definitions(eqs.n_links) if self.short else []
+        T, Pi = (tidy(eqs.T), tidy(eqs.Pi)) if eqs.simplified else (eqs.T, eqs.Pi)
+        self.T, self.Pi = show(T), show(Pi)
+
+
+def _where(eqs, display: _Display, math: str) -> list[str]:
+    if not display.definitions:
+        return []
+    items = [math.format(f"{_tex(eqs, s)} = {_tex(eqs, d)}") for s, d in display.definitions]
+    return ["Abbreviations (per link; each a function of its $\\xi_i$): " + ", ".join(items) + "."]
+
+
+def _equation(eqs, k: int, display: _Display) -> list[str]:
     """The lines of equation ``k`` for an ``aligned``/``align*`` block."""
+    show = display.show
     pieces: list[tuple[sp.Expr, sp.Expr]] = []
     for j in range(eqs.dof):
         if eqs.M[k, j] != 0:
-            pieces.append((eqs.M[k, j], eqs.qdd[j]))
+            pieces.append((show(eqs.M[k, j]), eqs.qdd[j]))
     for i in range(eqs.dof):
         for j in range(i, eqs.dof):
             c = eqs.Gamma[k, i, j]
             if c != 0:
+                c = show(c)
                 pieces.append((c if i == j else 2 * c, eqs.qd[i] * eqs.qd[j]))
     if eqs.R[k] != 0:
-        pieces.append((eqs.R[k], eqs.g))
+        pieces.append((show(eqs.R[k]), eqs.g))
     lines: list[str] = []
     for coef, factor in pieces:
         lines += _coefficient_lines(eqs, coef, factor, first=not lines)
@@ -79,12 +112,6 @@ def _broken(eqs, name: str, e: sp.Expr) -> str:
     return f"{name} &= " + " \\\\\n&\\quad ".join(lines)
 
 
-def _energies(eqs) -> tuple[sp.Expr, sp.Expr]:
-    if eqs.simplified:
-        return tidy(eqs.T), tidy(eqs.Pi)
-    return eqs.T, eqs.Pi
-
-
 def _heading(eqs) -> str:
     source = "symbolic parameters" if eqs.parameters else "the chain's numbers"
     return f"Equations of motion of a {eqs.n_links}-link chain ({source})"
@@ -98,13 +125,15 @@ def _coordinates_text(eqs, math: str) -> str:
 
 def latex(eqs, *, document: bool = True) -> str:
     """LaTeX text: a complete ``article`` (amsmath only), or just its body."""
-    T, Pi = _energies(eqs)
+    display = _Display(eqs)
+    T, Pi = display.T, display.Pi
     body = [
         rf"\section*{{{_heading(eqs)}}}",
         _coordinates_text(eqs, "${}$") + r" Lagrange's equations of the second kind,"
         r" $\frac{d}{dt}\frac{\partial T}{\partial \dot q_k} - \frac{\partial T}{\partial q_k}"
         r" + \frac{\partial \Pi}{\partial q_k} = Q_k$, in the form"
         r" $\sum_j M_{kj}\ddot q_j + \sum_{i,j}\Gamma_{kij}\dot q_i\dot q_j + g R_k = Q_k$.",
+        *[line + "\n" for line in _where(eqs, display, "${}$")],
         r"\subsection*{Energies}",
         r"\begin{align*}",
         _broken(eqs, "T", T) + " \\\\",
@@ -113,7 +142,8 @@ def latex(eqs, *, document: bool = True) -> str:
         r"\subsection*{Equations}",
     ]
     for k in range(eqs.dof):
-        body += [r"\begin{align*}", " \\\\\n".join(_equation(eqs, k)), r"\end{align*}"]
+        body += [r"\begin{align*}", " \\\\\n".join(_equation(eqs, k, display)),
+                 r"\end{align*}"]
     text = "\n".join(body) + "\n"
     if not document:
         return text
@@ -124,12 +154,14 @@ def latex(eqs, *, document: bool = True) -> str:
 
 def markdown(eqs) -> str:
     """Markdown text with ``$...$`` and ``$$\\begin{aligned}...$$`` mathematics."""
-    T, Pi = _energies(eqs)
+    display = _Display(eqs)
+    T, Pi = display.T, display.Pi
     out = [
         f"## {_heading(eqs)}",
         "",
         _coordinates_text(eqs, "${}$"),
         "",
+        *[line + "\n" for line in _where(eqs, display, "${}$")],
         "### Energies",
         "",
         "$$\\begin{aligned}", _broken(eqs, "T", T), "\\end{aligned}$$",
@@ -141,7 +173,8 @@ def markdown(eqs) -> str:
     ]
     for k in range(eqs.dof):
         out += [f"Equation of ${_tex(eqs, eqs.q[k])}$:", "",
-                "$$\\begin{aligned}", " \\\\\n".join(_equation(eqs, k)), "\\end{aligned}$$", ""]
+                "$$\\begin{aligned}", " \\\\\n".join(_equation(eqs, k, display)),
+                "\\end{aligned}$$", ""]
     return "\n".join(out)
 
 
