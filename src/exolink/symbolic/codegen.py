@@ -94,6 +94,7 @@ def python_source(eqs, form: str = "lagrange") -> str:
         f"FORCES = {tuple(str(s) for s in eqs.Q)!r}",
         f"PARAMETERS = {tuple(str(s) for s in eqs.parameters)!r}",
         "",
+        "",
     ]
     body = []
     body += _function(eqs, "inverse_dynamics", ("q", "qd", "qdd", "p"),

@@ -26,6 +26,7 @@ import math
 import sys
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import sympy as sp
 
@@ -40,6 +41,9 @@ from .symbols import (
     parameter_symbols,
     velocity,
 )
+
+if TYPE_CHECKING:
+    from ..model import Chain
 
 __all__ = ["derive", "parameter_values", "tidy"]
 
@@ -123,7 +127,7 @@ def _chain_model(chain):
     return chain.coordinates, joints, bodies, _number(float(chain.g))
 
 
-def parameter_values(chain) -> dict[sp.Symbol, float]:
+def parameter_values(chain: Chain) -> dict[sp.Symbol, float]:
     """The chain's numbers for the symbols of `derive` with an integer ``n``.
 
     Only for a chain of plain sections (no attachments) with every coordinate free;
@@ -197,7 +201,7 @@ def tidy(e: sp.Expr) -> sp.Expr:
                     for m, c in poly.terms()])
 
 
-def derive(source, *, simplify: bool | None = None, cache: bool = True,
+def derive(source: int | Chain, *, simplify: bool | None = None, cache: bool = True,
            progress: bool | None = None) -> Equations:
     """Derive the equations of motion of a chain through Lagrange's equations.
 

@@ -84,6 +84,12 @@ class Equations:
     def dof(self) -> int:
         return len(self.coordinates)
 
+    def __repr__(self) -> str:
+        source = "symbolic parameters" if self.parameters else "a chain's numbers"
+        state = "simplified" if self.simplified else "not simplified"
+        return (f"Equations(n_links={self.n_links}, coordinates={self.coordinates!r}, "
+                f"{source}, {state}{', from cache' if self.from_cache else ''})")
+
     @cached_property
     def bias(self) -> sp.ImmutableMatrix:
         """``h = sum_ij Gamma_kij qd_i qd_j + g R_k``, shape (dof, 1) [N*m, N]."""
