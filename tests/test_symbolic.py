@@ -121,7 +121,7 @@ def test_christoffel_form_equals_lagrange_with_sympy_diff(n):
 def test_chain_with_attachments_and_locks_matches_kernels():
     thin = Section(0.2, 1.5, 0.03, 0.001, 0.08)
     box = Attachment("distal", 0.7, (0.02, -0.01, 0.05), (0.003, 0.003, 0.002, 1e-4, 0, 2e-4))
-    chain = Chain((Link(thin, Section(0.15, 1.0, 0.02)),
+    chain = Chain((Link(thin, Section(0.15, 1.0, 0.02), hinge="sagittal"),
                    Link(Section(0.25, 2.0, 0.06, 0.002), thin, hinge="universal",
                         fixed_xi=0.04, attachments=(box,))), g=9.7)
     eqs = derive(chain, cache=False, progress=False)
