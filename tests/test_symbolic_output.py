@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 
@@ -85,3 +86,29 @@ def test_docs_list_the_current_equations(n):
     eqs = simplified(n)
     lines = [line for line in eqs.to_markdown().splitlines() if line.startswith("&")]
     assert lines and all(line in doc for line in lines)
+
+
+def test_shared_subexpressions_rebuild_the_entries():
+    from exolink.symbolic.shared import share
+
+    eqs = symbolic(2)
+    entries = [*eqs.M, *eqs.R, eqs.T]
+    definitions, rewritten = share(entries)
+    assert definitions and sum(sp.count_ops(e) for _, e in definitions) < sum(
+        sp.count_ops(e, visual=False) for e in entries)
+    rng = np.random.default_rng(3)
+    symbols = sorted(set().union(*(e.free_symbols for e in entries)), key=str)
+    point = dict(zip(symbols, rng.uniform(0.2, 1.3, len(symbols)), strict=True))
+    for name, e in definitions:  # each uses only earlier ones
+        point[name] = float(e.xreplace(point))
+    for original, short in zip(entries, rewritten, strict=True):
+        assert abs(float(short.xreplace(point)) - float(original.xreplace(point))) < 1e-12
+
+
+def test_unsimplified_json_lists_subexpressions_in_order():
+    data = json.loads(symbolic(3).to_json())
+    names = [name for name, _ in data["subexpressions"]]
+    assert names == [f"x_{k}" for k in range(len(names))] and len(names) > 10
+    for k, (_, text) in enumerate(data["subexpressions"]):
+        used = {int(t[2:]) for t in re.findall(r"\bx_\d+", text)}
+        assert all(u < k for u in used)

@@ -49,27 +49,46 @@ def _signed(eqs, term: sp.Expr, first: bool) -> str:
 
 
 class _Display:
-    """What is printed: the entries of ``M``, ``Gamma``, ``R`` and the energies, in the
-    per-link abbreviations (`exolink.symbolic.abbreviations`) for simplified equations
-    with symbolic parameters, as derived otherwise."""
+    """What is printed: the entries of ``M``, ``Gamma``, ``R`` and the energies.
 
-    def __init__(self, eqs):
+    Simplified equations with symbolic parameters: in the per-link abbreviations
+    (`exolink.symbolic.abbreviations`, listed in ``definitions``). Unsimplified ones: in
+    terms of their shared subexpressions (`exolink.symbolic.shared`, listed in
+    ``subexpressions``), since printed as trees they grow exponentially with the links.
+    """
+
+    def __init__(self, eqs, *, abbreviations: bool = True):
         from .abbreviations import MAX_LINKS, abbreviate, definitions
+        from .shared import share
 
-        self.short = bool(eqs.simplified and eqs.parameters and eqs.n_links <= MAX_LINKS)
+        self.short = bool(abbreviations and eqs.simplified and eqs.parameters
+                          and eqs.n_links <= MAX_LINKS)
+        self.definitions = definitions(eqs.n_links) if self.short else []
+        self.subexpressions: list[tuple[sp.Symbol, sp.Expr]] = []
+        T, Pi = (tidy(eqs.T), tidy(eqs.Pi)) if eqs.simplified else (eqs.T, eqs.Pi)
         memo: dict = {}
+        if not eqs.simplified:
+            n = eqs.dof
+            entries = [T, Pi, *eqs.R]
+            entries += [eqs.M[a, c] for a in range(n) for c in range(a, n)]
+            entries += [eqs.Gamma[k, i, j] for k in range(n) for i in range(n)
+                        for j in range(i, n)]
+            self.subexpressions, rewritten = share(entries)
+            memo = dict(zip(entries, rewritten, strict=True))
 
         def show(e):
-            if not self.short or e == 0:
+            if e == 0 or not (self.short or memo):
                 return e
             if e not in memo:
                 memo[e] = abbreviate(e, eqs.n_links)
             return memo[e]
 
         self.show = show
-        self.definitions = definitions(eqs.n_links) if self.short else []
-        T, Pi = (tidy(eqs.T), tidy(eqs.Pi)) if eqs.simplified else (eqs.T, eqs.Pi)
         self.T, self.Pi = show(T), show(Pi)
+
+
+def _subexpression_lines(eqs, display: _Display) -> list[str]:
+    return [f"{_tex(eqs, s)} &= {_tex(eqs, e)}" for s, e in display.subexpressions]
 
 
 def _where(eqs, display: _Display, math: str) -> list[str]:
@@ -134,6 +153,11 @@ def latex(eqs, *, document: bool = True) -> str:
         r" + \frac{\partial \Pi}{\partial q_k} = Q_k$, in the form"
         r" $\sum_j M_{kj}\ddot q_j + \sum_{i,j}\Gamma_{kij}\dot q_i\dot q_j + g R_k = Q_k$.",
         *[line + "\n" for line in _where(eqs, display, "${}$")],
+    ]
+    if display.subexpressions:
+        body += [r"\subsection*{Shared subexpressions}", r"\begin{align*}",
+                 " \\\\\n".join(_subexpression_lines(eqs, display)), r"\end{align*}"]
+    body += [
         r"\subsection*{Energies}",
         r"\begin{align*}",
         _broken(eqs, "T", T) + " \\\\",
@@ -162,6 +186,11 @@ def markdown(eqs) -> str:
         _coordinates_text(eqs, "${}$"),
         "",
         *[line + "\n" for line in _where(eqs, display, "${}$")],
+    ]
+    if display.subexpressions:
+        out += ["### Shared subexpressions", "", "$$\\begin{aligned}",
+                " \\\\\n".join(_subexpression_lines(eqs, display)), "\\end{aligned}$$", ""]
+    out += [
         "### Energies",
         "",
         "$$\\begin{aligned}", _broken(eqs, "T", T), "\\end{aligned}$$",
@@ -179,8 +208,17 @@ def markdown(eqs) -> str:
 
 
 def json_text(eqs) -> str:
-    """JSON: names and every nonzero expression as SymPy text (``sympy.sstr``)."""
+    """JSON: names and every nonzero expression as SymPy text (``sympy.sstr``).
+
+    Unsimplified equations are written in terms of ``"subexpressions"`` (``x_k``, each
+    using only earlier ones), as the LaTeX and Markdown are."""
     n = eqs.dof
+    display = _Display(eqs, abbreviations=False)  # the section parameters, for machines
+    show = display.show
+
+    def text(e):
+        return sp.sstr(show(e))
+
     data = {
         "n_links": eqs.n_links,
         "coordinates": list(eqs.coordinates),
@@ -190,14 +228,15 @@ def json_text(eqs) -> str:
         "parameters": [str(s) for s in eqs.parameters],
         "g": sp.sstr(eqs.g),
         "simplified": eqs.simplified,
-        "T": sp.sstr(eqs.T),
-        "Pi": sp.sstr(eqs.Pi),
-        "M": [[sp.sstr(eqs.M[a, c]) for c in range(n)] for a in range(n)],
+        "subexpressions": [[str(s), sp.sstr(e)] for s, e in display.subexpressions],
+        "T": text(eqs.T),
+        "Pi": text(eqs.Pi),
+        "M": [[text(eqs.M[a, c]) for c in range(n)] for a in range(n)],
         "Gamma": {f"{eqs.coordinates[k]},{eqs.coordinates[i]},{eqs.coordinates[j]}":
-                  sp.sstr(eqs.Gamma[k, i, j])
+                  text(eqs.Gamma[k, i, j])
                   for k in range(n) for i in range(n) for j in range(i, n)
                   if eqs.Gamma[k, i, j] != 0},
-        "R": [sp.sstr(r) for r in eqs.R],
+        "R": [text(r) for r in eqs.R],
         "equation_form": "sum_j M[k][j] qdd_j + sum_ij Gamma[k,i,j] qd_i qd_j + g R[k] = Q_k",
     }
     return json.dumps(data, indent=1) + "\n"
