@@ -51,10 +51,6 @@ def _split(coordinate: str) -> tuple[str, str]:
     return kind, index
 
 
-def coordinate(name: str) -> sp.Symbol:
-    return sp.Symbol(name)
-
-
 def velocity(name: str) -> sp.Symbol:
     kind, index = _split(name)
     return sp.Symbol(f"{kind}dot_{index}")
