@@ -120,3 +120,11 @@ def test_atomic_files_get_the_usual_mode(tmp_path):
     finally:
         os.umask(umask)
     assert (tmp_path / "a.txt").stat().st_mode & 0o777 == 0o644
+
+
+def test_too_large_axial_inertia_names_the_link_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "never"
+    assert main(["paper", "--out", str(out), "--axial-inertia", "0.01"]) == 2
+    err = capsys.readouterr().err
+    assert "link 1 ('shin') proximal: axial_inertia = 0.01" in err and err.count("\n") == 1
+    assert not out.exists()

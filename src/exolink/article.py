@@ -29,9 +29,10 @@ def article_chain(axial_inertia: float = 0.0) -> Chain:
         Axial moment of inertia given to every section [kg*m^2]; the article's thin
         links have 0, which makes the mass matrix singular (forward simulation needs > 0).
     """
-    shin = Section(length=0.15, mass=2.91 / 2, inertia=0.011, axial_inertia=axial_inertia)
-    thigh = Section(length=0.2, mass=8.93 / 2, inertia=0.060, axial_inertia=axial_inertia)
-    return Chain((Link(shin, shin, name="shin"), Link(thigh, thigh, name="thigh")), g=9.81)
+    shin = Section(length=0.15, mass=2.91 / 2, inertia=0.011)
+    thigh = Section(length=0.2, mass=8.93 / 2, inertia=0.060)
+    chain = Chain((Link(shin, shin, name="shin"), Link(thigh, thigh, name="thigh")), g=9.81)
+    return chain.with_axial_inertia(axial_inertia) if axial_inertia else chain
 
 
 @dataclass(frozen=True)

@@ -373,18 +373,29 @@ class Chain:
         write_model(self, path)
 
     def with_axial_inertia(self, extra: float) -> Chain:
-        """A copy with ``extra`` [kg*m^2] added to the axial inertia of every section."""
+        """A copy with ``extra`` [kg*m^2] added to the axial inertia of every section.
+
+        Raises
+        ------
+        ModelError
+            Naming every link and section that the added inertia makes invalid.
+        """
         from dataclasses import replace
 
-        def bump(s: Section) -> Section:
-            return replace(s, axial_inertia=s.axial_inertia + extra)
+        problems: list[str] = []
 
-        return replace(
-            self,
-            links=tuple(
-                replace(k, proximal=bump(k.proximal), distal=bump(k.distal)) for k in self.links
-            ),
-        )
+        def bump(i: int, link: Link, part: str) -> Section | None:
+            s = getattr(link, part)
+            found = section_problems(s.length, s.mass, s.inertia, s.axial_inertia + extra, s.com)
+            label = f"link {i}" + (f" ({link.name!r})" if link.name else "")
+            problems.extend(f"{label} {part}: {p}" for p in found)
+            return None if found else replace(s, axial_inertia=s.axial_inertia + extra)
+
+        links = [(k, bump(i, k, "proximal"), bump(i, k, "distal"))
+                 for i, k in enumerate(self.links, start=1)]
+        if problems:
+            raise ModelError(problems)
+        return replace(self, links=tuple(replace(k, proximal=p, distal=d) for k, p, d in links))
 
 
 def force_name(coordinate: str) -> str:

@@ -24,10 +24,10 @@ def run(args) -> int:
     from ..outputs import summary_rows, write_synthesis
     from ..synthesis import synthesize
 
-    out = output_dir(args.out)
     chain = article_chain(args.axial_inertia)
     law = walking_law()
     controls = synthesize(chain, law, law.times(args.samples))
+    out = output_dir(args.out)
     summary = write_synthesis(chain, controls, out, title="Article, two links")
     print(f"exolink paper: {args.samples} samples on [0, {law.t_end}] s -> {out}")
     print_table(["force", "unit", "peak |Q|", "t at peak [s]", "RMS"], summary_rows(summary))
