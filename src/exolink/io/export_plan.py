@@ -23,6 +23,7 @@ URDF (MuJoCo's URDF importer tests the eigenvalues of a full inertia against
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -49,8 +50,9 @@ class Inertial:
     com : ndarray, shape (3,)
         Centre of mass in the body frame [m].
     axes : ndarray, shape (3, 3)
-        Principal axes (columns) in the body frame, a proper rotation; the identity
-        when the inertia is diagonal in the body frame.
+        Principal axes (columns) in the body frame, a proper rotation; column ``k``
+        is the principal axis closest to body axis ``k`` (the identity when the
+        inertia is diagonal in the body frame, near it when nearly diagonal).
     principal : ndarray, shape (3,)
         Principal moments about the centre of mass [kg*m^2], each at least the floor.
     raised : tuple of str
@@ -160,14 +162,33 @@ def inertial(mass: float, first_moment: np.ndarray, inertia_origin: np.ndarray,
         axes, moments = np.eye(3), np.diag(inertia_c).copy()
     else:
         moments, axes = np.linalg.eigh(0.5 * (inertia_c + inertia_c.T))
-        if np.linalg.det(axes) < 0:
-            axes[:, 2] = -axes[:, 2]
+        moments, axes = _nearest_body_axes(moments, axes)
     for k in range(3):
         if moments[k] < floor:
             axis = "xyz"[k] if not off.any() else f"principal axis {k}"
             raised.append(f"inertia about {axis} {float(moments[k])!r} -> {floor!r} kg*m^2")
             moments[k] = floor
     return Inertial(mass=m, com=com, axes=axes, principal=moments, raised=tuple(raised))
+
+
+def _nearest_body_axes(moments: np.ndarray, axes: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Principal axes (columns of ``axes``, orthonormal) reordered and flipped so that
+    each stays closest to its own body axis: of the 48 signed permutations of the
+    columns, the proper rotation (det +1) with the largest trace. ``eigh`` sorts by
+    moment, which would put e.g. the axial axis ``z`` of a thin section first."""
+    best, best_trace = None, -math.inf
+    for perm in itertools.permutations(range(3)):
+        cols = axes[:, perm]
+        signs = np.where(np.diag(cols) < 0, -1.0, 1.0)
+        if np.linalg.det(cols) * np.prod(signs) < 0:  # flip back the least aligned axis
+            k = int(np.argmin(np.abs(np.diag(cols))))
+            signs[k] = -signs[k]
+        trace = float(np.diag(cols) @ signs)
+        if trace > best_trace:
+            best, best_trace = (perm, signs), trace
+    perm, signs = best
+    return moments[list(perm)], axes[:, perm] * signs
 
 
 def frame_name(spec: JointSpec) -> str:

@@ -37,11 +37,23 @@ _RADIUS = 0.02  # of the visual cylinders [m]
 
 
 def _rpy(r: np.ndarray) -> tuple[float, float, float]:
-    """URDF roll-pitch-yaw of a rotation ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
-    if np.array_equal(r, np.eye(3)):
-        return (0.0, 0.0, 0.0)
-    return (math.atan2(r[2, 1], r[2, 2]), math.atan2(-r[2, 0], math.hypot(r[0, 0], r[1, 0])),
-            math.atan2(r[1, 0], r[0, 0]))
+    """URDF roll-pitch-yaw [rad] of a rotation ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
+
+    With ``c = cos(pitch)``, the first column of ``R`` is ``(c cos yaw, c sin yaw,
+    -sin pitch)``. Yaw is taken from it, then pitch and roll from entries rotated back
+    by that yaw (``Rz(yaw)^T R = Ry(pitch) Rx(roll)``), which holds for any ``c >= 0``
+    and keeps the rotation to rounding error near ``pitch = +-pi/2``. At gimbal lock
+    (``c = 0``, ``R[2, 0] = -+1``) only ``yaw -+ roll`` is defined: roll = 0,
+    pitch = -+pi/2 and, from ``R[0, 1] = -sin(yaw)``, ``R[1, 1] = cos(yaw)``,
+    yaw = ``atan2(-R[0, 1], R[1, 1])``.
+    """
+    if math.hypot(r[0, 0], r[1, 0]) == 0.0:  # gimbal lock: |R[2, 0]| = 1
+        return (0.0, math.copysign(math.pi / 2, -r[2, 0]), math.atan2(-r[0, 1], r[1, 1]))
+    yaw = math.atan2(r[1, 0], r[0, 0])
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    pitch = math.atan2(-r[2, 0], cy * r[0, 0] + sy * r[1, 0])
+    roll = math.atan2(sy * r[0, 2] - cy * r[1, 2], cy * r[1, 1] - sy * r[0, 1])
+    return (roll, pitch, yaw)
 
 
 def _inertial(body: Inertial) -> list[str]:
