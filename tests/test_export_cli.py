@@ -62,6 +62,19 @@ def test_bad_arguments_exit_2_in_one_line(tmp_path, monkeypatch, capsys, argv):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.parametrize("fmt", ["urdf", "mjcf"])
+def test_export_whose_map_cannot_be_written_leaves_no_file(tmp_path, fmt):
+    """The map is renamed into place first: a file never stands there without its map."""
+    out = tmp_path / "leg.out"
+    (tmp_path / "leg.out.map.json").mkdir()  # the map's rename fails (EISDIR)
+    try:
+        code = main(["export", "--format", fmt, "--article", "--out", str(out)])
+    except OSError:  # until exolink.io.atomic turns it into a one-line ValueError
+        code = None
+    assert code != 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["leg.out.map.json"]
+
+
 def test_export_into_a_missing_folder_exits_2(tmp_path, capsys):
     out = tmp_path / "nope" / "leg.urdf"
     assert main(["export", "--format", "urdf", "--article", "--out", str(out)]) == 2

@@ -25,7 +25,7 @@ def map_path(out: Path) -> Path:
 
 
 def run(args) -> int:
-    from ..io import atomic_write_text, export_map, to_mjcf, to_urdf
+    from ..io import atomic_path, export_map, to_mjcf, to_urdf
     from ..io.coordmap import map_json
 
     chain = load_chain(args)
@@ -36,8 +36,11 @@ def run(args) -> int:
         raise UsageError(f"--out {args.out!r}: the folder {str(out.parent)!r} does not exist")
     text = to_urdf(chain) if args.format == "urdf" else to_mjcf(chain)
     cmap = export_map(chain, args.format)
-    atomic_write_text(out, text)
-    atomic_write_text(map_path(out), map_json(cmap))
+    # both to temporaries; the map is renamed into place first, then the file: the file
+    # never stands without its map, and a failure before the renames changes nothing
+    with atomic_path(out) as tmp_out, atomic_path(map_path(out)) as tmp_map:
+        tmp_out.write_text(text, encoding="utf-8")
+        tmp_map.write_text(map_json(cmap), encoding="utf-8")
     raised = sum(len(v) for v in cmap["floor"]["raised"].values())
     print(f"exolink export: {args.format} -> {out} (map: {map_path(out)}); "
           f"{chain.dof} coordinates, {len(cmap['locked'])} locked, "
