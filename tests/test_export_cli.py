@@ -75,6 +75,12 @@ def test_export_whose_map_cannot_be_written_leaves_no_file(tmp_path, fmt):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["leg.out.map.json"]
 
 
+def test_validate_negative_seed_names_the_flag(capsys):
+    assert main(["validate", "--article", "--seed", "-5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--seed" in err and "-5" in err
+
+
 def test_export_into_a_missing_folder_exits_2(tmp_path, capsys):
     out = tmp_path / "nope" / "leg.urdf"
     assert main(["export", "--format", "urdf", "--article", "--out", str(out)]) == 2

@@ -14,7 +14,7 @@ def register(sub) -> None:
     add_model_arguments(p)
     p.add_argument("--states", type=at_least(1), default=20, metavar="N",
                    help="number of seeded random states (default 20)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=at_least(0), default=0, help="random seed, >= 0 (default 0)")
     p.set_defaults(func=run)
 
 
