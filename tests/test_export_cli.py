@@ -87,8 +87,8 @@ def test_export_into_a_missing_folder_exits_2(tmp_path, capsys):
     assert "does not exist" in capsys.readouterr().err
 
 
-def test_model_file_without_a_loader_or_missing_exits_2(tmp_path, capsys):
-    """``--model`` uses ``Chain.from_toml`` when it exists; either way a missing file is 2."""
+def test_missing_model_file_exits_2(tmp_path, capsys):
+    """``--model`` reads with ``Chain.from_toml``: a missing file is a one-line error, 2."""
     missing = tmp_path / "absent.toml"
     assert main(["validate", "--model", str(missing)]) == 2
     assert str(missing) in capsys.readouterr().err

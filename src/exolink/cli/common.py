@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["UsageError", "at_least", "non_negative", "output_dir", "print_table"]
+__all__ = ["UsageError", "add_axial_inertia", "at_least", "non_negative", "output_dir",
+           "print_table"]
 
 
 class UsageError(ValueError):
@@ -36,6 +37,13 @@ def non_negative(text: str) -> float:
     if not value >= 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
     return value
+
+
+def add_axial_inertia(parser) -> None:
+    """Add ``--axial-inertia J``: an axial moment of inertia [kg*m^2], finite and >= 0,
+    added to every section (default 0)."""
+    parser.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
+                        help="axial moment of inertia added to every section [kg*m^2] (default 0)")
 
 
 def output_dir(path: str) -> Path:

@@ -1,8 +1,8 @@
-"""The ``--article | --model FILE`` choice shared by ``export`` and ``validate``."""
+"""The model a subcommand works on: ``--article | --model FILE`` and ``--axial-inertia``."""
 
 from __future__ import annotations
 
-from .common import UsageError, non_negative
+from .common import add_axial_inertia
 
 
 def add_model_arguments(parser) -> None:
@@ -10,24 +10,22 @@ def add_model_arguments(parser) -> None:
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--article", action="store_true", help="the article's two-link leg")
     source.add_argument("--model", metavar="FILE", help="a model file (TOML)")
-    parser.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
-                        help="axial moment of inertia added to every section [kg*m^2] (default 0)")
+    add_axial_inertia(parser)
 
 
 def load_chain(args):
-    """The chain the arguments name (`UsageError` when a model file cannot be read)."""
-    from ..model import Chain
+    """The chain the arguments name, with ``--axial-inertia`` added to every section.
 
-    if args.article:
+    ``--article`` (for commands that offer it) or ``--model FILE``; a file that cannot
+    be read or is invalid raises `exolink.model.ModelError` (a ``ValueError`` naming
+    the file: exit code 2).
+    """
+    if getattr(args, "article", False):
         from ..article import article_chain
 
         chain = article_chain()
-    elif not hasattr(Chain, "from_toml"):
-        raise UsageError(
-            f"--model {args.model!r}: model files are not available yet; use --article")
     else:
-        try:
-            chain = Chain.from_toml(args.model)
-        except OSError as exc:
-            raise UsageError(f"--model {args.model!r}: {exc.strerror or exc}") from None
+        from ..model import Chain
+
+        chain = Chain.from_toml(args.model)
     return chain.with_axial_inertia(args.axial_inertia) if args.axial_inertia else chain

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import at_least, non_negative, output_dir, print_table
+from .common import add_axial_inertia, at_least, output_dir, print_table
 
 HELP = "synthesize the article's controls (Figs. 3-5) for its walking law"
 
@@ -12,8 +12,7 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--samples", type=at_least(2), default=361, metavar="N",
                    help="time samples on [0, t_k], both ends included (default 361)")
-    p.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
-                   help="axial moment of inertia added to every section [kg*m^2] (default 0)")
+    add_axial_inertia(p)
     p.add_argument("--size", action="store_true",
                    help="also size the drives with the example drives and motors (DIR/sizing)")
     p.set_defaults(func=run)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import UsageError, at_least, non_negative, output_dir, print_table
+from .common import UsageError, add_axial_inertia, at_least, output_dir, print_table
+from .model_source import load_chain
 
 HELP = "synthesize the drive torques and forces of a model file for a motion file"
 
@@ -18,13 +19,11 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--samples", type=at_least(2), default=361, metavar="N",
                    help="time samples on the motion's interval, both ends included (default 361)")
-    p.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
-                   help="axial moment of inertia added to every section [kg*m^2] (default 0)")
+    add_axial_inertia(p)
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from ..model import Chain
     from ..motion.files import load_motion
     from ..outputs import summary_rows, write_synthesis
     from ..synthesis import synthesize
@@ -32,9 +31,7 @@ def run(args) -> int:
     for flag, name in (("--model", args.model), ("--motion", args.motion)):
         if not Path(name).is_file():
             raise UsageError(f"{flag} {name!r}: no such file")
-    chain = Chain.from_toml(args.model)
-    if args.axial_inertia:
-        chain = chain.with_axial_inertia(args.axial_inertia)
+    chain = load_chain(args)
     motion = load_motion(args.motion)
     try:
         controls = synthesize(chain, motion, motion.times(args.samples))
