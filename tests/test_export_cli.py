@@ -62,14 +62,33 @@ def test_bad_arguments_exit_2_in_one_line(tmp_path, monkeypatch, capsys, argv):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.parametrize("fmt", ["urdf", "mjcf"])
+def test_export_whose_map_cannot_be_written_leaves_no_file(tmp_path, fmt):
+    """The map is renamed into place first: a file never stands there without its map."""
+    out = tmp_path / "leg.out"
+    (tmp_path / "leg.out.map.json").mkdir()  # the map's rename fails (EISDIR)
+    try:
+        code = main(["export", "--format", fmt, "--article", "--out", str(out)])
+    except OSError:  # until exolink.io.atomic turns it into a one-line ValueError
+        code = None
+    assert code != 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["leg.out.map.json"]
+
+
+def test_validate_negative_seed_names_the_flag(capsys):
+    assert main(["validate", "--article", "--seed", "-5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--seed" in err and "-5" in err
+
+
 def test_export_into_a_missing_folder_exits_2(tmp_path, capsys):
     out = tmp_path / "nope" / "leg.urdf"
     assert main(["export", "--format", "urdf", "--article", "--out", str(out)]) == 2
     assert "does not exist" in capsys.readouterr().err
 
 
-def test_model_file_without_a_loader_or_missing_exits_2(tmp_path, capsys):
-    """``--model`` uses ``Chain.from_toml`` when it exists; either way a missing file is 2."""
+def test_missing_model_file_exits_2(tmp_path, capsys):
+    """``--model`` reads with ``Chain.from_toml``: a missing file is a one-line error, 2."""
     missing = tmp_path / "absent.toml"
     assert main(["validate", "--model", str(missing)]) == 2
     assert str(missing) in capsys.readouterr().err
