@@ -9,13 +9,15 @@ from exolink.actuators import duty_cycle, requirements, segment_from_table
 from exolink.actuators.requirements import Segment
 from exolink.article import walking_law
 from exolink.io.tables import write_table
+from exolink.model import force_name
 
 
 def _segment(t, q, qd, qdd, Q, names=("beta_1",)):
     def col(x):
         return np.broadcast_to(np.asarray(x, float), t.shape)[:, None]
     return Segment(t=t, q=col(q), qd=col(qd), qdd=col(qdd), Q=col(Q),
-                   coordinates=tuple(names), derivatives="exact", source="test")
+                   coordinates=tuple(names), forces=tuple(map(force_name, names)),
+                   derivatives="exact", source="test")
 
 
 def test_constant_torque_from_a_table(tmp_path):

@@ -10,6 +10,7 @@ from exolink.actuators.catalogue import Catalogue
 from exolink.actuators.requirements import Segment
 from exolink.actuators.selection import abs_below, below
 from exolink.actuators.transmissions import Transmission
+from exolink.model import force_name
 
 NAN = float("nan")
 
@@ -28,7 +29,8 @@ def _cycle(t, q, qd, qdd, Q, name="beta_1"):
     def col(x):
         return np.broadcast_to(np.asarray(x, float), t.shape)[:, None].copy()
     return duty_cycle([Segment(t=t, q=col(q), qd=col(qd), qdd=col(qdd), Q=col(Q),
-                               coordinates=(name,), derivatives="exact", source="test")])
+                               coordinates=(name,), forces=(force_name(name),),
+                               derivatives="exact", source="test")])
 
 
 def _gear(lo, hi, eta=0.8, eta_b=0.7):
@@ -144,7 +146,7 @@ def test_no_feasible_motor_says_which_limit_and_by_how_much():
     t = np.linspace(0, 1, 11)
     cat = _catalogue([("A", 4.0, 20.0, 1000.0, 0.0, 1.0)])
     o = select(_gear(10, 10), _cycle(t, t, 1.0, 0.0, 40.0), cat).options[0]
-    assert not o.feasible and o.failing.startswith("RMS torque 5 > 4 N*m (+25%)")
+    assert not o.feasible and o.failing.startswith("RMS torque 5 > 4 N·m (+25%)")
     assert "fixed ratio N = 10" in o.failing and "peak" not in o.failing
     cat = _catalogue([("B", 0.5, 20.0, 100.0, 0.0, 1.0)])
     o = select(_gear(1, 1000), _cycle(t, 2 * t, 2.0, 0.0, 40.0), cat).options[0]
@@ -162,7 +164,7 @@ def test_feasible_only_outside_the_allowed_ratios():
     o = select(_gear(1, 20), _cycle(t, t, 1.0, 0.0, 40.0), cat).options[0]
     assert not o.feasible and o.interval[0] == pytest.approx(50)
     assert "outside the allowed [1, 20]" in o.failing and o.ratio == pytest.approx(20)
-    assert o.failing.startswith("RMS torque 2.5 > 1 N*m (+150%)")
+    assert o.failing.startswith("RMS torque 2.5 > 1 N·m (+150%)")
 
 
 def test_ranking_by_mass_then_margin():

@@ -77,15 +77,18 @@ def read_catalogue(path: str | os.PathLike) -> Catalogue:
     Raises
     ------
     ValueError
-        One line naming the file, the line and the column: missing columns, unknown
-        columns, duplicate names, values that are not finite positive numbers, a peak
-        torque below the continuous one, incomplete electrical data.
+        One line naming the file, the line and the column: a file that is not UTF-8
+        text, missing, unknown or repeated columns, duplicate names, values that are not
+        finite positive numbers, a peak torque below the continuous one, incomplete
+        electrical data.
     """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ValueError(f"{path}: cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text ({exc.reason})") from None
     reader = csv.reader(io.StringIO(text))
     rows, lines = [], []
     for r in reader:  # skip blank lines and lines starting with '#'
@@ -95,6 +98,10 @@ def read_catalogue(path: str | os.PathLike) -> Catalogue:
     if not rows:
         raise ValueError(f"{path}: empty file (expected a header row)")
     header = [h.strip() for h in rows[0]]
+    repeated = sorted({h for h in header if header.count(h) > 1})
+    if repeated:
+        raise ValueError(f"{path}: line {lines[0]}: repeated column(s) "
+                         f"{', '.join(map(repr, repeated))}")
     missing = [c for c in REQUIRED if c not in header]
     if missing:
         raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")

@@ -14,10 +14,10 @@ from matplotlib.figure import Figure
 from ..io.atomic import atomic_write_text
 from ..io.tables import write_table
 from ..model import force_name
-from ..plots import save_figure
+from ..plots import save_figure, unit_of
 from .catalogue import Catalogue
 from .requirements import DutyCycle, Requirements, requirements
-from .selection import LIMITS, DriveSelection, Option, select_all
+from .selection import LIMITS, TORQUE_UNIT, DriveSelection, Option, select_all
 from .transmissions import Transmission
 
 __all__ = ["best", "plot_torque_speed", "write_sizing"]
@@ -34,8 +34,14 @@ SELECTION_COLUMNS = (
     "util_voltage", "margin", "rating_scale", "mass_kg", "failing", "source")
 
 
-def _units(coordinate: str) -> tuple[str, str]:
-    return ("N", "m/s") if coordinate.startswith("xi_") else ("N*m", "rad/s")
+def _csv_units(coordinate: str) -> tuple[str, str]:
+    """Force and speed units as the CSV files spell them: ASCII (``N*m``; docs/sizing.md)."""
+    return unit_of(force_name(coordinate)).replace("·", "*"), f"{unit_of(coordinate)}/s"
+
+
+def _text_units(coordinate: str) -> tuple[str, str]:
+    """Force and speed units for plots and ``sizing.md`` (``N·m``, as `unit_of`)."""
+    return unit_of(force_name(coordinate)), f"{unit_of(coordinate)}/s"
 
 
 def _num(x: float) -> str:
@@ -53,7 +59,7 @@ def _csv(header: Sequence[str], rows: list[list]) -> str:
 def _requirement_rows(req: Requirements, drives: dict[str, Transmission]) -> list[list]:
     rows = []
     for k, c in enumerate(req.coordinates):
-        fu, su = _units(c)
+        fu, su = _csv_units(c)
         rows.append([c, force_name(c), fu, su] + [_num(x[k]) for x in (
             req.peak_force, req.t_peak_force, req.rms_force, req.peak_speed, req.peak_power,
             req.mean_power, req.positive_work, req.negative_work)]
@@ -100,7 +106,7 @@ def plot_torque_speed(cycle: DutyCycle, sel: DriveSelection, cat: Catalogue, *,
     """
     k = cycle.coordinates.index(sel.coordinate)
     tr = sel.transmission
-    fu, su = _units(sel.coordinate)
+    fu, su = _text_units(sel.coordinate)
     fig = Figure(figsize=(11, 4.6), layout="constrained")
     left, right = fig.subplots(1, 2)
     t, qd, qdd, Q = cycle.t, cycle.qd[:, k], cycle.qdd[:, k], cycle.Q[:, k]
@@ -109,7 +115,7 @@ def plot_torque_speed(cycle: DutyCycle, sel: DriveSelection, cat: Catalogue, *,
     left.axhline(0, color="0.6", lw=0.8)
     left.axvline(0, color="0.6", lw=0.8)
     left.set_xlabel(f"speed of {sel.coordinate} [{su}]")
-    left.set_ylabel(f"{force_name(sel.coordinate)} [{fu.replace('*', '·')}]")
+    left.set_ylabel(f"{force_name(sel.coordinate)} [{fu}]")
     left.set_title("load side")
     left.grid(alpha=0.3)
     shown = sel.feasible[:top] or sel.options[:top]  # the best feasible, else the closest
@@ -129,7 +135,7 @@ def plot_torque_speed(cycle: DutyCycle, sel: DriveSelection, cat: Catalogue, *,
     right.axhline(0, color="0.6", lw=0.8)
     right.axvline(0, color="0.6", lw=0.8)
     right.set_xlabel("motor speed [rad/s]")
-    right.set_ylabel("motor torque [N·m]")
+    right.set_ylabel(f"motor torque [{TORQUE_UNIT}]")
     right.set_title("motor side (dashed: continuous torque)")
     right.grid(alpha=0.3)
     if shown:
@@ -159,7 +165,7 @@ def _markdown(cycle: DutyCycle, req: Requirements, selections: list[DriveSelecti
               "| mean power [W] | work + [J] | work − [J] |",
               "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     for k, c in enumerate(req.coordinates):
-        fu, su = _units(c)
+        fu, su = _text_units(c)
         lines.append(f"| {c} | {fu}, {su} | {_fmt(req.peak_force[k])} | "
                      f"{_fmt(req.rms_force[k])} | {_fmt(req.peak_speed[k])} | "
                      f"{_fmt(req.peak_power[k])} | {_fmt(req.mean_power[k])} | "
@@ -194,7 +200,8 @@ def _drive_section(sel: DriveSelection, plot: str | None, top: int) -> list[str]
     feasible = sel.feasible
     if feasible:
         lines += [f"{len(feasible)} feasible motor(s); the best {min(top, len(feasible))}:", "",
-                  "| rank | motor | mass [kg] | N | feasible N | peak τ [N·m] | RMS τ [N·m] "
+                  f"| rank | motor | mass [kg] | N | feasible N | peak τ [{TORQUE_UNIT}] "
+                  f"| RMS τ [{TORQUE_UNIT}] "
                   "| peak ω [rad/s] | use at N: peak, RMS, speed, voltage | margin |",
                   "|---:|---|---:|---:|---|---:|---:|---:|---|---:|"]
         for rank, o in enumerate(feasible[:top], start=1):

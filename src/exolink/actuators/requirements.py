@@ -25,6 +25,7 @@ from scipy.interpolate import CubicSpline
 
 from ..io.tables import read_table
 from ..model import force_name
+from ..synthesis import Controls
 
 __all__ = ["DutyCycle", "Requirements", "Segment", "duty_cycle", "requirements",
            "segment_from_controls", "segment_from_table", "trapezoid_weights"]
@@ -35,31 +36,21 @@ MIN_SAMPLES = 4
 
 
 @dataclass(frozen=True, eq=False)
-class Segment:
-    """Samples of loaded motion; time is the leading axis.
+class Segment(Controls):
+    """Samples of loaded motion: a `Controls` table and where its derivatives come from.
 
     Attributes
     ----------
-    t : ndarray, shape (N,)
-        Strictly increasing times [s].
-    q, qd, qdd : ndarray, shape (N, d)
-        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
-    Q : ndarray, shape (N, d)
-        Generalized forces [N*m for angles, N for lengths].
-    coordinates : tuple of str
-        ``MODEL.md`` names, one per last-axis entry.
+    t, q, qd, qdd, Q, coordinates, forces
+        As in `exolink.synthesis.Controls`: times [s], strictly increasing, shape (N,);
+        coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2]
+        and generalized forces [N*m, N], each shape (N, d); ``MODEL.md`` names.
     derivatives : str
         How ``qd`` and ``qdd`` were obtained (for the report).
     source : str
         Where the samples come from (for the report).
     """
 
-    t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    Q: np.ndarray
-    coordinates: tuple[str, ...]
     derivatives: str
     source: str
 
@@ -94,7 +85,10 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
         One line naming the file and the missing column or bad value.
     """
     path = Path(path)
-    cols = read_table(path, required=("t",))
+    try:
+        cols = read_table(path, required=("t",))
+    except UnicodeDecodeError as exc:  # the same message as read_table's own check
+        raise ValueError(f"{path}: not UTF-8 text ({exc.reason})") from None
     coordinates = tuple(c for c in cols if _COORDINATE.match(c))
     if not coordinates:
         raise ValueError(f"{path}: no coordinate column (alpha_i, beta_i, gamma_i, xi_i)")
@@ -121,8 +115,9 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
            "errors O(h^3) in qd and O(h^2) in qdd)")
     if given:
         how = f"columns {', '.join(given)} of the table; the others: {how}"
-    Q = np.column_stack([cols[force_name(c)] for c in coordinates])
-    return Segment(t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=coordinates,
+    forces = tuple(force_name(c) for c in coordinates)
+    Q = np.column_stack([cols[f] for f in forces])
+    return Segment(t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=coordinates, forces=forces,
                    derivatives=how, source=str(path))
 
 
@@ -132,7 +127,7 @@ def segment_from_controls(controls, source: str = "synthesis") -> Segment:
     _check_times(t, source)
     return Segment(t=t, q=np.asarray(controls.q), qd=np.asarray(controls.qd),
                    qdd=np.asarray(controls.qdd), Q=np.asarray(controls.Q),
-                   coordinates=tuple(controls.coordinates),
+                   coordinates=tuple(controls.coordinates), forces=tuple(controls.forces),
                    derivatives="exact (from the prescribed motion)", source=source)
 
 

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..plots import unit_of
 from .catalogue import Catalogue
 from .requirements import DutyCycle
 from .transmissions import Transmission
@@ -43,6 +44,8 @@ LIMITS = ("peak", "rms", "speed", "voltage")
 _LABEL = {"peak": "peak torque", "rms": "RMS torque", "speed": "peak speed",
           "voltage": "voltage"}
 _RTOL = 1e-9
+TORQUE_UNIT = unit_of("M_")
+"""The unit of a motor torque in report text: ``N·m`` (`exolink.plots.unit_of`)."""
 
 
 def below(a, b, tau):
@@ -226,8 +229,8 @@ def _scale(drive: _Drive) -> np.ndarray:
 
 def _failing(util: dict, scale: float, tr: Transmission, ratio: float, ev: dict,
              cat: Catalogue, j: int, interval: tuple[float, float]) -> str:
-    need = {"peak": (ev["peak"][j], cat.peak_torque[j], "N*m"),
-            "rms": (ev["rms"][j], cat.continuous_torque[j], "N*m"),
+    need = {"peak": (ev["peak"][j], cat.peak_torque[j], TORQUE_UNIT),
+            "rms": (ev["rms"][j], cat.continuous_torque[j], TORQUE_UNIT),
             "speed": (ev["speed"][j], cat.max_speed[j], "rad/s"),
             "voltage": (util["voltage"][j] * cat.voltage[j], cat.voltage[j], "V")}
     parts = [f"{_LABEL[k]} {need[k][0]:.4g} > {need[k][1]:.4g} {need[k][2]} "

@@ -55,7 +55,9 @@ def size(segment, out: str | Path, *, drives: str | None = None, catalog: str | 
          cycle: str = "phase", top: int = 3, controls_label: str | None = None) -> list:
     """Size the drives of ``segment`` into the folder ``out``; print a summary, drive by drive.
 
-    Every input is read and checked before the folder is created or anything written.
+    Without ``drives``, the example drives of the table's coordinates are used (the
+    report names them). Every input is read and checked before the folder is created or
+    anything written.
     """
     from ..actuators import (
         EXAMPLE_CATALOGUE,
@@ -65,17 +67,30 @@ def size(segment, out: str | Path, *, drives: str | None = None, catalog: str | 
         write_sizing,
     )
     from ..actuators.report import best
-    from ..actuators.selection import check_drives
 
     drives_path = Path(drives) if drives else EXAMPLE_DRIVES
     catalog_path = Path(catalog) if catalog else EXAMPLE_CATALOGUE
     transmissions = read_drives(drives_path)
     catalogue = read_catalogue(catalog_path)
     duty = make_cycle(segment, cycle)
+    coordinates = duty.coordinates
+    unknown = [c for c in transmissions if c not in coordinates]
+    if drives and unknown:
+        raise UsageError(f"{drives_path}: names {', '.join(unknown)}, not a coordinate of the "
+                         f"controls ({', '.join(coordinates)}); delete those [drives.<c>] "
+                         "tables (a coordinate without a drive is reported as not sized)")
+    if not drives:  # the example drives: those of the table's coordinates
+        transmissions = {c: tr for c, tr in transmissions.items() if c in coordinates}
+        if not transmissions:
+            raise UsageError(f"the example drives ({drives_path}) are for none of the "
+                             f"controls' coordinates ({', '.join(coordinates)}); give "
+                             "--drives DRIVES.toml (schema: docs/sizing.md)")
+    drives_label = "Drives" if drives else (
+        "Drives (example" + (f"; used: {', '.join(transmissions)}; not in the controls: "
+                             f"{', '.join(unknown)}" if unknown else "") + ")")
     inputs = {"Controls": controls_label or segment.source,
-              "Drives" if drives else "Drives (example)": str(drives_path),
+              drives_label: str(drives_path),
               "Catalogue" if catalog else "Catalogue (example)": str(catalog_path)}
-    check_drives(transmissions, duty.coordinates)
     out = output_dir(str(out))
     selections = write_sizing(duty, transmissions, catalogue, out, inputs=inputs, top=top)
     print(f"exolink size: {len(selections)} drives, {len(catalogue)} motors, cycle "
