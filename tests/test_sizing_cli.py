@@ -221,3 +221,117 @@ def test_operating_points_are_a_controls_table(article, tmp_path):
     r1, r2 = requirements(duty_cycle([first])), requirements(duty_cycle([again]))
     assert np.array_equal(r1.rms_force, r2.rms_force)
     assert np.array_equal(r1.peak_power, r2.peak_power)
+
+
+def _latin1(tmp_path, name, text):
+    """``text`` with a Latin-1 comment ('für', byte 0xfc): not UTF-8."""
+    path = tmp_path / name
+    path.write_bytes(f"# Motor für\n{text}".encode("latin-1"))
+    return str(path)
+
+
+CATALOG = ("name,continuous_torque_Nm,peak_torque_Nm,max_speed_rad_s,rotor_inertia_kgm2,mass_kg\n"
+           "A,1,2,100,1e-5,1\n")
+
+
+@pytest.mark.parametrize("what", ["controls", "drives", "catalog", "cycle"])
+def test_input_that_is_not_utf8_names_the_file(tmp_path, capsys, what):
+    args = {"controls": _bad(tmp_path, "good.csv", GOOD), "drives": _bad(tmp_path, "g.toml", DRIVE),
+            "catalog": _bad(tmp_path, "m.csv", CATALOG), "cycle": "phase"}
+    bad = _latin1(tmp_path, "bad.txt", {"drives": DRIVE, "catalog": CATALOG}.get(what, GOOD))
+    args[what] = bad
+    out = tmp_path / "out"
+    argv = ["size", "--out", str(out)] + [x for k, v in args.items() for x in (f"--{k}", v)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err == f"exolink: error: {bad}: not UTF-8 text (invalid start byte)\n"
+    assert not out.exists()
+
+
+@pytest.fixture(scope="module")
+def planar(tmp_path_factory):
+    """``exolink synthesize`` of the planar example (coordinates beta_1, beta_2, xi_2)."""
+    root = Path(__file__).resolve().parents[1] / "examples"
+    out = tmp_path_factory.mktemp("planar")
+    assert main(["synthesize", "--model", str(root / "planar_leg.toml"), "--motion",
+                 str(root / "planar_motion.toml"), "--out", str(out / "X")]) == 0
+    return out / "X" / "controls.csv"
+
+
+def test_example_drives_for_another_chain(planar, tmp_path):
+    """Without --drives, the example drives of the table's coordinates size it; the report
+    says which example drives were used and which were not."""
+    assert main(["size", "--controls", str(planar), "--out", str(tmp_path / "Y")]) == 0
+    rows = _rows(tmp_path / "Y" / "requirements.csv")
+    drives = read_drives(EXAMPLE_DRIVES)
+    assert [r["drive"] for r in rows] == ["beta_1", "beta_2", "xi_2"]
+    assert [r["transmission"] for r in rows] == [drives[r["drive"]].describe() for r in rows]
+    report = (tmp_path / "Y" / "sizing.md").read_text()
+    assert ("- Drives (example; used: beta_1, beta_2, xi_2; not in the controls: alpha_1, xi_1, "
+            f"gamma_1, alpha_2): `{EXAMPLE_DRIVES}`") in report
+    assert "## Not sized" not in report
+
+
+def test_a_drives_file_for_other_coordinates_is_named(planar, tmp_path, capsys):
+    drives = str(EXAMPLE_DRIVES)
+    assert main(["size", "--controls", str(planar), "--drives", drives,
+                 "--out", str(tmp_path / "Y")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"exolink: error: {drives}: names alpha_1, xi_1, gamma_1, alpha_2, "
+                          "not a coordinate of the controls (beta_1, beta_2, xi_2); delete ")
+    assert err.count("\n") == 1 and not (tmp_path / "Y").exists()
+
+
+def test_example_drives_for_none_of_the_coordinates(tmp_path, capsys):
+    t = np.linspace(0, 1, 11)
+    table = tmp_path / "c.csv"
+    write_table(table, ["t", "beta_7", "M_beta_7"], np.column_stack([t, t, 1 + t]))
+    assert main(["size", "--controls", str(table), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "example drives" in err and "give --drives" in err and err.count("\n") == 1
+
+
+def test_units_in_the_report_are_those_of_unit_of(article):
+    """sizing.md writes units as exolink.plots.unit_of does (N·m); the CSV unit fields
+    keep the documented ASCII spelling (N*m)."""
+    from exolink.plots import unit_of
+
+    _, root, _ = article
+    report = (root / "out" / "sizing.md").read_text()
+    assert "N*m" not in report
+    assert f"| beta_1 | {unit_of('M_beta_1')}, rad/s |" in report
+    assert f"| xi_1 | {unit_of('F_1')}, m/s |" in report
+    units = {r["drive"]: (r["force_unit"], r["speed_unit"])
+             for r in _rows(root / "out" / "requirements.csv")}
+    assert units["beta_1"] == ("N*m", "rad/s") and units["xi_1"] == ("N", "m/s")
+
+
+def test_a_simulate_states_table(tmp_path):
+    """A table shaped like ``exolink simulate``'s states.csv (t, coordinates, qd_<c>,
+    forces, T, Pi, E, W): the qd_ columns are the velocities exactly (sampled too coarsely
+    for a spline of q to match them), the columns T, Pi, E, W are ignored."""
+    from exolink.actuators import segment_from_table
+
+    w = 2 * np.pi / 0.72
+    t = np.linspace(0, 0.36, 13)
+    q = np.column_stack([0.3 * np.sin(w * t), 0.1 + 0.01 * np.sin(w * t)])
+    qd = np.column_stack([0.3 * w * np.cos(w * t), 0.01 * w * np.cos(w * t)])
+    qdd = -w * w * (q - [0, 0.1])
+    Q = np.column_stack([20 + 5 * np.cos(w * t), 100 + 0 * t])
+    junk = np.full((t.size, 4), 1e9)  # T, Pi, E, W: would dominate anything they entered
+    path = tmp_path / "states.csv"
+    write_table(path, ["t", "beta_1", "xi_1", "qd_beta_1", "qd_xi_1", "M_beta_1", "F_1",
+                       "T", "Pi", "E", "W"], np.column_stack([t, q, qd, Q, junk]))
+    seg = segment_from_table(path)
+    assert seg.coordinates == ("beta_1", "xi_1") and seg.forces == ("M_beta_1", "F_1")
+    assert np.array_equal(seg.qd, qd) and np.array_equal(seg.Q, Q)
+    assert np.allclose(seg.qdd, qdd, rtol=0, atol=0.02 * np.abs(qdd).max(axis=0))
+    from scipy.interpolate import CubicSpline
+    assert np.abs(CubicSpline(t, q, axis=0)(t, 1) - qd).max() > 1e-3  # a spline would differ
+    assert main(["size", "--controls", str(path), "--out", str(tmp_path / "o")]) == 0
+    rows = _rows(tmp_path / "o" / "requirements.csv")
+    assert [r["drive"] for r in rows] == ["beta_1", "xi_1"]
+    for k, r in enumerate(rows):
+        assert float(r["peak_abs_speed"]) == np.abs(qd[:, k]).max()
+        assert float(r["peak_abs_force"]) == np.abs(Q[:, k]).max()
+    assert "columns qd_beta_1, qd_xi_1 of the table" in (tmp_path / "o" / "sizing.md").read_text()
