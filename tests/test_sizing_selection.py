@@ -220,3 +220,19 @@ def test_bad_catalogues(tmp_path, text, message):
     with pytest.raises(ValueError, match=message) as exc:
         read_catalogue(path)
     assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("name", ["below", "abs_below", "rms_interval"])
+def test_interval_functions_are_documented(name):
+    """numpydoc Parameters and Returns with units, and type hints, on the public helpers."""
+    import inspect
+
+    from exolink.actuators import selection
+
+    f = getattr(selection, name)
+    doc = inspect.getdoc(f)
+    assert "Parameters\n----------" in doc and "Returns\n-------" in doc
+    assert "[N*m]" in doc and "Gear ratios [-]" in doc
+    sig = inspect.signature(f)
+    assert sig.return_annotation != inspect.Signature.empty
+    assert all(p.annotation != inspect.Parameter.empty for p in sig.parameters.values())

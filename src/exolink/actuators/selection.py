@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..plots import unit_of
 from .catalogue import Catalogue
@@ -48,13 +49,25 @@ TORQUE_UNIT = unit_of("M_")
 """The unit of a motor torque in report text: ``N·m`` (`exolink.plots.unit_of`)."""
 
 
-def below(a, b, tau):
-    """The ratios ``N > 0`` with ``a / N + b N <= tau`` (``tau > 0``), elementwise.
+def below(a: ArrayLike, b: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """The ratios ``N > 0`` with ``a / N + b N <= tau``, elementwise.
+
+    Parameters
+    ----------
+    a : array_like
+        Load torque at ``N = 1``, ``Q e / c`` [N*m].
+    b : array_like
+        Rotor torque per unit ratio, ``J_m c qdd`` (for the voltage limit plus
+        ``(k_t^2 / R) c qd``) [N*m].
+    tau : array_like
+        The torque limit [N*m], > 0.
 
     Returns
     -------
     lo, hi : ndarray
-        The interval ``[lo, hi]`` (``hi`` may be inf); empty where ``lo > hi``.
+        Gear ratios [-], in the broadcast shape of the arguments: the interval
+        ``[lo, hi]`` (``hi`` may be inf); empty (``lo = inf``, ``hi = 0``) where no ratio
+        satisfies the limit.
     """
     a, b, tau = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (a, b, tau)))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
@@ -66,21 +79,54 @@ def below(a, b, tau):
     return np.where(ok, lo, np.inf), np.where(ok, hi, 0.0)
 
 
-def abs_below(a, b, tau, axis: int = 0):
-    """The ratios with ``|a / N + b N| <= tau`` at every sample along ``axis``.
+def abs_below(a: ArrayLike, b: ArrayLike, tau: ArrayLike,
+              axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The ratios ``N > 0`` with ``|a / N + b N| <= tau`` at every sample along ``axis``.
+
+    Parameters
+    ----------
+    a, b : array_like
+        As in `below` [N*m], samples along ``axis`` (e.g. shapes (S, 1) and (S, M)).
+    tau : array_like
+        The torque limit [N*m], > 0, broadcast against ``a`` and ``b``.
+    axis : int
+        The samples' axis, reduced.
 
     Returns
     -------
     lo, hi : ndarray
-        The interval, reduced over ``axis``; empty where ``lo > hi``.
+        Gear ratios [-], in the broadcast shape without ``axis`` (e.g. (M,)): the
+        interval in which the limit holds at every sample; empty where ``lo > hi``.
     """
     lo1, hi1 = below(a, b, tau)
     lo2, hi2 = below(-np.asarray(a), -np.asarray(b), tau)
     return (np.maximum(lo1, lo2).max(axis=axis), np.minimum(hi1, hi2).min(axis=axis))
 
 
-def rms_interval(A, B, C, tau):
-    """The ratios with ``A / N^2 + 2 C + B N^2 <= tau^2`` (``A, B >= 0``), elementwise."""
+def rms_interval(A: ArrayLike, B: ArrayLike, C: ArrayLike,
+                 tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """The ratios ``N > 0`` with ``A / N^2 + 2 C + B N^2 <= tau^2``, elementwise.
+
+    With the cycle means below this is the RMS limit ``<(a / N + b N)^2> <= tau^2``.
+
+    Parameters
+    ----------
+    A : array_like
+        ``<a^2>``: cycle mean of the squared load torque at ``N = 1`` [N^2*m^2], >= 0.
+    B : array_like
+        ``<b^2>``: cycle mean of the squared rotor torque per unit ratio [N^2*m^2], >= 0.
+    C : array_like
+        ``<a b>`` [N^2*m^2].
+    tau : array_like
+        The continuous (RMS) torque limit [N*m], > 0.
+
+    Returns
+    -------
+    lo, hi : ndarray
+        Gear ratios [-], in the broadcast shape of the arguments: the interval
+        ``[lo, hi]`` (``hi`` may be inf); empty (``lo = inf``, ``hi = 0``) where no ratio
+        satisfies the limit.
+    """
     A, B, C, tau = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (A, B, C, tau)))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         kappa = tau * tau - 2 * C
