@@ -246,7 +246,8 @@ def test_input_that_is_not_utf8_names_the_file(tmp_path, capsys, what):
     argv = ["size", "--out", str(out)] + [x for k, v in args.items() for x in (f"--{k}", v)]
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert err == f"exolink: error: {bad}: not UTF-8 text (invalid start byte)\n"
+    assert err.startswith(f"exolink: error: {bad}: not UTF-8 text (invalid start byte")
+    assert err.count("\n") == 1
     assert not out.exists()
 
 

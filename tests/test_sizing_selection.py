@@ -212,7 +212,7 @@ def test_the_example_catalogue():
      "# only a comment\nA,1,2,fast,1e-5,1\n", r"line 3, column 'max_speed_rad_s': 'fast' is not"),
     ("# a comment\nname,continuous_torque_Nm,peak_torque_Nm,max_speed_rad_s,rotor_inertia_kgm2,"
      "mass_kg, peak_torque_Nm\nA,1,2,100,1e-5,1,20\n",
-     r"line 2: repeated column\(s\) 'peak_torque_Nm'$"),
+     r"line 2, repeated column name\(s\) peak_torque_Nm$"),
 ])
 def test_bad_catalogues(tmp_path, text, message):
     path = tmp_path / "m.csv"

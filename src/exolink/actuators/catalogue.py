@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io.tables import read_text
+
 __all__ = ["ELECTRICAL", "REQUIRED", "Catalogue", "read_catalogue"]
 
 REQUIRED = ("name", "continuous_torque_Nm", "peak_torque_Nm", "max_speed_rad_s",
@@ -83,13 +85,7 @@ def read_catalogue(path: str | os.PathLike) -> Catalogue:
         electrical data.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: not UTF-8 text ({exc.reason})") from None
-    reader = csv.reader(io.StringIO(text))
+    reader = csv.reader(io.StringIO(read_text(path)))
     rows, lines = [], []
     for r in reader:  # skip blank lines and lines starting with '#'
         if any(c.strip() for c in r) and not r[0].lstrip().startswith("#"):
@@ -100,8 +96,8 @@ def read_catalogue(path: str | os.PathLike) -> Catalogue:
     header = [h.strip() for h in rows[0]]
     repeated = sorted({h for h in header if header.count(h) > 1})
     if repeated:
-        raise ValueError(f"{path}: line {lines[0]}: repeated column(s) "
-                         f"{', '.join(map(repr, repeated))}")
+        raise ValueError(f"{path}: line {lines[0]}, repeated column name(s) "
+                         f"{', '.join(repeated)}")
     missing = [c for c in REQUIRED if c not in header]
     if missing:
         raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")

@@ -85,10 +85,7 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
         One line naming the file and the missing column or bad value.
     """
     path = Path(path)
-    try:
-        cols = read_table(path, required=("t",))
-    except UnicodeDecodeError as exc:  # the same message as read_table's own check
-        raise ValueError(f"{path}: not UTF-8 text ({exc.reason})") from None
+    cols = read_table(path, required=("t",))
     coordinates = tuple(c for c in cols if _COORDINATE.match(c))
     if not coordinates:
         raise ValueError(f"{path}: no coordinate column (alpha_i, beta_i, gamma_i, xi_i)")

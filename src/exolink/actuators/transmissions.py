@@ -33,6 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io.tables import read_text
+
 __all__ = ["KINDS", "Transmission", "read_drives"]
 
 KINDS = ("gear", "screw", "rack")
@@ -194,12 +196,9 @@ def read_drives(path: str | os.PathLike) -> dict[str, Transmission]:
         One line naming the file, the key and the bad value.
     """
     path = Path(path)
+    text = read_text(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: not UTF-8 text ({exc.reason})") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML ({exc})") from None
     extra = sorted(set(data) - {"drives"})
