@@ -337,4 +337,7 @@ def test_a_simulate_states_table(tmp_path):
     for k, r in enumerate(rows):
         assert float(r["peak_abs_speed"]) == np.abs(qd[:, k]).max()
         assert float(r["peak_abs_force"]) == np.abs(Q[:, k]).max()
-    assert "columns qd_beta_1, qd_xi_1 of the table" in (tmp_path / "o" / "sizing.md").read_text()
+    assert ("columns qd_beta_1, qd_xi_1 of the table; qdd of beta_1, xi_1: the derivative of "
+            "a not-a-knot cubic spline of its qd_ column") in seg.derivatives
+    assert "spline of q" not in seg.derivatives  # every derivative is accounted for
+    assert seg.derivatives in (tmp_path / "o" / "sizing.md").read_text()

@@ -98,7 +98,7 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
     spline = CubicSpline(t, q, axis=0, bc_type="not-a-knot")
     qd = spline(t, 1)
     qdd = spline(t, 2)
-    given = []
+    given, from_qd = [], []
     for k, c in enumerate(coordinates):
         if f"qd_{c}" in cols:
             qd[:, k] = cols[f"qd_{c}"]
@@ -107,11 +107,18 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
         if f"qdd_{c}" in cols:
             qdd[:, k] = cols[f"qdd_{c}"]
             given.append(f"qdd_{c}")
+        elif f"qd_{c}" in cols:
+            from_qd.append(c)
     h = float(np.max(np.diff(t)))
-    how = (f"not-a-knot cubic spline of q (its exact derivatives; step h <= {h:.3g} s, "
-           "errors O(h^3) in qd and O(h^2) in qdd)")
-    if given:
-        how = f"columns {', '.join(given)} of the table; the others: {how}"
+    parts = [f"columns {', '.join(given)} of the table"] if given else []
+    if from_qd:
+        parts.append(f"qdd of {', '.join(from_qd)}: the derivative of a not-a-knot cubic "
+                     f"spline of its qd_ column (step h <= {h:.3g} s, error O(h^3))")
+    if len(given) + len(from_qd) < 2 * len(coordinates):
+        parts.append(("the others: " if parts else "")
+                     + f"not-a-knot cubic spline of q (its exact derivatives; step h <= "
+                     f"{h:.3g} s, errors O(h^3) in qd and O(h^2) in qdd)")
+    how = "; ".join(parts)
     forces = tuple(force_name(c) for c in coordinates)
     Q = np.column_stack([cols[f] for f in forces])
     return Segment(t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=coordinates, forces=forces,
