@@ -25,6 +25,7 @@ from scipy.interpolate import CubicSpline
 
 from ..io.tables import read_table
 from ..model import force_name
+from ..synthesis import Controls
 
 __all__ = ["DutyCycle", "Requirements", "Segment", "duty_cycle", "requirements",
            "segment_from_controls", "segment_from_table", "trapezoid_weights"]
@@ -35,31 +36,21 @@ MIN_SAMPLES = 4
 
 
 @dataclass(frozen=True, eq=False)
-class Segment:
-    """Samples of loaded motion; time is the leading axis.
+class Segment(Controls):
+    """Samples of loaded motion: a `Controls` table and where its derivatives come from.
 
     Attributes
     ----------
-    t : ndarray, shape (N,)
-        Strictly increasing times [s].
-    q, qd, qdd : ndarray, shape (N, d)
-        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
-    Q : ndarray, shape (N, d)
-        Generalized forces [N*m for angles, N for lengths].
-    coordinates : tuple of str
-        ``MODEL.md`` names, one per last-axis entry.
+    t, q, qd, qdd, Q, coordinates, forces
+        As in `exolink.synthesis.Controls`: times [s], strictly increasing, shape (N,);
+        coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2]
+        and generalized forces [N*m, N], each shape (N, d); ``MODEL.md`` names.
     derivatives : str
         How ``qd`` and ``qdd`` were obtained (for the report).
     source : str
         Where the samples come from (for the report).
     """
 
-    t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    Q: np.ndarray
-    coordinates: tuple[str, ...]
     derivatives: str
     source: str
 
@@ -107,7 +98,7 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
     spline = CubicSpline(t, q, axis=0, bc_type="not-a-knot")
     qd = spline(t, 1)
     qdd = spline(t, 2)
-    given = []
+    given, from_qd = [], []
     for k, c in enumerate(coordinates):
         if f"qd_{c}" in cols:
             qd[:, k] = cols[f"qd_{c}"]
@@ -116,13 +107,21 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
         if f"qdd_{c}" in cols:
             qdd[:, k] = cols[f"qdd_{c}"]
             given.append(f"qdd_{c}")
+        elif f"qd_{c}" in cols:
+            from_qd.append(c)
     h = float(np.max(np.diff(t)))
-    how = (f"not-a-knot cubic spline of q (its exact derivatives; step h <= {h:.3g} s, "
-           "errors O(h^3) in qd and O(h^2) in qdd)")
-    if given:
-        how = f"columns {', '.join(given)} of the table; the others: {how}"
-    Q = np.column_stack([cols[force_name(c)] for c in coordinates])
-    return Segment(t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=coordinates,
+    parts = [f"columns {', '.join(given)} of the table"] if given else []
+    if from_qd:
+        parts.append(f"qdd of {', '.join(from_qd)}: the derivative of a not-a-knot cubic "
+                     f"spline of its qd_ column (step h <= {h:.3g} s, error O(h^3))")
+    if len(given) + len(from_qd) < 2 * len(coordinates):
+        parts.append(("the others: " if parts else "")
+                     + f"not-a-knot cubic spline of q (its exact derivatives; step h <= "
+                     f"{h:.3g} s, errors O(h^3) in qd and O(h^2) in qdd)")
+    how = "; ".join(parts)
+    forces = tuple(force_name(c) for c in coordinates)
+    Q = np.column_stack([cols[f] for f in forces])
+    return Segment(t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=coordinates, forces=forces,
                    derivatives=how, source=str(path))
 
 
@@ -132,7 +131,7 @@ def segment_from_controls(controls, source: str = "synthesis") -> Segment:
     _check_times(t, source)
     return Segment(t=t, q=np.asarray(controls.q), qd=np.asarray(controls.qd),
                    qdd=np.asarray(controls.qdd), Q=np.asarray(controls.Q),
-                   coordinates=tuple(controls.coordinates),
+                   coordinates=tuple(controls.coordinates), forces=tuple(controls.forces),
                    derivatives="exact (from the prescribed motion)", source=source)
 
 
