@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .io.atomic import atomic_write_text
 from .kinogram import kinogram
-from .plots import plot_forces, save_figure
+from .plots import plot_forces, save_figure, unit_of
 from .synthesis import Controls
 
 __all__ = ["summary_rows", "write_synthesis"]
@@ -47,7 +47,7 @@ def write_synthesis(chain, controls: Controls, out: Path, *, title: str = "") ->
         out / "summary.json",
         json.dumps(
             {
-                "units": {f: ("N" if f.startswith("F_") else "N*m") for f in forces},
+                "units": {f: unit_of(f, ascii=True) for f in forces},
                 "forces": summary,
             },
             indent=2,
@@ -62,7 +62,7 @@ def summary_rows(summary: dict) -> list[list[str]]:
     return [
         [
             name,
-            "N" if name.startswith("F_") else "N*m",
+            unit_of(name, ascii=True),
             f"{s['peak']:.4g}",
             f"{s['t_peak']:.4f}",
             f"{s['rms']:.4g}",

@@ -14,21 +14,24 @@ from matplotlib.figure import Figure
 
 from .io.atomic import atomic_path
 
-__all__ = ["plot_forces", "save_figure", "unit_of"]
+__all__ = ["plot_forces", "save_figure", "tex_label", "unit_of"]
 
 
-def unit_of(name: str) -> str:
-    """The SI unit of a coordinate or generalized force named as in ``MODEL.md``."""
+def unit_of(name: str, *, ascii: bool = False) -> str:
+    """The SI unit of a coordinate or generalized force named as in ``MODEL.md``.
+
+    ``ascii=True`` spells it for plain-text files (``N*m`` instead of ``N·m``).
+    """
     if name.startswith("F_"):
         return "N"
     if name.startswith("M_"):
-        return "N·m"
+        return "N*m" if ascii else "N·m"
     if name.startswith("xi_"):
         return "m"
     return "rad"
 
 
-def _label(name: str) -> str:
+def tex_label(name: str) -> str:
     """``M_alpha_1 -> $M_{\\alpha_1}$``, ``F_2 -> $F_2$``."""
     greek = {"alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "xi": r"\xi"}
     parts = name.split("_")
@@ -69,7 +72,7 @@ def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: st
     else:
         fig = ax.figure
     for k, name in enumerate(names):
-        ax.plot(t, Q[:, k], label=_label(name), lw=1.6)
+        ax.plot(t, Q[:, k], label=tex_label(name), lw=1.6)
     ax.axhline(0.0, color="0.6", lw=0.8)
     ax.set_xlabel("time t [s]")
     kind = "torque" if units == {"N·m"} else "force"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from matplotlib.figure import Figure
 
-from .plots import _label
+from .plots import tex_label
 
 __all__ = ["plot_energy", "plot_simulation"]
 
@@ -50,7 +50,7 @@ def plot_simulation(sim, *, title: str = ""):
     ax_a, ax_l, ax_e, ax_r = fig.subplots(4, 1, sharex=True)
     for k, name in enumerate(sim.coordinates):
         ax = ax_l if name.startswith("xi_") else ax_a
-        ax.plot(sim.t, sim.q[:, k], label=_label(name), lw=1.4)
+        ax.plot(sim.t, sim.q[:, k], label=tex_label(name), lw=1.4)
     ax_a.set_ylabel("angle [rad]")
     ax_l.set_ylabel("length ξ [m]")
     for ax in (ax_a, ax_l):

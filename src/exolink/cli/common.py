@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["UsageError", "add_axial_inertia", "at_least", "non_negative", "output_dir",
+__all__ = ["UsageError", "add_axial_inertia", "at_least", "non_negative", "output_dir", "positive",
            "print_table"]
 
 
@@ -28,15 +28,26 @@ def at_least(minimum: int):
     return parse
 
 
-def non_negative(text: str) -> float:
-    """An argparse type: a finite float >= 0."""
+def _number(text: str, *, strict: bool) -> float:
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not value >= 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    ok = (0 < value if strict else 0 <= value) and value < float("inf")
+    if not ok:
+        bound = "> 0" if strict else ">= 0"
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number {bound}")
     return value
+
+
+def non_negative(text: str) -> float:
+    """An argparse type: a finite float >= 0."""
+    return _number(text, strict=False)
+
+
+def positive(text: str) -> float:
+    """An argparse type: a finite float > 0."""
+    return _number(text, strict=True)
 
 
 def add_axial_inertia(parser) -> None:

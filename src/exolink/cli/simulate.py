@@ -2,24 +2,12 @@
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
-from .common import UsageError, at_least, non_negative, output_dir
+from .common import UsageError, at_least, non_negative, output_dir, positive
 from .model_source import add_model_arguments, load_chain
 
 HELP = "simulate a chain from an initial state under given drives (the Cauchy problem)"
-
-
-def _positive(text: str) -> float:
-    """An argparse type: a finite float > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0 < value < float("inf"):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return value
 
 
 def register(sub) -> None:
@@ -32,15 +20,15 @@ def register(sub) -> None:
                         "e.g. from 'exolink paper'), spline-interpolated; track: computed "
                         "torque + PD along the article's law (--article only); with --model "
                         "the initial state is the first row of the CSV")
-    p.add_argument("--t-end", type=_positive, required=True, metavar="T",
+    p.add_argument("--t-end", type=positive, required=True, metavar="T",
                    help="end time [s] (the run starts at t = 0)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--method", choices=METHODS, default="DOP853",
                    help="integrator (default DOP853)")
-    p.add_argument("--rtol", type=_positive, default=1e-9, help="relative tolerance (default 1e-9)")
-    p.add_argument("--atol", type=_positive, default=1e-12,
+    p.add_argument("--rtol", type=positive, default=1e-9, help="relative tolerance (default 1e-9)")
+    p.add_argument("--atol", type=positive, default=1e-12,
                    help="absolute tolerance [rad, m, rad/s, m/s, J] (default 1e-12)")
-    p.add_argument("--stroke", type=_positive, default=None, metavar="L",
+    p.add_argument("--stroke", type=positive, default=None, metavar="L",
                    help="largest length of every drive section xi_i [m] (default: none)")
     p.add_argument("--samples", type=at_least(2), default=201, metavar="N",
                    help="output samples, evenly spaced up to where the run stopped (default 201)")
