@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import sympy as sp
 
+from .shared import post_order
+
 __all__ = ["Differentiator"]
 
 
@@ -67,20 +69,7 @@ def gradient(expr: sp.Expr, wrt: tuple[sp.Symbol, ...]) -> list[sp.Expr]:
     subexpressions: after elimination the code is far shorter than ``len(wrt)``
     separate forward derivatives.
     """
-    order: list[sp.Basic] = []
-    seen: set = set()
-    stack = [(sp.sympify(expr), False)]
-    while stack:  # post-order: children before parents
-        node, done = stack.pop()
-        if done:
-            order.append(node)
-            continue
-        if node in seen:
-            continue
-        seen.add(node)
-        stack.append((node, True))
-        if not node.is_Atom:
-            stack.extend((a, False) for a in node.args if a not in seen)
+    order, _ = post_order([expr])  # children before parents: the root is last
     parts: dict[sp.Basic, list[sp.Expr]] = {order[-1]: [sp.S.One]}
     adjoint: dict[sp.Basic, sp.Expr] = {}
     for node in reversed(order):  # parents before children

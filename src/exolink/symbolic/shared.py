@@ -27,22 +27,17 @@ def _inline(e: sp.Basic) -> bool:
     return e.is_Mul and len(e.args) == 2 and e.args[0].is_Number and _inline(e.args[1])
 
 
-def share(exprs: list[sp.Expr], prefix: str = "x") -> tuple[list[tuple[sp.Symbol, sp.Expr]],
-                                                           list[sp.Expr]]:
-    """Name the subexpressions of ``exprs`` used more than once.
+def post_order(roots) -> tuple[list[sp.Basic], Counter]:
+    """The distinct nodes of expression graphs, children before parents.
 
-    Returns
-    -------
-    definitions : list of (Symbol, Expr)
-        ``x_0 = ...``, ``x_1 = ...`` in an order where each uses only earlier ones.
-    rewritten : list of Expr
-        ``exprs`` in terms of them.
+    Returns the nodes and, for each node, how often it stands as an argument of
+    another (a node used more than once is a shared subexpression).
     """
     uses: Counter = Counter()
     order: list[sp.Basic] = []
     seen: set = set()
-    for root in exprs:
-        stack = [(sp.sympify(root), False)]
+    for root in roots:
+        stack = [(sp.sympify(root), False)]  # sympify of an expression, never of text
         while stack:
             node, done = stack.pop()
             if done:
@@ -56,6 +51,21 @@ def share(exprs: list[sp.Expr], prefix: str = "x") -> tuple[list[tuple[sp.Symbol
                 uses[a] += 1
                 if a not in seen:
                     stack.append((a, False))
+    return order, uses
+
+
+def share(exprs: list[sp.Expr], prefix: str = "x") -> tuple[list[tuple[sp.Symbol, sp.Expr]],
+                                                           list[sp.Expr]]:
+    """Name the subexpressions of ``exprs`` used more than once.
+
+    Returns
+    -------
+    definitions : list of (Symbol, Expr)
+        ``x_0 = ...``, ``x_1 = ...`` in an order where each uses only earlier ones.
+    rewritten : list of Expr
+        ``exprs`` in terms of them.
+    """
+    order, uses = post_order(exprs)
     new: dict[sp.Basic, sp.Expr] = {}
     definitions: list[tuple[sp.Symbol, sp.Expr]] = []
     for node in order:  # children before parents
