@@ -32,7 +32,7 @@ import bench_simulate  # noqa: E402
 from equivalent import mujoco_model, pinocchio_model, state_map  # noqa: E402
 
 import exolink as ex  # noqa: E402
-from exolink.article import article_chain  # noqa: E402
+from exolink.article import article_chain, walking_law  # noqa: E402
 from exolink.dynamics import compiled_kernels  # noqa: E402
 from exolink.io.atomic import atomic_write_text  # noqa: E402
 from exolink.model import Chain, Link  # noqa: E402
@@ -106,8 +106,13 @@ class Pin:
         return lambda: self.pin.rneaInParallel(1, pool, X, V, A, tau), tau
 
 
-def rnea_figures(pin, chain, n_samples: int, repeat: int, loop: bool) -> dict:
-    q, qd, qdd = states(chain, n_samples)
+def rnea_figures(pin, chain, n_samples: int, repeat: int, loop: bool, motion=None) -> dict:
+    """Inverse dynamics of ``n_samples`` states, exolink beside Pinocchio; the states are
+    seeded random ones, or samples of ``motion`` (a Trajectory) over its interval."""
+    if motion is None:
+        q, qd, qdd = states(chain, n_samples)
+    else:
+        q, qd, qdd = motion.evaluate(motion.times(n_samples))
     ours = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
     out = {"dof": chain.dof, "samples": n_samples}
     fns = {"exolink_us": lambda: ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)}
@@ -175,9 +180,10 @@ def main(argv=None) -> int:
     chain = article_chain()
     # Warm up (compile or load the cached kernels) outside the timings.
     ex.inverse_dynamics(chain, q=np.ones(7), qd=np.ones(7), qdd=np.ones(7))
-    r = rnea_figures(pin, chain, big, repeat, loop=True)
+    r = rnea_figures(pin, chain, big, repeat, loop=True, motion=walking_law())
     results["article_inverse_dynamics"] = r
-    print(f"\ninverse dynamics, article chain ({r['dof']} DOF), {big} samples in one call")
+    print(f"\ninverse dynamics, article chain ({r['dof']} DOF), {big} samples of its walking"
+          " law in one call")
     print(f"  exolink                    {r['exolink_us']:8.3f}")
     if pin:
         print(f"  pin.rneaInParallel(1 thr.) {r['rneaInParallel_us']:8.3f}"

@@ -128,3 +128,10 @@ def test_too_large_axial_inertia_names_the_link_and_writes_nothing(tmp_path, cap
     err = capsys.readouterr().err
     assert "link 1 ('shin') proximal: axial_inertia = 0.01" in err and err.count("\n") == 1
     assert not out.exists()
+
+
+def test_output_piped_into_head_gives_no_traceback(tmp_path):
+    env = {"PYTHONPATH": SRC, "PATH": "/usr/bin:/bin", "EXOLINK_NO_JIT": "1"}
+    cmd = f"{sys.executable} -m exolink paper --out {tmp_path} --samples 5 | true"
+    proc = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, env=env)
+    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr, proc.stderr

@@ -144,3 +144,28 @@ def test_negative_gravity_is_refused():
     s = Section(0.1, 1.0, 0.01)
     with pytest.raises(ValueError, match=r"g = -9\.81"):
         Chain([Link(s, s)], g=-9.81)
+
+
+def test_from_dict_names_every_bad_link_field_and_round_trips():
+    chain = article_chain(2e-3)
+    data = chain.to_dict()
+    assert Chain.from_dict(data) == chain
+    data["links"][1]["distal"]["mass_kg"] = -1.0
+    data["links"][0]["proximal"]["length_m"] = 0.0
+    with pytest.raises(ModelError) as err:
+        Chain.from_dict(data)
+    assert err.value.problems == (
+        "chain: links[0].proximal.length_m = 0.0 m (must be > 0)",
+        "chain: links[1].distal.mass_kg = -1.0 kg (must be >= 0)",
+    )
+
+
+def test_limits_are_checked_and_kept_in_chain_order():
+    s = Section(0.1, 1.0, 0.01)
+    chain = Chain([Link(s, s)], limits={"xi_1": (0.0, 0.1), "beta_1": (1.0, 2.0)})
+    assert chain.limits == (("beta_1", 1.0, 2.0), ("xi_1", 0.0, 0.1))
+    assert chain.limit_map == {"beta_1": (1.0, 2.0), "xi_1": (0.0, 0.1)}
+    with pytest.raises(ValueError, match=r"chain: limits: 'gamma_1' is not a free coordinate"):
+        Chain([Link(s, s)], limits={"gamma_1": (0.0, 1.0)})
+    with pytest.raises(ValueError, match=r"beta_1 = \(2\.0, 1\.0\) \(must be finite with lower"):
+        Chain([Link(s, s)], limits={"beta_1": (2.0, 1.0)})

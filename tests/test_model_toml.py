@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from pathlib import Path
@@ -206,3 +207,30 @@ def test_cli_reports_a_bad_model_in_one_line(tmp_path, capsys):
     assert err.count("\n") == 1 and "Traceback" not in err
     assert "links[0].proximal.mass_kg = -1.0" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_joint_limits_round_trip_and_reach_the_urdf(tmp_path):
+    from exolink.io import to_urdf
+
+    chain = Chain.from_toml(EXAMPLES / "article.toml")
+    limited = dataclasses.replace(chain, limits={"beta_1": (1.2, 2.4), "xi_2": (0.0, 0.12)})
+    assert limited.limits == (("beta_1", 1.2, 2.4), ("xi_2", 0.0, 0.12))
+    path = tmp_path / "limited.toml"
+    limited.to_toml(path)
+    assert "[limits]" in path.read_text()
+    assert Chain.from_toml(path) == limited
+    urdf = to_urdf(Chain.from_toml(path))
+    # beta turns about -y: the engine range of beta_1 in [1.2, 2.4] is pi/2 - beta.
+    assert f'lower="{math.pi / 2 - 2.4!r}"' in urdf and 'upper="0.12"' in urdf
+
+
+def test_bad_limits_name_the_file_and_coordinate(tmp_path):
+    extra = "\n[limits]\ngamma_7 = [0, 1]\nbeta_1 = [2, 1]\n"
+    text = (EXAMPLES / "article.toml").read_text() + extra
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ModelError) as err:
+        Chain.from_toml(path)
+    message = str(err.value)
+    assert "bad.toml: limits: 'gamma_7' is not a free coordinate" in message
+    assert "beta_1 = [2, 1] (must be finite with lower < upper)" in message

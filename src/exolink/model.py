@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from functools import cached_property
@@ -108,6 +108,12 @@ class Section:
     com : float or None, optional
         Distance of the centre of mass from the section's proximal end [m];
         None means ``length / 2``.
+
+    Raises
+    ------
+    ModelError
+        Listing every invalid field with its value. A section does not know its link
+        yet; `Chain.from_dict` and model files name the link too.
     """
 
     length: float
@@ -263,6 +269,10 @@ class Chain:
         Links in order from the support, at least one.
     g : float, optional
         Gravitational acceleration along ``-z`` [m/s^2], >= 0.
+    limits : mapping of str to (float, float), optional
+        Joint limits ``{coordinate: (lower, upper)}`` of free coordinates [rad, m], for
+        exports (URDF/MJCF joint ranges); stored in chain order as ``(name, lower,
+        upper)`` triples, `limit_map` gives the mapping back.
 
     Attributes
     ----------
@@ -277,6 +287,7 @@ class Chain:
 
     links: tuple[Link, ...]
     g: float = 9.81
+    limits: tuple[tuple[str, float, float], ...] = ()
 
     def __post_init__(self) -> None:
         links = tuple(self.links) if isinstance(self.links, Iterable) else self.links
@@ -300,6 +311,16 @@ class Chain:
                             "gravity acts along -z)")
         if problems:
             raise ModelError(problems)
+        if self.limits:
+            limits, problems = normalized_limits(self.coordinates, self.limits)
+            if problems:
+                raise ModelError([f"chain: limits: {p}" for p in problems])
+            object.__setattr__(self, "limits", limits)
+
+    @property
+    def limit_map(self) -> dict[str, tuple[float, float]]:
+        """The joint limits as ``{coordinate: (lower, upper)}`` [rad, m]."""
+        return {name: (lo, hi) for name, lo, hi in self.limits}
 
     @property
     def n_links(self) -> int:
@@ -366,6 +387,24 @@ class Chain:
 
         return read_model(path)
 
+    @classmethod
+    def from_dict(cls, data: dict) -> Chain:
+        """A chain from plain data of the model-file schema (``docs/model-files.md``).
+
+        Unlike building `Section` objects one by one, this checks every value of every
+        link before anything is built, so one `ModelError` lists all problems, each
+        naming its link and field by key path (``links[1].distal.mass_kg = -1.0 kg``).
+        """
+        from .io.model_toml import chain_from_document
+
+        return chain_from_document(data, "chain")
+
+    def to_dict(self) -> dict:
+        """This chain as plain data of the model-file schema (`from_dict` inverts it)."""
+        from .io.model_toml import chain_to_document
+
+        return chain_to_document(self)
+
     def to_toml(self, path: str | os.PathLike) -> None:
         """Write this chain as a model file, atomically and losslessly."""
         from .io.model_toml import write_model
@@ -396,6 +435,37 @@ class Chain:
         if problems:
             raise ModelError(problems)
         return replace(self, links=tuple(replace(k, proximal=p, distal=d) for k, p, d in links))
+
+
+def normalized_limits(coordinates: Sequence[str], limits) -> tuple[tuple, list[str]]:
+    """Joint limits as ``(name, lower, upper)`` triples in chain order, and the problems.
+
+    ``limits`` is a mapping ``{coordinate: (lower, upper)}`` or a sequence of triples;
+    every name must be a free coordinate and every pair finite with lower < upper.
+    """
+    if isinstance(limits, Mapping):
+        items = [(k, v) for k, v in limits.items()]
+    else:
+        try:
+            items = [(t[0], t[1:]) for t in limits]
+        except (TypeError, IndexError):
+            return (), [f"{limits!r} (must map coordinates to (lower, upper) pairs)"]
+    problems, found = [], {}
+    for name, bounds in items:
+        if name not in coordinates:
+            problems.append(f"{name!r} is not a free coordinate ({', '.join(coordinates)})")
+            continue
+        try:
+            lo, hi = (float(b) for b in bounds)
+        except (TypeError, ValueError):
+            problems.append(f"{name} = {bounds!r} (must be a pair lower, upper)")
+            continue
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            problems.append(f"{name} = {bounds!r} (must be finite with lower < upper)")
+            continue
+        found[name] = (lo, hi)
+    ordered = tuple((c, *found[c]) for c in coordinates if c in found)
+    return ordered, problems
 
 
 def force_name(coordinate: str) -> str:

@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model import normalized_limits
+
 __all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "inertial",
            "joint_specs", "section_inertial"]
 
@@ -217,22 +219,17 @@ def engine_limits(chain, limits: Mapping[str, tuple[float, float]] | None,
     """Joint limits in engine units, ``{coordinate: (lower, upper)}`` [rad or m].
 
     ``limits`` gives ``(lower, upper)`` for free coordinates in exolink units; with
-    ``sign = -1`` the engine range is reversed. None or empty: no limits.
+    ``sign = -1`` the engine range is reversed. None: the chain's own `Chain.limits`;
+    empty: no limits.
     """
-    if not limits:
-        return {}
+    if limits is None:
+        limits = chain.limit_map
+    ordered, problems = normalized_limits(chain.coordinates, limits)
+    if problems:
+        raise ValueError(f"limits: {problems[0]}")
     by_name = {s.coordinate: s for s in specs}
     out = {}
-    for name, bounds in limits.items():
-        if name not in chain.coordinates:
-            raise ValueError(f"limits: {name!r} is not a free coordinate of the chain "
-                             f"({', '.join(chain.coordinates)})")
-        try:
-            lo, hi = (float(b) for b in bounds)
-        except (TypeError, ValueError):
-            raise ValueError(f"limits: {name} = {bounds!r} (must be a pair lower, upper)") from None
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ValueError(f"limits: {name} = {bounds!r} (must be finite with lower < upper)")
+    for name, lo, hi in ordered:
         s = by_name[name]
         a, b = s.engine_value(lo), s.engine_value(hi)
         out[name] = (min(a, b), max(a, b))

@@ -11,11 +11,21 @@ from __future__ import annotations
 import math
 import os
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 import tomli_w
 
-from ..model import Attachment, Chain, Hinge, Link, ModelError, Section, section_problems
+from ..model import (
+    Attachment,
+    Chain,
+    Hinge,
+    Link,
+    ModelError,
+    Section,
+    normalized_limits,
+    section_problems,
+)
 from .atomic import atomic_write_text
 
 __all__ = ["SCHEMA", "chain_from_document", "chain_to_document", "read_model", "write_model"]
@@ -34,7 +44,7 @@ _SECTION_KEYS = {
 _SECTION_FIELD_KEY = {field: key for key, (field, _) in _SECTION_KEYS.items()}
 _ATTACHMENT_FIELD_KEY = {"section": "section", "mass": "mass_kg", "position": "position_m",
                          "inertia": "inertia_kg_m2"}
-_TOP_KEYS = ("schema", "g_m_s2", "links")
+_TOP_KEYS = ("schema", "g_m_s2", "links", "limits")
 _LINK_KEYS = ("name", "hinge", "fixed_xi_m", "proximal", "distal", "attachments")
 _ATTACHMENT_KEYS = ("name", "section", "mass_kg", "position_m", "inertia_kg_m2")
 
@@ -235,9 +245,18 @@ def chain_from_document(doc: dict, source: str = "<model>") -> Chain:
         problems.add("links", raw, "must be a non-empty array of tables [[links]]")
     else:
         links = [_link(problems, link, f"links[{k}]", k) for k, link in enumerate(raw)]
+    raw_limits = doc.get("limits", {})
+    if not isinstance(raw_limits, dict):
+        problems.add("limits", raw_limits, "must be a table {coordinate = [lower, upper]}")
     if problems.items:
         raise ModelError(problems.items)
-    return Chain(tuple(links), g=9.81 if g is None else g)
+    chain = Chain(tuple(links), g=9.81 if g is None else g)
+    limits, found = normalized_limits(chain.coordinates, raw_limits)
+    for text in found:
+        problems.add_text("limits", f": {text}")
+    if problems.items:
+        raise ModelError(problems.items)
+    return replace(chain, limits=limits) if limits else chain
 
 
 def _number_out(x):
@@ -275,7 +294,10 @@ def chain_to_document(chain: Chain) -> dict:
                             inertia_kg_m2=[_number_out(x) for x in a.inertia])
                 doc["attachments"].append(item)
         links.append(doc)
-    return {"schema": SCHEMA, "g_m_s2": _number_out(chain.g), "links": links}
+    out = {"schema": SCHEMA, "g_m_s2": _number_out(chain.g), "links": links}
+    if chain.limits:
+        out["limits"] = {name: [_number_out(lo), _number_out(hi)] for name, lo, hi in chain.limits}
+    return out
 
 
 _HEADER = """\
