@@ -14,6 +14,7 @@ import hashlib
 import json
 import os
 import sys
+from functools import cached_property
 from pathlib import Path
 
 import sympy as sp
@@ -21,9 +22,9 @@ import sympy as sp
 from .equations import Equations
 from .serialize import Reader, Writer
 
-__all__ = ["cache_dir", "key", "load", "store"]
+__all__ = ["CachedEquations", "cache_dir", "key", "load", "store"]
 
-FORMAT = 1
+FORMAT = 2
 
 
 def cache_dir() -> Path:
@@ -56,20 +57,75 @@ def _path(key_text: str) -> Path:
 def _encode(eqs: Equations) -> dict:
     w = Writer()
     n = eqs.dof
-    return {
+    data = {
         "n_links": eqs.n_links,
         "coordinates": list(eqs.coordinates),
         "symbols": {name: [w.add(s) for s in getattr(eqs, name)]
                     for name in ("q", "qd", "qdd", "Q", "parameters")},
         "g": w.add(eqs.g), "T": w.add(eqs.T), "Pi": w.add(eqs.Pi),
         "M": [w.add(eqs.M[a, c]) for a in range(n) for c in range(a, n)],
+        "R": [w.add(r) for r in eqs.R],
+        # Last, so that its nodes (most of the table) come after all the others'.
         "Gamma": [w.add(eqs.Gamma[k, i, j]) for k in range(n) for i in range(n)
                   for j in range(i, n)],
-        "R": [w.add(r) for r in eqs.R],
         "simplified": eqs.simplified,
         "seconds": eqs.seconds,
-        "nodes": w.nodes,
     }
+    return data | {"nodes": w.table()}
+
+
+def _indices(values, count: int, r: Reader, what: str) -> list[int]:
+    """The node indices of a field, checked: ``count`` of them, each in the table."""
+    if not isinstance(values, list) or len(values) != count:
+        raise ValueError(f"cache file: {what} must be a list of {count} node indices")
+    if not all(type(i) is int and 0 <= i < len(r) for i in values):
+        raise ValueError(f"cache file: {what} holds an index outside the node table")
+    return values
+
+
+def _symmetric(n: int, upper: list[sp.Basic]) -> sp.ImmutableMatrix:
+    """The symmetric n x n matrix of the upper triangle ``upper`` (row by row)."""
+    entries = iter(upper)
+    rows = [[None] * n for _ in range(n)]
+    for a in range(n):
+        for c in range(a, n):
+            rows[a][c] = rows[c][a] = next(entries)
+    return sp.ImmutableMatrix(n, n, [e for row in rows for e in row])
+
+
+class _Christoffel:
+    """Builds ``Gamma`` of a cache file from its (checked) node indices, when asked."""
+
+    def __init__(self, r: Reader, n: int, upper: list[int]) -> None:
+        self._reader, self._n, self._upper = r, n, upper
+
+    def __call__(self) -> sp.ImmutableDenseNDimArray:
+        r, n = self._reader, self._n
+        r[max(self._upper, default=0)]  # build every node needed at once
+        flat = iter(self._upper)
+        gamma = [[[None] * n for _ in range(n)] for _ in range(n)]
+        for k in range(n):
+            for i in range(n):
+                for j in range(i, n):
+                    gamma[k][i][j] = gamma[k][j][i] = r[next(flat)]
+        return sp.ImmutableDenseNDimArray(
+            [e for plane in gamma for row in plane for e in row], (n, n, n))
+
+
+class CachedEquations(Equations):
+    """`Equations` read from the cache file; complete from the caller's view, but
+    ``Gamma`` (most of a file's nodes) is built on first access."""
+
+    def __init__(self, *args, christoffel: _Christoffel | None = None, **fields) -> None:
+        super().__init__(*args, **({"Gamma": None} if christoffel else {}), **fields)
+        if christoffel is not None:
+            del self.__dict__["Gamma"]  # now the cached property below answers
+            self.__dict__["_christoffel"] = christoffel
+
+    @cached_property
+    def Gamma(self) -> sp.ImmutableDenseNDimArray:  # noqa: N802 (the field's name)
+        """Christoffel symbols ``Gamma[k, i, j]`` (see `Equations`)."""
+        return self.__dict__.pop("_christoffel")()
 
 
 def _decode(data: dict) -> Equations:
@@ -77,21 +133,16 @@ def _decode(data: dict) -> Equations:
     n = len(data["coordinates"])
     sym = {name: tuple(r[i] for i in data["symbols"][name])
            for name in ("q", "qd", "qdd", "Q", "parameters")}
-    upper = iter(data["M"])
-    M = [[None] * n for _ in range(n)]
-    for a in range(n):
-        for c in range(a, n):
-            M[a][c] = M[c][a] = r[next(upper)]
-    flat = iter(data["Gamma"])
-    gamma = [[[None] * n for _ in range(n)] for _ in range(n)]
-    for k in range(n):
-        for i in range(n):
-            for j in range(i, n):
-                gamma[k][i][j] = gamma[k][j][i] = r[next(flat)]
-    return Equations(
+    upper_m = _indices(data["M"], n * (n + 1) // 2, r, "M")
+    upper_gamma = _indices(data["Gamma"], n * n * (n + 1) // 2, r, "Gamma")
+    rows_r = _indices(data["R"], n, r, "R")
+    r[max(upper_m + rows_r)]  # build all nodes but Gamma's at once (written in this order)
+    return CachedEquations(
         n_links=int(data["n_links"]), coordinates=tuple(data["coordinates"]), **sym,
-        g=r[data["g"]], T=r[data["T"]], Pi=r[data["Pi"]], M=sp.ImmutableMatrix(M),
-        Gamma=sp.ImmutableDenseNDimArray(gamma), R=sp.ImmutableMatrix([r[i] for i in data["R"]]),
+        g=r[data["g"]], T=r[data["T"]], Pi=r[data["Pi"]],
+        M=_symmetric(n, [r[i] for i in upper_m]),
+        R=sp.ImmutableMatrix(n, 1, [r[i] for i in rows_r]),
+        christoffel=_Christoffel(r, n, upper_gamma),
         simplified=bool(data["simplified"]), seconds=float(data["seconds"]), from_cache=True,
     )
 

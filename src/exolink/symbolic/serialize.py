@@ -1,17 +1,38 @@
 """Expressions to and from JSON-ready data, as a shared node table (no ``eval``).
 
-An expression graph is stored once per distinct node: ``["S", name]`` a symbol,
-``["I", "123"]`` an integer, ``["Q", p, q]`` a rational, ``["F", x]`` a float,
-``["pi"]``, and ``[op, i, j, ...]`` with ``op`` in `OPS` and indices of earlier nodes.
-Reading accepts only these; anything else is a `ValueError`. Rebuilt sums and products
-keep the stored argument order, so they are identical to the originals.
+An expression graph is stored once per distinct node, in post-order (every node after
+its arguments), as a JSON object:
+
+- ``functions``: the names of the operations used, each one of `OPS`;
+- ``ops``: per node, 0 for a leaf, else 1 + the index of its function in
+  ``functions`` (bytes, base64);
+- ``arity``: per node, its number of arguments (little-endian int32, base64);
+- ``args``: the arguments of all nodes in order, as indices of earlier nodes
+  (little-endian int32, base64);
+- ``leaves``: the leaf nodes in order: ``["S", name]`` a symbol, ``["I", "123"]`` an
+  integer, ``["Q", p, q]`` a rational, ``["F", x]`` a float, ``["pi"]``.
+
+Reading accepts only these: a function name outside `OPS`, a wrong number of
+arguments, an argument that is not an earlier node, or any other leaf is a
+`ValueError`, found when the table is opened (checked with NumPy, before anything is
+built). Nodes are then built in order, only as far as the highest index asked for, so
+the part of a table that is never used costs nothing. Rebuilt sums and products keep
+the stored argument order (no re-canonicalization), so they are identical to the
+originals.
 """
 
 from __future__ import annotations
 
+import base64
+import binascii
+import gc
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import numpy as np
 import sympy as sp
 
-__all__ = ["Reader", "Writer"]
+__all__ = ["OPS", "Reader", "Writer"]
 
 # Every stored expression is commutative (real symbols and functions of them); saying
 # so spares SymPy from asking every argument again.
@@ -23,12 +44,36 @@ OPS = {
     "cos": lambda args: sp.cos(*args, evaluate=False),
 }
 
+#: Least and greatest number of arguments of each operation.
+ARITY = {"Add": (2, None), "Mul": (2, None), "Pow": (2, 2), "sin": (1, 1), "cos": (1, 1)}
+
+_INT = np.dtype("<i4")
+
+
+def _leaf(e: sp.Basic) -> list | None:
+    if e.is_Symbol:
+        return ["S", e.name]
+    if e.is_Integer:
+        return ["I", str(int(e))]
+    if e.is_Rational:
+        return ["Q", str(e.p), str(e.q)]
+    if e.is_Float:
+        return ["F", float(e)]
+    if e is sp.pi:
+        return ["pi"]
+    return None
+
 
 class Writer:
-    """Collects expressions into one node table; `add` returns an expression's index."""
+    """Collects expressions into one node table; `add` returns an expression's index,
+    `table` the JSON-ready table."""
 
     def __init__(self) -> None:
-        self.nodes: list[list] = []
+        self._functions: dict[str, int] = {}
+        self._ops: list[int] = []
+        self._arity: list[int] = []
+        self._args: list[int] = []
+        self._leaves: list[list] = []
         self._index: dict[sp.Basic, int] = {}
 
     def add(self, e: sp.Basic) -> int:
@@ -36,55 +81,139 @@ class Writer:
         hit = self._index.get(e)
         if hit is not None:
             return hit
-        if e.is_Symbol:
-            node = ["S", e.name]
-        elif e.is_Integer:
-            node = ["I", str(int(e))]
-        elif e.is_Rational:
-            node = ["Q", str(e.p), str(e.q)]
-        elif e.is_Float:
-            node = ["F", float(e)]
-        elif e is sp.pi:
-            node = ["pi"]
+        leaf = _leaf(e)
+        if leaf is not None:
+            self._leaves.append(leaf)
+            self._ops.append(0)
+            self._arity.append(0)
         else:
             op = type(e).__name__
             if op not in OPS:
                 raise ValueError(f"cannot store an expression of type {op}")
-            node = [op, *[self.add(a) for a in e.args]]
-        self._index[e] = len(self.nodes)
-        self.nodes.append(node)
+            args = [self.add(a) for a in e.args]
+            self._ops.append(1 + self._functions.setdefault(op, len(self._functions)))
+            self._arity.append(len(args))
+            self._args += args
+        self._index[e] = len(self._ops) - 1
         return self._index[e]
+
+    def table(self) -> dict:
+        """The node table (see the module docstring)."""
+        def packed(values: list[int], dtype) -> str:
+            return base64.b64encode(np.asarray(values, dtype=dtype).tobytes()).decode("ascii")
+
+        return {"functions": list(self._functions), "ops": packed(self._ops, np.uint8),
+                "arity": packed(self._arity, _INT), "args": packed(self._args, _INT),
+                "leaves": self._leaves}
+
+
+def _array(table: dict, name: str, dtype) -> np.ndarray:
+    text = table[name]
+    if not isinstance(text, str):
+        raise ValueError(f"node table: {name} is not base64 text")
+    try:
+        raw = base64.b64decode(text, validate=True)
+    except binascii.Error:
+        raise ValueError(f"node table: {name} is not base64 text") from None
+    if len(raw) % np.dtype(dtype).itemsize:
+        raise ValueError(f"node table: {name} has {len(raw)} bytes, not whole numbers")
+    return np.frombuffer(raw, dtype=dtype).astype(np.int64)
+
+
+def _build_leaf(k: int, node) -> sp.Basic:
+    if isinstance(node, list) and node and isinstance(node[0], str):
+        kind, args = node[0], node[1:]
+        if kind == "S" and len(args) == 1 and isinstance(args[0], str):
+            return sp.Symbol(args[0])
+        if kind == "I" and len(args) == 1 and isinstance(args[0], str):
+            return sp.Integer(int(args[0]))
+        if kind == "Q" and len(args) == 2 and all(isinstance(a, str) for a in args):
+            return sp.Rational(int(args[0]), int(args[1]))
+        if kind == "F" and len(args) == 1 and isinstance(args[0], float):
+            return sp.Float(args[0])
+        if kind == "pi" and not args:
+            return sp.pi
+    raise ValueError(f"leaf {k}: {node!r} is not a valid leaf")
+
+
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector while many acyclic objects are made: it
+    would otherwise walk the growing table again and again (most of the build time)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 class Reader:
-    """Rebuilds the expressions of a node table; ``reader[i]`` is node ``i``."""
+    """Rebuilds the expressions of a node table; ``reader[i]`` is node ``i``.
 
-    def __init__(self, nodes: list) -> None:
-        if not isinstance(nodes, list):
-            raise ValueError("node table must be a list")
-        built: list[sp.Basic] = []
-        for k, node in enumerate(nodes):
-            if not isinstance(node, list) or not node or not isinstance(node[0], str):
-                raise ValueError(f"node {k}: {node!r} is not a node")
-            op, args = node[0], node[1:]
-            if op == "S" and len(args) == 1 and isinstance(args[0], str):
-                built.append(sp.Symbol(args[0]))
-            elif op == "I" and len(args) == 1:
-                built.append(sp.Integer(int(args[0])))
-            elif op == "Q" and len(args) == 2:
-                built.append(sp.Rational(int(args[0]), int(args[1])))
-            elif op == "F" and len(args) == 1 and isinstance(args[0], float):
-                built.append(sp.Float(args[0]))
-            elif op == "pi" and not args:
-                built.append(sp.pi)
-            elif op in OPS and args and all(type(a) is int and 0 <= a < k for a in args):
-                try:
-                    built.append(OPS[op]([built[a] for a in args]))
-                except (TypeError, ValueError):
-                    raise ValueError(f"node {k}: {node!r} has the wrong arguments") from None
-            else:
-                raise ValueError(f"node {k}: {node!r} is not a valid node")
-        self._built = built
+    The whole table is checked here; nodes are built on demand, in order, as far as
+    the highest index asked for."""
+
+    def __init__(self, table: dict) -> None:
+        if not isinstance(table, dict):
+            raise ValueError("node table must be an object")
+        missing = {"functions", "ops", "arity", "args", "leaves"} - table.keys()
+        if missing:
+            raise ValueError(f"node table: {', '.join(sorted(missing))} missing")
+        functions, leaves = table["functions"], table["leaves"]
+        if not isinstance(functions, list) or not isinstance(leaves, list):
+            raise ValueError("node table: functions and leaves must be lists")
+        for name in functions:
+            if not isinstance(name, str) or name not in OPS:
+                raise ValueError(f"node table: function {name!r} is not allowed")
+        ops = _array(table, "ops", np.uint8)
+        arity = _array(table, "arity", _INT)
+        args = _array(table, "args", _INT)
+        n = len(ops)
+        if len(arity) != n or arity.sum() != len(args) or (arity < 0).any():
+            raise ValueError(f"node table: {n} nodes, {len(arity)} arities, {len(args)} arguments")
+        if (ops > len(functions)).any():
+            raise ValueError(f"node table: operation code above {len(functions)}")
+        if np.count_nonzero(ops == 0) != len(leaves) or (arity[ops == 0] != 0).any():
+            raise ValueError(f"node table: {len(leaves)} leaves for "
+                             f"{np.count_nonzero(ops == 0)} leaf nodes")
+        for code, name in enumerate(functions, start=1):
+            low, high = ARITY[name]
+            count = arity[ops == code]
+            if (count < low).any() or (high is not None and (count > high).any()):
+                raise ValueError(f"node table: {name} with the wrong number of arguments")
+        owner = np.repeat(np.arange(n), arity)
+        if (args < 0).any() or (args >= owner).any():
+            raise ValueError("node table: an argument is not an earlier node")
+        self._leaves = iter([_build_leaf(k, node) for k, node in enumerate(leaves)])
+        self._make = [None, *(OPS[name] for name in functions)]
+        self._ops, self._args = ops, args
+        self._ends = np.cumsum(arity)
+        self._built: list[sp.Basic] = []
+
+    def __len__(self) -> int:
+        return len(self._ops)
 
     def __getitem__(self, i: int) -> sp.Basic:
+        if type(i) is not int or not 0 <= i < len(self._ops):
+            raise ValueError(f"node index {i!r} is not in the table of {len(self._ops)} nodes")
+        if i >= len(self._built):
+            self._build(i + 1)
         return self._built[i]
+
+    def _build(self, stop: int) -> None:
+        built, make = self._built, self._make
+        start = len(built)
+        begin = int(self._ends[start - 1]) if start else 0
+        ends = self._ends[start:stop].tolist()
+        args = self._args[begin:ends[-1]].tolist()
+        ops = self._ops[start:stop].tolist()
+        get = built.__getitem__
+        with _collector_paused():
+            s = 0
+            for op, e in zip(ops, ends, strict=True):
+                e -= begin
+                built.append(make[op](tuple(map(get, args[s:e]))) if op
+                             else next(self._leaves))
+                s = e
