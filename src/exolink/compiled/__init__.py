@@ -32,7 +32,8 @@ import numpy as np
 
 from ..validation import states
 from .aba import aba_kernel
-from .kernels import crba_kernel, forward_kernel, rnea_kernel, sincos_into
+from .crba import crba_kernel
+from .kernels import forward_kernel, rnea_kernel, sincos_into
 from .packing import BIAS, BLOCK, FULL, GRAVITY, packed
 
 __all__ = [

@@ -1,0 +1,206 @@
+"""The batched mass matrix: the composite-rigid-body recursion run on `LANES` samples at
+once, one sample per SIMD lane (see `exolink.compiled`).
+
+Every sample of a chain takes the same branches (a joint's kind, slot and body do not
+depend on the state), so the recursion is written joint by joint with the samples of a
+lane block as the innermost loop: scratch arrays ``(quantity, lanes)`` and loops without
+branches, which the compiler turns into vector instructions (four samples per 256-bit
+instruction here). Only the matrix entries are written sample by sample, each entry
+once in the upper and once in the lower triangle. Long chains (`LANES_BELOW_DOF`) go
+sample by sample (`crba_serial_kernel`, the recursion of `_crba_sample`, which the
+forward kernel shares).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .kernels import _dof, crba_serial_kernel, sincos_into
+from .packing import HAS_BODY, HELD, KIND, MASS, OFFSET, SHIFT, SIGN, SLOT, _inline, _jit
+
+#: Samples per lane block.
+LANES = 32
+#: From this many free coordinates on, the scratch columns of a lane block (``6 * dof *
+#: LANES`` floats) and the matrices it writes no longer stay in the caches: the kernel
+#: goes sample by sample (`crba_serial_kernel`), faster from about 50 coordinates on.
+LANES_BELOW_DOF = 48
+
+
+# The lane loops index the scratch arrays by (row, lane) with the lane count known at
+# run time only: with a constant count the compiler unrolls the loops and then cannot
+# vectorize them (it cannot tell that two rows of one array do not overlap); with a
+# count known at run time it vectorizes them behind a check of the addresses. (Views of
+# the rows would count references, which costs more than the arithmetic.)
+
+
+@_inline
+def _rotate(A, ra, rb, X, j, L):
+    """Rows ``ra, rb`` of ``A`` (rows, L) rotated by joint ``j``'s angle, lane by lane:
+    ``a, b = c a - s b, s a + c b``."""
+    for i in range(L):
+        c, s = X[1, j, i], X[2, j, i]
+        x, y = A[ra, i], A[rb, i]
+        A[ra, i] = c * x - s * y
+        A[rb, i] = s * x + c * y
+
+
+@_inline
+def _rotate_column(K, ra, rb, k, X, j, L):
+    """`_rotate` for rows ``ra, rb`` of force column ``k`` (``K`` is (6, dof, L))."""
+    for i in range(L):
+        c, s = X[1, j, i], X[2, j, i]
+        x, y = K[ra, k, i], K[rb, k, i]
+        K[ra, k, i] = c * x - s * y
+        K[rb, k, i] = s * x + c * y
+
+
+@_jit
+def crba_kernel(P, q, out):
+    """The mass matrix of the free coordinates, batched, into ``out``.
+
+    Parameters
+    ----------
+    P : ndarray, shape (J, 17)
+        The packed structure (`packed`).
+    q : ndarray, shape (N * dof,), C-contiguous float64
+        Coordinates [rad, m] of N samples, one after the other.
+    out : ndarray, shape (N * dof * dof,), C-contiguous float64
+        Receives ``M(q)`` of each sample, row-major, symmetric [kg*m^2, kg*m, kg].
+
+    Raises
+    ------
+    ValueError
+        If ``q`` is not finite.
+
+    Notes
+    -----
+    With `LANES_BELOW_DOF` free coordinates or more, `crba_serial_kernel` does the work.
+    """
+    dof = _dof(P)
+    if dof >= LANES_BELOW_DOF:
+        crba_serial_kernel(P, q, out)
+        return
+    J, n = P.shape[0], q.size // dof
+    dd = dof * dof
+    L = min(LANES, n)  # known at run time only (see above)
+    T = np.empty(3 * J * L)  # per joint and lane: angle (a shift's length), cos, sin
+    X = T.reshape((3, J, L))
+    theta, cos, sin = T[:J * L], T[J * L:2 * J * L], T[2 * J * L:]
+    Z = np.empty((10, L))  # the composite body: m, h (3), I (xx, yy, zz, xy, xz, yz)
+    K = np.empty((6, dof, L))  # force columns: moment (3), force (3)
+    D = np.empty(L)  # the shift of a joint, per lane [m]
+    bad = 0.0
+    for b in range(0, n, L):
+        count = min(L, n - b)
+        # Joint values of the lanes (unused lanes: the held value), cosines and sines.
+        for j in range(J):
+            slot = int(P[j, SLOT])
+            prismatic = int(P[j, KIND]) == 3
+            o = P[j, SHIFT] if prismatic else P[j, OFFSET]
+            sg = 1.0 if prismatic else P[j, SIGN]
+            held = o + sg * P[j, HELD]
+            for s in range(L):
+                X[0, j, s] = held
+            if slot >= 0:
+                for s in range(count):
+                    x = q[(b + s) * dof + slot]
+                    bad += x * 0.0
+                    X[0, j, s] = o + sg * x
+        sincos_into(theta, cos, sin, J * L)
+        for r in range(10):
+            for s in range(L):
+                Z[r, s] = 0.0
+        lo = dof  # the columns of the free joints from j on
+        for j in range(J - 1, -1, -1):
+            kind = int(P[j, KIND])
+            if P[j, HAS_BODY] != 0.0:
+                for r in range(10):
+                    v = P[j, MASS + r]
+                    for s in range(L):
+                        Z[r, s] += v
+            col = int(P[j, SLOT])
+            if col >= 0:
+                # Column col: the spatial force (moment n, force f) the composite needs
+                # for a unit rate of joint j; the columns lo.. are in joint j's frame.
+                lo = col
+                sg = P[j, SIGN]
+                if kind == 3:
+                    for s in range(L):
+                        K[0, col, s] = Z[2, s]
+                        K[1, col, s] = -Z[1, s]
+                        K[2, col, s] = 0.0
+                        K[3, col, s] = 0.0
+                        K[4, col, s] = 0.0
+                        K[5, col, s] = Z[0, s]
+                elif kind == 0:
+                    for s in range(L):
+                        K[0, col, s] = sg * Z[4, s]
+                        K[1, col, s] = sg * Z[7, s]
+                        K[2, col, s] = sg * Z[8, s]
+                        K[3, col, s] = 0.0
+                        K[4, col, s] = -sg * Z[3, s]
+                        K[5, col, s] = sg * Z[2, s]
+                elif kind == 1:
+                    for s in range(L):
+                        K[0, col, s] = sg * Z[7, s]
+                        K[1, col, s] = sg * Z[5, s]
+                        K[2, col, s] = sg * Z[9, s]
+                        K[3, col, s] = sg * Z[3, s]
+                        K[4, col, s] = 0.0
+                        K[5, col, s] = -sg * Z[1, s]
+                else:
+                    for s in range(L):
+                        K[0, col, s] = sg * Z[8, s]
+                        K[1, col, s] = sg * Z[9, s]
+                        K[2, col, s] = sg * Z[6, s]
+                        K[3, col, s] = -sg * Z[2, s]
+                        K[4, col, s] = sg * Z[1, s]
+                        K[5, col, s] = 0.0
+                # Row and column col: joint j's motion axis against the columns col..
+                axis = 5 if kind == 3 else kind
+                rs = 1.0 if kind == 3 else sg
+                for c in range(col, dof):
+                    for s in range(count):
+                        x = rs * K[axis, c, s]
+                        out[(b + s) * dd + col * dof + c] = x
+                        out[(b + s) * dd + c * dof + col] = x
+            if j == 0:
+                break
+            if kind != 3:
+                # Rotate the columns and the composite into the parent frame: in the plane
+                # (a, b) of the two axes the rotation mixes (R I R^T for the inertia).
+                ia, ib = (kind + 1) % 3, (kind + 2) % 3
+                for k in range(lo, dof):
+                    _rotate_column(K, 3 + ia, 3 + ib, k, X, j, L)
+                    _rotate_column(K, ia, ib, k, X, j, L)
+                _rotate(Z, 1 + ia, 1 + ib, X, j, L)
+                # Inertia rows: the products of the axis with a and b (ka, kb), the two
+                # diagonal entries (aa, bb) and their product (ab).
+                rka, rkb = (7, 8) if kind == 0 else ((9, 7) if kind == 1 else (8, 9))
+                _rotate(Z, rka, rkb, X, j, L)
+                raa, rbb, rab = 4 + ia, 4 + ib, 9 - kind
+                for s in range(L):
+                    c, sn = X[1, j, s], X[2, j, s]
+                    cc, ss, cs = c * c, sn * sn, c * sn
+                    xa, xb, xab = Z[raa, s], Z[rbb, s], Z[rab, s]
+                    Z[raa, s] = cc * xa - 2.0 * cs * xab + ss * xb
+                    Z[rbb, s] = ss * xa + 2.0 * cs * xab + cc * xb
+                    Z[rab, s] = cs * (xa - xb) + (cc - ss) * xab
+            # Shift the columns and the composite by d e_z into the parent frame.
+            if kind == 3 or P[j, SHIFT] != 0.0:
+                for s in range(L):
+                    D[s] = X[0, j, s] if kind == 3 else P[j, SHIFT]
+                for k in range(lo, dof):
+                    for s in range(L):
+                        K[0, k, s] -= D[s] * K[4, k, s]
+                        K[1, k, s] += D[s] * K[3, k, s]
+                for s in range(L):
+                    d, m, h2 = D[s], Z[0, s], Z[3, s]
+                    t = m * d * d + 2.0 * d * h2
+                    Z[4, s] += t
+                    Z[5, s] += t
+                    Z[8, s] -= d * Z[1, s]
+                    Z[9, s] -= d * Z[2, s]
+                    Z[3, s] = h2 + m * d
+    if bad != 0.0:
+        raise ValueError("q is not finite")
