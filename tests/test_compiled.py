@@ -135,6 +135,50 @@ def test_angles_far_from_zero_and_on_the_quadrant_edges():
     _close(*_both(ex.mass_matrix, chain, q=q))
 
 
+
+def _kernel_mass_matrix(chain, q):
+    """`compiled.crba_kernel` called directly on ``q`` (N, dof): M, shape (N, dof, dof)."""
+    P = compiled.packed(chain.structure)
+    out = np.full(q.size * chain.dof, np.nan)
+    compiled.crba_kernel(P, np.ascontiguousarray(q).reshape(-1), out)
+    return out.reshape(q.shape + (chain.dof,))
+
+
+@pytest.mark.parametrize("name", ["article", "attachments", "fixed_xi", "sagittal", "8 links"])
+def test_mass_matrix_lane_blocks(name):
+    """Samples run in blocks of `LANES` lanes: every count around a block edge, each
+    sample as in a batch of its own, the reference, an exactly symmetric C-ordered M."""
+    from exolink.compiled.crba import LANES
+
+    chain = CHAINS[name]
+    q, _, _ = _states(chain, (2 * LANES + 3,), seed=21)
+    alone = np.stack([_kernel_mass_matrix(chain, q[k:k + 1])[0] for k in range(len(q))])
+    _close(alone, ex.mass_matrix(chain, q=q, jit=False))
+    for n in (1, 2, LANES - 1, LANES, LANES + 1, 2 * LANES + 3):
+        M = ex.mass_matrix(chain, q=q[:n], jit=True)
+        assert M.shape == (n, chain.dof, chain.dof) and M.flags.c_contiguous
+        assert np.array_equal(M, M.transpose(0, 2, 1))
+        _close(M, alone[:n], rtol=1e-15)
+
+
+def test_mass_matrix_on_both_sides_of_the_lane_limit():
+    """Below `LANES_BELOW_DOF` coordinates the lane kernel, from there on the serial one."""
+    from exolink.compiled.crba import LANES_BELOW_DOF
+
+    for links in (16, 17):  # 46 and 50 coordinates
+        chain = _long(links, 0.001)
+        assert (chain.dof < LANES_BELOW_DOF) == (links == 16)
+        q, _, _ = _states(chain, (35,), seed=links)
+        _close(*_both(ex.mass_matrix, chain, q=q))
+
+
+def test_mass_matrix_names_a_bad_entry_in_a_partial_block():
+    chain = CHAINS["attachments"]
+    q, _, _ = _states(chain, (37,), seed=4)
+    q[35, 2] = np.inf  # in the last, partial block of lanes
+    with pytest.raises(ValueError, match=r"q is not finite at index \(35, 2\)"):
+        ex.mass_matrix(chain, q=q, jit=True)
+
 def test_sincos_is_libm_to_rounding():
     rng = np.random.default_rng(7)
     x = np.concatenate([rng.uniform(-10, 10, 5000), rng.uniform(-1e5, 1e5, 5000),

@@ -20,8 +20,9 @@ The wrappers here (`inverse_dynamics`, `mass_matrix`, `forward_dynamics`) take a
 arrays that need no conversion (a controller's single state). The package imports
 numba; `exolink.dynamics` imports it only when numba is installed and
 ``EXOLINK_NO_JIT`` is not set. Modules: `packing` (the packed chain, the decorators),
-`kernels` (angles, Newton-Euler, composite rigid body, Cholesky forward dynamics),
-`aba` (articulated-body forward dynamics). ``docs/performance.md`` has the figures.
+`kernels` (angles, Newton-Euler, composite rigid body per sample, Cholesky forward
+dynamics), `crba` (the batched mass matrix, samples in SIMD lanes), `aba`
+(articulated-body forward dynamics). ``docs/performance.md`` has the figures.
 """
 
 from __future__ import annotations
