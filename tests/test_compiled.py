@@ -150,6 +150,7 @@ def test_mass_matrix_lane_blocks(name):
     sample as in a batch of its own, the reference, an exactly symmetric C-ordered M."""
     from exolink.compiled.crba import LANES
 
+    assert CHAINS[name].dof < compiled.LANES_BELOW_DOF
     chain = CHAINS[name]
     q, _, _ = _states(chain, (2 * LANES + 3,), seed=21)
     alone = np.stack([_kernel_mass_matrix(chain, q[k:k + 1])[0] for k in range(len(q))])
@@ -162,14 +163,18 @@ def test_mass_matrix_lane_blocks(name):
 
 
 def test_mass_matrix_on_both_sides_of_the_lane_limit():
-    """Below `LANES_BELOW_DOF` coordinates the lane kernel, from there on the serial one."""
-    from exolink.compiled.crba import LANES_BELOW_DOF
-
+    """Below `LANES_BELOW_DOF` coordinates the lane kernel, from there on the serial one;
+    either kernel is right for any chain."""
     for links in (16, 17):  # 46 and 50 coordinates
         chain = _long(links, 0.001)
-        assert (chain.dof < LANES_BELOW_DOF) == (links == 16)
+        assert (chain.dof < compiled.LANES_BELOW_DOF) == (links == 16)
         q, _, _ = _states(chain, (35,), seed=links)
-        _close(*_both(ex.mass_matrix, chain, q=q))
+        jit, ref = _both(ex.mass_matrix, chain, q=q)
+        _close(jit, ref)
+        _close(_kernel_mass_matrix(chain, q), ref)
+        serial = np.empty(q.size * chain.dof)
+        compiled.crba_serial_kernel(compiled.packed(chain.structure), q.reshape(-1), serial)
+        _close(serial.reshape(ref.shape), ref)
 
 
 def test_mass_matrix_names_a_bad_entry_in_a_partial_block():

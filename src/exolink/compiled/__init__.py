@@ -33,8 +33,8 @@ import numpy as np
 
 from ..validation import states
 from .aba import aba_kernel
-from .crba import crba_kernel
-from .kernels import forward_kernel, rnea_kernel, sincos_into
+from .crba import LANES_BELOW_DOF, crba_kernel
+from .kernels import crba_serial_kernel, forward_kernel, rnea_kernel, sincos_into
 from .packing import BIAS, BLOCK, FULL, GRAVITY, packed
 
 __all__ = [
@@ -43,8 +43,10 @@ __all__ = [
     "BLOCK",
     "FULL",
     "GRAVITY",
+    "LANES_BELOW_DOF",
     "aba_kernel",
     "crba_kernel",
+    "crba_serial_kernel",
     "forward_dynamics",
     "forward_kernel",
     "inverse_dynamics",
@@ -154,11 +156,16 @@ def inverse_dynamics(chain, q, qd, qdd, mode: int = FULL) -> np.ndarray:
 
 
 def mass_matrix(chain, q) -> np.ndarray:
-    """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg]."""
+    """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg].
+
+    Samples in SIMD lanes (`crba_kernel`) below `LANES_BELOW_DOF` coordinates, one by one
+    (`crba_serial_kernel`) from there on.
+    """
     P, dof, _ = _CHAINS.get(id(chain)) or _args(chain)
     (flat,), lead = _flat(chain, dof, {"q": q})
     out = np.empty(flat.size * dof)
-    _checked(chain, {"q": q}, crba_kernel, P, flat, out)
+    kernel = crba_kernel if dof < LANES_BELOW_DOF else crba_serial_kernel
+    _checked(chain, {"q": q}, kernel, P, flat, out)
     return out.reshape(lead + (dof, dof))
 
 

@@ -6,23 +6,23 @@ depend on the state), so the recursion is written joint by joint with the sample
 lane block as the innermost loop: scratch arrays ``(quantity, lanes)`` and loops without
 branches, which the compiler turns into vector instructions (four samples per 256-bit
 instruction here). Only the matrix entries are written sample by sample, each entry
-once in the upper and once in the lower triangle. Long chains (`LANES_BELOW_DOF`) go
-sample by sample (`crba_serial_kernel`, the recursion of `_crba_sample`, which the
-forward kernel shares).
+once in the upper and once in the lower triangle. Long chains (`LANES_BELOW_DOF`) are
+faster sample by sample (`kernels.crba_serial_kernel`, the recursion of `_crba_sample`,
+which the forward kernel shares).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .kernels import _dof, crba_serial_kernel, sincos_into
+from .kernels import _dof, sincos_into
 from .packing import HAS_BODY, HELD, KIND, MASS, OFFSET, SHIFT, SIGN, SLOT, _inline, _jit
 
 #: Samples per lane block.
 LANES = 32
 #: From this many free coordinates on, the scratch columns of a lane block (``6 * dof *
-#: LANES`` floats) and the matrices it writes no longer stay in the caches: the kernel
-#: goes sample by sample (`crba_serial_kernel`), faster from about 50 coordinates on.
+#: LANES`` floats) and the matrices it writes no longer stay in the caches: going sample
+#: by sample (`kernels.crba_serial_kernel`) is faster (measured: from about 50 on).
 LANES_BELOW_DOF = 48
 
 
@@ -74,12 +74,10 @@ def crba_kernel(P, q, out):
 
     Notes
     -----
-    With `LANES_BELOW_DOF` free coordinates or more, `crba_serial_kernel` does the work.
+    Any chain; from `LANES_BELOW_DOF` free coordinates on `crba_serial_kernel` is
+    faster (`exolink.compiled.mass_matrix` chooses).
     """
     dof = _dof(P)
-    if dof >= LANES_BELOW_DOF:
-        crba_serial_kernel(P, q, out)
-        return
     J, n = P.shape[0], q.size // dof
     dd = dof * dof
     L = min(LANES, n)  # known at run time only (see above)

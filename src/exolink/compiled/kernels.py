@@ -372,7 +372,7 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
 @_jit
 def crba_serial_kernel(P, q, out):
     """The mass matrix of the free coordinates, batched, into ``out``, sample by sample
-    (`exolink.compiled.crba.crba_kernel` runs it for long chains).
+    (`exolink.compiled.mass_matrix` runs it for long chains, `crba.crba_kernel` otherwise).
 
     Parameters
     ----------
