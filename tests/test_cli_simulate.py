@@ -119,3 +119,23 @@ def test_a_states_table_drives_a_replay_with_its_own_velocities(tmp_path):
                  str(first / "states.csv"), "--t-end", "0.01", "--out", str(second)]) == 0
     a, b = read_table(first / "states.csv"), read_table(second / "states.csv")
     assert b["qd_beta_1"][0] == a["qd_beta_1"][0]  # exact, not a spline slope
+
+
+def test_model_tracks_a_motion_file(tmp_path):
+    """--model with --motion and --drives track: computed torque keeps the chain on the
+    motion (started on it, with an exact model the error stays at integration level)."""
+    from exolink import Chain
+    from exolink.motion import load_motion
+
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    out = tmp_path / "track"
+    assert main(["simulate", "--model", str(examples / "planar_leg.toml"), "--motion",
+                 str(examples / "planar_motion.toml"), "--drives", "track", "--t-end", "0.2",
+                 "--out", str(out)]) == 0
+    cols = read_table(out / "states.csv")
+    chain = Chain.from_toml(examples / "planar_leg.toml")
+    motion = load_motion(examples / "planar_motion.toml")
+    q_ref, _, _ = motion.evaluate(cols["t"])
+    order = [motion.coordinates.index(c) for c in chain.coordinates]
+    q = np.column_stack([cols[c] for c in chain.coordinates])
+    assert np.abs(q - q_ref[:, order]).max() < 1e-6

@@ -18,10 +18,13 @@ def register(sub) -> None:
     p.add_argument("--drives", default="none", metavar="none|CONTROLS.csv|track",
                    help="none: ballistic (default); a controls CSV (t and the force columns, "
                         "e.g. from 'exolink paper'), spline-interpolated; track: computed "
-                        "torque + PD along the article's law (--article only); with --model "
-                        "the initial state is the first row of the CSV")
+                        "torque + PD along the motion (--motion, or the article's law); with "
+                        "--model the initial state is the motion's start or the CSV's first row")
+    p.add_argument("--motion", metavar="FILE",
+                   help="a motion file (docs/motion-files.md): the initial state at its start "
+                        "time and, with --drives track, the motion to track")
     p.add_argument("--t-end", type=positive, required=True, metavar="T",
-                   help="end time [s] (the run starts at t = 0)")
+                   help="end time [s] (the run starts where the motion or the table starts)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--method", choices=METHODS, default="DOP853",
                    help="integrator (default DOP853)")
@@ -48,21 +51,36 @@ def _setup(args):
 
     kind = args.drives
     chain = load_chain(args)
-    if args.article:
+    if args.motion:
+        from ..motion import load_motion
+
+        law = load_motion(args.motion)
+    elif args.article:
         law = walking_law()
-        q0, qd0, _ = law.evaluate(0.0)
     elif kind in ("none", "track"):
         raise UsageError(f"--model with --drives {kind}: the initial state comes from a "
-                         "controls table; give --drives CONTROLS.csv")
+                         "motion or a controls table; give --motion FILE or --drives CONTROLS.csv")
+    else:
+        law = None
+    if law is not None:
+        missing = [c for c in chain.coordinates if c not in law.coordinates]
+        if missing:
+            raise UsageError(f"--motion: no {', '.join(missing)} (the chain's coordinates: "
+                             f"{', '.join(chain.coordinates)})")
+        order = [law.coordinates.index(c) for c in chain.coordinates]
+        t0 = float(law.t_start)
+        q0, qd0 = (a[order] for a in law.evaluate(t0)[:2])
+        if not args.t_end > t0:
+            raise UsageError(f"--t-end {args.t_end!r} s: must be after the motion's start {t0!r} s")
     if kind == "none":
-        return chain, None, q0, qd0, 0.0
+        return chain, None, q0, qd0, t0
     if kind == "track":
-        return chain, TrackingController(law, kp=args.kp, kd=args.kd), q0, qd0, 0.0
+        return chain, TrackingController(law, kp=args.kp, kd=args.kd), q0, qd0, t0
     if not Path(kind).is_file():
         raise UsageError(f"--drives {kind!r}: not 'none', 'track' or an existing CSV file")
     table = ControlsDrive(chain, kind, degree=args.spline_degree)
-    if args.article:
-        return chain, table, q0, qd0, 0.0
+    if law is not None:
+        return chain, table, q0, qd0, t0
     q0, qd0 = table.initial_state()  # at the table's first time, where the run starts
     t0 = float(table.t[0])
     if not args.t_end > t0:
