@@ -31,14 +31,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from exolink import __version__  # noqa: E402
 from exolink.io.atomic import atomic_write_text  # noqa: E402
+from exolink.names import all_coordinates  # noqa: E402
 from exolink.symbolic import derive  # noqa: E402
 from exolink.symbolic.codegen import count_operations  # noqa: E402
-from exolink.symbolic.symbols import coordinate_names, parameter  # noqa: E402
+from exolink.symbolic.symbols import parameter  # noqa: E402
 
 
 def mechanics_model(n: int):
     """The n-link chain in sympy.physics.mechanics: coordinates, speeds, bodies, loads."""
-    names = coordinate_names(n)
+    names = all_coordinates(n)
     q = list(me.dynamicsymbols(" ".join(names)))
     u = list(me.dynamicsymbols(" ".join(f"u_{c}" for c in names)))
     qs = dict(zip(names, q, strict=True))

@@ -16,9 +16,9 @@ import pytest
 
 from exolink import Attachment, Chain
 from exolink.cli import main
-from exolink.crosscheck import ENGINES, check_exports, exports, random_states
-from exolink.io.export_plan import inertial
-from exolink.io.urdf import _rpy
+from exolink.export.crosscheck import ENGINES, check_exports, exports, random_states
+from exolink.export.plan import inertial
+from exolink.export.urdf import _rpy
 
 from ._export_chains import random_chain
 

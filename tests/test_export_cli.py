@@ -15,7 +15,7 @@ import pytest
 from exolink.article import article_chain
 from exolink.cli import main
 from exolink.cli.validate import report
-from exolink.crosscheck import check_exports, exports, random_states
+from exolink.export.crosscheck import check_exports, exports, random_states
 
 
 def _need_engines():

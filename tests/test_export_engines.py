@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from exolink.article import article_chain
-from exolink.crosscheck import (
+from exolink.export.crosscheck import (
     ENGINES,
     check_exports,
     compare,

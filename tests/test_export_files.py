@@ -13,9 +13,9 @@ import pytest
 
 from exolink import points
 from exolink.article import article_chain
-from exolink.crosscheck import mujoco_model, random_states
-from exolink.io import export_map, to_mjcf, to_urdf
-from exolink.io.coordmap import map_json
+from exolink.export import export_map, to_mjcf, to_urdf
+from exolink.export.coordmap import map_json
+from exolink.export.crosscheck import mujoco_model, random_states
 
 from ._export_chains import random_chain
 
@@ -186,7 +186,7 @@ def test_attachment_inertia_is_written_in_principal_axes():
 def test_mjcf_quaternions_reproduce_the_rotation():
     """Including half turns (w = 0), where a sign taken from r_ij - r_ji is undefined."""
     mujoco = _mujoco()
-    from exolink.io.mjcf import _quat
+    from exolink.export.mjcf import _quat
 
     rng = np.random.default_rng(4)
     rotations = [np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0]),

@@ -73,7 +73,7 @@ def test_written_file_uses_the_documented_keys(tmp_path):
 
 
 def test_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
-    import exolink.io.model_toml as mt
+    import exolink.model.files as mt
 
     path = tmp_path / "m.toml"
     article_chain().to_toml(path)
@@ -210,7 +210,7 @@ def test_cli_reports_a_bad_model_in_one_line(tmp_path, capsys):
 
 
 def test_joint_limits_round_trip_and_reach_the_urdf(tmp_path):
-    from exolink.io import to_urdf
+    from exolink.export import to_urdf
 
     chain = Chain.from_toml(EXAMPLES / "article.toml")
     limited = dataclasses.replace(chain, limits={"beta_1": (1.2, 2.4), "xi_2": (0.0, 0.12)})

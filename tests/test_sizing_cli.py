@@ -295,9 +295,9 @@ def test_example_drives_for_none_of_the_coordinates(tmp_path, capsys):
 
 
 def test_units_in_the_report_are_those_of_unit_of(article):
-    """sizing.md writes units as exolink.plots.unit_of does (N·m); the CSV unit fields
+    """sizing.md writes units as exolink.names.unit_of does (N·m); the CSV unit fields
     keep the documented ASCII spelling (N*m)."""
-    from exolink.plots import unit_of
+    from exolink.names import unit_of
 
     _, root, _ = article
     report = (root / "out" / "sizing.md").read_text()

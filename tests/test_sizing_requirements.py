@@ -9,7 +9,7 @@ from exolink.actuators import duty_cycle, requirements, segment_from_table
 from exolink.actuators.requirements import Segment
 from exolink.article import walking_law
 from exolink.io.tables import write_table
-from exolink.model import force_name
+from exolink.names import force_name
 
 
 def _segment(t, q, qd, qdd, Q, names=("beta_1",)):
@@ -89,7 +89,7 @@ def test_spline_derivatives_match_the_exact_law(tmp_path, samples):
     t = law.times(samples)
     q, qd, qdd = law.evaluate(t)
     names = list(law.coordinates)
-    from exolink.model import force_name
+    from exolink.names import force_name
     path = tmp_path / "c.csv"
     write_table(path, ["t", *names, *map(force_name, names)], np.column_stack([t, q, 0 * q]))
     seg = segment_from_table(path)

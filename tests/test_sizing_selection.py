@@ -10,7 +10,7 @@ from exolink.actuators.catalogue import Catalogue
 from exolink.actuators.requirements import Segment
 from exolink.actuators.selection import abs_below, below
 from exolink.actuators.transmissions import Transmission
-from exolink.model import force_name
+from exolink.names import force_name
 
 NAN = float("nan")
 

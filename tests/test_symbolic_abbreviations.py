@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 from exolink.symbolic.abbreviations import abbreviate, definitions
-from exolink.symbolic.derive import tidy
+from exolink.symbolic.simplify import tidy
 
 from ._symbolic_helpers import simplified, symbolic
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-import exolink
+import exolink._version
 from exolink.symbolic import cache, derive
 from exolink.symbolic.equations import Equations
 from exolink.symbolic.serialize import Reader, Writer
@@ -52,7 +52,7 @@ def test_key_depends_on_version_options_and_chain(monkeypatch):
             cache.key(article_chain(0.001), simplify=True)}
     assert len(keys) == 5
     before = cache.key(1, simplify=True)
-    monkeypatch.setattr(exolink, "__version__", "0.0.0-test")
+    monkeypatch.setattr(exolink._version, "__version__", "0.0.0-test")
     assert cache.key(1, simplify=True) != before
 
 

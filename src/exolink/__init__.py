@@ -4,6 +4,7 @@ Conventions (frames, angles, names, units) are those of ``MODEL.md``: angles in
 radians between the links, lengths in metres, SI throughout.
 """
 
+from ._version import __version__ as __version__
 from .drives import TrackingController
 from .dynamics import (
     bias_forces,
@@ -17,8 +18,6 @@ from .forward import SingularConfigurationError, forward_dynamics
 from .kinematics import frame_poses, points
 from .model import Attachment, Chain, Hinge, Link, ModelError, Section
 from .simulation import Simulation, simulate
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Attachment",

@@ -22,8 +22,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
 from .dynamics import inverse_dynamics
-from .model import acceleration_name, velocity_name
 from .motion.base import Trajectory
+from .names import acceleration_name, velocity_name
 from .synthesis import Controls
 
 __all__ = ["ControlsDrive", "Drive", "DriveSpec", "TrackingController", "make_drive"]

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .model import Hinge
+from .names import is_length
 
 __all__ = ["GIMBAL_LOCK_SIN", "Event", "chain_events"]
 
@@ -94,7 +95,7 @@ def chain_events(chain, stroke: float | Mapping[str, float] | None = None,
         The initial coordinates, which fix the side of each gimbal lock watched.
     """
     coords = chain.coordinates
-    free_xi = [c for c in coords if c.startswith("xi_")]
+    free_xi = [c for c in coords if is_length(c)]
     if stroke is None:
         limits: dict[str, float] = {}
     elif isinstance(stroke, Mapping):

@@ -7,7 +7,8 @@ from pathlib import Path
 
 from .io.atomic import atomic_write_text
 from .kinogram import kinogram
-from .plots import plot_forces, save_figure, unit_of
+from .names import is_lengthwise_force, is_torque, unit_of
+from .plots import plot_forces, save_figure
 from .synthesis import Controls
 
 __all__ = ["summary_rows", "write_synthesis"]
@@ -22,8 +23,8 @@ def write_synthesis(chain, controls: Controls, out: Path, *, title: str = "") ->
     """
     controls.to_csv(out / "controls.csv")
     forces = list(controls.forces)
-    torques = [k for k, f in enumerate(forces) if f.startswith("M_")]
-    lengthwise = [k for k, f in enumerate(forces) if f.startswith("F_")]
+    torques = [k for k, f in enumerate(forces) if is_torque(f)]
+    lengthwise = [k for k, f in enumerate(forces) if is_lengthwise_force(f)]
     for name, idx, what in (
         ("torques.png", torques, "hinge torques"),
         ("forces.png", lengthwise, "lengthwise forces"),

@@ -13,35 +13,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .io.atomic import atomic_path
+from .names import tex_label, unit_of
 
-__all__ = ["plot_forces", "save_figure", "tex_label", "unit_of"]
-
-
-def unit_of(name: str, *, ascii: bool = False) -> str:
-    """The SI unit of a coordinate or generalized force named as in ``MODEL.md``.
-
-    ``ascii=True`` spells it for plain-text files (``N*m`` instead of ``N·m``).
-    """
-    if name.startswith("F_"):
-        return "N"
-    if name.startswith("M_"):
-        return "N*m" if ascii else "N·m"
-    if name.startswith("xi_"):
-        return "m"
-    return "rad"
-
-
-def tex_label(name: str) -> str:
-    """``M_alpha_1 -> $M_{\\alpha_1}$``, ``F_2 -> $F_2$``."""
-    greek = {"alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "xi": r"\xi"}
-    parts = name.split("_")
-    if parts[0] in ("M", "F") and len(parts) == 3:
-        return rf"$M_{{{greek[parts[1]]}_{parts[2]}}}$"
-    if parts[0] == "F":
-        return rf"$F_{{{parts[1]}}}$"
-    if parts[0] in greek:
-        return rf"${greek[parts[0]]}_{{{parts[1]}}}$"
-    return name
+__all__ = ["plot_forces", "save_figure"]
 
 
 def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: str = "", ax=None):

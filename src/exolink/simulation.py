@@ -28,7 +28,7 @@ from .dynamics import kinetic_energy, potential_energy
 from .events import Event, chain_events
 from .forward import SingularConfigurationError, solve_flat
 from .io.tables import Tabular
-from .model import velocity_name
+from .names import velocity_name
 from .validation import state_array
 
 __all__ = ["METHODS", "Simulation", "simulate"]

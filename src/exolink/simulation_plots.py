@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from matplotlib.figure import Figure
 
-from .plots import tex_label
+from .names import is_length, tex_label
 
 __all__ = ["plot_energy", "plot_simulation"]
 
@@ -49,7 +49,7 @@ def plot_simulation(sim, *, title: str = ""):
     fig = Figure(figsize=(9, 9), layout="constrained")
     ax_a, ax_l, ax_e, ax_r = fig.subplots(4, 1, sharex=True)
     for k, name in enumerate(sim.coordinates):
-        ax = ax_l if name.startswith("xi_") else ax_a
+        ax = ax_l if is_length(name) else ax_a
         ax.plot(sim.t, sim.q[:, k], label=tex_label(name), lw=1.4)
     ax_a.set_ylabel("angle [rad]")
     ax_l.set_ylabel("length ξ [m]")

@@ -10,6 +10,7 @@ import numpy as np
 from .dynamics import inverse_dynamics
 from .io.tables import Tabular, read_table
 from .motion.base import Trajectory
+from .names import is_length
 
 __all__ = ["Controls", "synthesize"]
 
@@ -112,7 +113,7 @@ def synthesize(chain, trajectory: Trajectory, t) -> Controls:
     order = [trajectory.coordinates.index(c) for c in chain.coordinates]
     q, qd, qdd = (a[:, order] for a in trajectory.evaluate(t))
     for k, name in enumerate(chain.coordinates):
-        if name.startswith("xi_") and np.any(q[:, k] < 0):
+        if is_length(name) and np.any(q[:, k] < 0):
             first = int(np.argmax(q[:, k] < 0))
             value, when = float(q[first, k]), float(t[first])
             raise ValueError(f"{name} = {value!r} m at t = {when!r} s: a drive section cannot "

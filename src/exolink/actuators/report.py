@@ -13,8 +13,8 @@ from matplotlib.figure import Figure
 
 from ..io.atomic import atomic_write_text
 from ..io.tables import write_table
-from ..model import force_name
-from ..plots import save_figure, unit_of
+from ..names import acceleration_name, force_name, unit_of, velocity_name
+from ..plots import save_figure
 from .catalogue import Catalogue
 from .requirements import DutyCycle, Requirements, requirements
 from .selection import LIMITS, TORQUE_UNIT, DriveSelection, Option, select_all
@@ -254,7 +254,7 @@ def write_sizing(cycle: DutyCycle, drives: dict[str, Transmission], catalogue: C
     names = ["t"]
     data = [cycle.t]
     for k, c in enumerate(cycle.coordinates):
-        names += [c, f"qd_{c}", f"qdd_{c}", force_name(c)]
+        names += [c, velocity_name(c), acceleration_name(c), force_name(c)]
         data += [cycle.q[:, k], cycle.qd[:, k], cycle.qdd[:, k], cycle.Q[:, k]]
     write_table(out / "operating_points.csv", names, np.column_stack(data))
     atomic_write_text(out / "selection.csv",

@@ -16,7 +16,6 @@ every h seconds; see ``docs/sizing.md``).
 from __future__ import annotations
 
 import os
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,13 +23,12 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..io.tables import read_table
-from ..model import force_name
+from ..names import acceleration_name, force_name, is_coordinate, velocity_name
 from ..synthesis import Controls
 
 __all__ = ["DutyCycle", "Requirements", "Segment", "duty_cycle", "requirements",
            "segment_from_controls", "segment_from_table", "trapezoid_weights"]
 
-_COORDINATE = re.compile(r"^(alpha|beta|gamma|xi)_[1-9][0-9]*$")
 MIN_SAMPLES = 4
 """A spline fit needs at least this many samples per segment."""
 
@@ -86,7 +84,7 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
     """
     path = Path(path)
     cols = read_table(path, required=("t",))
-    coordinates = tuple(c for c in cols if _COORDINATE.match(c))
+    coordinates = tuple(c for c in cols if is_coordinate(c))
     if not coordinates:
         raise ValueError(f"{path}: no coordinate column (alpha_i, beta_i, gamma_i, xi_i)")
     missing = [force_name(c) for c in coordinates if force_name(c) not in cols]
@@ -100,14 +98,15 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
     qdd = spline(t, 2)
     given, from_qd = [], []
     for k, c in enumerate(coordinates):
-        if f"qd_{c}" in cols:
-            qd[:, k] = cols[f"qd_{c}"]
+        rate, second = velocity_name(c), acceleration_name(c)
+        if rate in cols:
+            qd[:, k] = cols[rate]
             qdd[:, k] = CubicSpline(t, qd[:, k], bc_type="not-a-knot")(t, 1)
-            given.append(f"qd_{c}")
-        if f"qdd_{c}" in cols:
-            qdd[:, k] = cols[f"qdd_{c}"]
-            given.append(f"qdd_{c}")
-        elif f"qd_{c}" in cols:
+            given.append(rate)
+        if second in cols:
+            qdd[:, k] = cols[second]
+            given.append(second)
+        elif rate in cols:
             from_qd.append(c)
     h = float(np.max(np.diff(t)))
     parts = [f"columns {', '.join(given)} of the table"] if given else []

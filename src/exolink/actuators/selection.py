@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..plots import unit_of
+from ..names import unit_of
 from .catalogue import Catalogue
 from .requirements import DutyCycle
 from .transmissions import Transmission
@@ -46,7 +46,7 @@ _LABEL = {"peak": "peak torque", "rms": "RMS torque", "speed": "peak speed",
           "voltage": "voltage"}
 _RTOL = 1e-9
 TORQUE_UNIT = unit_of("M_")
-"""The unit of a motor torque in report text: ``N·m`` (`exolink.plots.unit_of`)."""
+"""The unit of a motor torque in report text: ``N·m`` (`exolink.names.unit_of`)."""
 
 
 def below(a: ArrayLike, b: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:

@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.tables import read_text
+from ..names import is_coordinate, is_length
 
 __all__ = ["KINDS", "Transmission", "read_drives"]
 
@@ -155,11 +156,11 @@ def _transmission(name: str, spec, where: str) -> Transmission:
     if unknown:
         raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)} for a {kind} "
                          f"(allowed: {', '.join(sorted(_KEYS[kind]))})")
-    is_length = name.startswith("xi_")
-    if is_length != (kind != "gear"):
-        need = "screw or rack" if is_length else "gear"
+    length = is_length(name)
+    if length != (kind != "gear"):
+        need = "screw or rack" if length else "gear"
         raise ValueError(f"{where}.transmission = {kind!r}: {name} is "
-                         f"{'a length' if is_length else 'an angle'}; use a {need}")
+                         f"{'a length' if length else 'an angle'}; use a {need}")
     eta = _efficiency(f"{where}.efficiency", spec.get("efficiency"))
     eta_b = _efficiency(f"{where}.back_efficiency", spec.get("back_efficiency", eta))
     if "ratio" in spec and "ratio_range" in spec:
@@ -211,8 +212,7 @@ def read_drives(path: str | os.PathLike) -> dict[str, Transmission]:
     out = {}
     for name, spec in drives.items():
         where = f"{path}: drives.{name}"
-        if not (name.startswith(("alpha_", "beta_", "gamma_", "xi_"))
-                and name.rsplit("_", 1)[-1].isdigit()):
+        if not is_coordinate(name):
             raise ValueError(f"{where}: {name!r} is not a coordinate name (alpha_1, xi_2, ...)")
         out[name] = _transmission(name, spec, where)
     return out

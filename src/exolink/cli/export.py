@@ -25,8 +25,9 @@ def map_path(out: Path) -> Path:
 
 
 def run(args) -> int:
-    from ..io import atomic_path, export_map, to_mjcf, to_urdf
-    from ..io.coordmap import map_json
+    from ..export import export_map, to_mjcf, to_urdf
+    from ..export.coordmap import map_json
+    from ..io import atomic_path
 
     chain = load_chain(args)
     out = Path(args.out)

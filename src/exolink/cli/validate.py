@@ -51,7 +51,7 @@ def report(checks, missing: dict[str, str], refused: dict[str, str] | None = Non
 
 
 def run(args) -> int:
-    from ..crosscheck import cross_check
+    from ..export.crosscheck import cross_check
 
     chain = load_chain(args)
     checks, missing, refused = cross_check(chain, samples=args.states, seed=args.seed)

@@ -1,8 +1,6 @@
-"""Reading and writing files: atomic output, CSV tables, URDF/MJCF export."""
+"""Generic file helpers: atomic output, UTF-8 text, CSV tables."""
 
 from .atomic import atomic_path, atomic_write_text
-from .coordmap import export_map
-from .mjcf import to_mjcf
-from .urdf import to_urdf
+from .tables import read_table, read_text, write_table
 
-__all__ = ["atomic_path", "atomic_write_text", "export_map", "to_mjcf", "to_urdf"]
+__all__ = ["atomic_path", "atomic_write_text", "read_table", "read_text", "write_table"]

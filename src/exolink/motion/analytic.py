@@ -8,13 +8,12 @@ from collections.abc import Mapping
 import numpy as np
 import sympy as sp
 
+from ..names import is_coordinate
 from .base import Trajectory
 from .expression import RESERVED, ExpressionError, T, numeric, parse_expression
 
-__all__ = ["AnalyticMotion", "COORDINATE_NAME", "PARAMETER_NAME"]
+__all__ = ["AnalyticMotion", "PARAMETER_NAME"]
 
-#: A coordinate name of ``MODEL.md``.
-COORDINATE_NAME = re.compile(r"(alpha|beta|xi)_[1-9]\d*|gamma_[1-9]\d*")
 #: A parameter or definition name: a letter, then letters, digits or ``_``.
 PARAMETER_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
@@ -80,7 +79,7 @@ class AnalyticMotion(Trajectory):
         q = []
         for name in self.coordinates:
             key = f"coordinates.{name}"
-            if not isinstance(name, str) or not COORDINATE_NAME.fullmatch(name):
+            if not isinstance(name, str) or not is_coordinate(name):
                 problems.append(f"{key}: not a coordinate name (alpha_i, beta_i, xi_i, gamma_i)")
                 continue
             try:

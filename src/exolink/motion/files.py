@@ -7,6 +7,7 @@ import os
 import tomllib
 from pathlib import Path
 
+from ..names import is_length
 from .analytic import AnalyticMotion
 from .base import Trajectory
 from .sampled import SampledMotion, read_samples
@@ -142,7 +143,7 @@ def _sampled(doc: dict, path: Path, problems: list[str]) -> SampledMotion | None
         return None
     try:
         t, q, names = read_samples(path.parent / csv_name, cycle)
-        smoothing = [rms["smoothing_rms_m" if n.startswith("xi_") else "smoothing_rms_rad"]
+        smoothing = [rms["smoothing_rms_m" if is_length(n) else "smoothing_rms_rad"]
                      for n in names]
         return SampledMotion(t, q, names, periodic=periodic, degree=degree,
                              smoothing=smoothing, source=str(path.parent / csv_name))

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.interpolate import BSpline, splrep
 
 from ..io.tables import read_text
-from .analytic import COORDINATE_NAME
+from ..names import is_coordinate, is_length
 from .base import Trajectory
 
 __all__ = ["SampledMotion", "read_samples"]
@@ -29,7 +29,7 @@ _UNITS = {"s": ("time", 1.0), "%": ("percent", 1.0), "rad": ("angle", 1.0),
 
 
 def _dimension(coordinate: str) -> str:
-    return "length" if coordinate.startswith("xi_") else "angle"
+    return "length" if is_length(coordinate) else "angle"
 
 
 class SampledMotion(Trajectory):
@@ -72,7 +72,7 @@ class SampledMotion(Trajectory):
         if t.ndim != 1 or q.shape != (t.size, width):
             raise ValueError(f"{source}: t has shape {t.shape} and q {q.shape}; "
                              f"expected (N,) and (N, {width})")
-        bad = [c for c in self.coordinates if not COORDINATE_NAME.fullmatch(c)]
+        bad = [c for c in self.coordinates if not is_coordinate(c)]
         if bad:
             raise ValueError(f"{source}: column {bad[0]!r} is not a coordinate name "
                              "(alpha_i, beta_i, xi_i, gamma_i, optionally with _deg)")
@@ -168,7 +168,7 @@ def read_samples(path: str | os.PathLike, cycle_s: float | None = None
         name = h.removesuffix("_deg")
         if h.endswith("_deg") and _dimension(name) != "angle":
             raise ValueError(f"{at}: column {h!r}: only angles can be in degrees")
-        if not COORDINATE_NAME.fullmatch(name):
+        if not is_coordinate(name):
             raise ValueError(f"{at}: column {h!r} is not a coordinate name "
                              "(alpha_i, beta_i, xi_i, gamma_i, optionally with _deg)")
         names.append(name)

@@ -8,7 +8,8 @@ generated NumPy code.
     ('alpha_1', 'beta_1', 'xi_1')
 """
 
-from .derive import derive, parameter_values
+from .derive import derive
 from .equations import ARTICLE_MATRICES, Equations
+from .parameters import parameter_values
 
 __all__ = ["ARTICLE_MATRICES", "Equations", "derive", "parameter_values"]

@@ -14,7 +14,7 @@ For link ``i`` (all lengths from ``A_{i-1}``, every quantity a function of ``xi_
 `abbreviate` rewrites an expression in the section parameters in terms of these by
 eliminating ``l_i1, l_i2, c_i2, m_i1, c_i1, I_i1, J_i1`` (exactly: every original
 parameter is a function of the abbreviations and ``m_i2, I_i2, J_i2, xi_i``), then
-simplifies with `exolink.symbolic.derive.tidy`; where the equations depend on the link
+simplifies with `exolink.symbolic.simplify.tidy`; where the equations depend on the link
 only through these aggregates, the rest cancels. For display only: the `Equations`
 keep the section parameters (the abbreviations hide their dependence on ``xi_i``).
 """
@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from .simplify import tidy
 from .symbols import parameter
 
 __all__ = ["abbreviate", "definitions"]
@@ -84,8 +85,6 @@ def _elimination(n_links: int) -> dict[sp.Symbol, sp.Expr]:
 
 def abbreviate(e: sp.Expr, n_links: int) -> sp.Expr:
     """``e`` in terms of the abbreviations (see the module docstring), simplified."""
-    from .derive import tidy
-
     if n_links > MAX_LINKS:
         raise ValueError(f"n_links = {n_links} (abbreviations only up to {MAX_LINKS} links)")
     return tidy(sp.expand(e.xreplace(_elimination(n_links))))

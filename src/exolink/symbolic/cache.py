@@ -19,6 +19,7 @@ from pathlib import Path
 
 import sympy as sp
 
+from .. import _version
 from .equations import Equations
 from .serialize import Reader, Writer
 
@@ -42,10 +43,8 @@ def cache_dir() -> Path:
 
 def key(source, *, simplify: bool) -> str:
     """The cache key text of a derivation: version, format, source and options."""
-    from .. import __version__
-
     what = f"n={source}" if isinstance(source, int) else f"chain={source!r}"
-    return json.dumps({"exolink": __version__, "format": FORMAT, "source": what,
+    return json.dumps({"exolink": _version.__version__, "format": FORMAT, "source": what,
                        "simplify": simplify}, sort_keys=True)
 
 

@@ -123,7 +123,7 @@ class NumericEquations:
     """
 
     def __init__(self, eqs, chain=None, form: str = "lagrange"):
-        from .derive import parameter_values
+        from .parameters import parameter_values
 
         if eqs.parameters:
             if chain is None:

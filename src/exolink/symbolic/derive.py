@@ -30,12 +30,13 @@ from typing import TYPE_CHECKING
 
 import sympy as sp
 
+from ..names import all_coordinates
 from .calculus import Differentiator
 from .equations import Equations
 from .kinematics import Body, Joint, body_kinematics
+from .simplify import tidy
 from .symbols import (
     acceleration,
-    coordinate_names,
     force_symbol,
     parameter,
     parameter_symbols,
@@ -45,7 +46,7 @@ from .symbols import (
 if TYPE_CHECKING:
     from ..model import Chain
 
-__all__ = ["derive", "parameter_values", "tidy"]
+__all__ = ["derive"]
 
 
 def _dot(a, b) -> sp.Expr:
@@ -85,7 +86,7 @@ def _rod(m, c, inertia, axial):
 
 
 def _symbolic_model(n: int):
-    names = coordinate_names(n)
+    names = all_coordinates(n)
     index = {c: k for k, c in enumerate(names)}
     joints, bodies = [], {}
     for i in range(1, n + 1):
@@ -127,31 +128,6 @@ def _chain_model(chain):
     return chain.coordinates, joints, bodies, _number(float(chain.g))
 
 
-def parameter_values(chain: Chain) -> dict[sp.Symbol, float]:
-    """The chain's numbers for the symbols of `derive` with an integer ``n``.
-
-    Only for a chain of plain sections (no attachments) with every coordinate free;
-    otherwise derive from the chain itself (``derive(chain)``).
-
-    Raises
-    ------
-    ValueError
-        If the chain has attachments or locked coordinates.
-    """
-    if chain.locked:
-        raise ValueError(f"chain has locked coordinates {sorted(chain.locked)}: use derive(chain)")
-    values: dict[sp.Symbol, float] = {}
-    for i, link in enumerate(chain.links, start=1):
-        if link.attachments:
-            raise ValueError(f"link {i} has attachments: use derive(chain)")
-        for j, s in ((1, link.proximal), (2, link.distal)):
-            for kind, x in zip("lmIJc", (s.length, s.mass, s.inertia, s.axial_inertia,
-                                          s.com_distance), strict=True):
-                values[parameter(kind, i, j)] = float(x)
-    values[sp.Symbol("g")] = float(chain.g)
-    return values
-
-
 def _body_mass_entry(b: Body, a: int, c: int) -> sp.Expr:
     wa, wc, va, vc = b.j_omega[a], b.j_omega[c], b.j_v[a], b.j_v[c]
     h = b.first_moment
@@ -166,39 +142,6 @@ def _kinetic(bodies: list[Body]) -> sp.Expr:
         total.append(b.mass * _dot(v, v) / 2 + _dot(v, _cross(omega, b.first_moment))
                      + _dot(omega, _matvec(b.inertia, omega)) / 2)
     return sp.Add(*total)
-
-
-def _chop(e: sp.Expr) -> sp.Expr:
-    floats = e.atoms(sp.Float)
-    if not floats or not e.is_Add:
-        return e
-    scale = max(abs(float(f)) for f in floats)
-    small = {f: 0 for f in floats if abs(float(f)) < 1e-13 * scale}
-    return e.xreplace(small) if small else e
-
-
-def tidy(e: sp.Expr) -> sp.Expr:
-    """Readable form of an entry: a polynomial in sines and cosines (each ``cos^2``
-    replaced by ``1 - sin^2``), each coefficient collected by the masses ``m_ij`` and
-    factored. With numbers (a chain), round-off left by cancellations (terms below
-    ``1e-13`` of the entry's largest coefficient) is dropped."""
-    e = _chop(sp.expand(e))
-    squares = {p: (1 - sp.sin(p.base.args[0]) ** 2) ** (p.exp // 2) * p.base ** (p.exp % 2)
-               for p in e.atoms(sp.Pow)
-               if isinstance(p.base, sp.cos) and p.exp.is_Integer and p.exp >= 2}
-    if squares:
-        e = _chop(sp.expand(e.xreplace(squares)))
-    masses = sorted((s for s in e.free_symbols if s.name.startswith("m_")), key=str)
-
-    def coefficient(c: sp.Expr) -> sp.Expr:
-        return sp.factor(c) if not masses else sp.collect(c, masses, func=sp.factor)
-
-    trig = sorted(e.atoms(sp.sin, sp.cos), key=sp.default_sort_key)
-    if e == 0 or not trig:
-        return coefficient(e)
-    poly = sp.Poly(e, *trig)
-    return sp.Add(*[coefficient(c) * sp.Mul(*[t ** k for t, k in zip(trig, m, strict=True)])
-                    for m, c in poly.terms()])
 
 
 def derive(source: int | Chain, *, simplify: bool | None = None, cache: bool = True,

@@ -7,7 +7,7 @@ from functools import cached_property
 
 import sympy as sp
 
-from .symbols import kind_of
+from ..names import kind_of
 
 __all__ = ["ARTICLE_MATRICES", "Equations"]
 

@@ -12,7 +12,7 @@ import json
 
 import sympy as sp
 
-from .derive import tidy
+from .simplify import tidy
 from .symbols import latex_names
 
 __all__ = ["json_text", "latex", "markdown"]

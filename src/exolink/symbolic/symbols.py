@@ -11,14 +11,12 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..model import force_name
+from ..names import force_name
 
 __all__ = [
     "PARAMETER_KINDS",
     "acceleration",
-    "coordinate_names",
     "force_symbol",
-    "kind_of",
     "latex_names",
     "parameter",
     "parameter_symbols",
@@ -29,21 +27,6 @@ __all__ = [
 #: transverse inertia about the section's proximal end [kg*m^2], axial inertia
 #: [kg*m^2], centre of mass from the section's proximal end [m].
 PARAMETER_KINDS = ("l", "m", "I", "J", "c")
-
-
-def coordinate_names(n_links: int) -> tuple[str, ...]:
-    """All ``4n - 1`` coordinates of the full model, in chain order."""
-    names: list[str] = []
-    for i in range(1, n_links + 1):
-        if i > 1:
-            names.append(f"gamma_{i - 1}")
-        names += [f"alpha_{i}", f"beta_{i}", f"xi_{i}"]
-    return tuple(names)
-
-
-def kind_of(coordinate: str) -> str:
-    """``"alpha"``, ``"beta"``, ``"gamma"`` or ``"xi"``."""
-    return coordinate.split("_")[0]
 
 
 def _split(coordinate: str) -> tuple[str, str]:

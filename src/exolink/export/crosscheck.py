@@ -1,8 +1,8 @@
 """Cross-check exolink's dynamics against Pinocchio and MuJoCo on exported files.
 
-The exported URDF and MJCF text (`exolink.io.to_urdf`, `exolink.io.to_mjcf`) is
+The exported URDF and MJCF text (`exolink.export.to_urdf`, `exolink.export.to_mjcf`) is
 loaded as it is, the states are carried into the engine through the coordinate map
-(`exolink.io.export_map`), and the engine's inverse dynamics and mass matrix are
+(`exolink.export.export_map`), and the engine's inverse dynamics and mass matrix are
 carried back and compared with `exolink.inverse_dynamics` and `exolink.mass_matrix`.
 Nothing of the chain reaches the engine but the file and the map, so a wrong file or
 a wrong map shows as a disagreement.
@@ -28,7 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import inverse_dynamics, mass_matrix
+from ..dynamics import inverse_dynamics, mass_matrix
+from ..names import kind_of
 
 __all__ = ["TOLERANCE", "EngineCheck", "available_engines", "check_exports", "cross_check",
            "engine_dynamics", "exports", "mujoco_model", "random_states"]
@@ -102,9 +103,9 @@ def random_states(chain, samples: int, seed: int = 0) -> tuple[np.ndarray, np.nd
     rng = np.random.default_rng(seed)
     q = np.empty((samples, chain.dof))
     for k, name in enumerate(chain.coordinates):
-        if name.startswith("xi_"):
+        if kind_of(name) == "xi":
             q[:, k] = rng.uniform(0.0, 0.3, samples)
-        elif name.startswith("gamma_"):
+        elif kind_of(name) == "gamma":
             q[:, k] = rng.uniform(-math.pi, math.pi, samples)
         else:
             q[:, k] = rng.uniform(0.2, math.pi - 0.2, samples)
@@ -114,7 +115,7 @@ def random_states(chain, samples: int, seed: int = 0) -> tuple[np.ndarray, np.nd
 def exports(chain, limits: Mapping[str, tuple[float, float]] | None = None
             ) -> dict[str, tuple[str, dict]]:
     """``{format: (text, coordinate map)}`` for ``"urdf"`` and ``"mjcf"``."""
-    from .io import export_map, to_mjcf, to_urdf
+    from . import export_map, to_mjcf, to_urdf
 
     return {
         "urdf": (to_urdf(chain, limits=limits), export_map(chain, "urdf", limits=limits)),
@@ -203,7 +204,7 @@ def mujoco_model(text: str):
     """``mujoco.MjModel.from_xml_string(text)`` for an exported MJCF or URDF.
 
     MuJoCo's warning about the equal bounds that state "no limits" on a URDF prismatic
-    joint (see `exolink.io.to_urdf`) is dropped (MuJoCo would write it to
+    joint (see `exolink.export.to_urdf`) is dropped (MuJoCo would write it to
     ``MUJOCO_LOG.TXT`` in the working folder); other warnings are re-issued.
     """
     import mujoco

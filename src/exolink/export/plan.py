@@ -1,7 +1,7 @@
 """What an exported model is made of: engine joints, frames and floored inertias.
 
-Both writers (`exolink.io.urdf`, `exolink.io.mjcf`) and the coordinate map
-(`exolink.io.coordmap`) are rendered from this one plan, so that the files and the
+Both writers (`exolink.export.urdf`, `exolink.export.mjcf`) and the coordinate map
+(`exolink.export.coordmap`) are rendered from this one plan, so that the files and the
 map cannot disagree. The plan follows `exolink.structure`: one engine joint per
 coordinate of the full model (``Chain.all_coordinates``), about the parent frame's
 ``x`` (``alpha_i``), ``y`` (``beta_i``) or ``z`` (``gamma_{i-1}``) axis, or along ``z``
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import normalized_limits
+from ..model.parts import normalized_limits
 
 __all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "inertial",
            "joint_specs", "section_inertial"]

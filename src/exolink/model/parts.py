@@ -1,4 +1,4 @@
-"""The model: rigid sections, variable-length links and chains of them.
+"""The parts of a model: rigid sections, attachments and variable-length links.
 
 Conventions are those of ``MODEL.md``: link ``i`` runs from hinge ``A_{i-1}`` to
 hinge ``A_i``; it is a rigid section ``A_{i-1}B_i`` (the *proximal* section), a
@@ -11,13 +11,19 @@ when it is built; all problems of one call are reported together in one
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
-from functools import cached_property
 
-__all__ = ["Attachment", "Chain", "Hinge", "Link", "ModelError", "Section"]
+__all__ = [
+    "Attachment",
+    "Hinge",
+    "Link",
+    "ModelError",
+    "Section",
+    "normalized_limits",
+    "section_problems",
+]
 
 
 class ModelError(ValueError):
@@ -259,184 +265,6 @@ class Link:
             raise ModelError([f"{label}: {p}" for p in problems])
 
 
-@dataclass(frozen=True)
-class Chain:
-    """A serial chain of variable-length links from the fixed support ``A_0``.
-
-    Parameters
-    ----------
-    links : sequence of Link
-        Links in order from the support, at least one.
-    g : float, optional
-        Gravitational acceleration along ``-z`` [m/s^2], >= 0.
-    limits : mapping of str to (float, float), optional
-        Joint limits ``{coordinate: (lower, upper)}`` of free coordinates [rad, m], for
-        exports (URDF/MJCF joint ranges); stored in chain order as ``(name, lower,
-        upper)`` triples, `limit_map` gives the mapping back.
-
-    Attributes
-    ----------
-    dof : int
-        Number of generalized coordinates (``4n - 1`` for the full 3-D model).
-    coordinates : tuple of str
-        The free generalized coordinates, in chain order (``alpha_1, beta_1, xi_1,
-        gamma_1, alpha_2, ...``); locked ones are left out.
-    forces : tuple of str
-        The generalized force of each coordinate (``M_alpha_1, M_beta_1, F_1, ...``).
-    """
-
-    links: tuple[Link, ...]
-    g: float = 9.81
-    limits: tuple[tuple[str, float, float], ...] = ()
-
-    def __post_init__(self) -> None:
-        links = tuple(self.links) if isinstance(self.links, Iterable) else self.links
-        object.__setattr__(self, "links", links)
-        problems = []
-        if not isinstance(links, tuple) or not links:
-            raise ModelError(
-                [f"chain: links = {self.links!r} (must be a non-empty sequence of Link)"]
-            )
-        for i, link in enumerate(links, start=1):
-            label = f"link {i}" + (f" ({link.name!r})" if getattr(link, "name", None) else "")
-            if not isinstance(link, Link):
-                problems.append(f"{label}: {link!r} (must be a Link)")
-            elif i == 1 and link.hinge == Hinge.SPHERICAL:
-                problems.append(
-                    f"{label}: hinge = 'spherical' (the support hinge A_0 has no gamma_0; "
-                    "use 'universal' or 'sagittal')"
-                )
-        if not _finite(self.g) or self.g < 0:
-            problems.append(f"chain: g = {self.g!r} m/s^2 (must be a finite number >= 0: "
-                            "gravity acts along -z)")
-        if problems:
-            raise ModelError(problems)
-        if self.limits:
-            limits, problems = normalized_limits(self.coordinates, self.limits)
-            if problems:
-                raise ModelError([f"chain: limits: {p}" for p in problems])
-            object.__setattr__(self, "limits", limits)
-
-    @property
-    def limit_map(self) -> dict[str, tuple[float, float]]:
-        """The joint limits as ``{coordinate: (lower, upper)}`` [rad, m]."""
-        return {name: (lo, hi) for name, lo, hi in self.limits}
-
-    @property
-    def n_links(self) -> int:
-        """Number of links ``n``."""
-        return len(self.links)
-
-    def hinge(self, i: int) -> Hinge:
-        """The hinge kind at the proximal end of link ``i`` (1-based)."""
-        kind = self.links[i - 1].hinge
-        if kind is None:
-            return Hinge.UNIVERSAL if i == 1 else Hinge.SPHERICAL
-        return Hinge(kind)
-
-    @cached_property
-    def all_coordinates(self) -> tuple[str, ...]:
-        """Every coordinate of the full model (``4n - 1`` names), free or locked."""
-        names = []
-        for i in range(1, self.n_links + 1):
-            if i > 1:
-                names.append(f"gamma_{i - 1}")
-            names += [f"alpha_{i}", f"beta_{i}", f"xi_{i}"]
-        return tuple(names)
-
-    @cached_property
-    def locked(self) -> dict[str, float]:
-        """The locked coordinates and the values they are held at [rad, m]."""
-        held: dict[str, float] = {}
-        for i, link in enumerate(self.links, start=1):
-            kind = self.hinge(i)
-            if i > 1 and kind != Hinge.SPHERICAL:
-                held[f"gamma_{i - 1}"] = 0.0
-            if kind == Hinge.SAGITTAL:
-                held[f"alpha_{i}"] = math.pi / 2
-            if link.fixed_xi is not None:
-                held[f"xi_{i}"] = float(link.fixed_xi)
-        return held
-
-    @cached_property
-    def coordinates(self) -> tuple[str, ...]:
-        return tuple(c for c in self.all_coordinates if c not in self.locked)
-
-    @cached_property
-    def forces(self) -> tuple[str, ...]:
-        return tuple(force_name(c) for c in self.coordinates)
-
-    @property
-    def dof(self) -> int:
-        return len(self.coordinates)
-
-    @cached_property
-    def structure(self):
-        """The chain compiled into elementary joints and bodies (see `exolink.structure`)."""
-        from .structure import compile_chain
-
-        return compile_chain(self)
-
-    @classmethod
-    def from_toml(cls, path: str | os.PathLike) -> Chain:
-        """Read a model file (``docs/model-files.md``); see `exolink.io.model_toml`.
-
-        Raises `ModelError` listing every problem, each with the file, key path and value.
-        """
-        from .io.model_toml import read_model
-
-        return read_model(path)
-
-    @classmethod
-    def from_dict(cls, data: dict) -> Chain:
-        """A chain from plain data of the model-file schema (``docs/model-files.md``).
-
-        Unlike building `Section` objects one by one, this checks every value of every
-        link before anything is built, so one `ModelError` lists all problems, each
-        naming its link and field by key path (``links[1].distal.mass_kg = -1.0 kg``).
-        """
-        from .io.model_toml import chain_from_document
-
-        return chain_from_document(data, "chain")
-
-    def to_dict(self) -> dict:
-        """This chain as plain data of the model-file schema (`from_dict` inverts it)."""
-        from .io.model_toml import chain_to_document
-
-        return chain_to_document(self)
-
-    def to_toml(self, path: str | os.PathLike) -> None:
-        """Write this chain as a model file, atomically and losslessly."""
-        from .io.model_toml import write_model
-
-        write_model(self, path)
-
-    def with_axial_inertia(self, extra: float) -> Chain:
-        """A copy with ``extra`` [kg*m^2] added to the axial inertia of every section.
-
-        Raises
-        ------
-        ModelError
-            Naming every link and section that the added inertia makes invalid.
-        """
-        from dataclasses import replace
-
-        problems: list[str] = []
-
-        def bump(i: int, link: Link, part: str) -> Section | None:
-            s = getattr(link, part)
-            found = section_problems(s.length, s.mass, s.inertia, s.axial_inertia + extra, s.com)
-            label = f"link {i}" + (f" ({link.name!r})" if link.name else "")
-            problems.extend(f"{label} {part}: {p}" for p in found)
-            return None if found else replace(s, axial_inertia=s.axial_inertia + extra)
-
-        links = [(k, bump(i, k, "proximal"), bump(i, k, "distal"))
-                 for i, k in enumerate(self.links, start=1)]
-        if problems:
-            raise ModelError(problems)
-        return replace(self, links=tuple(replace(k, proximal=p, distal=d) for k, p, d in links))
-
-
 def normalized_limits(coordinates: Sequence[str], limits) -> tuple[tuple, list[str]]:
     """Joint limits as ``(name, lower, upper)`` triples in chain order, and the problems.
 
@@ -466,20 +294,3 @@ def normalized_limits(coordinates: Sequence[str], limits) -> tuple[tuple, list[s
         found[name] = (lo, hi)
     ordered = tuple((c, *found[c]) for c in coordinates if c in found)
     return ordered, problems
-
-
-def force_name(coordinate: str) -> str:
-    """The generalized force of a coordinate: ``xi_2 -> F_2``, ``beta_1 -> M_beta_1``."""
-    if coordinate.startswith("xi_"):
-        return "F_" + coordinate[3:]
-    return "M_" + coordinate
-
-
-def velocity_name(coordinate: str) -> str:
-    """The table column of a coordinate's velocity: ``alpha_1 -> qd_alpha_1`` [rad/s, m/s]."""
-    return "qd_" + coordinate
-
-
-def acceleration_name(coordinate: str) -> str:
-    """The table column of a coordinate's acceleration: ``xi_2 -> qdd_xi_2`` [rad/s^2, m/s^2]."""
-    return "qdd_" + coordinate

@@ -1,34 +1,21 @@
-"""Model files: a `Chain` as TOML (schema in ``docs/model-files.md``).
+"""The plain-data schema of a model (``docs/model-files.md``): documents <-> parts.
 
 Units are in the key names (``length_m``, ``mass_kg``, ``inertia_kg_m2``, ...). Reading
-checks the whole file first and reports every problem at once, each as
-``FILE: key.path = value (reason)``; writing is atomic and lossless
-(``Chain.from_toml(p)`` after ``chain.to_toml(p)`` equals ``chain``).
+checks the whole document first and reports every problem at once, each as
+``SOURCE: key.path = value (reason)``; `document_of` inverts `parts_from_document`
+losslessly. This module builds parts (`Section`, `Attachment`, `Link`), never a `Chain`:
+`exolink.Chain.from_dict` puts them together.
 """
 
 from __future__ import annotations
 
 import math
-import os
-import tomllib
-from dataclasses import replace
-from pathlib import Path
+from collections.abc import Sequence
+from typing import Any
 
-import tomli_w
+from .parts import Attachment, Hinge, Link, ModelError, Section, section_problems
 
-from ..model import (
-    Attachment,
-    Chain,
-    Hinge,
-    Link,
-    ModelError,
-    Section,
-    normalized_limits,
-    section_problems,
-)
-from .atomic import atomic_write_text
-
-__all__ = ["SCHEMA", "chain_from_document", "chain_to_document", "read_model", "write_model"]
+__all__ = ["SCHEMA", "document_of", "parts_from_document"]
 
 #: The value of the optional top-level ``schema`` key.
 SCHEMA = "exolink.model/1"
@@ -202,35 +189,32 @@ def _link(problems: _Problems, value: object, where: str, index: int) -> Link | 
                 fixed_xi=fixed_xi, attachments=tuple(attachments))
 
 
-def read_model(path: str | os.PathLike) -> Chain:
-    """Read a model file into a `Chain`.
+def parts_from_document(
+    doc: dict[str, Any], source: str = "<model>"
+) -> tuple[tuple[Link, ...], float, dict[str, Any]]:
+    """The links, gravity [m/s^2] and raw joint limits of a parsed model document.
 
     Parameters
     ----------
-    path : path-like
-        A TOML file of the schema in ``docs/model-files.md``.
+    doc : dict
+        A model document (``docs/model-files.md``), e.g. parsed TOML.
+    source : str
+        Starts every problem (a file name, say).
+
+    Returns
+    -------
+    links : tuple of Link
+    g : float
+        Gravitational acceleration [m/s^2] (9.81 where the document gives none).
+    limits : dict
+        The ``limits`` table as given, ``{coordinate: [lower, upper]}`` [rad, m]; its
+        names can only be checked against the chain's coordinates.
 
     Raises
     ------
     ModelError
-        Listing every problem found, each naming the file, the key path and the value.
+        Listing every problem found, each naming ``source``, the key path and the value.
     """
-    source = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ModelError([f"{source}: cannot read ({exc.strerror})"]) from None
-    except UnicodeDecodeError as exc:
-        raise ModelError([f"{source}: not UTF-8 text ({exc.reason})"]) from None
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ModelError([f"{source}: not valid TOML ({exc})"]) from None
-    return chain_from_document(doc, source)
-
-
-def chain_from_document(doc: dict, source: str = "<model>") -> Chain:
-    """A `Chain` from a parsed model document (see `read_model`); ``source`` labels errors."""
     problems = _Problems(source)
     if "schema" in doc and doc["schema"] != SCHEMA:  # another kind of file: say only that
         problems.add("schema", doc["schema"], f"must be {SCHEMA!r}: not a model file")
@@ -250,13 +234,7 @@ def chain_from_document(doc: dict, source: str = "<model>") -> Chain:
         problems.add("limits", raw_limits, "must be a table {coordinate = [lower, upper]}")
     if problems.items:
         raise ModelError(problems.items)
-    chain = Chain(tuple(links), g=9.81 if g is None else g)
-    limits, found = normalized_limits(chain.coordinates, raw_limits)
-    for text in found:
-        problems.add_text("limits", f": {text}")
-    if problems.items:
-        raise ModelError(problems.items)
-    return replace(chain, limits=limits) if limits else chain
+    return tuple(links), 9.81 if g is None else g, raw_limits
 
 
 def _number_out(x):
@@ -272,11 +250,16 @@ def _section_doc(s: Section) -> dict:
     return doc
 
 
-def chain_to_document(chain: Chain) -> dict:
-    """The model document of a chain (the inverse of `chain_from_document`)."""
-    links = []
-    for link in chain.links:
-        doc: dict = {}
+def document_of(
+    links: Sequence[Link], *, g: float, limits: Sequence[tuple[str, float, float]] = ()
+) -> dict[str, Any]:
+    """The model document of a chain's links, gravity [m/s^2] and limits [rad, m].
+
+    The inverse of `parts_from_document`; ``limits`` are ``(name, lower, upper)`` triples.
+    """
+    out_links = []
+    for link in links:
+        doc: dict[str, Any] = {}
         if link.name is not None:
             doc["name"] = link.name
         if link.hinge is not None:
@@ -293,20 +276,8 @@ def chain_to_document(chain: Chain) -> dict:
                             position_m=[_number_out(x) for x in a.position],
                             inertia_kg_m2=[_number_out(x) for x in a.inertia])
                 doc["attachments"].append(item)
-        links.append(doc)
-    out = {"schema": SCHEMA, "g_m_s2": _number_out(chain.g), "links": links}
-    if chain.limits:
-        out["limits"] = {name: [_number_out(lo), _number_out(hi)] for name, lo, hi in chain.limits}
+        out_links.append(doc)
+    out = {"schema": SCHEMA, "g_m_s2": _number_out(g), "links": out_links}
+    if limits:
+        out["limits"] = {name: [_number_out(lo), _number_out(hi)] for name, lo, hi in limits}
     return out
-
-
-_HEADER = """\
-# exolink model file (schema: docs/model-files.md). SI units, named in the keys.
-# Sections: length_m [m], mass_kg [kg], inertia_kg_m2 [kg*m^2] about the section's
-# proximal end perpendicular to the link, axial_inertia_kg_m2 [kg*m^2], com_m [m].
-"""
-
-
-def write_model(chain: Chain, path: str | os.PathLike) -> None:
-    """Write ``chain`` as a model file, atomically; reading it back gives an equal chain."""
-    atomic_write_text(path, _HEADER + "\n" + tomli_w.dumps(chain_to_document(chain)))

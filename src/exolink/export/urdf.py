@@ -7,7 +7,7 @@ or ``z`` for an angle without limits (``revolute`` with limits), ``prismatic`` a
 link after a joint is that joint's frame of `exolink.structure`; the two sections of
 link ``i`` are ``link_<i>_proximal`` (origin ``A_{i-1}``) and ``link_<i>_distal``
 (origin ``C_i``), the frames between the rotations of a hinge are ``frame_<name>``
-with the floor mass. Engine value = offset + sign * q; see `exolink.io.coordmap`.
+with the floor mass. Engine value = offset + sign * q; see `exolink.export.coordmap`.
 
 URDF has no gravity: engines must be given ``(0, 0, -chain.g)`` (the map states it).
 """
@@ -20,7 +20,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .export_plan import (
+from .plan import (
     FLOOR,
     Inertial,
     engine_limits,
@@ -98,7 +98,7 @@ def to_urdf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
     -------
     str
         The URDF text. Masses and principal inertias below 1e-14 are raised to
-        1e-14 (`exolink.io.export_plan.FLOOR`).
+        1e-14 (`exolink.export.plan.FLOOR`).
     """
     floor = FLOOR["urdf"]
     specs = joint_specs(chain)

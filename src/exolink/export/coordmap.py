@@ -9,7 +9,7 @@ order of the engine's degrees of freedom) the map gives the engine joint and
 
 in radians or metres (N*m or N). It also lists the locked coordinates with the
 values they are held at, the gravity the engine must use, and every mass and
-inertia raised to the floor engines require (see `exolink.io.export_plan`).
+inertia raised to the floor engines require (see `exolink.export.plan`).
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 
-from ..model import force_name
-from .export_plan import FLOOR, engine_limits, frame_name, joint_specs, section_inertial
+from ..names import force_name
+from .plan import FLOOR, engine_limits, frame_name, joint_specs, section_inertial
 
 __all__ = ["ENGINE_FORMATS", "export_map", "map_json"]
 
@@ -114,9 +114,9 @@ _FLOOR_REASON = {
 
 def _raised(chain, engine: str, specs, floor: float) -> dict[str, list[str]]:
     if engine == "mjcf":
-        from .mjcf import _bodies
+        from .mjcf import bodies
 
-        frames = [(b.name, b.section) for b in _bodies(chain)]
+        frames = [(b.name, b.section) for b in bodies(chain)]
     else:
         frames = [(frame_name(s), s.section) for s in specs]
     out = {}

@@ -5,7 +5,7 @@ MuJoCo composes the joints of one body in order, so a hinge's rotations
 (origin ``A_{i-1}``) and need no massless bodies in between; ``xi_i`` is a ``slide``
 joint of ``link_<i>_distal`` (origin ``C_i``, placed ``l_i1`` along the link). Joints
 are named like the coordinates; engine value = offset + sign * q (see
-`exolink.io.coordmap`). A locked coordinate becomes part of a body's placement; a
+`exolink.export.coordmap`). A locked coordinate becomes part of a body's placement; a
 non-zero locked rotation after a free joint of the same body (not produced by the
 current hinge kinds, whose locked angles are all 0) gets its own massless body.
 
@@ -22,7 +22,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .export_plan import (
+from .plan import (
     FLOOR,
     Inertial,
     JointSpec,
@@ -58,7 +58,13 @@ def _quat(r: np.ndarray) -> tuple[float, float, float, float]:
     return tuple(float(x) for x in q)
 
 
-class _Body:
+class Body:
+    """One MJCF body: its placement in the parent body, its joints and its inertial section.
+
+    ``rot`` (3, 3) and ``pos`` (3,) [m] place it in its parent; ``section`` is the index of
+    the section inertia it carries (None: massless), ``link`` and ``part`` label it.
+    """
+
     def __init__(self, name: str):
         self.name = name
         self.rot = np.eye(3)
@@ -75,9 +81,9 @@ class _Body:
         self.rot = self.rot @ rot
 
 
-def _bodies(chain) -> list[_Body]:
+def bodies(chain) -> list[Body]:
     """The MJCF bodies in chain order (each the child of the previous one)."""
-    bodies: list[_Body] = []
+    bodies: list[Body] = []
     previous: JointSpec | None = None
     for spec in joint_specs(chain):
         current = bodies[-1] if bodies else None
@@ -85,7 +91,7 @@ def _bodies(chain) -> list[_Body]:
         trivial = locked and spec.shift == 0.0 and spec.engine_value(spec.held) == 0.0
         if (current is None or previous.section is not None
                 or (current.joints and (spec.shift != 0.0 or (locked and not trivial)))):
-            current = _Body(frame_name(spec))
+            current = Body(frame_name(spec))
             bodies.append(current)
         if spec.held is None:  # no free joint before it in this body unless shift == 0
             current.pos = current.pos + current.rot @ np.array([0.0, 0.0, spec.shift])
@@ -124,7 +130,7 @@ def to_mjcf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
     -------
     str
         The MJCF text. Masses and principal inertias below 1e-15 (MuJoCo's
-        ``mjMINVAL``) are raised to 1e-15 (`exolink.io.export_plan.FLOOR`).
+        ``mjMINVAL``) are raised to 1e-15 (`exolink.export.plan.FLOOR`).
     """
     floor = FLOOR["mjcf"]
     ranges = engine_limits(chain, limits, joint_specs(chain))
@@ -141,8 +147,8 @@ def to_mjcf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
         "  </default>",
         "  <worldbody>",
     ]
-    bodies = _bodies(chain)
-    for depth, body in enumerate(bodies):
+    nested = bodies(chain)
+    for depth, body in enumerate(nested):
         pad = "  " * (depth + 2)
         quat = _quat(body.rot)
         q = "" if quat == (1.0, 0.0, 0.0, 0.0) else f' quat="{vec(quat)}"'
@@ -158,7 +164,7 @@ def to_mjcf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
         if body.section is not None:
             length = float(st.section_lengths[body.link - 1, 0 if body.part == "proximal" else 1])
             lines.append(f'{pad}  <geom name="{body.name}" fromto="0 0 0 0 0 {fmt(length)}"/>')
-    for depth in reversed(range(len(bodies))):
+    for depth in reversed(range(len(nested))):
         lines.append("  " * (depth + 2) + "</body>")
     lines += ["  </worldbody>", "</mujoco>"]
     return "\n".join(lines) + "\n"

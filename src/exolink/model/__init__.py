@@ -1,0 +1,11 @@
+"""The model: parts (`Section`, `Attachment`, `Link`), the `Chain`, and its files.
+
+``parts`` holds the validated building blocks, ``schema`` the plain-data form of
+``docs/model-files.md`` (documents <-> parts), ``files`` the TOML text, ``chain`` the
+`Chain` that puts them together. Conventions: ``docs/conventions.md``.
+"""
+
+from .chain import Chain
+from .parts import Attachment, Hinge, Link, ModelError, Section
+
+__all__ = ["Attachment", "Chain", "Hinge", "Link", "ModelError", "Section"]

@@ -1,0 +1,126 @@
+"""The names of coordinates, rates and generalized forces, in one place.
+
+The grammar is that of ``docs/conventions.md``. Link ``i`` (1-based) has the angles
+``alpha_i``, ``beta_i`` [rad] and the drive length ``xi_i`` [m]; the spherical hinge
+``A_{i-1}`` of link ``i >= 2`` adds ``gamma_{i-1}`` [rad]. The generalized force of an
+angle is the torque ``M_<coordinate>`` [N*m]; that of ``xi_i`` the lengthwise force
+``F_i`` [N]. Tables name velocities ``qd_<coordinate>`` [rad/s, m/s] and accelerations
+``qdd_<coordinate>`` [rad/s^2, m/s^2].
+"""
+
+from __future__ import annotations
+
+import re
+
+__all__ = [
+    "COORDINATE_KINDS",
+    "COORDINATE_NAME",
+    "acceleration_name",
+    "all_coordinates",
+    "force_name",
+    "is_coordinate",
+    "is_length",
+    "is_lengthwise_force",
+    "is_torque",
+    "kind_of",
+    "tex_label",
+    "unit_of",
+    "velocity_name",
+]
+
+#: The kinds of coordinate, as the part of a name before its index.
+COORDINATE_KINDS = ("alpha", "beta", "gamma", "xi")
+
+#: A coordinate name (use with ``fullmatch``): ``alpha_1``, ``gamma_2``, ``xi_10``.
+COORDINATE_NAME = re.compile(r"(alpha|beta|gamma|xi)_[1-9]\d*")
+
+_GREEK = {"alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "xi": r"\xi"}
+
+
+def all_coordinates(n_links: int) -> tuple[str, ...]:
+    """Every coordinate of the full ``n_links``-link model (``4n - 1`` names), in chain order.
+
+    >>> all_coordinates(2)
+    ('alpha_1', 'beta_1', 'xi_1', 'gamma_1', 'alpha_2', 'beta_2', 'xi_2')
+    """
+    names: list[str] = []
+    for i in range(1, n_links + 1):
+        if i > 1:
+            names.append(f"gamma_{i - 1}")
+        names += [f"alpha_{i}", f"beta_{i}", f"xi_{i}"]
+    return tuple(names)
+
+
+def is_coordinate(name: str) -> bool:
+    """Whether ``name`` is a coordinate name (``alpha_1``, ``xi_2``; not ``xi_0``, ``qd_xi_1``)."""
+    return COORDINATE_NAME.fullmatch(name) is not None
+
+
+def kind_of(coordinate: str) -> str:
+    """``"alpha"``, ``"beta"``, ``"gamma"`` or ``"xi"``: the part of the name before its index."""
+    return coordinate.split("_")[0]
+
+
+def is_length(coordinate: str) -> bool:
+    """Whether a coordinate is a drive length ``xi_i`` [m] rather than an angle [rad]."""
+    return coordinate.startswith("xi_")
+
+
+def is_torque(force: str) -> bool:
+    """Whether a generalized force is a hinge torque ``M_<angle>`` [N*m]."""
+    return force.startswith("M_")
+
+
+def is_lengthwise_force(force: str) -> bool:
+    """Whether a generalized force is a lengthwise drive force ``F_i`` [N]."""
+    return force.startswith("F_")
+
+
+def force_name(coordinate: str) -> str:
+    """The generalized force of a coordinate: ``xi_2 -> F_2``, ``beta_1 -> M_beta_1``."""
+    if is_length(coordinate):
+        return "F_" + coordinate[3:]
+    return "M_" + coordinate
+
+
+def velocity_name(coordinate: str) -> str:
+    """The table column of a coordinate's velocity: ``alpha_1 -> qd_alpha_1`` [rad/s, m/s]."""
+    return "qd_" + coordinate
+
+
+def acceleration_name(coordinate: str) -> str:
+    """The table column of a coordinate's acceleration: ``xi_2 -> qdd_xi_2`` [rad/s^2, m/s^2]."""
+    return "qdd_" + coordinate
+
+
+def unit_of(name: str, *, ascii: bool = False) -> str:
+    """The SI unit of a coordinate or generalized force.
+
+    ``ascii=True`` spells it for plain-text files (``N*m`` instead of ``N·m``).
+
+    >>> unit_of("F_1"), unit_of("M_beta_2", ascii=True), unit_of("xi_1"), unit_of("gamma_1")
+    ('N', 'N*m', 'm', 'rad')
+    """
+    if is_lengthwise_force(name):
+        return "N"
+    if is_torque(name):
+        return "N*m" if ascii else "N·m"
+    if is_length(name):
+        return "m"
+    return "rad"
+
+
+def tex_label(name: str) -> str:
+    """A Matplotlib TeX label: ``M_alpha_1 -> $M_{\\alpha_1}$``, ``F_2 -> $F_{2}$``.
+
+    >>> tex_label("M_alpha_1"), tex_label("F_2"), tex_label("xi_3")
+    ('$M_{\\\\alpha_1}$', '$F_{2}$', '$\\\\xi_{3}$')
+    """
+    parts = name.split("_")
+    if parts[0] in ("M", "F") and len(parts) == 3:
+        return rf"$M_{{{_GREEK[parts[1]]}_{parts[2]}}}$"
+    if parts[0] == "F":
+        return rf"$F_{{{parts[1]}}}$"
+    if parts[0] in _GREEK:
+        return rf"${_GREEK[parts[0]]}_{{{parts[1]}}}$"
+    return name
