@@ -32,8 +32,9 @@ import bench_simulate  # noqa: E402
 from equivalent import mujoco_model, pinocchio_model, state_map  # noqa: E402
 
 import exolink as ex  # noqa: E402
+from exolink import reference  # noqa: E402
 from exolink.article import article_chain, walking_law  # noqa: E402
-from exolink.dynamics import compiled_kernels  # noqa: E402
+from exolink.backend import backend  # noqa: E402
 from exolink.io.atomic import atomic_write_text  # noqa: E402
 from exolink.model import Chain, Link  # noqa: E402
 
@@ -158,7 +159,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     repeat = 3 if args.quick else 7
     big = 2000 if args.quick else 10_000
-    fast = compiled_kernels()
+    fast = None if backend() is reference else backend()
     pin, pin_reason = optional("pinocchio")
     mujoco, mj_reason = optional("mujoco")
     skipped = {k: r for k, r in (("pinocchio", pin_reason), ("mujoco", mj_reason)) if r}

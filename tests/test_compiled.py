@@ -8,12 +8,17 @@ reference inverse dynamics it must undo.
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 import exolink as ex
-from exolink import dynamics
+from exolink import reference
 from exolink.article import article_chain
+from exolink.backend import backend
 from exolink.model import Attachment, Chain, Link, Section
 
 pytest.importorskip("numba")
@@ -254,27 +259,41 @@ def test_bad_input_names_the_argument(jit):
             compiled.forward_dynamics(chain, q, qd, Q, 1e-12)
 
 
-def test_dispatch_follows_the_environment(monkeypatch):
-    monkeypatch.setattr(dynamics, "_DEFAULT", None)
+def test_backend_follows_the_environment_on_each_call(monkeypatch):
     monkeypatch.setenv("EXOLINK_NO_JIT", "1")
-    assert dynamics.compiled_kernels() is None
-    assert dynamics.compiled_kernels(True) is compiled
-    monkeypatch.setattr(dynamics, "_DEFAULT", None)
+    assert backend() is reference
+    assert backend(True) is compiled
     monkeypatch.setenv("EXOLINK_NO_JIT", "0")
-    assert dynamics.compiled_kernels() is compiled
-    assert dynamics.compiled_kernels(False) is None
+    assert backend() is compiled
+    assert backend(False) is reference
+    monkeypatch.delenv("EXOLINK_NO_JIT")
+    assert backend() is compiled
 
 
-def test_without_numba_jit_true_is_an_error(monkeypatch):
-    monkeypatch.setattr(dynamics, "_import_compiled", lambda: False)
-    monkeypatch.setattr(dynamics, "_DEFAULT", None)
-    assert dynamics.compiled_kernels() is None
-    with pytest.raises(ImportError, match="numba"):
-        dynamics.compiled_kernels(True)
-    chain = CHAINS["article"]
-    q, qd, qdd = _states(chain, (2,), seed=0)
-    _close(ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd),
-           dynamics.rnea(chain.structure, q, qd, qdd, chain.g))  # all coordinates free
+def test_without_numba_jit_true_is_an_error():
+    code = """
+import sys
+sys.modules["numba"] = None  # numba does not import
+import numpy as np
+import exolink as ex
+from exolink import reference
+from exolink.article import article_chain
+from exolink.backend import backend
+assert backend() is reference
+try:
+    backend(True)
+except ImportError as e:
+    assert "numba" in str(e)
+else:
+    raise AssertionError("no ImportError")
+chain = article_chain()
+q, qd, qdd = np.random.default_rng(0).normal(size=(3, 2, chain.dof))
+st = chain.structure  # all coordinates free
+assert np.array_equal(ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd),
+                      reference.rnea(st, q, qd, qdd, chain.g))
+"""
+    env = {k: v for k, v in os.environ.items() if k != "EXOLINK_NO_JIT"}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env)
 
 
 def _kernel_pair(chain, q, qd, Q, rtol=1e-12):

@@ -1,8 +1,8 @@
 """Forward dynamics: the accelerations that given drive forces produce.
 
-``qdd = M(q)^-1 (Q - h(q, qd))`` with the mass matrix from the composite-rigid-body
-pass (`exolink.mass_matrix`), the bias forces from Newton-Euler (`exolink.bias_forces`)
-and a batched Cholesky solve. Before solving, every sample's mass matrix is checked:
+``qdd = M(q)^-1 (Q - h(q, qd))`` by a back end (`exolink.backend`): in the numpy
+reference, the mass matrix from the composite-rigid-body pass, the bias forces from
+Newton-Euler and a batched Cholesky solve. Every sample's mass matrix is checked:
 if it is not positive definite or its 2-norm condition number exceeds
 `CONDITION_LIMIT`, a `SingularConfigurationError` names the coordinates of the null
 direction (the largest components of the eigenvector of the smallest eigenvalue).
@@ -14,9 +14,9 @@ every configuration (``MODEL.md``, "Checks"): the error then says so and what to
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import lapack
 
-from .dynamics import bias_forces, compiled_kernels, mass_matrix
+from . import reference
+from .backend import Mode, backend
 from .model import Hinge
 from .validation import states
 
@@ -36,6 +36,8 @@ number above the limit) and hands flagged samples to the eigenvalue test; a samp
 whose condition number exceeds the limit by less than a factor of about ``dof`` may
 pass that screen and be solved.
 """
+
+_RTOL = 1.0 / CONDITION_LIMIT  # the back ends' relative tolerance
 
 #: A coordinate is named in the null direction when its eigenvector component
 #: reaches this fraction of the largest component.
@@ -134,41 +136,26 @@ def _diagnose(chain, q: np.ndarray, M: np.ndarray, bad: int,
                                       condition=condition, sample=sample)
 
 
-def _cholesky_solve(L: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve ``L L^T x = b`` for every sample: L (N, n, n) lower, b (N, n).
-
-    LAPACK's ``potrs`` per sample: about 1 us each, so the single states of a
-    simulation pay no batching overhead.
-    """
-    x = np.empty_like(b)
-    for k in range(b.shape[0]):
-        x[k], info = lapack.dpotrs(L[k], b[k], lower=1)
-        if info != 0:  # pragma: no cover - potrs fails only on bad arguments
-            raise RuntimeError(f"LAPACK dpotrs failed with info = {info}")
-    return x
-
-
 def solve_flat(chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
                lead: tuple[int, ...] = (), jit: bool | None = None) -> np.ndarray:
     """Forward dynamics on checked flat arrays ``(N, dof)``; the kernel behind the API.
 
-    With numba, the compiled kernel (`exolink.compiled.forward_dynamics`) solves first
-    and flags a sample whose Cholesky pivot is at most ``1 / CONDITION_LIMIT`` times
-    the largest diagonal entry of ``M``; only then do the eigenvalues decide, here,
-    so that the documented criterion holds and the error is diagnosed the same way.
+    The back end solves first; the compiled one flags a sample whose Cholesky pivot is
+    at most ``1 / CONDITION_LIMIT`` times the largest diagonal entry of ``M``. Only then
+    do the eigenvalues decide (`exolink.reference.solve`, on the back end's ``M`` and
+    ``h``), so that the documented criterion holds and the error is diagnosed the same
+    way.
     """
-    fast = compiled_kernels(jit)
-    if fast is not None:
-        qdd, first = fast.forward_dynamics(chain, q, qd, Q, 1.0 / CONDITION_LIMIT)
-        if first < 0:
-            return qdd
-    M = mass_matrix(chain, q=q, jit=jit)
-    h = bias_forces(chain, q=q, qd=qd, jit=jit)
-    w = np.linalg.eigvalsh(M)
-    bad = np.flatnonzero(~(w[:, 0] > 0) | (w[:, -1] > CONDITION_LIMIT * w[:, 0]))
-    if bad.size:
-        raise _diagnose(chain, q, M, int(bad[0]), lead)
-    return _cholesky_solve(np.linalg.cholesky(M), Q - h)
+    kernels = backend(jit)
+    qdd, first = kernels.forward_dynamics(chain, q, qd, Q, _RTOL)
+    if first < 0:
+        return qdd
+    M = kernels.mass_matrix(chain, q)
+    h = kernels.inverse_dynamics(chain, q, qd, None, Mode.BIAS)
+    qdd, first = reference.solve(M, Q - h, _RTOL)
+    if first >= 0:
+        raise _diagnose(chain, q, M, first, lead)
+    return qdd
 
 
 def forward_dynamics(chain, *, q, qd, Q, jit: bool | None = None) -> np.ndarray:
@@ -200,10 +187,8 @@ def forward_dynamics(chain, *, q, qd, Q, jit: bool | None = None) -> np.ndarray:
         number exceeds `CONDITION_LIMIT`; the message names the sample and the
         coordinates of the null direction (and, for thin links, what to do).
     """
-    fast = compiled_kernels(jit)
-    if fast is not None:  # validates, naming a bad entry, itself
-        qdd, first = fast.forward_dynamics(chain, q, qd, Q, 1.0 / CONDITION_LIMIT)
-        if first < 0:
-            return qdd
+    qdd, first = backend(jit).forward_dynamics(chain, q, qd, Q, _RTOL)  # checks the state
+    if first < 0:
+        return qdd
     (q, qd, Q), lead = states(chain, q=q, qd=qd, Q=Q)
     return solve_flat(chain, q, qd, Q, lead, jit=False).reshape(lead + (chain.dof,))

@@ -7,14 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .structure import AXIS, Structure
+from .structure import JointKind, Structure
 from .validation import state_array
 
 __all__ = ["frame_poses", "points", "rotate", "rotate_back"]
-
-# For a rotation about axis k, the two components it mixes: (i, j) in cyclic order.
-_PLANE = {0: (1, 2), 1: (2, 0), 2: (0, 1)}
-
 
 def rotate(k: int, c: np.ndarray, s: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``R_k(theta) @ v`` for an elementary rotation about axis ``k``.
@@ -28,7 +24,7 @@ def rotate(k: int, c: np.ndarray, s: np.ndarray, v: np.ndarray) -> np.ndarray:
     v : ndarray, shape (N, 3) or (N, M, 3)
         Vectors (components on the last axis).
     """
-    i, j = _PLANE[k]
+    i, j = JointKind(k).plane
     if v.ndim == 3:
         c, s = c[:, None], s[:, None]
     out = v.copy()
@@ -45,14 +41,14 @@ def rotate_back(k: int, c: np.ndarray, s: np.ndarray, v: np.ndarray) -> np.ndarr
 def joint_angles(st: Structure, q_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cosines and sines of every joint angle, shape (N, J) each (prismatic: 1, 0)."""
     theta = st.offset + st.sign * q_full
-    prismatic = np.array([k == "pz" for k in st.kinds])
+    prismatic = np.array([k.prismatic for k in st.kinds])
     theta[:, prismatic] = 0.0
     return np.cos(theta), np.sin(theta)
 
 
 def joint_shift(st: Structure, q_full: np.ndarray, j: int) -> np.ndarray | float:
     """The shift of joint ``j``'s origin along its parent's ``z`` [m], shape (N,) or scalar."""
-    if st.kinds[j] == "pz":
+    if st.kinds[j].prismatic:
         return st.shift[j] + q_full[:, j]
     return st.shift[j]
 
@@ -76,9 +72,9 @@ def world_frames(st: Structure, q_full: np.ndarray) -> tuple[np.ndarray, np.ndar
     for j, kind in enumerate(st.kinds):
         d = joint_shift(st, q_full, j)
         r_p = r_p + np.asarray(d)[..., None] * W_p[:, :, 2]
-        if kind != "pz":
+        if not kind.prismatic:
             # W_c = W_p R: rotate each row of W_p by R^T.
-            W_p = rotate_back(AXIS[kind], c[:, j], s[:, j], W_p)
+            W_p = rotate_back(kind.axis, c[:, j], s[:, j], W_p)
         W[:, j], r[:, j] = W_p, r_p
     return W, r
 

@@ -25,13 +25,58 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
-__all__ = ["AXIS", "Structure", "compile_chain"]
+__all__ = ["JointKind", "Mode", "Structure", "compile_chain"]
 
-#: The axis index of each rotation kind; "pz" is the translation along ``z``.
-AXIS = {"rx": 0, "ry": 1, "rz": 2, "pz": 2}
+
+class JointKind(IntEnum):
+    """The kind of an elementary joint; the values are the codes the compiled kernels use.
+
+    ``RX``, ``RY``, ``RZ``: a rotation about the ``x``, ``y`` or ``z`` axis of the parent
+    frame; ``PZ``: a translation along its ``z`` axis.
+    """
+
+    RX = 0
+    RY = 1
+    RZ = 2
+    PZ = 3
+
+    @property
+    def prismatic(self) -> bool:
+        """True for the translation ``PZ``."""
+        return self is JointKind.PZ
+
+    @property
+    def axis(self) -> int:
+        """The index of the joint's axis (0: x, 1: y, 2: z; ``PZ``: 2)."""
+        return 2 if self is JointKind.PZ else int(self)
+
+    @property
+    def unit(self) -> tuple[float, float, float]:
+        """The joint's axis as a unit vector in the parent frame (dimensionless)."""
+        e = [0.0, 0.0, 0.0]
+        e[self.axis] = 1.0
+        return (e[0], e[1], e[2])
+
+    @property
+    def plane(self) -> tuple[int, int]:
+        """The two components a rotation about `axis` mixes, ``(i, j)`` in cyclic order."""
+        return (self.axis + 1) % 3, (self.axis + 2) % 3
+
+
+class Mode(IntEnum):
+    """What inverse dynamics computes (shared with the compiled kernels).
+
+    ``FULL``: ``Q = M(q) qdd + h(q, qd)``; ``BIAS``: ``h(q, qd)`` (``qdd = 0``);
+    ``GRAVITY``: the gravity forces (``qd = qdd = 0``).
+    """
+
+    FULL = 0
+    BIAS = 1
+    GRAVITY = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,13 +85,13 @@ class Structure:
 
     Attributes
     ----------
-    kinds : tuple of str
-        ``"rx"``, ``"ry"``, ``"rz"`` (revolute) or ``"pz"`` (prismatic), per joint.
+    kinds : tuple of JointKind
+        ``RX``, ``RY``, ``RZ`` (revolute) or ``PZ`` (prismatic), per joint.
     shift : ndarray, shape (J,)
         Constant shift of the origin along the parent's ``z`` before the joint [m]
-        (for ``"pz"``: the constant part of the translation, ``l_i1``).
+        (for ``PZ``: the constant part of the translation, ``l_i1``).
     sign, offset : ndarray, shape (J,)
-        Joint angle ``offset + sign * q`` [rad] (for ``"pz"``: sign 1, offset 0).
+        Joint angle ``offset + sign * q`` [rad] (for ``PZ``: sign 1, offset 0).
     held : ndarray, shape (J,)
         The value of each coordinate when locked (NaN when free) [rad, m].
     free : ndarray of int, shape (dof,)
@@ -59,9 +104,12 @@ class Structure:
         ``"link 1 proximal"``, ... per body.
     section_lengths : ndarray, shape (n, 2)
         ``l_i1, l_i2`` [m].
+
+    The arrays are read-only: the compiled kernels keep a packed copy per chain, which
+    a write would silently leave behind.
     """
 
-    kinds: tuple[str, ...]
+    kinds: tuple[JointKind, ...]
     shift: np.ndarray
     sign: np.ndarray
     offset: np.ndarray
@@ -114,9 +162,9 @@ def compile_chain(chain) -> Structure:
         prior = chain.links[i - 2].distal.length if i > 1 else 0.0
         label = f"link {i}" + (f" ({link.name})" if link.name else "")
         if i > 1:
-            kinds.append("rz"), shift.append(prior), sign.append(1.0), offset.append(0.0)
+            kinds.append(JointKind.RZ), shift.append(prior), sign.append(1.0), offset.append(0.0)
             body.append(None)
-        kinds += ["rx", "ry", "pz"]
+        kinds += [JointKind.RX, JointKind.RY, JointKind.PZ]
         shift += [0.0, 0.0, link.proximal.length]
         sign += [1.0, -1.0, 1.0]
         offset += [-math.pi / 2, math.pi / 2, 0.0]
@@ -129,17 +177,17 @@ def compile_chain(chain) -> Structure:
         body += [None, len(masses) - 2, len(masses) - 1]
         lengths.append((link.proximal.length, link.distal.length))
     held_arr = np.array(held)
-    return Structure(
-        kinds=tuple(kinds),
-        shift=np.array(shift),
-        sign=np.array(sign),
-        offset=np.array(offset),
-        held=held_arr,
-        free=np.flatnonzero(np.isnan(held_arr)),
-        body=tuple(body),
-        mass=np.array(masses),
-        first_moment=np.array(moments),
-        inertia=np.array(inertias),
-        body_names=tuple(names),
-        section_lengths=np.array(lengths),
-    )
+    arrays = {
+        "shift": np.array(shift),
+        "sign": np.array(sign),
+        "offset": np.array(offset),
+        "held": held_arr,
+        "free": np.flatnonzero(np.isnan(held_arr)),
+        "mass": np.array(masses),
+        "first_moment": np.array(moments),
+        "inertia": np.array(inertias),
+        "section_lengths": np.array(lengths),
+    }
+    for a in arrays.values():
+        a.setflags(write=False)
+    return Structure(kinds=tuple(kinds), body=tuple(body), body_names=tuple(names), **arrays)

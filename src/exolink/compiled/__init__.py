@@ -1,6 +1,6 @@
 """Compiled batched kernels (numba): inverse dynamics, mass matrix, forward dynamics.
 
-The same recursions as the reference kernels of `exolink.dynamics` (``rnea``,
+The same recursions as the reference kernels of `exolink.reference` (``rnea``,
 ``crba``), written as scalar loops over samples and joints. Every joint of a
 `Structure` is elementary: a rotation about one axis mixes only two components of a
 vector, and a shift is along ``z`` alone, so a joint costs a handful of operations and
@@ -18,11 +18,14 @@ its first call only, with one signature.
 The wrappers here (`inverse_dynamics`, `mass_matrix`, `forward_dynamics`) take a
 `Chain` and arrays ``(..., dof)`` like the public functions, with a short path for
 arrays that need no conversion (a controller's single state). The package imports
-numba; `exolink.dynamics` imports it only when numba is installed and
-``EXOLINK_NO_JIT`` is not set. Modules: `packing` (the packed chain, the decorators),
-`kernels` (angles, Newton-Euler, composite rigid body per sample, Cholesky forward
-dynamics), `crba` (the batched mass matrix, samples in SIMD lanes), `aba`
-(articulated-body forward dynamics). ``docs/performance.md`` has the figures.
+numba; `exolink.backend.backend` imports it only when numba is installed and
+``EXOLINK_NO_JIT`` is not set. The wrappers implement the `exolink.backend.Backend`
+protocol, as `exolink.reference` does. Modules: `packing` (the packed chain, the
+joint-kind and mode constants, the decorators), `common` (the angles pass, a joint's
+state and the composite-rigid-body step, shared by the kernels), `kernels`
+(Newton-Euler, composite rigid body per sample, Cholesky forward dynamics), `crba`
+(the batched mass matrix, samples in SIMD lanes), `aba` (articulated-body forward
+dynamics). ``docs/performance.md`` has the figures.
 """
 
 from __future__ import annotations
@@ -31,10 +34,12 @@ import weakref
 
 import numpy as np
 
+from ..structure import Mode
 from ..validation import states
 from .aba import aba_kernel
+from .common import sincos_into
 from .crba import LANES_BELOW_DOF, crba_kernel
-from .kernels import crba_serial_kernel, forward_kernel, rnea_kernel, sincos_into
+from .kernels import crba_serial_kernel, forward_kernel, rnea_kernel
 from .packing import BIAS, BLOCK, FULL, GRAVITY, packed
 
 __all__ = [
@@ -126,13 +131,14 @@ def _named(mode: int, q, qd, qdd) -> dict:
     return {"q": q, "qd": qd, "qdd": qdd}
 
 
-def inverse_dynamics(chain, q, qd, qdd, mode: int = FULL) -> np.ndarray:
+def inverse_dynamics(chain, q, qd, qdd, mode: Mode = Mode.FULL) -> np.ndarray:
     """`exolink.inverse_dynamics` (``mode`` `FULL`), `exolink.bias_forces` (`BIAS`, ``qdd``
     ignored) or `exolink.gravity_forces` (`GRAVITY`, ``qd`` and ``qdd`` ignored).
 
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
     P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
+    mode = int(mode)  # the kernel's one signature takes a plain int
     if mode:
         qdd = q
         if mode == GRAVITY:

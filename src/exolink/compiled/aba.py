@@ -4,18 +4,34 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels import _angles, _dof, _joint_state
-from .packing import BIAS, BLOCK, H0, HAS_BODY, I0, KIND, MASS, SHIFT, SIGN, SLOT, _jit
+from .common import add_body, angles, composite_to_parent, joint_state, n_free
+from .packing import (
+    BIAS,
+    BLOCK,
+    H0,
+    HAS_BODY,
+    I0,
+    KIND,
+    MASS,
+    PZ,
+    RX,
+    RY,
+    RZ,
+    SHIFT,
+    SIGN,
+    SLOT,
+    _jit,
+)
 
 
 @_jit
 def _rot(kind, c, s, x, y, z):
     """``R v`` for the rotation of a joint of ``kind`` (identity for prismatic)."""
-    if kind == 0:
+    if kind == RX:
         return x, c * y - s * z, s * y + c * z
-    if kind == 1:
+    if kind == RY:
         return s * z + c * x, y, c * z - s * x
-    if kind == 2:
+    if kind == RZ:
         return c * x - s * y, s * x + c * y, z
     return x, y, z
 
@@ -60,19 +76,19 @@ def _aba_sample(P, q, qd, tau, base, g, cos, sin, cbase, rtol, S, A, out):
     w0 = w1 = w2 = v0 = v1 = v2 = 0.0
     for j in range(J):
         kind = int(P[j, KIND])
-        x, rate, _, _ = _joint_state(P, j, q, qd, qd, base, BIAS)
-        d = P[j, SHIFT] + (x if kind == 3 else 0.0)
-        c, s = (1.0, 0.0) if kind == 3 else (cos[cbase + j], sin[cbase + j])
+        x, rate, _, _ = joint_state(P, j, q, qd, qd, base, BIAS)
+        d = P[j, SHIFT] + (x if kind == PZ else 0.0)
+        c, s = (1.0, 0.0) if kind == PZ else (cos[cbase + j], sin[cbase + j])
         w0, w1, w2, v0, v1, v2 = _motion_down(kind, c, s, d, w0, w1, w2, v0, v1, v2)
         # The joint's own motion s * rate, and c = v x (s * rate).
         sw0 = sw1 = sw2 = sv2 = 0.0
-        if kind == 3:
+        if kind == PZ:
             sv2 = rate
         else:
             u = P[j, SIGN] * rate
-            if kind == 0:
+            if kind == RX:
                 sw0 = u
-            elif kind == 1:
+            elif kind == RY:
                 sw1 = u
             else:
                 sw2 = u
@@ -130,26 +146,17 @@ def _aba_sample(P, q, qd, tau, base, g, cos, sin, cbase, rtol, S, A, out):
     for j in range(J - 1, -1, -1):
         kind = int(P[j, KIND])
         slot = int(P[j, SLOT])
-        if P[j, HAS_BODY] != 0.0:
-            m += P[j, MASS]
-            h0 += P[j, H0]
-            h1 += P[j, H0 + 1]
-            h2 += P[j, H0 + 2]
-            ixx += P[j, I0]
-            iyy += P[j, I0 + 1]
-            izz += P[j, I0 + 2]
-            ixy += P[j, I0 + 3]
-            ixz += P[j, I0 + 4]
-            iyz += P[j, I0 + 5]
+        m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = add_body(
+            P, j, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
         if slot >= 0:
-            col = 5 if kind == 3 else kind
-            sg = 1.0 if kind == 3 else P[j, SIGN]
+            col = 5 if kind == PZ else kind
+            sg = 1.0 if kind == PZ else P[j, SIGN]
             for a in range(6):
                 S[j, 12 + a] = sg * A[j, a, col]
             D = sg * S[j, 12 + col]
             S[j, 18] = D
             S[j, 19] = tau[base + slot] - sg * S[j, 6 + col]
-            diag = m if kind == 3 else (ixx, iyy, izz)[kind]
+            diag = m if kind == PZ else (ixx, iyy, izz)[kind]
             S[j, 21] = diag
             scale = max(scale, diag)
             if not D > 0.0:
@@ -166,7 +173,7 @@ def _aba_sample(P, q, qd, tau, base, g, cos, sin, cbase, rtol, S, A, out):
         if j == 0:
             break
         # Into the parent's frame: IA_parent += T Ia T^T, pA_parent += T pa.
-        c, s = (1.0, 0.0) if kind == 3 else (cos[cbase + j], sin[cbase + j])
+        c, s = (1.0, 0.0) if kind == PZ else (cos[cbase + j], sin[cbase + j])
         d = S[j, 20]
         for b in range(6):  # the columns of T Ia
             r = _force_up(kind, c, s, d, A[j, 0, b], A[j, 1, b], A[j, 2, b],
@@ -182,32 +189,8 @@ def _aba_sample(P, q, qd, tau, base, g, cos, sin, cbase, rtol, S, A, out):
         for a in range(6):
             S[j - 1, 6 + a] += r[a]
         # The composite rigid body, as in `_crba_sample`.
-        cc, ss, cs = c * c, s * s, c * s
-        if kind == 0:
-            h1, h2 = c * h1 - s * h2, s * h1 + c * h2
-            ixy, ixz = c * ixy - s * ixz, s * ixy + c * ixz
-            iyy, izz, iyz = (cc * iyy - 2.0 * cs * iyz + ss * izz,
-                             ss * iyy + 2.0 * cs * iyz + cc * izz,
-                             cs * (iyy - izz) + (cc - ss) * iyz)
-        elif kind == 1:
-            h2, h0 = c * h2 - s * h0, s * h2 + c * h0
-            iyz, ixy = c * iyz - s * ixy, s * iyz + c * ixy
-            izz, ixx, ixz = (cc * izz - 2.0 * cs * ixz + ss * ixx,
-                             ss * izz + 2.0 * cs * ixz + cc * ixx,
-                             cs * (izz - ixx) + (cc - ss) * ixz)
-        elif kind == 2:
-            h0, h1 = c * h0 - s * h1, s * h0 + c * h1
-            ixz, iyz = c * ixz - s * iyz, s * ixz + c * iyz
-            ixx, iyy, ixy = (cc * ixx - 2.0 * cs * ixy + ss * iyy,
-                             ss * ixx + 2.0 * cs * ixy + cc * iyy,
-                             cs * (ixx - iyy) + (cc - ss) * ixy)
-        if d != 0.0:
-            t = m * d * d + 2.0 * d * h2
-            ixx += t
-            iyy += t
-            ixz -= d * h0
-            iyz -= d * h1
-            h2 += m * d
+        m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = composite_to_parent(
+            kind, c, s, d, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
     for j in range(J):
         if int(P[j, SLOT]) >= 0 and not S[j, 18] > rtol * scale:
             return False
@@ -216,7 +199,7 @@ def _aba_sample(P, q, qd, tau, base, g, cos, sin, cbase, rtol, S, A, out):
     a2 = g
     for j in range(J):
         kind = int(P[j, KIND])
-        c, s = (1.0, 0.0) if kind == 3 else (cos[cbase + j], sin[cbase + j])
+        c, s = (1.0, 0.0) if kind == PZ else (cos[cbase + j], sin[cbase + j])
         e0, e1, e2, a0, a1, a2 = _motion_down(kind, c, s, S[j, 20], e0, e1, e2, a0, a1, a2)
         e0 += S[j, 0]
         e1 += S[j, 1]
@@ -229,11 +212,11 @@ def _aba_sample(P, q, qd, tau, base, g, cos, sin, cbase, rtol, S, A, out):
             acc = (S[j, 19] - (S[j, 12] * e0 + S[j, 13] * e1 + S[j, 14] * e2
                                + S[j, 15] * a0 + S[j, 16] * a1 + S[j, 17] * a2)) / S[j, 18]
             out[base + slot] = acc
-            if kind == 3:
+            if kind == PZ:
                 a2 += acc
-            elif kind == 0:
+            elif kind == RX:
                 e0 += P[j, SIGN] * acc
-            elif kind == 1:
+            elif kind == RY:
                 e1 += P[j, SIGN] * acc
             else:
                 e2 += P[j, SIGN] * acc
@@ -247,7 +230,7 @@ def aba_kernel(P, q, qd, tau, g, rtol, out):
     Same arguments, result and singularity test (the pivots ``D`` of the algorithm
     are those of a factorization of ``M``, against its largest diagonal entry).
     """
-    dof = _dof(P)
+    dof = n_free(P)
     n = q.size // dof
     J = P.shape[0]
     S = np.empty((J, 22))
@@ -257,7 +240,7 @@ def aba_kernel(P, q, qd, tau, g, rtol, out):
     bad = 0.0
     for b in range(0, n, BLOCK):
         count = min(BLOCK, n - b)
-        bad += _angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
+        bad += angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
         for s in range(count):
             i = b + s
             base = i * dof

@@ -15,8 +15,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels import _dof, sincos_into
-from .packing import HAS_BODY, HELD, KIND, MASS, OFFSET, SHIFT, SIGN, SLOT, _inline, _jit
+from .common import n_free, sincos_into
+from .packing import (
+    HAS_BODY,
+    HELD,
+    KIND,
+    MASS,
+    OFFSET,
+    PZ,
+    RX,
+    RY,
+    SHIFT,
+    SIGN,
+    SLOT,
+    _inline,
+    _jit,
+)
 
 #: Samples per lane block.
 LANES = 32
@@ -77,7 +91,7 @@ def crba_kernel(P, q, out):
     Any chain; from `LANES_BELOW_DOF` free coordinates on `crba_serial_kernel` is
     faster (`exolink.compiled.mass_matrix` chooses).
     """
-    dof = _dof(P)
+    dof = n_free(P)
     J, n = P.shape[0], q.size // dof
     dd = dof * dof
     L = min(LANES, n)  # known at run time only (see above)
@@ -93,7 +107,7 @@ def crba_kernel(P, q, out):
         # Joint values of the lanes (unused lanes: the held value), cosines and sines.
         for j in range(J):
             slot = int(P[j, SLOT])
-            prismatic = int(P[j, KIND]) == 3
+            prismatic = int(P[j, KIND]) == PZ
             o = P[j, SHIFT] if prismatic else P[j, OFFSET]
             sg = 1.0 if prismatic else P[j, SIGN]
             held = o + sg * P[j, HELD]
@@ -122,7 +136,7 @@ def crba_kernel(P, q, out):
                 # for a unit rate of joint j; the columns lo.. are in joint j's frame.
                 lo = col
                 sg = P[j, SIGN]
-                if kind == 3:
+                if kind == PZ:
                     for s in range(L):
                         K[0, col, s] = Z[2, s]
                         K[1, col, s] = -Z[1, s]
@@ -130,7 +144,7 @@ def crba_kernel(P, q, out):
                         K[3, col, s] = 0.0
                         K[4, col, s] = 0.0
                         K[5, col, s] = Z[0, s]
-                elif kind == 0:
+                elif kind == RX:
                     for s in range(L):
                         K[0, col, s] = sg * Z[4, s]
                         K[1, col, s] = sg * Z[7, s]
@@ -138,7 +152,7 @@ def crba_kernel(P, q, out):
                         K[3, col, s] = 0.0
                         K[4, col, s] = -sg * Z[3, s]
                         K[5, col, s] = sg * Z[2, s]
-                elif kind == 1:
+                elif kind == RY:
                     for s in range(L):
                         K[0, col, s] = sg * Z[7, s]
                         K[1, col, s] = sg * Z[5, s]
@@ -155,8 +169,8 @@ def crba_kernel(P, q, out):
                         K[4, col, s] = sg * Z[1, s]
                         K[5, col, s] = 0.0
                 # Row and column col: joint j's motion axis against the columns col..
-                axis = 5 if kind == 3 else kind
-                rs = 1.0 if kind == 3 else sg
+                axis = 5 if kind == PZ else kind
+                rs = 1.0 if kind == PZ else sg
                 for c in range(col, dof):
                     for s in range(count):
                         x = rs * K[axis, c, s]
@@ -164,7 +178,7 @@ def crba_kernel(P, q, out):
                         out[(b + s) * dd + c * dof + col] = x
             if j == 0:
                 break
-            if kind != 3:
+            if kind != PZ:
                 # Rotate the columns and the composite into the parent frame: in the plane
                 # (a, b) of the two axes the rotation mixes (R I R^T for the inertia).
                 ia, ib = (kind + 1) % 3, (kind + 2) % 3
@@ -174,7 +188,7 @@ def crba_kernel(P, q, out):
                 _rotate(Z, 1 + ia, 1 + ib, X, j, L)
                 # Inertia rows: the products of the axis with a and b (ka, kb), the two
                 # diagonal entries (aa, bb) and their product (ab).
-                rka, rkb = (7, 8) if kind == 0 else ((9, 7) if kind == 1 else (8, 9))
+                rka, rkb = (7, 8) if kind == RX else ((9, 7) if kind == RY else (8, 9))
                 _rotate(Z, rka, rkb, X, j, L)
                 raa, rbb, rab = 4 + ia, 4 + ib, 9 - kind
                 for s in range(L):
@@ -185,9 +199,9 @@ def crba_kernel(P, q, out):
                     Z[rbb, s] = ss * xa + 2.0 * cs * xab + cc * xb
                     Z[rab, s] = cs * (xa - xb) + (cc - ss) * xab
             # Shift the columns and the composite by d e_z into the parent frame.
-            if kind == 3 or P[j, SHIFT] != 0.0:
+            if kind == PZ or P[j, SHIFT] != 0.0:
                 for s in range(L):
-                    D[s] = X[0, j, s] if kind == 3 else P[j, SHIFT]
+                    D[s] = X[0, j, s] if kind == PZ else P[j, SHIFT]
                 for k in range(lo, dof):
                     for s in range(L):
                         K[0, k, s] -= D[s] * K[4, k, s]

@@ -7,18 +7,19 @@ import math
 
 import numpy as np
 
+from .common import add_body, angles, composite_to_parent, joint_state, n_free
 from .packing import (
     BIAS,
     BLOCK,
-    FULL,
-    GRAVITY,
     H0,
     HAS_BODY,
     HELD,
     I0,
     KIND,
     MASS,
-    OFFSET,
+    PZ,
+    RX,
+    RY,
     SHIFT,
     SIGN,
     SLOT,
@@ -26,82 +27,12 @@ from .packing import (
     _jit,
 )
 
-# Cosines and sines of a block of joint angles at once, in a loop without branches or
-# calls that the compiler vectorizes (libm's sin and cos are scalar calls, most of the
-# cost of a pass otherwise): Cody-Waite reduction by pi/2 in three parts, then fdlibm's
-# minimax polynomials on [-pi/4, pi/4], errors of about 1 ulp; libm beyond |x| = 1e5.
-_TWO_OVER_PI = 6.36619772367581382433e-01
-_PIO2_1 = 1.57079632673412561417e+00  # pi/2 in three parts of 33 bits
-_PIO2_2 = 6.07710050630396597660e-11
-_PIO2_3 = 2.02226624871116645580e-21
-_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
-_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
-_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
-_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
-_REDUCED = 1e5  # |x| below which the three-part reduction is exact enough
-
-
-@_jit
-def sincos_into(x, cos, sin, n):
-    """``cos[i], sin[i] = cos(x[i]), sin(x[i])`` [x in rad] for ``i < n``."""
-    for i in range(n):
-        xi = x[i]
-        k = math.floor(xi * _TWO_OVER_PI + 0.5)
-        r = ((xi - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
-        z = r * r
-        sn = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
-        cs = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
-        quadrant = np.int64(k) & 3
-        swap = (quadrant & 1) == 1
-        a = sn if swap else cs
-        b = cs if swap else sn
-        cos[i] = -a if (quadrant == 1 or quadrant == 2) else a
-        sin[i] = -b if quadrant >= 2 else b
-    for i in range(n):
-        if not abs(x[i]) < _REDUCED:  # large or not finite
-            cos[i] = math.cos(x[i])
-            sin[i] = math.sin(x[i])
-
-
-@_inline
-def _angles(P, q, base, count, dof, theta, cos, sin):
-    """Cosines and sines of the joint angles of ``count`` samples from ``q[base:]``.
-
-    Entry ``s * J + j`` is joint ``j`` of sample ``s`` (a prismatic joint's entry is
-    not used). Returns 0.0, or NaN if a coordinate is not finite.
-    """
-    J = P.shape[0]
-    bad = 0.0
-    for s in range(count):
-        for j in range(J):
-            slot = int(P[j, SLOT])
-            if slot >= 0:
-                x = q[base + s * dof + slot]
-                bad += x * 0.0
-            else:
-                x = P[j, HELD]
-            theta[s * J + j] = P[j, OFFSET] + P[j, SIGN] * x
-    sincos_into(theta, cos, sin, count * J)
-    return bad
-
-
-@_inline
-def _joint_state(P, j, q, qd, qdd, base, mode):
-    """Value, rate and acceleration of joint ``j`` for the sample at ``base``; check."""
-    slot = int(P[j, SLOT])
-    if slot < 0:
-        return P[j, HELD], 0.0, 0.0, 0.0
-    x = q[base + slot]
-    v = qd[base + slot] if mode < GRAVITY else 0.0
-    a = qdd[base + slot] if mode == FULL else 0.0
-    return x, v, a, x * 0.0 + v * 0.0 + a * 0.0
-
 
 @_inline
 def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
     """One sample of inverse dynamics; returns 0.0, or NaN if an input is not finite.
 
-    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`_angles`).
+    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`angles`).
     """
     J = P.shape[0]
     bad = 0.0
@@ -111,17 +42,17 @@ def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
     a2 = g
     for j in range(J):
         kind = int(P[j, KIND])
-        x, v, acc, chk = _joint_state(P, j, q, qd, qdd, base, mode)
+        x, v, acc, chk = joint_state(P, j, q, qd, qdd, base, mode)
         bad += chk
         d = P[j, SHIFT]
-        if kind == 3:
+        if kind == PZ:
             d += x
         if d != 0.0:
             a0 += d * (e1 + w0 * w2)
             a1 += d * (w1 * w2 - e0)
             a2 -= d * (w0 * w0 + w1 * w1)
         c, s = 1.0, 0.0
-        if kind == 3:
+        if kind == PZ:
             a0 += 2.0 * v * w1
             a1 -= 2.0 * v * w0
             a2 += acc
@@ -129,7 +60,7 @@ def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
             sg = P[j, SIGN]
             c, s = cos[cbase + j], sin[cbase + j]
             u, ua = sg * v, sg * acc
-            if kind == 0:  # about x: mixes y, z
+            if kind == RX:  # about x: mixes y, z
                 a1, a2 = c * a1 + s * a2, c * a2 - s * a1
                 w1, w2 = c * w1 + s * w2, c * w2 - s * w1
                 e1, e2 = c * e1 + s * e2, c * e2 - s * e1
@@ -137,7 +68,7 @@ def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
                 e0 += ua
                 e1 += u * w2
                 e2 -= u * w1
-            elif kind == 1:  # about y: mixes z, x
+            elif kind == RY:  # about y: mixes z, x
                 a2, a0 = c * a2 + s * a0, c * a0 - s * a2
                 w2, w0 = c * w2 + s * w0, c * w0 - s * w2
                 e2, e0 = c * e2 + s * e0, c * e0 - s * e2
@@ -187,13 +118,13 @@ def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
             n2 += W[j, 8]
         kind = int(P[j, KIND])
         c, s = W[j, 0], W[j, 1]
-        if kind == 3:
+        if kind == PZ:
             tau = f2
-        elif kind == 0:
+        elif kind == RX:
             tau = P[j, SIGN] * n0
             f1, f2 = c * f1 - s * f2, s * f1 + c * f2
             n1, n2 = c * n1 - s * n2, s * n1 + c * n2
-        elif kind == 1:
+        elif kind == RY:
             tau = P[j, SIGN] * n1
             f2, f0 = c * f2 - s * f0, s * f2 + c * f0
             n2, n0 = c * n2 - s * n0, s * n2 + c * n0
@@ -208,15 +139,6 @@ def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
         n0 -= d * f1
         n1 += d * f0
     return bad
-
-
-@_inline
-def _dof(P):
-    n = 0
-    for j in range(P.shape[0]):
-        if P[j, SLOT] >= 0.0:
-            n += 1
-    return n
 
 
 @_jit
@@ -244,7 +166,7 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
     ValueError
         If an input read is not finite.
     """
-    dof = _dof(P)
+    dof = n_free(P)
     J, n = P.shape[0], q.size // dof
     m = min(n, BLOCK) * J
     T = np.empty(3 * m + 9 * J)  # one allocation: angles, cosines, sines, body wrenches
@@ -252,7 +174,7 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
     bad = 0.0
     for b in range(0, n, BLOCK):
         count = min(BLOCK, n - b)
-        bad += _angles(P, q, b * dof, count, dof, theta, cos, sin)
+        bad += angles(P, q, b * dof, count, dof, theta, cos, sin)
         for s in range(count):
             i = (b + s) * dof
             bad += _rnea_sample(P, q, qd, qdd, i, mode, g, cos, sin, s * J, W, out, i)
@@ -264,14 +186,14 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
 def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
     """One sample of the mass matrix (free rows and columns) into ``M[mbase:]``.
 
-    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`_angles`); ``C`` (J, 3)
+    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`angles`); ``C`` (J, 3)
     and ``K`` (6, dof): scratch.
     """
     J = P.shape[0]
     for j in range(J):
         d = P[j, SHIFT]
         c, s = 1.0, 0.0
-        if int(P[j, KIND]) == 3:
+        if int(P[j, KIND]) == PZ:
             slot = int(P[j, SLOT])
             d += q[base + slot] if slot >= 0 else P[j, HELD]
         else:
@@ -284,17 +206,8 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
     ixx = iyy = izz = ixy = ixz = iyz = 0.0
     lo = dof  # the columns of the free joints from j on
     for j in range(J - 1, -1, -1):
-        if P[j, HAS_BODY] != 0.0:
-            m += P[j, MASS]
-            h0 += P[j, H0]
-            h1 += P[j, H0 + 1]
-            h2 += P[j, H0 + 2]
-            ixx += P[j, I0]
-            iyy += P[j, I0 + 1]
-            izz += P[j, I0 + 2]
-            ixy += P[j, I0 + 3]
-            ixz += P[j, I0 + 4]
-            iyz += P[j, I0 + 5]
+        m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = add_body(
+            P, j, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
         kind = int(P[j, KIND])
         col = int(P[j, SLOT])
         if col >= 0:
@@ -302,21 +215,21 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
             # unit rate of joint j; the columns lo.. are kept in joint j's child frame.
             lo = col
             sg = P[j, SIGN]
-            if kind == 3:
+            if kind == PZ:
                 K[0, col], K[1, col], K[2, col] = h1, -h0, 0.0
                 K[3, col], K[4, col], K[5, col] = 0.0, 0.0, m
-            elif kind == 0:
+            elif kind == RX:
                 K[0, col], K[1, col], K[2, col] = sg * ixx, sg * ixy, sg * ixz
                 K[3, col], K[4, col], K[5, col] = 0.0, -sg * h2, sg * h1
-            elif kind == 1:
+            elif kind == RY:
                 K[0, col], K[1, col], K[2, col] = sg * ixy, sg * iyy, sg * iyz
                 K[3, col], K[4, col], K[5, col] = sg * h2, 0.0, -sg * h0
             else:
                 K[0, col], K[1, col], K[2, col] = sg * ixz, sg * iyz, sg * izz
                 K[3, col], K[4, col], K[5, col] = -sg * h1, sg * h0, 0.0
             # Row col: joint j's motion axis against every column.
-            comp = 5 if kind == 3 else kind
-            rs = 1.0 if kind == 3 else sg
+            comp = 5 if kind == PZ else kind
+            rs = 1.0 if kind == PZ else sg
             for c in range(col, dof):
                 val = rs * K[comp, c]
                 M[mbase + col * dof + c] = val
@@ -326,7 +239,7 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
         # Carry the columns into the parent frame: rotate, then shift by d e_z (independent
         # columns: no chain of dependent operations).
         c, s = C[j, 0], C[j, 1]
-        if kind != 3:
+        if kind != PZ:
             ia, ib = (kind + 1) % 3, (kind + 2) % 3
             for k in range(lo, dof):
                 fa, fb = K[3 + ia, k], K[3 + ib, k]
@@ -339,34 +252,8 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
                 K[0, k] -= d * K[4, k]
                 K[1, k] += d * K[3, k]
         # Carry the composite into the parent frame: rotate (R I R^T), then shift by d e_z.
-        c, s = C[j, 0], C[j, 1]
-        cc, ss, cs = c * c, s * s, c * s
-        if kind == 0:  # plane (y, z)
-            h1, h2 = c * h1 - s * h2, s * h1 + c * h2
-            ixy, ixz = c * ixy - s * ixz, s * ixy + c * ixz
-            iyy, izz, iyz = (cc * iyy - 2.0 * cs * iyz + ss * izz,
-                             ss * iyy + 2.0 * cs * iyz + cc * izz,
-                             cs * (iyy - izz) + (cc - ss) * iyz)
-        elif kind == 1:  # plane (z, x)
-            h2, h0 = c * h2 - s * h0, s * h2 + c * h0
-            iyz, ixy = c * iyz - s * ixy, s * iyz + c * ixy
-            izz, ixx, ixz = (cc * izz - 2.0 * cs * ixz + ss * ixx,
-                             ss * izz + 2.0 * cs * ixz + cc * ixx,
-                             cs * (izz - ixx) + (cc - ss) * ixz)
-        elif kind == 2:  # plane (x, y)
-            h0, h1 = c * h0 - s * h1, s * h0 + c * h1
-            ixz, iyz = c * ixz - s * iyz, s * ixz + c * iyz
-            ixx, iyy, ixy = (cc * ixx - 2.0 * cs * ixy + ss * iyy,
-                             ss * ixx + 2.0 * cs * ixy + cc * iyy,
-                             cs * (ixx - iyy) + (cc - ss) * ixy)
-        d = C[j, 2]
-        if d != 0.0:
-            t = m * d * d + 2.0 * d * h2
-            ixx += t
-            iyy += t
-            ixz -= d * h0
-            iyz -= d * h1
-            h2 += m * d
+        m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = composite_to_parent(
+            kind, C[j, 0], C[j, 1], C[j, 2], m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
 
 
 @_jit
@@ -388,7 +275,7 @@ def crba_serial_kernel(P, q, out):
     ValueError
         If ``q`` is not finite.
     """
-    dof = _dof(P)
+    dof = n_free(P)
     J, n = P.shape[0], q.size // dof
     C = np.empty((J, 3))
     K = np.empty((6, dof))
@@ -396,7 +283,7 @@ def crba_serial_kernel(P, q, out):
     bad = 0.0
     for b in range(0, n, BLOCK):
         count = min(BLOCK, n - b)
-        bad += _angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
+        bad += angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
         for s in range(count):
             i = b + s
             _crba_sample(P, q, i * dof, T[1], T[2], s * J, C, K, out, i * dof * dof, dof)
@@ -475,7 +362,7 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     ValueError
         If an input is not finite.
     """
-    dof = _dof(P)
+    dof = n_free(P)
     n = q.size // dof
     J = P.shape[0]
     W = np.empty((J, 9))
@@ -487,7 +374,7 @@ def forward_kernel(P, q, qd, tau, g, rtol, out):
     bad = 0.0
     for b in range(0, n, BLOCK):
         count = min(BLOCK, n - b)
-        bad += _angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
+        bad += angles(P, q, b * dof, count, dof, T[0], T[1], T[2])
         for s in range(count):
             i = b + s
             base = i * dof

@@ -5,23 +5,24 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ..structure import Structure
+from ..structure import JointKind, Mode, Structure
 
 #: Columns of a packed joint row (see `packed`).
 KIND, SHIFT, SIGN, OFFSET, HELD, SLOT, HAS_BODY, MASS = range(8)
 H0 = 8  # first moment m*c: columns 8, 9, 10 [kg*m]
 I0 = 11  # inertia about the frame origin: xx, yy, zz, xy, xz, yz in 11..16 [kg*m^2]
 WIDTH = 17
-_KIND_CODE = {"rx": 0, "ry": 1, "rz": 2, "pz": 3}
 
-#: Modes of `rnea_kernel`: Q = M qdd + h; h(q, qd) (qdd = 0); gravity only (qd = qdd = 0).
-FULL, BIAS, GRAVITY = 0, 1, 2
+#: Joint kind codes in the ``KIND`` column (`JointKind`), as the plain integers numba sees.
+RX, RY, RZ, PZ = int(JointKind.RX), int(JointKind.RY), int(JointKind.RZ), int(JointKind.PZ)
+#: Modes of `rnea_kernel` (`Mode`): Q = M qdd + h; h(q, qd) (qdd = 0); gravity only.
+FULL, BIAS, GRAVITY = int(Mode.FULL), int(Mode.BIAS), int(Mode.GRAVITY)
 
 
 def packed(st: Structure) -> np.ndarray:
     """The structure as one array, shape (J, 17), one row per elementary joint.
 
-    Columns: kind code (0 rx, 1 ry, 2 rz, 3 pz), shift [m], sign, offset [rad],
+    Columns: kind code (`JointKind`: 0 RX, 1 RY, 2 RZ, 3 PZ), shift [m], sign, offset [rad],
     held value [rad, m], slot (index among the free coordinates, -1 if locked),
     has-body flag, body mass [kg], first moment (3) [kg*m], inertia about the frame
     origin ``xx, yy, zz, xy, xz, yz`` [kg*m^2].
@@ -31,7 +32,7 @@ def packed(st: Structure) -> np.ndarray:
     slot = np.full(J, -1.0)
     slot[st.free] = np.arange(len(st.free))
     for j, kind in enumerate(st.kinds):
-        P[j, :SLOT + 1] = (_KIND_CODE[kind], st.shift[j], st.sign[j], st.offset[j],
+        P[j, :SLOT + 1] = (int(kind), st.shift[j], st.sign[j], st.offset[j],
                            0.0 if np.isnan(st.held[j]) else st.held[j], slot[j])
         b = st.body[j]
         if b is not None:

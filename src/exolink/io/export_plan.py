@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import normalized_limits
+from ..structure import JointKind
 
 __all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "inertial",
            "joint_specs", "section_inertial"]
@@ -38,7 +39,6 @@ __all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "ine
 #: The smallest mass [kg] and principal moment of inertia [kg*m^2] written, per format.
 FLOOR = {"mjcf": 1e-15, "urdf": 1e-14}
 
-_AXIS = {"rx": (1.0, 0.0, 0.0), "ry": (0.0, 1.0, 0.0), "rz": (0.0, 0.0, 1.0), "pz": (0.0, 0.0, 1.0)}
 
 
 @dataclass(frozen=True)
@@ -76,8 +76,8 @@ class JointSpec:
     ----------
     coordinate : str
         Its exolink name (``alpha_1``, ...), also the engine joint's name.
-    kind : str
-        ``"rx"``, ``"ry"``, ``"rz"`` (revolute) or ``"pz"`` (prismatic).
+    kind : JointKind
+        ``RX``, ``RY``, ``RZ`` (revolute) or ``PZ`` (prismatic).
     axis : tuple of 3 floats
         The joint axis in the parent frame.
     shift : float
@@ -93,7 +93,7 @@ class JointSpec:
     """
 
     coordinate: str
-    kind: str
+    kind: JointKind
     axis: tuple[float, float, float]
     shift: float
     offset: float
@@ -104,7 +104,7 @@ class JointSpec:
 
     @property
     def prismatic(self) -> bool:
-        return self.kind == "pz"
+        return self.kind.prismatic
 
     def engine_value(self, q: float) -> float:
         """The engine's joint value [rad or m] for the exolink coordinate ``q``."""
@@ -118,10 +118,10 @@ class JointSpec:
         return axis_rotation(self.kind, value), np.array([0.0, 0.0, self.shift])
 
 
-def axis_rotation(kind: str, angle: float) -> np.ndarray:
-    """The elementary rotation matrix about ``x``, ``y`` or ``z`` (``kind`` rx|ry|rz)."""
+def axis_rotation(kind: JointKind, angle: float) -> np.ndarray:
+    """The elementary rotation matrix about ``x``, ``y`` or ``z`` (``kind`` RX|RY|RZ)."""
     c, s = math.cos(angle), math.sin(angle)
-    i, j = {"rx": (1, 2), "ry": (2, 0), "rz": (0, 1)}[kind]
+    i, j = kind.plane
     r = np.eye(3)
     r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
     return r
@@ -134,9 +134,9 @@ def joint_specs(chain) -> list[JointSpec]:
     for j, name in enumerate(chain.all_coordinates):
         kind, index = name.rsplit("_", 1)
         held = float(st.held[j]) if math.isfinite(st.held[j]) else None
-        prismatic = st.kinds[j] == "pz"
+        prismatic = st.kinds[j].prismatic
         specs.append(JointSpec(
-            coordinate=name, kind=st.kinds[j], axis=_AXIS[st.kinds[j]],
+            coordinate=name, kind=st.kinds[j], axis=st.kinds[j].unit,
             shift=float(st.shift[j]),
             offset=0.0 if prismatic else float(st.offset[j]),
             sign=1.0 if prismatic else float(st.sign[j]),
@@ -199,9 +199,9 @@ def frame_name(spec: JointSpec) -> str:
     ``link_<i>_proximal`` after ``beta_i``, ``link_<i>_distal`` after ``xi_i`` (the frames
     of the two sections), ``frame_<coordinate>`` after the other joints (massless).
     """
-    if spec.kind == "ry":
+    if spec.kind is JointKind.RY:
         return f"link_{spec.link}_proximal"
-    if spec.kind == "pz":
+    if spec.kind is JointKind.PZ:
         return f"link_{spec.link}_distal"
     return f"frame_{spec.coordinate}"
 

@@ -22,6 +22,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from ..structure import JointKind
 from .export_plan import (
     FLOOR,
     Inertial,
@@ -95,7 +96,7 @@ def _bodies(chain) -> list[_Body]:
         current.name = frame_name(spec) if spec.section is not None else current.name
         current.section = spec.section
         current.link = spec.link
-        current.part = {"ry": "proximal", "pz": "distal"}.get(spec.kind, "")
+        current.part = {JointKind.RY: "proximal", JointKind.PZ: "distal"}.get(spec.kind, "")
         previous = spec
     return bodies
 

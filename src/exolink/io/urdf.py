@@ -20,6 +20,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from ..structure import JointKind
 from .export_plan import (
     FLOOR,
     Inertial,
@@ -140,7 +141,7 @@ def to_urdf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
         lines.append(f'  <link name="{child}">')
         lines += _inertial(section_inertial(chain, spec.section, floor))
         if spec.section is not None:
-            length = st.section_lengths[spec.link - 1, 0 if spec.kind == "ry" else 1]
+            length = st.section_lengths[spec.link - 1, 0 if spec.kind is JointKind.RY else 1]
             lines += _visual(float(length))
         lines.append("  </link>")
         parent = child

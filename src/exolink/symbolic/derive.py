@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 
 import sympy as sp
 
+from ..structure import JointKind
 from .calculus import Differentiator
 from .equations import Equations
 from .kinematics import Body, Joint, body_kinematics
@@ -60,11 +61,11 @@ def _matvec(m, v):
     return tuple(_dot(row, v) for row in m)
 
 
-def _angle(kind: str, q: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+def _angle(kind: JointKind, q: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     """Cosine and sine of the joint angle (``MODEL.md``): alpha - pi/2, pi/2 - beta, gamma."""
-    if kind == "rx":
+    if kind is JointKind.RX:
         return sp.sin(q), -sp.cos(q)
-    if kind == "ry":
+    if kind is JointKind.RY:
         return sp.sin(q), sp.cos(q)
     return sp.cos(q), sp.sin(q)
 
@@ -92,15 +93,15 @@ def _symbolic_model(n: int):
         p = {(k, j): parameter(k, i, j) for k in "lmIJc" for j in (1, 2)}
         if i > 1:
             q = sp.Symbol(f"gamma_{i - 1}")
-            joints.append(Joint("rz", q, index[str(q)], parameter("l", i - 1, 2),
-                                *_angle("rz", q)))
-        for kind, name, sign in (("rx", "alpha", 1), ("ry", "beta", -1)):
+            joints.append(Joint(JointKind.RZ, q, index[str(q)], parameter("l", i - 1, 2),
+                                *_angle(JointKind.RZ, q)))
+        for kind, name, sign in ((JointKind.RX, "alpha", 1), (JointKind.RY, "beta", -1)):
             q = sp.Symbol(f"{name}_{i}")
             joints.append(Joint(kind, q, index[str(q)], sp.S.Zero, *_angle(kind, q), sign=sign))
         bodies[len(joints) - 1] = [(f"link {i} proximal",
                                     *_rod(p["m", 1], p["c", 1], p["I", 1], p["J", 1]))]
         xi = sp.Symbol(f"xi_{i}")
-        joints.append(Joint("pz", xi, index[str(xi)], p["l", 1] + xi))
+        joints.append(Joint(JointKind.PZ, xi, index[str(xi)], p["l", 1] + xi))
         bodies[len(joints) - 1] = [(f"link {i} distal",
                                     *_rod(p["m", 2], p["c", 2], p["I", 2], p["J", 2]))]
     return names, joints, bodies, sp.Symbol("g")
@@ -114,8 +115,8 @@ def _chain_model(chain):
         locked = j not in free
         q = _number(float(st.held[j])) if locked else sp.Symbol(name)
         shift = _number(float(st.shift[j]))
-        if kind == "pz":
-            joints.append(Joint("pz", q, free.get(j), shift + q))
+        if kind.prismatic:
+            joints.append(Joint(kind, q, free.get(j), shift + q))
         else:
             joints.append(Joint(kind, q, free.get(j), shift, *_angle(kind, q),
                                 sign=int(st.sign[j])))

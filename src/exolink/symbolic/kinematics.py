@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from ..structure import JointKind
+
 __all__ = ["Body", "Joint", "body_kinematics"]
 
 Vec = tuple[sp.Expr, sp.Expr, sp.Expr]
@@ -28,12 +30,12 @@ ZERO: Vec = (sp.S.Zero, sp.S.Zero, sp.S.Zero)
 
 @dataclass(frozen=True)
 class Joint:
-    """One elementary joint: ``kind`` in ``rx|ry|rz|pz``, its coordinate value ``q``
+    """One elementary joint: its `JointKind`, its coordinate value ``q``
     (a symbol, or a held number), ``index`` among the free coordinates (None: locked),
     ``shift`` along the parent ``z`` before it [m] and, for rotations, the cosine and
     sine of the joint angle ``offset + sign*q`` as expressions of ``q``, and ``sign``."""
 
-    kind: str
+    kind: JointKind
     q: sp.Expr
     index: int | None
     shift: sp.Expr
@@ -58,12 +60,12 @@ class Body:
     height: sp.Expr
 
 
-def _rotate_back(kind: str, c: sp.Expr, s: sp.Expr, v: Vec) -> Vec:
+def _rotate_back(kind: JointKind, c: sp.Expr, s: sp.Expr, v: Vec) -> Vec:
     """``R(theta)^T v`` for the elementary rotation ``kind`` with ``cos = c, sin = s``."""
     x, y, z = v
-    if kind == "rx":
+    if kind is JointKind.RX:
         return (x, c * y + s * z, c * z - s * y)
-    if kind == "ry":
+    if kind is JointKind.RY:
         return (c * x - s * z, y, s * x + c * z)
     return (c * x + s * y, c * y - s * x, z)
 
@@ -75,9 +77,6 @@ def _cross_z(v: Vec, d: sp.Expr) -> Vec:
 
 def _add(a: Vec, b: Vec) -> Vec:
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
-
-
-_AXIS = {"rx": 0, "ry": 1, "rz": 2}
 
 
 def body_kinematics(joints: list[Joint], bodies: dict[int, list[tuple]],
@@ -108,7 +107,7 @@ def body_kinematics(joints: list[Joint], bodies: dict[int, list[tuple]],
             j_v = {k: _add(v, _cross_z(j_omega[k], d)) for k, v in j_v.items()}
             height = height + d * up[2]
             vel = _add(vel, _cross_z(omega, d))
-        if joint.kind == "pz":
+        if joint.kind.prismatic:
             if joint.index is not None:
                 j_v[joint.index] = (sp.S.Zero, sp.S.Zero, sp.S.One)
                 j_omega[joint.index] = ZERO
@@ -122,10 +121,10 @@ def body_kinematics(joints: list[Joint], bodies: dict[int, list[tuple]],
             vel = _rotate_back(joint.kind, c, s, vel)
             if joint.index is not None:
                 axis = [sp.S.Zero] * 3
-                axis[_AXIS[joint.kind]] = sp.Integer(joint.sign)
+                axis[joint.kind.axis] = sp.Integer(joint.sign)
                 j_omega[joint.index] = tuple(axis)
                 j_v[joint.index] = ZERO
-                k = _AXIS[joint.kind]
+                k = joint.kind.axis
                 omega = tuple(w + joint.sign * rates[joint.index] if i == k else w
                               for i, w in enumerate(omega))
         for name, mass, first_moment, inertia in bodies.get(pos, ()):

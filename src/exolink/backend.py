@@ -1,0 +1,104 @@
+"""The kernel contract: a `Backend` of batched dynamics, and the one place that picks it.
+
+A back end computes inverse dynamics (in the modes of `Mode`), the mass matrix and
+forward dynamics of a `Chain` over its free coordinates, ``(..., dof)``, checking the
+state arguments and naming a bad entry. Two modules implement the contract:
+`exolink.reference` (numpy, the reference) and `exolink.compiled` (numba, the
+``fast`` extra); the tests hold them to the same numbers to rounding.
+
+`backend` chooses: the compiled kernels when numba imports and the environment
+variable ``EXOLINK_NO_JIT`` is unset or ``0`` (read on every call), the reference
+otherwise; ``jit=True`` or ``jit=False`` decides for one call.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from types import ModuleType
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import reference
+from .structure import Mode
+
+if TYPE_CHECKING:
+    from .model import Chain
+
+__all__ = ["Backend", "Mode", "backend"]
+
+
+class Backend(Protocol):
+    """Batched dynamics of a chain over its free coordinates (a module implements it).
+
+    Every method takes the state as array_like of shape ``(..., dof)`` in
+    ``chain.coordinates`` order, checks it (``ValueError`` naming the argument and the
+    index of a bad entry) and returns arrays with the same leading axes.
+    """
+
+    def inverse_dynamics(self, chain: Chain, q: ArrayLike, qd: ArrayLike | None,
+                         qdd: ArrayLike | None, mode: Mode = Mode.FULL) -> np.ndarray:
+        """Generalized forces, shape (..., dof) [N*m, N].
+
+        ``mode`` `Mode.FULL`: ``M(q) qdd + h(q, qd)`` from coordinates [rad, m],
+        velocities [rad/s, m/s] and accelerations [rad/s^2, m/s^2]; `Mode.BIAS`:
+        ``h(q, qd)`` (``qdd`` not read); `Mode.GRAVITY`: the gravity forces (``qd`` and
+        ``qdd`` not read).
+        """
+        ...
+
+    def mass_matrix(self, chain: Chain, q: ArrayLike) -> np.ndarray:
+        """``M(q)`` from coordinates (..., dof) [rad, m], shape (..., dof, dof), symmetric
+        [kg*m^2, kg*m, kg]."""
+        ...
+
+    def forward_dynamics(self, chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
+                         rtol: float) -> tuple[np.ndarray, int]:
+        """Accelerations ``M(q)^-1 (Q - h(q, qd))`` and the first singular sample.
+
+        ``q, qd, Q`` (..., dof): coordinates [rad, m], velocities [rad/s, m/s],
+        generalized forces [N*m, N]. A sample is singular when its mass matrix fails
+        the test of relative tolerance ``rtol`` (dimensionless; its condition number
+        then exceeds ``1 / rtol``). Returns ``qdd`` (..., dof) [rad/s^2, m/s^2], NaN in
+        singular samples, and the flat index of the first singular sample (C order
+        over the leading axes), or -1.
+        """
+        ...
+
+
+@functools.cache
+def _compiled() -> ModuleType | None:
+    """`exolink.compiled`, or None when numba does not import (asked once)."""
+    try:
+        from . import compiled
+    except ImportError:  # numba is not installed
+        return None
+    return compiled
+
+
+def backend(jit: bool | None = None) -> Backend:
+    """The kernels to run: `exolink.compiled` (numba) or `exolink.reference` (numpy).
+
+    Parameters
+    ----------
+    jit : bool or None
+        None: compiled if numba imports and ``EXOLINK_NO_JIT`` is unset (or ``0``),
+        read on each call. True: compiled, or ImportError. False: the numpy reference.
+
+    Raises
+    ------
+    ImportError
+        ``jit=True`` without numba.
+    """
+    if jit is None:
+        if os.environ.get("EXOLINK_NO_JIT", "") not in ("", "0"):
+            return reference
+        return _compiled() or reference
+    if not jit:
+        return reference
+    compiled = _compiled()
+    if compiled is None:
+        raise ImportError("jit=True needs numba: pip install 'exolink[fast]'")
+    return compiled

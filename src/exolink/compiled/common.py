@@ -1,0 +1,164 @@
+"""Scalar helpers shared by the compiled kernels (`kernels`, `crba`, `aba`): the angles
+pass, a joint's state, and the composite-rigid-body step."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .packing import (
+    FULL,
+    GRAVITY,
+    H0,
+    HAS_BODY,
+    HELD,
+    I0,
+    MASS,
+    OFFSET,
+    RX,
+    RY,
+    RZ,
+    SIGN,
+    SLOT,
+    _inline,
+    _jit,
+)
+
+# Cosines and sines of a block of joint angles at once, in a loop without branches or
+# calls that the compiler vectorizes (libm's sin and cos are scalar calls, most of the
+# cost of a pass otherwise): Cody-Waite reduction by pi/2 in three parts, then fdlibm's
+# minimax polynomials on [-pi/4, pi/4], errors of about 1 ulp; libm beyond |x| = 1e5.
+_TWO_OVER_PI = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e+00  # pi/2 in three parts of 33 bits
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_3 = 2.02226624871116645580e-21
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+_REDUCED = 1e5  # |x| below which the three-part reduction is exact enough
+
+
+@_jit
+def sincos_into(x, cos, sin, n):
+    """``cos[i], sin[i] = cos(x[i]), sin(x[i])`` [x in rad] for ``i < n``."""
+    for i in range(n):
+        xi = x[i]
+        k = math.floor(xi * _TWO_OVER_PI + 0.5)
+        r = ((xi - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+        z = r * r
+        sn = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+        cs = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+        quadrant = np.int64(k) & 3
+        swap = (quadrant & 1) == 1
+        a = sn if swap else cs
+        b = cs if swap else sn
+        cos[i] = -a if (quadrant == 1 or quadrant == 2) else a
+        sin[i] = -b if quadrant >= 2 else b
+    for i in range(n):
+        if not abs(x[i]) < _REDUCED:  # large or not finite
+            cos[i] = math.cos(x[i])
+            sin[i] = math.sin(x[i])
+
+
+@_inline
+def angles(P, q, base, count, dof, theta, cos, sin):
+    """Cosines and sines of the joint angles of ``count`` samples from ``q[base:]``.
+
+    Entry ``s * J + j`` is joint ``j`` of sample ``s`` (a prismatic joint's entry is
+    not used). Returns 0.0, or NaN if a coordinate is not finite.
+    """
+    J = P.shape[0]
+    bad = 0.0
+    for s in range(count):
+        for j in range(J):
+            slot = int(P[j, SLOT])
+            if slot >= 0:
+                x = q[base + s * dof + slot]
+                bad += x * 0.0
+            else:
+                x = P[j, HELD]
+            theta[s * J + j] = P[j, OFFSET] + P[j, SIGN] * x
+    sincos_into(theta, cos, sin, count * J)
+    return bad
+
+
+@_inline
+def joint_state(P, j, q, qd, qdd, base, mode):
+    """Value, rate and acceleration of joint ``j`` for the sample at ``base``; check."""
+    slot = int(P[j, SLOT])
+    if slot < 0:
+        return P[j, HELD], 0.0, 0.0, 0.0
+    x = q[base + slot]
+    v = qd[base + slot] if mode < GRAVITY else 0.0
+    a = qdd[base + slot] if mode == FULL else 0.0
+    return x, v, a, x * 0.0 + v * 0.0 + a * 0.0
+
+
+@_inline
+def n_free(P):
+    """The number of free coordinates of the packed structure ``P``."""
+    n = 0
+    for j in range(P.shape[0]):
+        if P[j, SLOT] >= 0.0:
+            n += 1
+    return n
+
+
+@_inline
+def add_body(P, j, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz):
+    """The composite body ``(m, h, I)`` with joint ``j``'s body added (if it has one).
+
+    ``m`` [kg], ``h = m c`` [kg*m] and the inertia about the frame origin ``I``
+    (``xx, yy, zz, xy, xz, yz``) [kg*m^2], all in joint ``j``'s child frame.
+    """
+    if P[j, HAS_BODY] != 0.0:
+        m += P[j, MASS]
+        h0 += P[j, H0]
+        h1 += P[j, H0 + 1]
+        h2 += P[j, H0 + 2]
+        ixx += P[j, I0]
+        iyy += P[j, I0 + 1]
+        izz += P[j, I0 + 2]
+        ixy += P[j, I0 + 3]
+        ixz += P[j, I0 + 4]
+        iyz += P[j, I0 + 5]
+    return m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz
+
+
+@_inline
+def composite_to_parent(kind, c, s, d, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz):
+    """A composite body ``(m, h, I)`` from a joint's child frame into its parent frame.
+
+    Rotate by the joint (``h -> R h``, ``I -> R I R^T``; ``c, s`` the cosine and sine of
+    its angle, no rotation for a prismatic joint), then shift the reference point by
+    ``d e_z`` [m] (parallel axes). Units as in `add_body`; returns the 10 values.
+    """
+    cc, ss, cs = c * c, s * s, c * s
+    if kind == RX:  # plane (y, z)
+        h1, h2 = c * h1 - s * h2, s * h1 + c * h2
+        ixy, ixz = c * ixy - s * ixz, s * ixy + c * ixz
+        iyy, izz, iyz = (cc * iyy - 2.0 * cs * iyz + ss * izz,
+                         ss * iyy + 2.0 * cs * iyz + cc * izz,
+                         cs * (iyy - izz) + (cc - ss) * iyz)
+    elif kind == RY:  # plane (z, x)
+        h2, h0 = c * h2 - s * h0, s * h2 + c * h0
+        iyz, ixy = c * iyz - s * ixy, s * iyz + c * ixy
+        izz, ixx, ixz = (cc * izz - 2.0 * cs * ixz + ss * ixx,
+                         ss * izz + 2.0 * cs * ixz + cc * ixx,
+                         cs * (izz - ixx) + (cc - ss) * ixz)
+    elif kind == RZ:  # plane (x, y)
+        h0, h1 = c * h0 - s * h1, s * h0 + c * h1
+        ixz, iyz = c * ixz - s * iyz, s * ixz + c * iyz
+        ixx, iyy, ixy = (cc * ixx - 2.0 * cs * ixy + ss * iyy,
+                         ss * ixx + 2.0 * cs * ixy + cc * iyy,
+                         cs * (ixx - iyy) + (cc - ss) * ixy)
+    if d != 0.0:
+        t = m * d * d + 2.0 * d * h2
+        ixx += t
+        iyy += t
+        ixz -= d * h0
+        iyz -= d * h1
+        h2 += m * d
+    return m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz
