@@ -12,13 +12,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from exolink.structure import JointKind
+
 
 def state_map(chain) -> tuple[np.ndarray, np.ndarray]:
     """``(offset, sign)`` per joint, shape (J,) each: baseline ``x = offset + sign * q``."""
     st = chain.structure
     if len(st.free) != st.n_joints:
         raise ValueError("the benchmark maps only chains without locked coordinates")
-    prismatic = np.array([k == "pz" for k in st.kinds])
+    prismatic = np.array([k.prismatic for k in st.kinds])
     return np.where(prismatic, 0.0, st.offset), np.where(prismatic, 1.0, st.sign)
 
 
@@ -35,8 +37,8 @@ def pinocchio_model(chain):
 
     st = chain.structure
     model = pin.Model()
-    joint = {"rx": pin.JointModelRX, "ry": pin.JointModelRY, "rz": pin.JointModelRZ,
-             "pz": pin.JointModelPZ}
+    joint = {JointKind.RX: pin.JointModelRX, JointKind.RY: pin.JointModelRY,
+             JointKind.RZ: pin.JointModelRZ, JointKind.PZ: pin.JointModelPZ}
     parent = 0
     for j, kind in enumerate(st.kinds):
         place = pin.SE3(np.eye(3), np.array([0.0, 0.0, st.shift[j]]))
@@ -60,7 +62,7 @@ def mujoco_model(chain):
     import mujoco
 
     st = chain.structure
-    axis = {"rx": "1 0 0", "ry": "0 1 0", "rz": "0 0 1", "pz": "0 0 1"}
+    axis = {k: " ".join(str(int(x)) for x in k.unit) for k in JointKind}
     lines, depth, pending, shift = [], 0, [], 0.0
     for j in range(st.n_joints):
         if pending and st.shift[j] != 0.0:
@@ -74,7 +76,7 @@ def mujoco_model(chain):
         lines.append("  " * depth + f'<body name="b{j}" pos="0 0 {float(shift)!r}">')
         for k in pending:
             kk = st.kinds[k]
-            typ = "slide" if kk == "pz" else "hinge"
+            typ = "slide" if kk.prismatic else "hinge"
             lines.append("  " * depth + f'  <joint name="j{k}" type="{typ}" axis="{axis[kk]}"/>')
         m, c, inertia = _body_at_com(st, b)
         if np.linalg.eigvalsh(inertia).min() <= 0:

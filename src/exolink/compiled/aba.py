@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import add_body, angles, composite_to_parent, joint_state, n_free
+from .common import angles, composite_to_parent, joint_state, n_free
 from .packing import (
     BIAS,
     BLOCK,
@@ -146,8 +146,17 @@ def _aba_sample(P, q, qd, tau, base, g, cos, sin, cbase, rtol, S, A, out):
     for j in range(J - 1, -1, -1):
         kind = int(P[j, KIND])
         slot = int(P[j, SLOT])
-        m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = add_body(
-            P, j, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
+        if P[j, HAS_BODY] != 0.0:
+            m += P[j, MASS]
+            h0 += P[j, H0]
+            h1 += P[j, H0 + 1]
+            h2 += P[j, H0 + 2]
+            ixx += P[j, I0]
+            iyy += P[j, I0 + 1]
+            izz += P[j, I0 + 2]
+            ixy += P[j, I0 + 3]
+            ixz += P[j, I0 + 4]
+            iyz += P[j, I0 + 5]
         if slot >= 0:
             col = 5 if kind == PZ else kind
             sg = 1.0 if kind == PZ else P[j, SIGN]

@@ -10,11 +10,7 @@ import numpy as np
 from .packing import (
     FULL,
     GRAVITY,
-    H0,
-    HAS_BODY,
     HELD,
-    I0,
-    MASS,
     OFFSET,
     RX,
     RY,
@@ -107,33 +103,14 @@ def n_free(P):
 
 
 @_inline
-def add_body(P, j, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz):
-    """The composite body ``(m, h, I)`` with joint ``j``'s body added (if it has one).
-
-    ``m`` [kg], ``h = m c`` [kg*m] and the inertia about the frame origin ``I``
-    (``xx, yy, zz, xy, xz, yz``) [kg*m^2], all in joint ``j``'s child frame.
-    """
-    if P[j, HAS_BODY] != 0.0:
-        m += P[j, MASS]
-        h0 += P[j, H0]
-        h1 += P[j, H0 + 1]
-        h2 += P[j, H0 + 2]
-        ixx += P[j, I0]
-        iyy += P[j, I0 + 1]
-        izz += P[j, I0 + 2]
-        ixy += P[j, I0 + 3]
-        ixz += P[j, I0 + 4]
-        iyz += P[j, I0 + 5]
-    return m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz
-
-
-@_inline
 def composite_to_parent(kind, c, s, d, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz):
     """A composite body ``(m, h, I)`` from a joint's child frame into its parent frame.
 
     Rotate by the joint (``h -> R h``, ``I -> R I R^T``; ``c, s`` the cosine and sine of
     its angle, no rotation for a prismatic joint), then shift the reference point by
-    ``d e_z`` [m] (parallel axes). Units as in `add_body`; returns the 10 values.
+    ``d e_z`` [m] (parallel axes). ``m`` [kg], ``h = m c`` [kg*m] and the inertia about
+    the frame origin ``I`` (``xx, yy, zz, xy, xz, yz``) [kg*m^2]; returns the 10 values
+    in the parent frame.
     """
     cc, ss, cs = c * c, s * s, c * s
     if kind == RX:  # plane (y, z)

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from .common import add_body, angles, composite_to_parent, joint_state, n_free
+from .common import angles, composite_to_parent, joint_state, n_free
 from .packing import (
     BIAS,
     BLOCK,
@@ -206,8 +206,17 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
     ixx = iyy = izz = ixy = ixz = iyz = 0.0
     lo = dof  # the columns of the free joints from j on
     for j in range(J - 1, -1, -1):
-        m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = add_body(
-            P, j, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
+        if P[j, HAS_BODY] != 0.0:
+            m += P[j, MASS]
+            h0 += P[j, H0]
+            h1 += P[j, H0 + 1]
+            h2 += P[j, H0 + 2]
+            ixx += P[j, I0]
+            iyy += P[j, I0 + 1]
+            izz += P[j, I0 + 2]
+            ixy += P[j, I0 + 3]
+            ixz += P[j, I0 + 4]
+            iyz += P[j, I0 + 5]
         kind = int(P[j, KIND])
         col = int(P[j, SLOT])
         if col >= 0:
