@@ -1,5 +1,10 @@
-"""The numeric kernels against closed forms, energy, finite differences and each other."""
+"""The numeric kernels against closed forms, energy, finite differences and each other.
 
+The checks of inverse dynamics and the mass matrix run on both back ends (``jit``):
+the numpy reference and, when numba is installed, the compiled kernels.
+"""
+
+import importlib.util
 import math
 
 import numpy as np
@@ -13,6 +18,25 @@ from .conftest import random_chain, random_state
 from .engines import pinocchio_model
 
 G = 9.81
+EPS = np.finfo(float).eps
+
+BACKENDS = [
+    pytest.param(False, id="numpy"),
+    pytest.param(True, id="numba", marks=pytest.mark.skipif(
+        importlib.util.find_spec("numba") is None, reason="numba is not installed")),
+]
+
+
+@pytest.fixture(params=BACKENDS)
+def jit(request):
+    """``jit=`` for the dynamics functions: each back end in turn."""
+    return request.param
+
+
+def _step(x, power=1 / 3):
+    """A finite-difference step for ``x``: ``eps**power * max(1, |x|)`` (eps**(1/3) for
+    central differences), elementwise."""
+    return EPS**power * np.maximum(1.0, np.abs(x))
 
 
 def _one_link_closed_form(link: Link, q, qd):
@@ -36,18 +60,18 @@ def test_one_link_energies_match_model_md(rng):
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 5])
-def test_mass_matrix_times_qdd_plus_bias_is_inverse_dynamics(rng, n):
+def test_mass_matrix_times_qdd_plus_bias_is_inverse_dynamics(rng, n, jit):
     chain = random_chain(rng, n)
     q, qd, qdd = random_state(rng, chain, 20)
-    M = ex.mass_matrix(chain, q=q)
-    h = ex.bias_forces(chain, q=q, qd=qd)
-    Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    M = ex.mass_matrix(chain, q=q, jit=jit)
+    h = ex.bias_forces(chain, q=q, qd=qd, jit=jit)
+    Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=jit)
     scale = np.abs(Q).max(axis=-1, keepdims=True)
     assert np.all(np.abs(np.einsum("nij,nj->ni", M, qdd) + h - Q) <= 1e-12 * scale)
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
-def test_mass_matrix_is_the_hessian_of_kinetic_energy(rng, n):
+def test_mass_matrix_is_the_hessian_of_kinetic_energy(rng, n, jit):
     """T is quadratic in qd, so M_ij = T(e_i + e_j) - T(e_i) - T(e_j) exactly."""
     chain = random_chain(rng, n, axial=True)
     q, _, _ = random_state(rng, chain, 4)
@@ -56,49 +80,52 @@ def test_mass_matrix_is_the_hessian_of_kinetic_energy(rng, n):
     pairs = eye[:, None, :] + eye[None, :, :]
     Tij = ex.kinetic_energy(chain, q=q[:, None, None, :], qd=pairs[None])
     M_from_T = Tij - Ti[:, :, None] - Ti[:, None, :]
-    M = ex.mass_matrix(chain, q=q)
+    M = ex.mass_matrix(chain, q=q, jit=jit)
     np.testing.assert_allclose(M, M_from_T, atol=1e-12 * np.abs(M).max())
 
 
 @pytest.mark.parametrize("n", [1, 2, 4])
-def test_gravity_is_the_gradient_of_potential_energy(rng, n):
+def test_gravity_is_the_gradient_of_potential_energy(rng, n, jit):
     chain = random_chain(rng, n)
     q, _, _ = random_state(rng, chain, 5)
-    h = 1e-6
+    h = _step(q)
     grad = np.stack(
         [
             (ex.potential_energy(chain, q=q + h * e) - ex.potential_energy(chain, q=q - h * e))
-            / (2 * h)
-            for e in np.eye(chain.dof)
+            / (2 * h[:, k])
+            for k, e in enumerate(np.eye(chain.dof))
         ],
         -1,
     )
-    np.testing.assert_allclose(ex.gravity_forces(chain, q=q), grad, atol=1e-6)
+    np.testing.assert_allclose(ex.gravity_forces(chain, q=q, jit=jit), grad, atol=1e-6)
 
 
 @pytest.mark.parametrize("n", [1, 2, 3])
-def test_lagrange_equations_by_finite_differences(rng, n):
+def test_lagrange_equations_by_finite_differences(rng, n, jit):
     """Q_k = d/dt dT/dqd_k - dT/dq_k + dPi/dq_k, every derivative by central differences."""
     chain = random_chain(rng, n)
     q, qd, qdd = random_state(rng, chain, 3)
-    eps = 1e-5
     eye = np.eye(chain.dof)
 
     def dT_dqd(q_, qd_):
+        eps = _step(qd_)
         return np.stack(
             [
                 (
                     ex.kinetic_energy(chain, q=q_, qd=qd_ + eps * e)
                     - ex.kinetic_energy(chain, q=q_, qd=qd_ - eps * e)
                 )
-                / (2 * eps)
-                for e in eye
+                / (2 * eps[:, k])
+                for k, e in enumerate(eye)
             ],
             -1,
         )
 
-    # d/dt of p(q(t), qd(t)) along q(t) = q + qd t + qdd t^2 / 2 at t = 0.
-    dt = 1e-4
+    # d/dt of p(q(t), qd(t)) along q(t) = q + qd t + qdd t^2 / 2 at t = 0, by central
+    # differences of dT_dqd, whose values carry a rounding error of about eps**(2/3):
+    # the step that balances it against the truncation error is eps**(2/9).
+    dt = EPS ** (2 / 9)
+    eps = _step(q)
     ddt = (
         dT_dqd(q + qd * dt + qdd * dt**2 / 2, qd + qdd * dt)
         - dT_dqd(q - qd * dt + qdd * dt**2 / 2, qd - qdd * dt)
@@ -111,21 +138,21 @@ def test_lagrange_equations_by_finite_differences(rng, n):
                 - ex.kinetic_energy(chain, q=q - eps * e, qd=qd)
                 + ex.potential_energy(chain, q=q - eps * e)
             )
-            / (2 * eps)
-            for e in eye
+            / (2 * eps[:, k])
+            for k, e in enumerate(eye)
         ],
         -1,
     )
-    Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=jit)
     np.testing.assert_allclose(Q, ddt - dL_dq, atol=2e-5 * np.abs(Q).max())
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
-def test_mass_matrix_symmetric_psd_and_thin_link_nullity(rng, n):
+def test_mass_matrix_symmetric_psd_and_thin_link_nullity(rng, n, jit):
     for axial, nullity in ((False, n - 1), (True, 0)):
         chain = random_chain(rng, n, axial=axial)
         q, _, _ = random_state(rng, chain, 10)
-        M = ex.mass_matrix(chain, q=q)
+        M = ex.mass_matrix(chain, q=q, jit=jit)
         np.testing.assert_allclose(M, M.transpose(0, 2, 1), atol=1e-14 * np.abs(M).max())
         eig = np.linalg.eigvalsh(M)
         top = eig[:, -1:]
@@ -134,46 +161,47 @@ def test_mass_matrix_symmetric_psd_and_thin_link_nullity(rng, n):
         assert np.all(zero == nullity), (axial, zero)
 
 
-def test_thin_link_null_direction_carries_no_force(rng):
+def test_thin_link_null_direction_carries_no_force(rng, jit):
     """Inverse dynamics is unaffected by the singularity: Q is orthogonal to the null space."""
     chain = random_chain(rng, 3, axial=False)
     q, qd, qdd = random_state(rng, chain, 5)
-    M = ex.mass_matrix(chain, q=q)
+    M = ex.mass_matrix(chain, q=q, jit=jit)
     w, v = np.linalg.eigh(M)
     null = v[:, :, :2]  # nullity n - 1 = 2
-    for x in (ex.gravity_forces(chain, q=q), ex.bias_forces(chain, q=q, qd=qd)):
+    for x in (ex.gravity_forces(chain, q=q, jit=jit), ex.bias_forces(chain, q=q, qd=qd, jit=jit)):
         assert np.abs(np.einsum("nk,nkj->nj", x, null)).max() < 1e-10 * np.abs(x).max()
     assert w[:, 2].min() > 1e-6
 
 
 @pytest.mark.parametrize("n", [1, 2, 3])
-def test_mdot_minus_2c_is_skew(rng, n):
+def test_mdot_minus_2c_is_skew(rng, n, jit):
     """qd^T (Mdot - 2C) qd = 0, with C qd = h(q, qd) - g(q) and Mdot along qd."""
     chain = random_chain(rng, n)
     q, qd, _ = random_state(rng, chain, 8)
-    eps = 1e-6
-    Mdot = (ex.mass_matrix(chain, q=q + eps * qd) - ex.mass_matrix(chain, q=q - eps * qd)) / (
+    eps = _step(np.abs(q).max(axis=-1))[:, None, None]
+    Mdot = (ex.mass_matrix(chain, q=q + eps[..., 0] * qd, jit=jit)
+            - ex.mass_matrix(chain, q=q - eps[..., 0] * qd, jit=jit)) / (
         2 * eps
     )
-    Cqd = ex.bias_forces(chain, q=q, qd=qd) - ex.gravity_forces(chain, q=q)
+    Cqd = ex.bias_forces(chain, q=q, qd=qd, jit=jit) - ex.gravity_forces(chain, q=q, jit=jit)
     lhs = np.einsum("ni,nij,nj->n", qd, Mdot, qd)
     rhs = 2 * np.einsum("ni,ni->n", qd, Cqd)
     np.testing.assert_allclose(lhs, rhs, rtol=1e-6, atol=1e-8)
 
 
-def test_power_balance_along_the_article_motion():
+def test_power_balance_along_the_article_motion(jit):
     """dE/dt = sum_k Q_k qd_k along the walking law (E by a 5-point stencil in time)."""
     chain = article_chain()
     law = walking_law()
     t = np.linspace(0.01, 0.35, 35)
-    h = 1e-4
+    h = EPS ** (1 / 5)  # a 5-point (fourth-order) stencil; |t| < 1
     energy = []
     for shift in (-2, -1, 1, 2):
         q, qd, _ = law.evaluate(t + shift * h)
         energy.append(ex.kinetic_energy(chain, q=q, qd=qd) + ex.potential_energy(chain, q=q))
     dE = (energy[0] - 8 * energy[1] + 8 * energy[2] - energy[3]) / (12 * h)
     q, qd, qdd = law.evaluate(t)
-    power = np.sum(ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd) * qd, axis=-1)
+    power = np.sum(ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=jit) * qd, axis=-1)
     np.testing.assert_allclose(dE, power, atol=1e-6 * np.abs(power).max())
 
 
