@@ -32,10 +32,10 @@ import bench_simulate  # noqa: E402
 from equivalent import mujoco_model, pinocchio_model, state_map  # noqa: E402
 
 import exolink as ex  # noqa: E402
+from exolink import examples  # noqa: E402
 from exolink.article import article_chain, walking_law  # noqa: E402
 from exolink.dynamics import compiled_kernels  # noqa: E402
 from exolink.io.atomic import atomic_write_text  # noqa: E402
-from exolink.model import Chain, Link  # noqa: E402
 
 LINKS = (1, 2, 4, 8, 16, 32, 64)
 RTOL = 1e-12  # the singularity threshold of the forward kernel
@@ -58,12 +58,6 @@ def optional(name: str):
         return __import__(name), None
     except ImportError as exc:
         return None, f"{name} is not installed ({exc})"
-
-
-def long_chain(n: int, axial_inertia: float) -> Chain:
-    """``n`` links alternating the article's shin and thigh (4n - 1 coordinates)."""
-    base = article_chain(axial_inertia).links
-    return Chain(tuple(Link(base[i % 2].proximal, base[i % 2].distal) for i in range(n)))
 
 
 def states(chain, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -196,7 +190,7 @@ def main(argv=None) -> int:
     print("     n   dof   exolink  rneaInPar.  ratio   pin.rnea loop  ratio")
     scaling = []
     for n in LINKS:
-        ch = long_chain(n, 0.0)
+        ch = examples.long(n, 0.0, mixed=False)
         samples = max(200, (big * 7) // ch.dof)
         f = rnea_figures(pin, ch, samples, repeat, loop=True)
         f["links"] = n
@@ -287,7 +281,7 @@ def main(argv=None) -> int:
     if forward is not None:
         fd_n = []
         for n in LINKS:
-            ch = long_chain(n, 0.003)
+            ch = examples.long(n, 0.003, mixed=False)
             samples = 200
             q, qd, qdd = states(ch, samples)
             Q = ex.inverse_dynamics(ch, q=q, qd=qd, qdd=qdd)
@@ -338,7 +332,8 @@ def main(argv=None) -> int:
     if mujoco:
         mj = []
         for n in (2, 8, 32):
-            ch = long_chain(n, 0.003)  # MuJoCo needs positive definite body inertias
+            # MuJoCo needs positive definite body inertias
+            ch = examples.long(n, 0.003, mixed=False)
             samples = max(200, big // (4 * n))
             q, qd, qdd = states(ch, samples)
             ours = ex.inverse_dynamics(ch, q=q, qd=qd, qdd=qdd)

@@ -1,30 +1,19 @@
-"""Shared fixtures: seeded random chains and states."""
+"""Shared fixtures: seeded random states; the chains come from `exolink.examples`."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from exolink import Chain, Link, Section
-
-
-def random_section(rng: np.random.Generator, *, axial: bool, midpoint: bool = False) -> Section:
-    length = rng.uniform(0.05, 0.4)
-    mass = rng.uniform(0.3, 5.0)
-    com = length / 2 if midpoint else rng.uniform(0.1, 0.9) * length
-    transverse = rng.uniform(0.001, 0.05)  # about the centre of mass
-    inertia = mass * com**2 + transverse
-    return Section(length=length, mass=mass, inertia=inertia,
-                   axial_inertia=rng.uniform(0.05, 1.9) * transverse if axial else 0.0,
-                   com=None if midpoint else com)
+from exolink import Chain, examples
+from exolink.examples import random_section  # noqa: F401  (tests/test_forward.py imports it)
 
 
 def random_chain(rng: np.random.Generator, n: int, *, axial: bool = True,
                  midpoint: bool = False) -> Chain:
-    """A chain of ``n`` links with random sections (seeded by the caller)."""
-    return Chain(tuple(Link(random_section(rng, axial=axial, midpoint=midpoint),
-                            random_section(rng, axial=axial, midpoint=midpoint))
-                       for _ in range(n)))
+    """``examples.random(rng, n, variants)`` under the keywords tests/test_dynamics.py uses."""
+    return examples.random(rng, n, [v for v, on in (("axial", axial), ("midpoint", midpoint))
+                                    if on])
 
 
 def random_state(rng: np.random.Generator, chain: Chain, size: int | tuple = ()):

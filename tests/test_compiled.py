@@ -12,9 +12,8 @@ import numpy as np
 import pytest
 
 import exolink as ex
-from exolink import dynamics
+from exolink import Chain, Link, dynamics, examples
 from exolink.article import article_chain
-from exolink.model import Attachment, Chain, Link, Section
 
 pytest.importorskip("numba")
 compiled = pytest.importorskip("exolink.compiled")
@@ -22,44 +21,17 @@ compiled = pytest.importorskip("exolink.compiled")
 RTOL = 1e-12
 
 
-def _shin(j=0.0):
-    return Section(length=0.15, mass=1.455, inertia=0.011, axial_inertia=j)
-
-
-def _thigh(j=0.0):
-    return Section(length=0.2, mass=4.465, inertia=0.06, axial_inertia=j, com=0.08)
-
-
-def _payload():
-    return Attachment("distal", 2.0, position=(0.03, -0.02, 0.1),
-                      inertia=(0.02, 0.025, 0.015, 0.002, -0.001, 0.003), name="payload")
-
-
-def _long(n: int, j: float = 0.0) -> Chain:
-    """``n`` links with every variant mixed in: hinges, fixed drives, attachments."""
-    links = []
-    for i in range(n):
-        hinge = (None, "sagittal", "universal", None)[i % 4]
-        links.append(Link(_shin(j) if i % 2 else _thigh(j), _thigh(j) if i % 2 else _shin(j),
-                          hinge=hinge, fixed_xi=0.07 if i % 3 == 2 else None,
-                          attachments=(_payload(),) if i % 5 == 1 else ()))
-    return Chain(tuple(links), g=9.81)
-
-
 CHAINS = {
-    "article": article_chain(),
-    "article J": article_chain(0.003),
-    "sagittal": Chain((Link(_shin(), _thigh(), hinge="sagittal"),
-                       Link(_thigh(), _shin(), hinge="sagittal")), g=9.81),
-    "fixed_xi": Chain((Link(_shin(), _thigh(), fixed_xi=0.1), Link(_thigh(), _shin())), g=3.7),
-    "attachments": Chain((Link(_shin(0.002), _thigh(), attachments=(_payload(),)),
-                          Link(_thigh(), _shin(), hinge="universal",
-                               attachments=(Attachment("proximal", 0.5, (0.0, 0.01, 0.05)),))),
-                         g=9.81),
-    "one link": Chain((Link(_shin(), _thigh()),)),
-    "8 links": _long(8),
-    "16 links": _long(16, 0.001),
+    "article": examples.article(),
+    "article J": examples.article(0.003),
+    "sagittal": examples.sagittal(),
+    "fixed_xi": examples.fixed_length(g=3.7),
+    "attachments": examples.attachments(),
+    "one link": Chain((Link(examples.shin(), examples.thigh()),)),
+    "8 links": examples.long(8),
+    "16 links": examples.long(16, 0.001),
 }
+_long = examples.long
 
 
 def _states(chain, shape, seed):

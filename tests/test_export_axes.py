@@ -14,13 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from exolink import Attachment, Chain
+from exolink import Attachment, Chain, examples
 from exolink.cli import main
 from exolink.crosscheck import ENGINES, check_exports, exports, random_states
 from exolink.io.export_plan import inertial
 from exolink.io.urdf import _rpy
-
-from ._export_chains import random_chain
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "planar_leg.toml"
 #: The hip load of examples/planar_leg.toml with a product of inertia I_xy [kg*m^2].
@@ -182,12 +180,12 @@ def test_random_attachments_with_products_of_inertia_agree(engine, seed):
     """Thin sections (J = 0) carrying payloads with x-y products of inertia, and payloads
     with full random tensors: the URDF engines agree with exolink."""
     rng = np.random.default_rng(seed)
-    base = random_chain(40 + seed, 3, hinges=["sagittal", "spherical", "universal"])
+    base = examples.random(40 + seed, 3, hinges=["sagittal", "spherical", "universal"])
     links = []
     for i, link in enumerate(base.links):
         extra = (_z_aligned_attachment(rng, "proximal"), _z_aligned_attachment(rng, "distal"))
         if i == 2:
-            extra = (*extra, *random_chain(seed, 1, attachments=(1,)).links[0].attachments)
+            extra = (*extra, *examples.random(seed, 1, attachments=(1,)).links[0].attachments)
         links.append(type(link)(link.proximal, link.distal, name=link.name, hinge=link.hinge,
                                 fixed_xi=link.fixed_xi, attachments=extra))
     chain = Chain(tuple(links), g=base.g)

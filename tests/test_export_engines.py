@@ -12,6 +12,7 @@ import copy
 import numpy as np
 import pytest
 
+from exolink import examples
 from exolink.article import article_chain
 from exolink.crosscheck import (
     ENGINES,
@@ -21,8 +22,6 @@ from exolink.crosscheck import (
     exports,
     random_states,
 )
-
-from ._export_chains import random_chain
 
 TOL = 1e-9
 SAMPLES = 6
@@ -46,7 +45,9 @@ def _agree(chain, engine: str, seed: int = 0) -> None:
 @pytest.mark.parametrize("n", [1, 2, 3, 5])
 @pytest.mark.parametrize("axial", [False, True], ids=["thin", "axial"])
 def test_random_chains_agree(engine, n, axial):
-    _agree(random_chain(10 * n + axial, n, axial=axial, g=9.81 if n != 3 else 3.71), engine, n)
+    chain = examples.random(10 * n + axial, n, ("axial",) if axial else (),
+                            g=9.81 if n != 3 else 3.71)
+    _agree(chain, engine, n)
 
 
 @pytest.mark.parametrize("engine", list(ENGINES))
@@ -57,13 +58,13 @@ def test_random_chains_agree(engine, n, axial):
     dict(n=5, hinges=["universal", "sagittal", "spherical", "universal", "spherical"],
          fixed=(2, 5)),
     dict(n=2, fixed=(1, 2)),
-    dict(n=3, attachments=(1, 2, 3), axial=True),
+    dict(n=3, attachments=(1, 2, 3), variants=("axial",)),
     dict(n=3, hinges=["sagittal", "universal", "spherical"], fixed=(3,), attachments=(1, 3)),
 ], ids=["universal", "sagittal", "mixed", "mixed-fixed", "all-fixed", "attachments",
         "everything"])
 def test_variants_agree(engine, case):
     case = dict(case)
-    _agree(random_chain(7, case.pop("n"), **case), engine)
+    _agree(examples.random(7, case.pop("n"), **case), engine)
 
 
 @pytest.mark.parametrize("engine", list(ENGINES))
@@ -100,7 +101,7 @@ def test_a_wrong_model_disagrees():
     _need("mujoco/mjcf")
     from dataclasses import replace
 
-    chain = random_chain(5, 2)
+    chain = examples.random(5, 2)
     other = replace(chain, links=(replace(chain.links[0], distal=replace(
         chain.links[0].distal, mass=chain.links[0].distal.mass * (1 + 1e-6))),) + chain.links[1:])
     q, qd, qdd = random_states(chain, SAMPLES, 1)
@@ -125,7 +126,7 @@ def test_floor_effect_is_negligible():
     """The floors (1e-14 in URDF) change Q and M by far less than the tolerance:
     Pinocchio with the floored URDF against Pinocchio with the floors written as 0."""
     _need("pinocchio/urdf")
-    chain = random_chain(3, 3)
+    chain = examples.random(3, 3)
     files = exports(chain)
     text, cmap = files["urdf"]
     zero = text.replace('"1e-14"', '"0"')
@@ -146,7 +147,7 @@ def test_floor_effect_is_negligible():
 def test_coordinates_locked_at_nonzero_angles(engine, held):
     """A hinge locked at a non-zero angle (no current hinge kind makes one; the writers
     handle it: folded into a placement, or a massless body of its own in MJCF)."""
-    chain = random_chain(11, 3, attachments=(2,))
+    chain = examples.random(11, 3, attachments=(2,))
     chain.__dict__["locked"] = held  # before chain.structure is compiled from it
     assert chain.dof == 11 - len(held)
     _agree(chain, engine)

@@ -11,13 +11,11 @@ import re
 import numpy as np
 import pytest
 
-from exolink import points
+from exolink import examples, points
 from exolink.article import article_chain
 from exolink.crosscheck import mujoco_model, random_states
 from exolink.io import export_map, to_mjcf, to_urdf
 from exolink.io.coordmap import map_json
-
-from ._export_chains import random_chain
 
 
 def _yourdfpy():
@@ -31,10 +29,10 @@ def _mujoco():
 
 
 VARIANTS = [
-    random_chain(1, 1),
-    random_chain(2, 3, hinges=["sagittal", "universal", "spherical"], fixed=(2,),
+    examples.random(1, 1),
+    examples.random(2, 3, hinges=["sagittal", "universal", "spherical"], fixed=(2,),
                  attachments=(1,)),
-    random_chain(3, 5, axial=True, hinges=[None, "sagittal", None, "universal", None],
+    examples.random(3, 5, ("axial",), hinges=[None, "sagittal", None, "universal", None],
                  fixed=(1, 5)),
 ]
 
@@ -77,7 +75,7 @@ def test_urdf_link_1_direction_is_the_closed_form():
 
 
 def test_map_matches_the_conventions():
-    chain = random_chain(4, 3, hinges=["sagittal", "universal", "spherical"], fixed=(3,))
+    chain = examples.random(4, 3, hinges=["sagittal", "universal", "spherical"], fixed=(3,))
     for fmt in ("urdf", "mjcf"):
         cmap = export_map(chain, fmt)
         assert json.loads(map_json(cmap)) == cmap
@@ -138,7 +136,7 @@ def test_bad_limits_are_refused_naming_the_coordinate(limits, field):
 
 def test_mjcf_floor_is_the_smallest_value_mujoco_accepts():
     _mujoco()
-    chain = random_chain(6, 2, hinges=["sagittal", "universal"])  # thin: J = 0 everywhere
+    chain = examples.random(6, 2, hinges=["sagittal", "universal"])  # thin: J = 0 everywhere
     text = to_mjcf(chain)
     cmap = export_map(chain, "mjcf")
     assert cmap["floor"]["value"] == 1e-15
@@ -152,7 +150,7 @@ def test_mjcf_floor_is_the_smallest_value_mujoco_accepts():
 
 def test_urdf_floor_is_the_smallest_value_mujocos_importer_accepts():
     _mujoco()
-    chain = random_chain(6, 2)
+    chain = examples.random(6, 2)
     text = to_urdf(chain)
     cmap = export_map(chain, "urdf")
     assert cmap["floor"]["value"] == 1e-14
@@ -167,7 +165,7 @@ def test_urdf_floor_is_the_smallest_value_mujocos_importer_accepts():
 def test_attachment_inertia_is_written_in_principal_axes():
     """A full attachment tensor: MJCF gets a quat, URDF an rpy, both reproduce it."""
     mujoco = _mujoco()
-    chain = random_chain(8, 1, attachments=(1,))
+    chain = examples.random(8, 1, attachments=(1,))
     model = mujoco_model(to_mjcf(chain))
     st = chain.structure
     for b, name in ((0, "link_1_proximal"), (1, "link_1_distal")):

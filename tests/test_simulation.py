@@ -7,6 +7,7 @@ import pytest
 from matplotlib.figure import Figure
 
 import exolink as ex
+from exolink import examples
 from exolink.article import T_K, article_chain, walking_law
 from exolink.drives import ControlsDrive
 from exolink.events import GIMBAL_LOCK_SIN
@@ -246,10 +247,8 @@ def test_singular_configuration_met_mid_run_is_recorded():
 
 
 def test_energy_integral_of_a_random_three_link_chain():
-    from tests.conftest import random_chain
-
     rng = np.random.default_rng(24)
-    chain = random_chain(rng, 3)
+    chain = examples.random(rng, 3, ("axial",))
     q0 = np.full(chain.dof, math.pi / 2)
     for k, name in enumerate(chain.coordinates):
         if name.startswith("xi_"):
