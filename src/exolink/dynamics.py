@@ -292,6 +292,20 @@ def inverse_dynamics(chain, *, q, qd, qdd, jit: bool | None = None) -> np.ndarra
     ndarray, shape (..., dof)
         Generalized forces in ``chain.forces`` order: hinge torques [N*m] and
         lengthwise forces [N].
+
+    Examples
+    --------
+    The article's leg standing straight up, at rest: no torques, and each drive
+    carries the weight above it: ``F_2`` the thigh's distal section (4.465 kg * g),
+    ``F_1`` the shin's distal section and the whole thigh ((1.455 + 8.93) kg * g).
+
+    >>> import numpy as np
+    >>> from exolink import examples, inverse_dynamics
+    >>> q = [np.pi / 2, np.pi / 2, 0.08, 0.0, np.pi / 2, np.pi / 2, 0.08]
+    >>> Q = inverse_dynamics(examples.article(), q=q, qd=np.zeros(7), qdd=np.zeros(7))
+    >>> np.round(Q, 4) + 0.0  # + 0.0 turns -0.0 into 0.0
+    array([  0.    ,   0.    , 101.8768,   0.    ,   0.    ,   0.    ,
+            43.8016])
     """
     fast = compiled_kernels(jit)
     if fast is not None:

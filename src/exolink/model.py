@@ -114,6 +114,18 @@ class Section:
     ModelError
         Listing every invalid field with its value. A section does not know its link
         yet; `Chain.from_dict` and model files name the link too.
+
+    Examples
+    --------
+    >>> from exolink import ModelError, Section
+    >>> thigh = Section(length=0.2, mass=4.465, inertia=0.06, com=0.08)
+    >>> round(thigh.inertia - thigh.mass * thigh.com_distance**2, 6)  # about the com
+    0.031424
+    >>> try:
+    ...     Section(length=0.15, mass=-1.0, inertia=0.011)
+    ... except ModelError as error:
+    ...     print(error.problems)
+    ('section: mass = -1.0 kg (must be >= 0)',)
     """
 
     length: float
@@ -283,6 +295,19 @@ class Chain:
         gamma_1, alpha_2, ...``); locked ones are left out.
     forces : tuple of str
         The generalized force of each coordinate (``M_alpha_1, M_beta_1, F_1, ...``).
+
+    Examples
+    --------
+    The article's leg (`exolink.examples.article`):
+
+    >>> from exolink import Chain, Link, Section
+    >>> shin = Section(length=0.15, mass=1.455, inertia=0.011)
+    >>> thigh = Section(length=0.2, mass=4.465, inertia=0.06)
+    >>> chain = Chain((Link(shin, shin, name="shin"), Link(thigh, thigh, name="thigh")))
+    >>> chain.dof
+    7
+    >>> " ".join(chain.forces)
+    'M_alpha_1 M_beta_1 F_1 M_gamma_1 M_alpha_2 M_beta_2 F_2'
     """
 
     links: tuple[Link, ...]

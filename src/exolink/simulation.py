@@ -311,6 +311,20 @@ def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = 
     ValueError
         On bad arguments, an inadmissible initial state (``xi_i <= 0``, beyond the
         stroke, gimbal lock), or drives that return a wrong shape or non-finite values.
+
+    Examples
+    --------
+    The article's leg released from rest, with no drive: it falls until the first
+    drive section closes, its energy conserved [J].
+
+    >>> import numpy as np
+    >>> from exolink import examples, simulate
+    >>> q0 = [np.pi / 2, 2.0, 0.08, 0.3, np.pi / 2, 1.2, 0.08]
+    >>> sim = simulate(examples.article(0.003), (0.0, 0.2), q0=q0, qd0=np.zeros(7))
+    >>> print(sim.status, sim.event.coordinate, round(float(sim.t[-1]), 4))
+    event xi_1 0.1368
+    >>> round(float(sim.E[0]), 4), bool(np.ptp(sim.E) < 1e-8)
+    (56.0492, True)
     """
     if method not in METHODS:
         raise ValueError(f"method = {method!r} (must be one of {', '.join(METHODS)})")
