@@ -86,6 +86,7 @@ def test_one_link_energies_equal_model_checks():
     assert sp.expand(sp.expand_trig(article.subs(b, be - sp.pi / 2)) - T_model) == 0
 
 
+@pytest.mark.slow
 def test_mass_matrix_is_the_hessian_of_T():
     eqs = symbolic(2)
     values = parameter_values(random_chain(2, seed=7))

@@ -105,6 +105,7 @@ def test_shared_subexpressions_rebuild_the_entries():
         assert abs(float(short.xreplace(point)) - float(original.xreplace(point))) < 1e-12
 
 
+@pytest.mark.slow
 def test_unsimplified_json_lists_subexpressions_in_order():
     data = json.loads(symbolic(3).to_json())
     names = [name for name, _ in data["subexpressions"]]
