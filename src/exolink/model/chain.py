@@ -48,6 +48,19 @@ class Chain:
         gamma_1, alpha_2, ...``); locked ones are left out.
     forces : tuple of str
         The generalized force of each coordinate (``M_alpha_1, M_beta_1, F_1, ...``).
+
+    Examples
+    --------
+    The article's leg (`exolink.examples.article`):
+
+    >>> from exolink import Chain, Link, Section
+    >>> shin = Section(length=0.15, mass=1.455, inertia=0.011)
+    >>> thigh = Section(length=0.2, mass=4.465, inertia=0.06)
+    >>> chain = Chain((Link(shin, shin, name="shin"), Link(thigh, thigh, name="thigh")))
+    >>> chain.dof
+    7
+    >>> " ".join(chain.forces)
+    'M_alpha_1 M_beta_1 F_1 M_gamma_1 M_alpha_2 M_beta_2 F_2'
     """
 
     links: tuple[Link, ...]

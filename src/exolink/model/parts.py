@@ -120,6 +120,18 @@ class Section:
     ModelError
         Listing every invalid field with its value. A section does not know its link
         yet; `Chain.from_dict` and model files name the link too.
+
+    Examples
+    --------
+    >>> from exolink import ModelError, Section
+    >>> thigh = Section(length=0.2, mass=4.465, inertia=0.06, com=0.08)
+    >>> round(thigh.inertia - thigh.mass * thigh.com_distance**2, 6)  # about the com
+    0.031424
+    >>> try:
+    ...     Section(length=0.15, mass=-1.0, inertia=0.011)
+    ... except ModelError as error:
+    ...     print(error.problems)
+    ('section: mass = -1.0 kg (must be >= 0)',)
     """
 
     length: float
