@@ -5,15 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from exolink import Chain, examples
-from exolink.examples import random_section  # noqa: F401  (tests/test_forward.py imports it)
-
-
-def random_chain(rng: np.random.Generator, n: int, *, axial: bool = True,
-                 midpoint: bool = False) -> Chain:
-    """``examples.random(rng, n, variants)`` under the keywords tests/test_dynamics.py uses."""
-    return examples.random(rng, n, [v for v, on in (("axial", axial), ("midpoint", midpoint))
-                                    if on])
+from exolink import Chain
+from exolink.names import kind_of
 
 
 def random_state(rng: np.random.Generator, chain: Chain, size: int | tuple = ()):
@@ -21,9 +14,9 @@ def random_state(rng: np.random.Generator, chain: Chain, size: int | tuple = ())
     shape = (size,) if isinstance(size, int) else tuple(size)
     q = rng.uniform(0.3, 2.8, shape + (chain.dof,))
     for k, name in enumerate(chain.coordinates):
-        if name.startswith("xi_"):
+        if kind_of(name) == "xi":
             q[..., k] = rng.uniform(0.02, 0.2, shape)
-        elif name.startswith("gamma_"):
+        elif kind_of(name) == "gamma":
             q[..., k] = rng.uniform(-1.5, 1.5, shape)
     qd = rng.normal(0.0, 1.5, shape + (chain.dof,))
     qdd = rng.normal(0.0, 5.0, shape + (chain.dof,))

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 import exolink as ex
-from exolink import Chain, Link, Section
+from exolink import Chain, Link, Section, examples
 from exolink.article import article_chain, walking_law
 
-from .conftest import random_chain, random_state
+from .conftest import random_state
 from .engines import pinocchio_model
 
 G = 9.81
@@ -52,7 +52,7 @@ def _one_link_closed_form(link: Link, q, qd):
 
 
 def test_one_link_energies_match_model_md(rng):
-    chain = random_chain(rng, 1, axial=False, midpoint=True)
+    chain = examples.random(rng, 1, ("midpoint",))
     q, qd, _ = random_state(rng, chain, 50)
     T, Pi = _one_link_closed_form(chain.links[0], q, qd)
     np.testing.assert_allclose(ex.kinetic_energy(chain, q=q, qd=qd), T, rtol=1e-12)
@@ -61,7 +61,7 @@ def test_one_link_energies_match_model_md(rng):
 
 @pytest.mark.parametrize("n", [1, 2, 3, 5])
 def test_mass_matrix_times_qdd_plus_bias_is_inverse_dynamics(rng, n, jit):
-    chain = random_chain(rng, n)
+    chain = examples.random(rng, n, ("axial",))
     q, qd, qdd = random_state(rng, chain, 20)
     M = ex.mass_matrix(chain, q=q, jit=jit)
     h = ex.bias_forces(chain, q=q, qd=qd, jit=jit)
@@ -73,7 +73,7 @@ def test_mass_matrix_times_qdd_plus_bias_is_inverse_dynamics(rng, n, jit):
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
 def test_mass_matrix_is_the_hessian_of_kinetic_energy(rng, n, jit):
     """T is quadratic in qd, so M_ij = T(e_i + e_j) - T(e_i) - T(e_j) exactly."""
-    chain = random_chain(rng, n, axial=True)
+    chain = examples.random(rng, n, ("axial",))
     q, _, _ = random_state(rng, chain, 4)
     eye = np.eye(chain.dof)
     Ti = np.stack([ex.kinetic_energy(chain, q=q, qd=np.broadcast_to(e, q.shape)) for e in eye], -1)
@@ -86,7 +86,7 @@ def test_mass_matrix_is_the_hessian_of_kinetic_energy(rng, n, jit):
 
 @pytest.mark.parametrize("n", [1, 2, 4])
 def test_gravity_is_the_gradient_of_potential_energy(rng, n, jit):
-    chain = random_chain(rng, n)
+    chain = examples.random(rng, n, ("axial",))
     q, _, _ = random_state(rng, chain, 5)
     h = _step(q)
     grad = np.stack(
@@ -103,7 +103,7 @@ def test_gravity_is_the_gradient_of_potential_energy(rng, n, jit):
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_lagrange_equations_by_finite_differences(rng, n, jit):
     """Q_k = d/dt dT/dqd_k - dT/dq_k + dPi/dq_k, every derivative by central differences."""
-    chain = random_chain(rng, n)
+    chain = examples.random(rng, n, ("axial",))
     q, qd, qdd = random_state(rng, chain, 3)
     eye = np.eye(chain.dof)
 
@@ -150,7 +150,7 @@ def test_lagrange_equations_by_finite_differences(rng, n, jit):
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
 def test_mass_matrix_symmetric_psd_and_thin_link_nullity(rng, n, jit):
     for axial, nullity in ((False, n - 1), (True, 0)):
-        chain = random_chain(rng, n, axial=axial)
+        chain = examples.random(rng, n, ("axial",) if axial else ())
         q, _, _ = random_state(rng, chain, 10)
         M = ex.mass_matrix(chain, q=q, jit=jit)
         np.testing.assert_allclose(M, M.transpose(0, 2, 1), atol=1e-14 * np.abs(M).max())
@@ -163,7 +163,7 @@ def test_mass_matrix_symmetric_psd_and_thin_link_nullity(rng, n, jit):
 
 def test_thin_link_null_direction_carries_no_force(rng, jit):
     """Inverse dynamics is unaffected by the singularity: Q is orthogonal to the null space."""
-    chain = random_chain(rng, 3, axial=False)
+    chain = examples.random(rng, 3, ())
     q, qd, qdd = random_state(rng, chain, 5)
     M = ex.mass_matrix(chain, q=q, jit=jit)
     w, v = np.linalg.eigh(M)
@@ -176,7 +176,7 @@ def test_thin_link_null_direction_carries_no_force(rng, jit):
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_mdot_minus_2c_is_skew(rng, n, jit):
     """qd^T (Mdot - 2C) qd = 0, with C qd = h(q, qd) - g(q) and Mdot along qd."""
-    chain = random_chain(rng, n)
+    chain = examples.random(rng, n, ("axial",))
     q, qd, _ = random_state(rng, chain, 8)
     eps = _step(np.abs(q).max(axis=-1))[:, None, None]
     Mdot = (ex.mass_matrix(chain, q=q + eps[..., 0] * qd, jit=jit)
@@ -278,7 +278,7 @@ def test_pendulum_closed_form():
 
 
 def test_batched_equals_per_sample(rng):
-    chain = random_chain(rng, 3)
+    chain = examples.random(rng, 3, ("axial",))
     q, qd, qdd = random_state(rng, chain, (3, 4))
     Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
     M = ex.mass_matrix(chain, q=q)
@@ -292,7 +292,7 @@ def test_batched_equals_per_sample(rng):
 
 
 def test_broadcast_of_state_arguments(rng):
-    chain = random_chain(rng, 2)
+    chain = examples.random(rng, 2, ("axial",))
     q, qd, qdd = random_state(rng, chain, 6)
     Q = ex.inverse_dynamics(chain, q=q[0], qd=qd, qdd=qdd[0])
     np.testing.assert_allclose(Q[2], ex.inverse_dynamics(chain, q=q[0], qd=qd[2], qdd=qdd[0]))
@@ -319,7 +319,7 @@ def test_keyword_only_state():
 
 
 def test_points_geometry(rng):
-    chain = random_chain(rng, 2)
+    chain = examples.random(rng, 2, ("axial",))
     q, _, _ = random_state(rng, chain, 4)
     p = ex.points(chain, q=q)
     xi = q[:, [2, 6]]
@@ -351,7 +351,7 @@ def test_straight_chain_is_vertical():
 def test_against_pinocchio(rng):
     pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin) is not installed")
     for n in (1, 2, 4):
-        chain = random_chain(rng, n)
+        chain = examples.random(rng, n, ("axial",))
         model, to_pin = pinocchio_model(pin, chain)
         data = model.createData()
         q, qd, qdd = random_state(rng, chain, 5)

@@ -125,7 +125,7 @@ def test_bad_input_names_the_argument():
 
 def test_variants_with_locked_coordinates():
     """Sagittal and universal hinges, a fixed link, three links: still the inverse."""
-    from tests.conftest import random_section
+    from exolink.examples import random_section
 
     rng = np.random.default_rng(15)
     links = [ex.Link(random_section(rng, axial=True), random_section(rng, axial=True),
