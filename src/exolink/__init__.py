@@ -14,20 +14,36 @@ from .dynamics import (
     mass_matrix,
     potential_energy,
 )
-from .forward import SingularConfigurationError, forward_dynamics
+from .errors import (
+    ArgumentError,
+    ExolinkError,
+    ExpressionError,
+    FileWriteError,
+    ModelError,
+    MotionError,
+    SingularConfigurationError,
+    TableError,
+)
+from .forward import forward_dynamics
 from .kinematics import frame_poses, points
-from .model import Attachment, Chain, Hinge, Link, ModelError, Section
+from .model import Attachment, Chain, Hinge, Link, Section
 from .simulation import Simulation, simulate
 
 __all__ = [
+    "ArgumentError",
     "Attachment",
     "Chain",
+    "ExolinkError",
+    "ExpressionError",
+    "FileWriteError",
     "Hinge",
     "Link",
     "ModelError",
+    "MotionError",
     "Section",
     "Simulation",
     "SingularConfigurationError",
+    "TableError",
     "TrackingController",
     "bias_forces",
     "forward_dynamics",

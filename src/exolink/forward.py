@@ -17,6 +17,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from .dynamics import bias_forces, compiled_kernels, mass_matrix
+from .errors import SingularConfigurationError
 from .model import Hinge
 from .validation import states
 
@@ -40,31 +41,6 @@ pass that screen and be solved.
 #: A coordinate is named in the null direction when its eigenvector component
 #: reaches this fraction of the largest component.
 _NAMED_FRACTION = 0.3
-
-
-class SingularConfigurationError(ValueError):
-    """The mass matrix is singular (or too ill-conditioned) at some state.
-
-    Attributes
-    ----------
-    coordinates : tuple of str
-        The coordinates of the null direction, largest component first.
-    direction : ndarray, shape (dof,)
-        The unit eigenvector of the smallest eigenvalue (free-coordinate order).
-    condition : float
-        The condition number ``lambda_max / lambda_min`` (``inf`` if not positive).
-    sample : tuple of int
-        Index of the offending sample in the leading (sample) axes.
-    """
-
-    def __init__(self, message: str, *, coordinates: tuple[str, ...] = (),
-                 direction: np.ndarray | None = None, condition: float = float("inf"),
-                 sample: tuple[int, ...] = ()):
-        super().__init__(message)
-        self.coordinates = tuple(coordinates)
-        self.direction = direction
-        self.condition = condition
-        self.sample = tuple(sample)
 
 
 def thin_links(chain) -> list[int]:

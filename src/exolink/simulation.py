@@ -23,13 +23,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate, optimize
 
+from .checks import state_array
 from .drives import Drive, DriveSpec, make_drive
 from .dynamics import kinetic_energy, potential_energy
 from .events import Event, chain_events
 from .forward import SingularConfigurationError, solve_flat
 from .io.tables import Tabular
 from .names import velocity_name
-from .validation import state_array
 
 __all__ = ["METHODS", "Simulation", "simulate"]
 

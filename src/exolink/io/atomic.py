@@ -11,6 +11,8 @@ import secrets
 from collections.abc import Iterator
 from pathlib import Path
 
+from ..errors import FileWriteError
+
 __all__ = ["atomic_path", "atomic_write_text"]
 
 
@@ -25,22 +27,23 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
 
     Raises
     ------
-    ValueError
+    FileWriteError
         When the file cannot be written (a folder in the way, no permission, a full
-        disk): one line naming the target and the reason.
+        disk): one line naming the target and the reason. It is an ``OSError`` and an
+        `ExolinkError`.
     """
     target = Path(path)
     try:
         tmp_path = _new_temporary(target)
     except OSError as exc:
-        raise ValueError(f"{target}: cannot write ({exc.strerror or exc})") from None
+        raise FileWriteError(f"{target}: cannot write ({exc.strerror or exc})") from None
     try:
         yield tmp_path
         os.replace(tmp_path, target)
     except BaseException as exc:
         tmp_path.unlink(missing_ok=True)
         if isinstance(exc, OSError):
-            raise ValueError(f"{target}: cannot write ({exc.strerror or exc})") from None
+            raise FileWriteError(f"{target}: cannot write ({exc.strerror or exc})") from None
         raise
 
 

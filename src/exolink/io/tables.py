@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import TableError
 from .atomic import atomic_write_text
 
 __all__ = ["Tabular", "read_table", "read_text", "write_table"]
@@ -27,7 +28,7 @@ def write_table(path: str | os.PathLike, columns: Sequence[str], data: np.ndarra
     """
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] != len(columns):
-        raise ValueError(f"data has shape {data.shape}; expected (rows, {len(columns)})")
+        raise TableError(f"data has shape {data.shape}; expected (rows, {len(columns)})")
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(columns)
@@ -40,15 +41,15 @@ def read_text(path: str | os.PathLike) -> str:
 
     Raises
     ------
-    ValueError
+    TableError
         One line naming the file: it cannot be read, or it is not UTF-8 text.
     """
     try:
         return Path(path).read_text(encoding="utf-8-sig")
     except OSError as exc:
-        raise ValueError(f"{path}: cannot read ({exc.strerror or exc})") from None
+        raise TableError(f"{path}: cannot read ({exc.strerror or exc})") from None
     except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+        raise TableError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
 
 
 def read_table(path: str | os.PathLike, required: Sequence[str] = ()) -> dict[str, np.ndarray]:
@@ -56,35 +57,35 @@ def read_table(path: str | os.PathLike, required: Sequence[str] = ()) -> dict[st
 
     Raises
     ------
-    ValueError
+    TableError
         Naming the file and the problem: missing file, missing columns (``required``),
         a value that is not a finite number (with its row and column).
     """
     path = Path(path)
     rows = list(csv.reader(io.StringIO(read_text(path))))
     if not rows:
-        raise ValueError(f"{path}: empty file (expected a header row)")
+        raise TableError(f"{path}: empty file (expected a header row)")
     header = [h.strip() for h in rows[0]]
     repeated = sorted({h for h in header if header.count(h) > 1})
     if repeated:
-        raise ValueError(f"{path}: repeated column name(s) {', '.join(repeated)}")
+        raise TableError(f"{path}: repeated column name(s) {', '.join(repeated)}")
     missing = [c for c in required if c not in header]
     if missing:
-        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
+        raise TableError(f"{path}: missing column(s) {', '.join(missing)}")
     body = [r for r in rows[1:] if any(cell.strip() for cell in r)]
     values = np.empty((len(body), len(header)))
     for i, row in enumerate(body, start=2):
         if len(row) != len(header):
-            raise ValueError(f"{path}: line {i} has {len(row)} fields, the header {len(header)}")
+            raise TableError(f"{path}: line {i} has {len(row)} fields, the header {len(header)}")
         for k, cell in enumerate(row):
             try:
                 values[i - 2, k] = float(cell)
             except ValueError:
-                raise ValueError(
+                raise TableError(
                     f"{path}: line {i}, column {header[k]!r}: {cell!r} is not a number"
                 ) from None
             if not np.isfinite(values[i - 2, k]):
-                raise ValueError(f"{path}: line {i}, column {header[k]!r}: {cell!r} is not finite")
+                raise TableError(f"{path}: line {i}, column {header[k]!r}: {cell!r} is not finite")
     return {name: values[:, k] for k, name in enumerate(header)}
 
 

@@ -14,9 +14,10 @@ from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
+from ..checks import finite_number
 from ..names import all_coordinates, force_name
 from . import files, schema
-from .parts import Hinge, Link, ModelError, Section, _finite, normalized_limits, section_problems
+from .parts import Hinge, Link, ModelError, Section, normalized_limits, section_problems
 
 if TYPE_CHECKING:
     from ..structure import Structure
@@ -71,7 +72,7 @@ class Chain:
                     f"{label}: hinge = 'spherical' (the support hinge A_0 has no gamma_0; "
                     "use 'universal' or 'sagittal')"
                 )
-        if not _finite(self.g) or self.g < 0:
+        if not finite_number(self.g, minimum=0):
             problems.append(f"chain: g = {self.g!r} m/s^2 (must be a finite number >= 0: "
                             "gravity acts along -z)")
         if problems:

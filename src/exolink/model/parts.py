@@ -15,23 +15,19 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 
+from ..checks import Problem, finite_number
+from ..errors import ModelError
+
 __all__ = [
     "Attachment",
     "Hinge",
     "Link",
     "ModelError",
     "Section",
+    "attachment_problems",
     "normalized_limits",
     "section_problems",
 ]
-
-
-class ModelError(ValueError):
-    """An invalid model parameter; ``problems`` lists every one found."""
-
-    def __init__(self, problems: Sequence[str]):
-        self.problems = tuple(problems)
-        super().__init__("; ".join(self.problems))
 
 
 class Hinge(StrEnum):
@@ -48,14 +44,10 @@ class Hinge(StrEnum):
     SAGITTAL = "sagittal"
 
 
-def _finite(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
 def section_problems(
     length: object, mass: object, inertia: object, axial_inertia: object, com: object
-) -> list[str]:
-    """Every problem with one section's parameters, as ``field = value (reason)`` texts."""
+) -> list[Problem]:
+    """Every problem with one section's parameters (each renders ``field = value (reason)``)."""
     problems = []
     for name, value in (
         ("length", length),
@@ -63,34 +55,38 @@ def section_problems(
         ("inertia", inertia),
         ("axial_inertia", axial_inertia),
     ):
-        if not _finite(value):
-            problems.append(f"{name} = {value!r} (must be a finite number)")
-    if com is not None and not _finite(com):
-        problems.append(f"com = {com!r} (must be a finite number or None)")
+        if not finite_number(value):
+            problems.append(Problem(name, value, "", "must be a finite number"))
+    if com is not None and not finite_number(com):
+        problems.append(Problem("com", com, "", "must be a finite number or None"))
     if problems:
         return problems
     if length <= 0:
-        problems.append(f"length = {length!r} m (must be > 0)")
+        problems.append(Problem("length", length, "m", "must be > 0"))
     if mass < 0:
-        problems.append(f"mass = {mass!r} kg (must be >= 0)")
+        problems.append(Problem("mass", mass, "kg", "must be >= 0"))
     if axial_inertia < 0:
-        problems.append(f"axial_inertia = {axial_inertia!r} kg*m^2 (must be >= 0)")
+        problems.append(Problem("axial_inertia", axial_inertia, "kg*m^2", "must be >= 0"))
     if length <= 0:
         return problems
     c = length / 2 if com is None else com
     if not 0 <= c <= length:
-        problems.append(f"com = {com!r} m (must lie on the section, in [0, {length!r}])")
+        problems.append(Problem("com", com, "m", f"must lie on the section, in [0, {length!r}]"))
     elif inertia < mass * c * c * (1 - 1e-12):
-        problems.append(
-            f"inertia = {inertia!r} kg*m^2 (must be >= mass*com^2 = {mass * c * c!r}: "
-            "the moment about the centre of mass would be negative)"
-        )
+        problems.append(Problem(
+            "inertia", inertia, "kg*m^2", f"must be >= mass*com^2 = {mass * c * c!r}: "
+            "the moment about the centre of mass would be negative"))
     elif axial_inertia > 2 * (inertia - mass * c * c) * (1 + 1e-12) + 1e-300:
-        problems.append(
-            f"axial_inertia = {axial_inertia!r} kg*m^2 (must be <= 2*(inertia - mass*com^2) = "
-            f"{2 * (inertia - mass * c * c)!r}: principal moments obey A + B >= C)"
-        )
+        problems.append(Problem(
+            "axial_inertia", axial_inertia, "kg*m^2",
+            f"must be <= 2*(inertia - mass*com^2) = {2 * (inertia - mass * c * c)!r}: "
+            "principal moments obey A + B >= C"))
     return problems
+
+
+#: The defaults of `Attachment`: at the section's proximal end, a point mass.
+_ORIGIN = (0.0, 0.0, 0.0)
+_NO_INERTIA = (0.0,) * 6
 
 
 @dataclass(frozen=True)
@@ -163,8 +159,8 @@ class Attachment:
 
     section: str
     mass: float
-    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    inertia: tuple[float, float, float, float, float, float] = (0.0,) * 6
+    position: tuple[float, float, float] = _ORIGIN
+    inertia: tuple[float, float, float, float, float, float] = _NO_INERTIA
     name: str | None = None
 
     def __post_init__(self) -> None:
@@ -172,28 +168,7 @@ class Attachment:
             value = getattr(self, name)
             if isinstance(value, Iterable) and not isinstance(value, (str, bytes)):
                 object.__setattr__(self, name, tuple(value))
-        problems = []
-        if self.section not in ("proximal", "distal"):
-            problems.append(f"section = {self.section!r} (must be 'proximal' or 'distal')")
-        if not _finite(self.mass) or self.mass < 0:
-            problems.append(f"mass = {self.mass!r} kg (must be a finite number >= 0)")
-        if (
-            not isinstance(self.position, tuple)
-            or len(self.position) != 3
-            or not all(map(_finite, self.position))
-        ):
-            problems.append(f"position = {self.position!r} m (must be 3 finite numbers)")
-        if (
-            not isinstance(self.inertia, tuple)
-            or len(self.inertia) != 6
-            or not all(map(_finite, self.inertia))
-        ):
-            problems.append(f"inertia = {self.inertia!r} kg*m^2 (must be 6 finite numbers)")
-        elif not _physical_inertia(self.inertia):
-            problems.append(
-                f"inertia = {self.inertia!r} kg*m^2 (must be positive semi-definite and "
-                "satisfy the triangle inequality of principal moments)"
-            )
+        problems = attachment_problems(self.section, self.mass, self.position, self.inertia)
         if problems:
             label = f"attachment {self.name!r}" if self.name else "attachment"
             raise ModelError([f"{label}: {p}" for p in problems])
@@ -202,6 +177,26 @@ class Attachment:
         """The inertia tensor about the centre of mass as a 3x3 nested tuple [kg*m^2]."""
         xx, yy, zz, xy, xz, yz = self.inertia
         return ((xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
+
+
+def attachment_problems(section: object, mass: object, position: object = _ORIGIN,
+                        inertia: object = _NO_INERTIA) -> list[Problem]:
+    """Every problem with one attachment's parameters (as those of `Attachment`)."""
+    problems = []
+    if section not in ("proximal", "distal"):
+        problems.append(Problem("section", section, "", "must be 'proximal' or 'distal'"))
+    if not finite_number(mass, minimum=0):
+        problems.append(Problem("mass", mass, "kg", "must be a finite number >= 0"))
+    if (not isinstance(position, tuple) or len(position) != 3
+            or not all(map(finite_number, position))):
+        problems.append(Problem("position", position, "m", "must be 3 finite numbers"))
+    if (not isinstance(inertia, tuple) or len(inertia) != 6
+            or not all(map(finite_number, inertia))):
+        problems.append(Problem("inertia", inertia, "kg*m^2", "must be 6 finite numbers"))
+    elif not _physical_inertia(inertia):
+        problems.append(Problem("inertia", inertia, "kg*m^2", "must be positive semi-definite "
+                                "and satisfy the triangle inequality of principal moments"))
+    return problems
 
 
 def _physical_inertia(six: Sequence[float]) -> bool:
@@ -255,7 +250,7 @@ class Link:
             except ValueError:
                 kinds = ", ".join(h.value for h in Hinge)
                 problems.append(f"hinge = {self.hinge!r} (must be one of {kinds})")
-        if self.fixed_xi is not None and (not _finite(self.fixed_xi) or self.fixed_xi < 0):
+        if self.fixed_xi is not None and not finite_number(self.fixed_xi, minimum=0):
             problems.append(f"fixed_xi = {self.fixed_xi!r} m (must be a finite number >= 0)")
         for a in self.attachments:
             if not isinstance(a, Attachment):

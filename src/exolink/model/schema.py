@@ -9,11 +9,19 @@ losslessly. This module builds parts (`Section`, `Attachment`, `Link`), never a 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
-from .parts import Attachment, Hinge, Link, ModelError, Section, section_problems
+from ..checks import Problems, finite_number
+from .parts import (
+    Attachment,
+    Hinge,
+    Link,
+    ModelError,
+    Section,
+    attachment_problems,
+    section_problems,
+)
 
 __all__ = ["SCHEMA", "document_of", "parts_from_document"]
 
@@ -36,52 +44,26 @@ _LINK_KEYS = ("name", "hinge", "fixed_xi_m", "proximal", "distal", "attachments"
 _ATTACHMENT_KEYS = ("name", "section", "mass_kg", "position_m", "inertia_kg_m2")
 
 
-def _is_number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-class _Problems:
-    """Collects ``FILE: key = value (reason)`` texts."""
-
-    def __init__(self, source: str):
-        self.source = source
-        self.items: list[str] = []
-
-    def add(self, key: str, value: object, reason: str) -> None:
-        text = repr(value)
-        text = text if len(text) <= 60 else text[:57] + "..."
-        self.items.append(f"{self.source}: {key} = {text} ({reason})")
-
-    def add_text(self, key: str, text: str) -> None:
-        self.items.append(f"{self.source}: {key}{text}")
-
-    def unknown_keys(self, table: dict, allowed, where: str) -> None:
-        for key in table:
-            if key not in allowed:
-                path = f"{where}.{key}" if where else key
-                self.add(path, table[key], f"unknown key; allowed: {', '.join(allowed)}")
-
-
-def _table(problems: _Problems, value: object, key: str) -> dict | None:
+def _table(problems: Problems, value: object, key: str) -> dict | None:
     if not isinstance(value, dict):
         problems.add(key, value, "must be a table")
         return None
     return value
 
 
-def _number(problems: _Problems, table: dict, key: str, where: str, *, required: bool):
+def _number(problems: Problems, table: dict, key: str, where: str, *, required: bool):
     if key not in table:
         if required:
             problems.add_text(f"{where}.{key}" if where else key, " is missing (a number)")
         return None
     value = table[key]
-    if not _is_number(value) or not math.isfinite(value):
+    if not finite_number(value):
         problems.add(f"{where}.{key}" if where else key, value, "must be a finite number")
         return None
     return value
 
 
-def _string(problems: _Problems, table: dict, key: str, where: str):
+def _string(problems: Problems, table: dict, key: str, where: str):
     if key not in table:
         return None
     value = table[key]
@@ -91,18 +73,18 @@ def _string(problems: _Problems, table: dict, key: str, where: str):
     return value
 
 
-def _numbers(problems: _Problems, table: dict, key: str, where: str, count: int):
+def _numbers(problems: Problems, table: dict, key: str, where: str, count: int):
     if key not in table:
         return None
     value = table[key]
     if (not isinstance(value, list) or len(value) != count
-            or not all(_is_number(v) and math.isfinite(v) for v in value)):
+            or not all(map(finite_number, value))):
         problems.add(f"{where}.{key}", value, f"must be an array of {count} finite numbers")
         return None
     return tuple(value)
 
 
-def _section(problems: _Problems, value: object, where: str) -> Section | None:
+def _section(problems: Problems, value: object, where: str) -> Section | None:
     table = _table(problems, value, where)
     if table is None:
         return None
@@ -115,13 +97,12 @@ def _section(problems: _Problems, value: object, where: str) -> Section | None:
     values["axial_inertia"] = 0.0 if values["axial_inertia"] is None else values["axial_inertia"]
     found = section_problems(values["length"], values["mass"], values["inertia"],
                              values["axial_inertia"], values["com"])
-    for text in found:  # "field = value ... (reason)" -> "where.key = value ... (reason)"
-        field, rest = text.split(" = ", 1)
-        problems.add_text(f"{where}.{_SECTION_FIELD_KEY[field]}", f" = {rest}")
+    for problem in found:
+        problems.add_problem(f"{where}.{_SECTION_FIELD_KEY[problem.field]}", problem)
     return None if found else Section(**values)
 
 
-def _attachment(problems: _Problems, value: object, where: str) -> Attachment | None:
+def _attachment(problems: Problems, value: object, where: str) -> Attachment | None:
     table = _table(problems, value, where)
     if table is None:
         return None
@@ -143,17 +124,13 @@ def _attachment(problems: _Problems, value: object, where: str) -> Attachment | 
         kwargs["position"] = position
     if inertia is not None:
         kwargs["inertia"] = inertia
-    try:
-        Attachment(**{**kwargs, "name": None})  # unlabelled, so that messages start "attachment: "
-    except ModelError as exc:
-        for text in exc.problems:
-            field, rest = text.removeprefix("attachment: ").split(" = ", 1)
-            problems.add_text(f"{where}.{_ATTACHMENT_FIELD_KEY[field]}", f" = {rest}")
-        return None
-    return Attachment(**kwargs)
+    found = attachment_problems(**{k: v for k, v in kwargs.items() if k != "name"})
+    for problem in found:
+        problems.add_problem(f"{where}.{_ATTACHMENT_FIELD_KEY[problem.field]}", problem)
+    return None if found else Attachment(**kwargs)
 
 
-def _link(problems: _Problems, value: object, where: str, index: int) -> Link | None:
+def _link(problems: Problems, value: object, where: str, index: int) -> Link | None:
     table = _table(problems, value, where)
     if table is None:
         return None
@@ -215,7 +192,7 @@ def parts_from_document(
     ModelError
         Listing every problem found, each naming ``source``, the key path and the value.
     """
-    problems = _Problems(source)
+    problems = Problems(source)
     if "schema" in doc and doc["schema"] != SCHEMA:  # another kind of file: say only that
         problems.add("schema", doc["schema"], f"must be {SCHEMA!r}: not a model file")
         raise ModelError(problems.items)
@@ -232,8 +209,7 @@ def parts_from_document(
     raw_limits = doc.get("limits", {})
     if not isinstance(raw_limits, dict):
         problems.add("limits", raw_limits, "must be a table {coordinate = [lower, upper]}")
-    if problems.items:
-        raise ModelError(problems.items)
+    problems.raise_if_any(ModelError)
     return tuple(links), 9.81 if g is None else g, raw_limits
 
 

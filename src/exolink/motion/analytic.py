@@ -8,6 +8,8 @@ from collections.abc import Mapping
 import numpy as np
 import sympy as sp
 
+from ..checks import finite_number, short_repr
+from ..errors import MotionError
 from ..names import is_coordinate
 from .base import Trajectory
 from .expression import RESERVED, ExpressionError, T, numeric, parse_expression
@@ -22,9 +24,8 @@ PARAMETER_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 _BROKEN = sp.Symbol("<failed>")
 
 
-def _short(text: object) -> str:
-    text = repr(text)
-    return text if len(text) <= 60 else text[:57] + "...'"
+#: Cut texts of expressions (strings) keep a closing quote.
+_CUT = "...'"
 
 
 class AnalyticMotion(Trajectory):
@@ -46,7 +47,7 @@ class AnalyticMotion(Trajectory):
 
     Raises
     ------
-    ValueError
+    MotionError
         Listing every problem, each with its key (``coordinates.beta_1``, ...), the
         text and the reason. No part of any text is executed.
     """
@@ -70,7 +71,7 @@ class AnalyticMotion(Trajectory):
                 try:
                     expr = self._entry(group, text, names)
                 except ExpressionError as exc:
-                    problems.append(f"{key} = {_short(text)}: {exc}")
+                    problems.append(f"{key} = {short_repr(text, end=_CUT)}: {exc}")
                     expr = _BROKEN  # its users still parse, and are not reported again
                 names[name] = _BROKEN if expr.has(_BROKEN) else expr
                 if group == "parameters" and not expr.free_symbols:
@@ -85,19 +86,18 @@ class AnalyticMotion(Trajectory):
             try:
                 q.append(parse_expression(expressions[name], names))
             except ExpressionError as exc:
-                problems.append(f"{key} = {_short(expressions[name])}: {exc}")
+                problems.append(f"{key} = {short_repr(expressions[name], end=_CUT)}: {exc}")
         if not self.coordinates:
             problems.append("coordinates: none given (one expression per free coordinate)")
         times_ok = True
         for key, value in (("t_start_s", t_start), ("t_end_s", t_end)):
-            if (not isinstance(value, (int, float)) or isinstance(value, bool)
-                    or not np.isfinite(value)):
+            if not finite_number(value):
                 problems.append(f"{key} = {value!r} (must be a finite number of seconds)")
                 times_ok = False
         if times_ok and not t_start < t_end:
             problems.append(f"t_end_s = {t_end!r} (must be > t_start_s = {t_start!r})")
         if problems:
-            raise ValueError("; ".join(problems))
+            raise MotionError(problems)
         self.t_start, self.t_end = float(t_start), float(t_end)
         self.parameters = values
         self.definitions = definitions
@@ -126,7 +126,7 @@ class AnalyticMotion(Trajectory):
 
         Raises
         ------
-        ValueError
+        MotionError
             If an expression is not finite at some time (e.g. ``log`` of a negative).
         """
         t = np.asarray(t, dtype=float)
@@ -138,7 +138,7 @@ class AnalyticMotion(Trajectory):
             if not np.all(np.isfinite(arr)):
                 idx = np.argwhere(~np.isfinite(arr))[0]
                 name = self.coordinates[idx[-1]]
-                raise ValueError(f"{what} of {name} = {self.texts[name]!r} is not finite "
+                raise MotionError(f"{what} of {name} = {self.texts[name]!r} is not finite "
                                  f"at t = {float(t[tuple(idx[:-1])])!r} s")
             out.append(arr)
         return tuple(out)

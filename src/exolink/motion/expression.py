@@ -27,6 +27,8 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import sympy as sp
 
+from ..errors import ExpressionError
+
 __all__ = ["ExpressionError", "FUNCTIONS", "MAX_DEPTH", "MAX_EXPONENT", "MAX_LENGTH",
            "MAX_NODES", "MAX_TREE_DEPTH", "RESERVED", "T", "check_size", "numeric",
            "parse_expression"]
@@ -61,10 +63,6 @@ _TOKEN = re.compile(r"""
   | (?P<op>\*\*|[-+*/^()])
 """, re.VERBOSE)
 _MAX_LOG10 = 300.0  # constant powers beyond ~1e300 would overflow a float
-
-
-class ExpressionError(ValueError):
-    """An expression that is not accepted; the message names the column and the reason."""
 
 
 def _tokens(text: str) -> list[tuple[str, str, int]]:

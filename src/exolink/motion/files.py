@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import math
 import os
 import tomllib
 from pathlib import Path
 
+from ..checks import finite_number, short_repr
+from ..errors import MotionError
 from ..names import is_length
 from .analytic import AnalyticMotion
 from .base import Trajectory
@@ -40,8 +41,9 @@ def load_motion(path: str | os.PathLike) -> Trajectory:
 
     Raises
     ------
-    ValueError
-        Naming the file, the key (or line and column) and the value.
+    MotionError
+        Naming the file, the key (or line and column) and the value; `TableError` for
+        a samples CSV that cannot be read.
     """
     path = Path(path)
     source = str(path)
@@ -51,58 +53,49 @@ def load_motion(path: str | os.PathLike) -> Trajectory:
     try:
         doc = tomllib.loads(path.read_text(encoding="utf-8"))
     except OSError as exc:
-        raise ValueError(f"{source}: cannot read ({exc.strerror})") from None
+        raise MotionError(f"{source}: cannot read ({exc.strerror})") from None
     except UnicodeDecodeError as exc:
-        raise ValueError(f"{source}: not UTF-8 text ({exc.reason})") from None
+        raise MotionError(f"{source}: not UTF-8 text ({exc.reason})") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{source}: not valid TOML ({exc})") from None
+        raise MotionError(f"{source}: not valid TOML ({exc})") from None
     if "schema" in doc and doc["schema"] != SCHEMA:
-        raise ValueError(f"{source}: schema = {_short(doc['schema'])} (must be {SCHEMA!r}: "
+        raise MotionError(f"{source}: schema = {short_repr(doc['schema'])} (must be {SCHEMA!r}: "
                          "not a motion file)")
     if "kind" not in doc:
-        raise ValueError(f"{source}: kind is missing ('analytic' or 'sampled')")
+        raise MotionError(f"{source}: kind is missing ('analytic' or 'sampled')")
     kind = doc["kind"]
     if kind not in _KEYS:
-        raise ValueError(f"{source}: kind = {_short(kind)} (must be 'analytic' or 'sampled')")
+        raise MotionError(f"{source}: kind = {short_repr(kind)} (must be 'analytic' or 'sampled')")
     problems = []
     for key in doc:
         if key not in _KEYS[kind]:
-            problems.append(f"{key} = {_short(doc[key])} (unknown key for a {kind} motion; "
+            problems.append(f"{key} = {short_repr(doc[key])} (unknown key for a {kind} motion; "
                             f"allowed: {', '.join(_KEYS[kind])})")
-    reader = _analytic if kind == "analytic" else _sampled
-    try:
-        motion = reader(doc, path, problems)
-    except _SamplesError as exc:  # names the CSV file already
-        raise ValueError(str(exc)) from None
-    except ValueError as exc:
-        problems.append(str(exc))
-        motion = None
+    if kind == "analytic":
+        try:
+            motion = _analytic(doc, problems)
+        except MotionError as exc:
+            problems.append(str(exc))
+            motion = None
+    else:  # the errors of the samples name their file
+        motion = _sampled(doc, path, problems)
     if problems:
-        raise ValueError("; ".join(f"{source}: {p}" for p in problems))
+        raise MotionError([f"{source}: {p}" for p in problems])
     return motion
 
 
-class _SamplesError(ValueError):
-    """A problem of the samples file (its message names that file)."""
-
-
-def _short(value: object) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _analytic(doc: dict, path: Path, problems: list[str]) -> AnalyticMotion | None:
+def _analytic(doc: dict, problems: list[str]) -> AnalyticMotion | None:
     tables = {}
     for key in ("parameters", "definitions", "coordinates"):
         value = doc.get(key, {})
         if not isinstance(value, dict):
-            problems.append(f"{key} = {_short(value)} (must be a table)")
+            problems.append(f"{key} = {short_repr(value)} (must be a table)")
             value = {}
         tables[key] = value
     for key in ("definitions", "coordinates"):
         for name, text in tables[key].items():
             if not isinstance(text, str):
-                problems.append(f"{key}.{name} = {_short(text)} "
+                problems.append(f"{key}.{name} = {short_repr(text)} "
                                 "(must be a string: an expression of t)")
     times = {}
     for key in ("t_start_s", "t_end_s"):
@@ -120,32 +113,26 @@ def _analytic(doc: dict, path: Path, problems: list[str]) -> AnalyticMotion | No
 def _sampled(doc: dict, path: Path, problems: list[str]) -> SampledMotion | None:
     csv_name = doc.get("csv")
     if not isinstance(csv_name, str) or not csv_name:
-        problems.append(f"csv = {_short(csv_name)} (must be the path of the samples, "
+        problems.append(f"csv = {short_repr(csv_name)} (must be the path of the samples, "
                         "relative to this file)")
     periodic = doc.get("periodic", False)
     if not isinstance(periodic, bool):
-        problems.append(f"periodic = {_short(periodic)} (must be true or false)")
+        problems.append(f"periodic = {short_repr(periodic)} (must be true or false)")
     degree = doc.get("degree", 5)
     if degree not in (3, 5) or isinstance(degree, bool):
-        problems.append(f"degree = {_short(degree)} (must be 3 or 5)")
+        problems.append(f"degree = {short_repr(degree)} (must be 3 or 5)")
     rms = {}
     for key in ("smoothing_rms_rad", "smoothing_rms_m"):
         value = doc.get(key, 0.0)
-        if (not isinstance(value, (int, float)) or isinstance(value, bool)
-                or not math.isfinite(value) or value < 0):
-            problems.append(f"{key} = {_short(value)} (must be a finite number >= 0)")
+        if not finite_number(value, minimum=0):
+            problems.append(f"{key} = {short_repr(value)} (must be a finite number >= 0)")
         rms[key] = value
     cycle = doc.get("cycle_s")
-    if cycle is not None and (not isinstance(cycle, (int, float)) or isinstance(cycle, bool)
-                              or not math.isfinite(cycle) or cycle <= 0):
-        problems.append(f"cycle_s = {_short(cycle)} (must be a number of seconds > 0)")
+    if cycle is not None and not finite_number(cycle, minimum=0, strict=True):
+        problems.append(f"cycle_s = {short_repr(cycle)} (must be a number of seconds > 0)")
     if problems:
         return None
-    try:
-        t, q, names = read_samples(path.parent / csv_name, cycle)
-        smoothing = [rms["smoothing_rms_m" if is_length(n) else "smoothing_rms_rad"]
-                     for n in names]
-        return SampledMotion(t, q, names, periodic=periodic, degree=degree,
-                             smoothing=smoothing, source=str(path.parent / csv_name))
-    except ValueError as exc:
-        raise _SamplesError(str(exc)) from None
+    t, q, names = read_samples(path.parent / csv_name, cycle)
+    smoothing = [rms["smoothing_rms_m" if is_length(n) else "smoothing_rms_rad"] for n in names]
+    return SampledMotion(t, q, names, periodic=periodic, degree=degree,
+                         smoothing=smoothing, source=str(path.parent / csv_name))

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.interpolate import BSpline, splrep
 
+from ..errors import MotionError, TableError
 from ..io.tables import read_text
 from ..names import is_coordinate, is_length
 from .base import Trajectory
@@ -58,7 +59,7 @@ class SampledMotion(Trajectory):
 
     Raises
     ------
-    ValueError
+    MotionError
         Naming the source, the column and the value.
     """
 
@@ -70,25 +71,25 @@ class SampledMotion(Trajectory):
         self.coordinates = tuple(coordinates)
         width = len(self.coordinates)
         if t.ndim != 1 or q.shape != (t.size, width):
-            raise ValueError(f"{source}: t has shape {t.shape} and q {q.shape}; "
+            raise MotionError(f"{source}: t has shape {t.shape} and q {q.shape}; "
                              f"expected (N,) and (N, {width})")
         bad = [c for c in self.coordinates if not is_coordinate(c)]
         if bad:
-            raise ValueError(f"{source}: column {bad[0]!r} is not a coordinate name "
+            raise MotionError(f"{source}: column {bad[0]!r} is not a coordinate name "
                              "(alpha_i, beta_i, xi_i, gamma_i, optionally with _deg)")
         if degree not in (3, 5):
-            raise ValueError(f"{source}: degree = {degree!r} (must be 3 or 5)")
+            raise MotionError(f"{source}: degree = {degree!r} (must be 3 or 5)")
         if t.size < degree + 2:
-            raise ValueError(f"{source}: {t.size} samples; a degree-{degree} fit needs "
+            raise MotionError(f"{source}: {t.size} samples; a degree-{degree} fit needs "
                              f"at least {degree + 2}")
         steps = np.diff(t)
         if not np.all(steps > 0):
             k = int(np.argmin(steps > 0))
-            raise ValueError(f"{source}: times must increase strictly; t = {float(t[k + 1])!r} s "
+            raise MotionError(f"{source}: times must increase strictly; t = {float(t[k + 1])!r} s "
                              f"follows t = {float(t[k])!r} s (sample {k + 2})")
         smoothing = [0.0] * width if smoothing is None else list(smoothing)
         if len(smoothing) != width or not all(np.isfinite(s) and s >= 0 for s in smoothing):
-            raise ValueError(f"{source}: smoothing = {smoothing!r} "
+            raise MotionError(f"{source}: smoothing = {smoothing!r} "
                              "(one finite value >= 0 per coordinate)")
         self.periodic = bool(periodic)
         self.degree = degree
@@ -100,7 +101,7 @@ class SampledMotion(Trajectory):
             if self.periodic:
                 span = max(float(np.ptp(y)), 1e-300)
                 if abs(y[-1] - y[0]) > 1e-9 * span + 1e-15:
-                    raise ValueError(
+                    raise MotionError(
                         f"{source}: column {name!r} is declared periodic but its last value "
                         f"{float(y[-1])!r} differs from its first {float(y[0])!r}"
                     )
@@ -114,7 +115,7 @@ class SampledMotion(Trajectory):
 
         Raises
         ------
-        ValueError
+        MotionError
             For a non-periodic motion, at times outside ``[t_start, t_end]``.
         """
         t = np.asarray(t, dtype=float)
@@ -122,7 +123,7 @@ class SampledMotion(Trajectory):
             tol = 1e-12 * max(1.0, abs(self.t_end))
             low, high = float(np.min(t)), float(np.max(t))
             if low < self.t_start - tol or high > self.t_end + tol:
-                raise ValueError(f"t outside the samples [{self.t_start!r}, {self.t_end!r}] s: "
+                raise MotionError(f"t outside the samples [{self.t_start!r}, {self.t_end!r}] s: "
                                  f"{low if low < self.t_start - tol else high!r}")
             t = np.clip(t, self.t_start, self.t_end)
         return tuple(np.stack([s[d](t) for s in self._splines], axis=-1) for d in range(3))
@@ -149,46 +150,46 @@ def read_samples(path: str | os.PathLike, cycle_s: float | None = None
     numbered = [(reader.line_num, r) for r in reader if any(c.strip() for c in r)]
     rows = [r for _, r in numbered]
     if not rows:
-        raise ValueError(f"{source}: empty file (expected a header t, coordinates...)")
+        raise TableError(f"{source}: empty file (expected a header t, coordinates...)")
     header = [h.strip() for h in rows[0]]
     at = f"{source}: line {numbered[0][0]}"
     if header[0] not in ("t", "percent"):
-        raise ValueError(f"{at}: the first column must be 't' (time [s]) or 'percent' "
+        raise TableError(f"{at}: the first column must be 't' (time [s]) or 'percent' "
                          f"(of the gait cycle), got {header[0]!r}")
     if header[0] == "percent" and (cycle_s is None or not cycle_s > 0 or cycle_s == math.inf):
-        raise ValueError(f"{at}: the first column is 'percent': the cycle duration is needed "
+        raise TableError(f"{at}: the first column is 'percent': the cycle duration is needed "
                          f"(cycle_s in the motion file, a number of seconds > 0), got {cycle_s!r}")
     if header[0] == "t" and cycle_s is not None:
-        raise ValueError(f"{at}: cycle_s = {cycle_s!r} is given but the first column is 't' "
+        raise TableError(f"{at}: cycle_s = {cycle_s!r} is given but the first column is 't' "
                          "(cycle_s goes with a 'percent' column)")
     if len(set(header)) != len(header):
-        raise ValueError(f"{at}: repeated column names in {header!r}")
+        raise TableError(f"{at}: repeated column names in {header!r}")
     names, scale = [], []
     for h in header[1:]:
         name = h.removesuffix("_deg")
         if h.endswith("_deg") and _dimension(name) != "angle":
-            raise ValueError(f"{at}: column {h!r}: only angles can be in degrees")
+            raise TableError(f"{at}: column {h!r}: only angles can be in degrees")
         if not is_coordinate(name):
-            raise ValueError(f"{at}: column {h!r} is not a coordinate name "
+            raise TableError(f"{at}: column {h!r} is not a coordinate name "
                              "(alpha_i, beta_i, xi_i, gamma_i, optionally with _deg)")
         names.append(name)
         scale.append(math.pi / 180 if h.endswith("_deg") else 1.0)
     if len(set(names)) != len(names):
-        raise ValueError(f"{at}: a coordinate appears twice in {header!r}")
+        raise TableError(f"{at}: a coordinate appears twice in {header!r}")
     body = numbered[1:]
     if body and not _numeric(body[0][1][0]):
         unit_line, units = body[0][0], [u.strip() for u in body[0][1]]
         if len(units) != len(header):
-            raise ValueError(f"{source}: line {unit_line} (units) has {len(units)} fields, "
+            raise TableError(f"{source}: line {unit_line} (units) has {len(units)} fields, "
                              f"the header {len(header)}")
         for k, (h, u) in enumerate(zip(header, units, strict=True)):
             dim = ("time" if h == "t" else "percent") if k == 0 else _dimension(names[k - 1])
             if u not in _UNITS or _UNITS[u][0] != dim:
                 allowed = [x for x, (d, _) in _UNITS.items() if d == dim]
-                raise ValueError(f"{source}: line {unit_line}, column {h!r}: unit {u!r} "
+                raise TableError(f"{source}: line {unit_line}, column {h!r}: unit {u!r} "
                                  f"(a {dim}: one of {', '.join(allowed)})")
             if k and h.endswith("_deg") and u != "deg":
-                raise ValueError(f"{source}: line {unit_line}, column {h!r}: unit {u!r} "
+                raise TableError(f"{source}: line {unit_line}, column {h!r}: unit {u!r} "
                                  "contradicts the _deg suffix")
             if k:
                 scale[k - 1] = _UNITS[u][1]
@@ -196,16 +197,16 @@ def read_samples(path: str | os.PathLike, cycle_s: float | None = None
     values = np.empty((len(body), len(header)))
     for i, (line, row) in enumerate(body):
         if len(row) != len(header):
-            raise ValueError(f"{source}: line {line} has {len(row)} fields, "
+            raise TableError(f"{source}: line {line} has {len(row)} fields, "
                              f"the header {len(header)}")
         for k, cell in enumerate(row):
             try:
                 x = float(cell)
             except ValueError:
-                raise ValueError(f"{source}: line {line}, column {header[k]!r}: "
+                raise TableError(f"{source}: line {line}, column {header[k]!r}: "
                                  f"{cell!r} is not a number") from None
             if not math.isfinite(x):
-                raise ValueError(f"{source}: line {line}, column {header[k]!r}: "
+                raise TableError(f"{source}: line {line}, column {header[k]!r}: "
                                  f"{cell!r} is not finite")
             values[i, k] = x
     t = values[:, 0] if header[0] == "t" else values[:, 0] / 100.0 * cycle_s

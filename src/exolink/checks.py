@@ -1,0 +1,224 @@
+"""Checks at the door, shared by every reader and public function.
+
+State arrays are checked and named in every error (`state_array`, `states`); single
+values by `finite_number`; texts of bad values are cut by `short_repr`; a trajectory's
+coordinates are put in a chain's order by `match_coordinates`; `Problems` collects
+every problem of a file, each naming the file, the key and the value, so that one
+error reports them all.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ArgumentError, ExolinkError, MotionError
+
+__all__ = ["Problem", "Problems", "finite_number", "match_coordinates", "short_repr", "state_array",
+           "states"]
+
+
+def finite_number(value: object, *, minimum: float | None = None, strict: bool = False) -> bool:
+    """True if ``value`` is a finite real number (an int or float, not a bool).
+
+    Parameters
+    ----------
+    value : object
+        The value to check (numpy floats count; numpy integers and strings do not).
+    minimum : float or None
+        None: any finite number; else also ``value >= minimum`` (``> minimum`` when
+        ``strict``), in the value's unit.
+    strict : bool
+        Whether ``minimum`` itself is excluded.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not math.isfinite(value):
+        return False
+    if minimum is None:
+        return True
+    return value > minimum if strict else value >= minimum
+
+
+def short_repr(value: object, limit: int = 60, *, end: str = "...") -> str:
+    """``repr(value)``, cut to ``limit - 3`` characters and ``end`` when longer than ``limit``."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + end
+
+
+def match_coordinates(expected: Sequence[str], given: Sequence[str], *, what: str,
+                      extra: bool = False) -> list[int]:
+    """The index in ``given`` of each name of ``expected``, in the order of ``expected``.
+
+    Parameters
+    ----------
+    expected : sequence of str
+        The chain's coordinates (``chain.coordinates``).
+    given : sequence of str
+        The coordinates a trajectory (or table) prescribes, in its own order.
+    what : str
+        Starts the message (``"trajectory"``, ...).
+    extra : bool
+        Whether ``given`` may hold coordinates that are not in ``expected``.
+
+    Raises
+    ------
+    MotionError
+        ``"{what} coordinates do not match the chain: missing ...; not in the chain ..."``.
+    """
+    missing = [c for c in expected if c not in given]
+    unknown = [] if extra else [c for c in given if c not in expected]
+    if missing or unknown:
+        parts = [missing and f"missing {', '.join(missing)}",
+                 unknown and f"not in the chain {', '.join(unknown)}"]
+        raise MotionError(f"{what} coordinates do not match the chain: "
+                          + "; ".join(filter(None, parts)))
+    return [list(given).index(c) for c in expected]
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One invalid field, rendered ``field = value unit (reason)``.
+
+    Attributes
+    ----------
+    field : str
+        The field's name (``"length"``, ``"mass"``, ...); a reader renders its own key
+        path in its place (`at`).
+    value : object
+        The value given.
+    unit : str
+        The unit the value is in (``"m"``, ``"kg*m^2"``), or ``""`` when the value is
+        not a number.
+    reason : str
+        What the value must be.
+    """
+
+    field: str
+    value: object
+    unit: str
+    reason: str
+
+    def at(self, key: str) -> str:
+        """The problem with ``key`` in place of the field name."""
+        unit = f" {self.unit}" if self.unit else ""
+        return f"{key} = {self.value!r}{unit} ({self.reason})"
+
+    def __str__(self) -> str:
+        return self.at(self.field)
+
+
+class Problems:
+    """Collects every problem of one source as ``SOURCE: key = value (reason)`` texts.
+
+    Parameters
+    ----------
+    source : str
+        Starts every problem (a file name, say).
+
+    Attributes
+    ----------
+    items : list of str
+        The problems found so far, in the order found.
+    """
+
+    def __init__(self, source: str):
+        self.source = source
+        self.items: list[str] = []
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def add(self, key: str, value: object, reason: str) -> None:
+        """Add ``SOURCE: key = short_repr(value) (reason)``."""
+        self.items.append(f"{self.source}: {key} = {short_repr(value)} ({reason})")
+
+    def add_problem(self, key: str, problem: Problem) -> None:
+        """Add ``SOURCE: key = value unit (reason)`` of a structured problem."""
+        self.items.append(f"{self.source}: {problem.at(key)}")
+
+    def add_text(self, key: str, text: str) -> None:
+        """Add ``SOURCE: key`` followed directly by ``text`` (e.g. ``" is missing"``)."""
+        self.items.append(f"{self.source}: {key}{text}")
+
+    def note(self, text: str) -> None:
+        """Add ``SOURCE: text``, a problem already worded with its key and value."""
+        self.items.append(f"{self.source}: {text}")
+
+    def unknown_keys(self, table: dict, allowed: Iterable[str], where: str) -> None:
+        """Add one problem for each key of ``table`` (at key path ``where``) not allowed."""
+        allowed = tuple(allowed)
+        for key in table:
+            if key not in allowed:
+                path = f"{where}.{key}" if where else key
+                self.add(path, table[key], f"unknown key; allowed: {', '.join(allowed)}")
+
+    def raise_if_any(self, error: type[ExolinkError]) -> None:
+        """Raise ``error(items)`` if any problem was found."""
+        if self.items:
+            raise error(self.items)
+
+
+def state_array(
+    chain, name: str, value, *, width: int | None = None
+) -> tuple[np.ndarray, tuple[int, ...]]:
+    """A state argument as a float array of shape ``(N, width)`` and its leading shape.
+
+    Parameters
+    ----------
+    chain : Chain
+        Gives the expected width (``chain.dof``) unless ``width`` is given.
+    name : str
+        The argument's name, for error messages (``"q"``, ``"qd"``, ...).
+    value : array_like, shape (..., width)
+
+    Raises
+    ------
+    ArgumentError
+        If the value is not numeric, has the wrong last axis, or is not finite.
+    """
+    width = chain.dof if width is None else width
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentError(
+            f"{name} must be a numeric array of shape (..., {width}), got {value!r}"
+        ) from None
+    if arr.ndim == 0 or arr.shape[-1] != width:
+        names = ", ".join(chain.coordinates) if width == chain.dof else f"{width} values"
+        raise ArgumentError(
+            f"{name} has shape {arr.shape}; its last axis must have {width} entries ({names})"
+        )
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        which = f" ({chain.coordinates[bad[-1]]})" if width == chain.dof else ""
+        raise ArgumentError(
+            f"{name} is not finite at index {tuple(int(i) for i in bad)}{which}: "
+            f"{float(arr[tuple(bad)])!r}"
+        )
+    lead = arr.shape[:-1]
+    return arr.reshape(-1, width), lead
+
+
+def states(chain, **named) -> tuple[list[np.ndarray], tuple[int, ...]]:
+    """Several state arguments, checked, broadcast over their leading axes, flattened.
+
+    Returns the arrays in the order given, each of shape ``(N, dof)``, and the common
+    leading shape (so that results can be reshaped to ``lead + (...)``).
+    """
+    arrays, leads = [], []
+    for name, value in named.items():
+        arr, lead = state_array(chain, name, value)
+        arrays.append(arr.reshape(lead + (arr.shape[-1],)))
+        leads.append(lead)
+    try:
+        lead = np.broadcast_shapes(*leads)
+    except ValueError:
+        desc = ", ".join(f"{k}: {v}" for k, v in zip(named, leads, strict=True))
+        raise ArgumentError(
+            f"state arguments have leading (sample) shapes that do not broadcast: {desc}"
+        ) from None
+    flat = [np.broadcast_to(a, lead + a.shape[-1:]).reshape(-1, a.shape[-1]) for a in arrays]
+    return flat, lead

@@ -1,0 +1,98 @@
+"""The errors exolink raises on bad input, all under one root, `ExolinkError`.
+
+Every class is a ``ValueError`` (as python-control's errors subclass the builtins), so
+``except ValueError`` keeps working; `FileWriteError` is also an ``OSError``. Each
+carries ``problems``, every problem found, and renders as ``"; ".join(problems)``. A
+failure that is not one of these is a bug in exolink, not bad input: the command line
+shows its traceback.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
+
+__all__ = [
+    "ArgumentError",
+    "ExolinkError",
+    "ExpressionError",
+    "FileWriteError",
+    "ModelError",
+    "MotionError",
+    "SingularConfigurationError",
+    "TableError",
+]
+
+
+class ExolinkError(ValueError):
+    """Bad input to exolink; ``problems`` lists every problem found.
+
+    Parameters
+    ----------
+    problems : str or iterable of str
+        One message, or every problem found (each a complete sentence fragment naming
+        its source, key and value); the message is ``"; ".join(problems)``.
+    """
+
+    problems: tuple[str, ...]
+
+    def __init__(self, problems: str | Iterable[str]):
+        self.problems = (problems,) if isinstance(problems, str) else tuple(problems)
+        super().__init__("; ".join(self.problems))
+
+
+class ModelError(ExolinkError):
+    """An invalid model parameter or model file."""
+
+
+class MotionError(ExolinkError):
+    """An invalid motion: a motion file, its expressions or samples, or a trajectory that
+    does not fit the chain."""
+
+
+class ExpressionError(MotionError):
+    """A text that is not an expression of the grammar (`exolink.motion.expression`)."""
+
+
+class TableError(ExolinkError):
+    """An invalid table or settings file: CSV tables, motor catalogues, drives files."""
+
+
+class ArgumentError(ExolinkError):
+    """An invalid argument to a library function: an option outside its range, a state
+    or time array of the wrong shape or not finite."""
+
+
+class SingularConfigurationError(ExolinkError):
+    """The mass matrix is singular (or too ill-conditioned) at some state.
+
+    Attributes
+    ----------
+    coordinates : tuple of str
+        The coordinates of the null direction, largest component first.
+    direction : ndarray, shape (dof,)
+        The unit eigenvector of the smallest eigenvalue (free-coordinate order).
+    condition : float
+        The condition number ``lambda_max / lambda_min`` (``inf`` if not positive).
+    sample : tuple of int
+        Index of the offending sample in the leading (sample) axes.
+    """
+
+    def __init__(self, message: str, *, coordinates: tuple[str, ...] = (),
+                 direction: np.ndarray | None = None, condition: float = float("inf"),
+                 sample: tuple[int, ...] = ()):
+        super().__init__(message)
+        self.coordinates = tuple(coordinates)
+        self.direction = direction
+        self.condition = condition
+        self.sample = tuple(sample)
+
+
+class FileWriteError(ExolinkError, OSError):
+    """An output file cannot be written (a folder in the way, no permission, a full disk).
+
+    Both an `ExolinkError` and an ``OSError``, so that callers catching either see it.
+    """
