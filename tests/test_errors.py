@@ -105,3 +105,29 @@ def test_problem_records_render_as_before():
     with pytest.raises(errors.TableError) as exc:
         found.raise_if_any(errors.TableError)
     assert exc.value.problems == tuple(found.items)
+
+
+@pytest.mark.parametrize("error", [ZeroDivisionError("a bug"), ValueError("a bug")])
+def test_cli_keeps_the_traceback_of_a_bug(tmp_path, monkeypatch, capsys, error):
+    """Only exolink's own errors become one line and exit 2; a bug propagates."""
+    import exolink.export
+    from exolink.cli import main
+
+    def broken(chain, **kwargs):
+        raise error
+
+    monkeypatch.setattr(exolink.export, "to_urdf", broken)
+    with pytest.raises(type(error), match="a bug"):
+        main(["export", "--article", "--format", "urdf", "--out", str(tmp_path / "chain.urdf")])
+    assert "exolink: error" not in capsys.readouterr().err
+
+
+def test_cli_reports_exolink_errors_in_one_line(tmp_path, capsys):
+    from exolink.cli import main
+
+    model = tmp_path / "m.toml"
+    model.write_text("links = 3\n")
+    assert main(["export", "--format", "urdf", "--model", str(model),
+                 "--out", str(tmp_path / "chain.urdf")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("exolink: error: ") and str(model) in err

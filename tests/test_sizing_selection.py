@@ -236,3 +236,21 @@ def test_interval_functions_are_documented(name):
     sig = inspect.signature(f)
     assert sig.return_annotation != inspect.Signature.empty
     assert all(p.annotation != inspect.Parameter.empty for p in sig.parameters.values())
+
+
+def test_a_catalogue_reports_all_its_problems(tmp_path):
+    from exolink.errors import TableError
+
+    path = tmp_path / "m.csv"
+    path.write_text("name,continuous_torque_Nm,peak_torque_Nm,max_speed_rad_s,rotor_inertia_kgm2,"
+                    "mass_kg\nA,-1,2,fast,1e-5,1\nB,1,0.5,100,1e-5,1\nA,1,2,100,1e-5,1\nC,1\n")
+    with pytest.raises(TableError) as exc:
+        read_catalogue(path)
+    assert exc.value.problems == (
+        f"{path}: line 2, column 'continuous_torque_Nm': '-1' must be a finite number > 0",
+        f"{path}: line 2, column 'max_speed_rad_s': 'fast' is not a number",
+        f"{path}: line 3, column 'peak_torque_Nm': 0.5 is below continuous_torque_Nm 1",
+        f"{path}: line 4, column 'name': duplicate motor 'A'",
+        f"{path}: line 5 has 2 fields, the header 6",
+    )
+    assert str(exc.value) == "; ".join(exc.value.problems) and "\n" not in str(exc.value)

@@ -7,6 +7,7 @@ import pytest
 
 from exolink.actuators import EXAMPLE_DRIVES, read_drives
 from exolink.actuators.transmissions import Transmission
+from exolink.errors import TableError
 
 
 def _screw(lead=0.005, eta=0.9, eta_b=0.8, ratio=1.0):
@@ -120,3 +121,21 @@ def test_motor_work_balances_load_work_and_losses():
     assert w_plus > 0 > w_minus
     assert np.trapezoid(tau * w, t) == pytest.approx(w_plus / 0.8 + 0.6 * w_minus + kinetic,
                                                      rel=1e-6)
+
+
+def test_a_drives_file_reports_all_its_problems(tmp_path):
+    path = tmp_path / "d.toml"
+    path.write_text('colour = 1\n'
+                    '[drives.beta_1]\ntransmission = "gear"\nratio = -3\nefficiency = 1.2\n'
+                    '[drives.xi_1]\ntransmission = "screw"\nlead = "x"\nefficiency = 0.9\n'
+                    '[drives.foo]\ntransmission = "gear"\n')
+    with pytest.raises(TableError) as exc:
+        read_drives(path)
+    assert exc.value.problems == (
+        f"{path}: unknown top-level key(s) colour (expected [drives.<coordinate>] tables)",
+        f"{path}: drives.beta_1.efficiency = 1.2 must be in (0, 1]",
+        f"{path}: drives.beta_1.ratio = -3 must be > 0",
+        f"{path}: drives.xi_1.lead = 'x' must be a finite number",
+        f"{path}: drives.foo: 'foo' is not a coordinate name (alpha_1, xi_2, ...)",
+    )
+    assert str(exc.value) == "; ".join(exc.value.problems) and "\n" not in str(exc.value)

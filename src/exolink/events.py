@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import finite_number
+from .errors import ArgumentError
 from .model import Hinge
 from .names import is_length
 
@@ -101,16 +103,15 @@ def chain_events(chain, stroke: float | Mapping[str, float] | None = None,
     elif isinstance(stroke, Mapping):
         unknown = [k for k in stroke if k not in free_xi]
         if unknown:
-            raise ValueError(f"stroke: {', '.join(map(repr, unknown))} not a free length of the "
+            raise ArgumentError(f"stroke: {', '.join(map(repr, unknown))} not a free length of the "
                              f"chain ({', '.join(free_xi) or 'none'})")
         limits = dict(stroke)
     else:
         limits = dict.fromkeys(free_xi, stroke)
     events = []
     for name, value in limits.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value) or value <= 0:
-            raise ValueError(f"stroke[{name!r}] = {value!r} m (must be a finite number > 0)")
+        if not finite_number(value, minimum=0, strict=True):
+            raise ArgumentError(f"stroke[{name!r}] = {value!r} m (must be a finite number > 0)")
         events.append(Event("stroke", name, coords.index(name), float(value)))
     events += [Event("closed", c, coords.index(c), 0.0) for c in free_xi]
     for i in range(2, chain.n_links + 1):

@@ -13,6 +13,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import ListedColormap, Normalize
 from matplotlib.figure import Figure
 
+from .errors import ArgumentError
 from .kinematics import points
 
 __all__ = ["kinogram"]
@@ -53,7 +54,7 @@ def kinogram(chain, t: np.ndarray, q: np.ndarray, *, frames: int = 9, title: str
     matplotlib.figure.Figure
     """
     if frames < 1:
-        raise ValueError(f"frames = {frames!r} (must be >= 1)")
+        raise ArgumentError(f"frames = {frames!r} (must be >= 1)")
     index = np.unique(np.linspace(0, len(t) - 1, min(frames, len(t))).round().astype(int))
     pts = points(chain, q=q[index])
     cmap = colormaps["viridis"]

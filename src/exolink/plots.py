@@ -12,6 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from .errors import ArgumentError
 from .io.atomic import atomic_path
 from .names import tex_label, unit_of
 
@@ -39,7 +40,7 @@ def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: st
     """
     units = {unit_of(n) for n in names}
     if len(units) != 1:
-        raise ValueError(f"plot_forces needs forces of one unit, got {sorted(units)}")
+        raise ArgumentError(f"plot_forces needs forces of one unit, got {sorted(units)}")
     if ax is None:
         fig = Figure(figsize=(7.5, 4.5), layout="constrained")
         ax = fig.add_subplot()

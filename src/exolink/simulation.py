@@ -23,9 +23,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate, optimize
 
-from .checks import state_array
+from .checks import finite_number, state_array
 from .drives import Drive, DriveSpec, make_drive
 from .dynamics import kinetic_energy, potential_energy
+from .errors import ArgumentError
 from .events import Event, chain_events
 from .forward import SingularConfigurationError, solve_flat
 from .io.tables import Tabular
@@ -112,7 +113,8 @@ class Simulation(Tabular):
         """
         t = np.asarray(t, dtype=float)
         if np.any(t < self.t[0]) or np.any(t > self.t[-1]):
-            raise ValueError(f"t must lie in [{self.t[0]!r}, {self.t[-1]!r}] s, the simulated span")
+            raise ArgumentError(
+                f"t must lie in [{self.t[0]!r}, {self.t[-1]!r}] s, the simulated span")
         y = np.moveaxis(np.asarray(self.dense(t.ravel())), 0, -1).reshape(t.shape + (-1,))
         n = self.chain.dof
         return y[..., :n], y[..., n:2 * n]
@@ -170,11 +172,11 @@ def _rhs(chain, drive: Drive):
 def _drive_output(chain, drive: Drive, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     Q = np.asarray(drive(t, q.copy(), qd.copy()), dtype=float)
     if Q.shape != (chain.dof,):
-        raise ValueError(f"drives returned shape {Q.shape} at t = {t!r} s; expected "
+        raise ArgumentError(f"drives returned shape {Q.shape} at t = {t!r} s; expected "
                          f"({chain.dof},): {', '.join(chain.forces)}")
     if not np.all(np.isfinite(Q)):
         k = int(np.flatnonzero(~np.isfinite(Q))[0])
-        raise ValueError(f"drives returned {chain.forces[k]} = {Q[k]!r} at t = {t!r} s "
+        raise ArgumentError(f"drives returned {chain.forces[k]} = {Q[k]!r} at t = {t!r} s "
                          "(must be finite)")
     return Q
 
@@ -239,17 +241,17 @@ def _check_start(chain, t_span, q0, qd0, drive: Drive):
     try:
         t0, t1 = (float(x) for x in t_span)
     except (TypeError, ValueError):
-        raise ValueError(f"t_span = {t_span!r} (must be two times (t0, t1) [s])") from None
+        raise ArgumentError(f"t_span = {t_span!r} (must be two times (t0, t1) [s])") from None
     if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
-        raise ValueError(f"t_span = {t_span!r} (must be finite with t1 > t0)")
+        raise ArgumentError(f"t_span = {t_span!r} (must be finite with t1 > t0)")
     lo, hi = drive.t_range
     if t0 < lo or t1 > hi:
-        raise ValueError(f"t_span = ({t0!r}, {t1!r}) s leaves the interval [{lo!r}, {hi!r}] s "
+        raise ArgumentError(f"t_span = ({t0!r}, {t1!r}) s leaves the interval [{lo!r}, {hi!r}] s "
                          f"on which the {drive.kind} drives are defined")
     q0 = state_array(chain, "q0", q0)[0]
     qd0 = state_array(chain, "qd0", qd0)[0]
     if q0.shape[0] != 1 or qd0.shape[0] != 1:
-        raise ValueError(f"q0 and qd0 must each be one state of {chain.dof} values")
+        raise ArgumentError(f"q0 and qd0 must each be one state of {chain.dof} values")
     return t0, t1, q0[0], qd0[0]
 
 
@@ -258,7 +260,7 @@ def _check_admissible(events: list[Event], q0: np.ndarray) -> None:
         if not ev.value(q0) > 0:
             what = {"closed": "must be > 0", "stroke": f"must be below the stroke {ev.limit!r} m",
                     "gimbal_lock": f"|sin| must exceed {ev.limit:g} (gimbal lock)"}[ev.kind]
-            raise ValueError(f"q0: {ev.coordinate} = {q0[ev.index]!r} ({what})")
+            raise ArgumentError(f"q0: {ev.coordinate} = {q0[ev.index]!r} ({what})")
 
 
 def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = "DOP853",
@@ -308,17 +310,17 @@ def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = 
     ------
     SingularConfigurationError
         If the mass matrix is singular at the initial state (thin links: always).
-    ValueError
+    ArgumentError
         On bad arguments, an inadmissible initial state (``xi_i <= 0``, beyond the
         stroke, gimbal lock), or drives that return a wrong shape or non-finite values.
     """
     if method not in METHODS:
-        raise ValueError(f"method = {method!r} (must be one of {', '.join(METHODS)})")
+        raise ArgumentError(f"method = {method!r} (must be one of {', '.join(METHODS)})")
     for name, value in (("rtol", rtol), ("atol", atol)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} = {value!r} (must be a finite number > 0)")
+        if not finite_number(value, minimum=0, strict=True):
+            raise ArgumentError(f"{name} = {value!r} (must be a finite number > 0)")
     if samples is not None and (not isinstance(samples, int) or samples < 2):
-        raise ValueError(f"samples = {samples!r} (must be None or an integer >= 2)")
+        raise ArgumentError(f"samples = {samples!r} (must be None or an integer >= 2)")
     drive = make_drive(chain, drives)
     t0, t1, q0, qd0 = _check_start(chain, t_span, q0, qd0, drive)
     events = chain_events(chain, stroke, q0)

@@ -7,7 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import match_coordinates
 from .dynamics import inverse_dynamics
+from .errors import ArgumentError, MotionError
 from .io.tables import Tabular, read_table
 from .motion.base import Trajectory
 from .names import is_length
@@ -94,29 +96,14 @@ def synthesize(chain, trajectory: Trajectory, t) -> Controls:
     """
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 1 or not np.all(np.isfinite(t)):
-        raise ValueError(f"t must be a 1-D array of finite times, got shape {t.shape}")
-    missing = [c for c in chain.coordinates if c not in trajectory.coordinates]
-    extra = [c for c in trajectory.coordinates if c not in chain.coordinates]
-    if missing or extra:
-        raise ValueError(
-            "trajectory coordinates do not match the chain: "
-            + "; ".join(
-                filter(
-                    None,
-                    [
-                        missing and f"missing {', '.join(missing)}",
-                        extra and f"not in the chain {', '.join(extra)}",
-                    ],
-                )
-            )
-        )
-    order = [trajectory.coordinates.index(c) for c in chain.coordinates]
+        raise ArgumentError(f"t must be a 1-D array of finite times, got shape {t.shape}")
+    order = match_coordinates(chain.coordinates, trajectory.coordinates, what="trajectory")
     q, qd, qdd = (a[:, order] for a in trajectory.evaluate(t))
     for k, name in enumerate(chain.coordinates):
         if is_length(name) and np.any(q[:, k] < 0):
             first = int(np.argmax(q[:, k] < 0))
             value, when = float(q[first, k]), float(t[first])
-            raise ValueError(f"{name} = {value!r} m at t = {when!r} s: a drive section cannot "
+            raise MotionError(f"{name} = {value!r} m at t = {when!r} s: a drive section cannot "
                              "be shorter than 0 (the rigid sections would overlap)")
     Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
     return Controls(

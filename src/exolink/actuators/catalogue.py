@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..checks import Problems
+from ..errors import TableError
 from ..io.tables import read_text
 
 __all__ = ["ELECTRICAL", "REQUIRED", "Catalogue", "read_catalogue"]
@@ -78,11 +80,11 @@ def read_catalogue(path: str | os.PathLike) -> Catalogue:
 
     Raises
     ------
-    ValueError
-        One line naming the file, the line and the column: a file that is not UTF-8
-        text, missing, unknown or repeated columns, duplicate names, values that are not
-        finite positive numbers, a peak torque below the continuous one, incomplete
-        electrical data.
+    TableError
+        Listing every problem, each naming the file, the line and the column: a file
+        that is not UTF-8 text, missing, unknown or repeated columns, duplicate names,
+        values that are not finite positive numbers, a peak torque below the continuous
+        one, incomplete electrical data.
     """
     path = Path(path)
     reader = csv.reader(io.StringIO(read_text(path)))
@@ -92,32 +94,35 @@ def read_catalogue(path: str | os.PathLike) -> Catalogue:
             rows.append(r)
             lines.append(reader.line_num)
     if not rows:
-        raise ValueError(f"{path}: empty file (expected a header row)")
+        raise TableError(f"{path}: empty file (expected a header row)")
+    problems = Problems(str(path))
     header = [h.strip() for h in rows[0]]
     repeated = sorted({h for h in header if header.count(h) > 1})
     if repeated:
-        raise ValueError(f"{path}: line {lines[0]}, repeated column name(s) "
-                         f"{', '.join(repeated)}")
+        problems.note(f"line {lines[0]}, repeated column name(s) {', '.join(repeated)}")
     missing = [c for c in REQUIRED if c not in header]
     if missing:
-        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
+        problems.note(f"missing column(s) {', '.join(missing)}")
     unknown = [c for c in header if c not in REQUIRED and c not in _OPTIONAL]
     if unknown:
-        raise ValueError(f"{path}: unknown column(s) {', '.join(unknown)}")
+        problems.note(f"unknown column(s) {', '.join(unknown)}")
     if len(rows) < 2:
-        raise ValueError(f"{path}: no motor rows")
+        problems.note("no motor rows")
+    problems.raise_if_any(TableError)  # the rows cannot be read without their columns
     numeric = [c for c in REQUIRED[1:] + ELECTRICAL if c in header]
     values = {c: np.full(len(rows) - 1, np.nan) for c in REQUIRED[1:] + ELECTRICAL}
     names, sources = [], []
     for i, row in enumerate(rows[1:]):
-        line = f"{path}: line {lines[i + 1]}"
+        line = f"line {lines[i + 1]}"
         if len(row) != len(header):
-            raise ValueError(f"{line} has {len(row)} fields, the header {len(header)}")
+            problems.note(f"{line} has {len(row)} fields, the header {len(header)}")
+            continue
+        before = len(problems)
         cell = dict(zip(header, (c.strip() for c in row), strict=True))
         if not cell["name"]:
-            raise ValueError(f"{line}, column 'name' is empty")
-        if cell["name"] in names:
-            raise ValueError(f"{line}, column 'name': duplicate motor {cell['name']!r}")
+            problems.note(f"{line}, column 'name' is empty")
+        elif cell["name"] in names:
+            problems.note(f"{line}, column 'name': duplicate motor {cell['name']!r}")
         names.append(cell["name"])
         sources.append(cell.get("source") or "illustrative")
         for c in numeric:
@@ -126,17 +131,22 @@ def read_catalogue(path: str | os.PathLike) -> Catalogue:
             try:
                 x = float(cell[c])
             except ValueError:
-                raise ValueError(f"{line}, column {c!r}: {cell[c]!r} is not a number") from None
+                problems.note(f"{line}, column {c!r}: {cell[c]!r} is not a number")
+                continue
             if not (math.isfinite(x) and x > 0) and not (c == "rotor_inertia_kgm2" and x == 0):
-                raise ValueError(f"{line}, column {c!r}: {cell[c]!r} must be a finite number > 0")
+                problems.note(f"{line}, column {c!r}: {cell[c]!r} must be a finite number > 0")
+                continue
             values[c][i] = x
+        if len(problems) > before:  # the checks across columns need every value
+            continue
         given = [c for c in ELECTRICAL if not np.isnan(values[c][i])]
         if given and len(given) != len(ELECTRICAL):
-            raise ValueError(f"{line}: electrical data need all of {', '.join(ELECTRICAL)} "
-                             f"(only {', '.join(given)} given)")
+            problems.note(f"{line}: electrical data need all of {', '.join(ELECTRICAL)} "
+                          f"(only {', '.join(given)} given)")
         if values["peak_torque_Nm"][i] < values["continuous_torque_Nm"][i]:
-            raise ValueError(f"{line}, column 'peak_torque_Nm': {cell['peak_torque_Nm']} is "
-                             f"below continuous_torque_Nm {cell['continuous_torque_Nm']}")
+            problems.note(f"{line}, column 'peak_torque_Nm': {cell['peak_torque_Nm']} is "
+                          f"below continuous_torque_Nm {cell['continuous_torque_Nm']}")
+    problems.raise_if_any(TableError)
     return Catalogue(names=tuple(names), continuous_torque=values["continuous_torque_Nm"],
                      peak_torque=values["peak_torque_Nm"], max_speed=values["max_speed_rad_s"],
                      rotor_inertia=values["rotor_inertia_kgm2"], mass=values["mass_kg"],

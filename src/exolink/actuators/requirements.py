@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from ..errors import ArgumentError, TableError
 from ..io.tables import read_table
 from ..names import acceleration_name, force_name, is_coordinate, velocity_name
 from ..synthesis import Controls
@@ -60,11 +61,11 @@ class Segment(Controls):
 
 def _check_times(t: np.ndarray, where: str) -> None:
     if t.size < MIN_SAMPLES:
-        raise ValueError(f"{where}: {t.size} samples; at least {MIN_SAMPLES} are needed")
+        raise TableError(f"{where}: {t.size} samples; at least {MIN_SAMPLES} are needed")
     steps = np.diff(t)
     if np.any(steps <= 0):
         k = int(np.argmax(steps <= 0))
-        raise ValueError(f"{where}: column 't' is not strictly increasing "
+        raise TableError(f"{where}: column 't' is not strictly increasing "
                          f"(t = {t[k]!r} then {t[k + 1]!r})")
 
 
@@ -79,17 +80,17 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
 
     Raises
     ------
-    ValueError
+    TableError
         One line naming the file and the missing column or bad value.
     """
     path = Path(path)
     cols = read_table(path, required=("t",))
     coordinates = tuple(c for c in cols if is_coordinate(c))
     if not coordinates:
-        raise ValueError(f"{path}: no coordinate column (alpha_i, beta_i, gamma_i, xi_i)")
+        raise TableError(f"{path}: no coordinate column (alpha_i, beta_i, gamma_i, xi_i)")
     missing = [force_name(c) for c in coordinates if force_name(c) not in cols]
     if missing:
-        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
+        raise TableError(f"{path}: missing column(s) {', '.join(missing)}")
     t = cols["t"]
     _check_times(t, str(path))
     q = np.column_stack([cols[c] for c in coordinates])
@@ -218,7 +219,7 @@ def duty_cycle(segments, period: float | None = None) -> DutyCycle:
     first = segments[0]
     for s in segments[1:]:
         if s.coordinates != first.coordinates:
-            raise ValueError(f"{s.source}: coordinates {', '.join(s.coordinates)} differ "
+            raise TableError(f"{s.source}: coordinates {', '.join(s.coordinates)} differ "
                              f"from {first.source}'s {', '.join(first.coordinates)}")
     loaded = sum(s.span for s in segments)
     if period is None:
@@ -228,7 +229,7 @@ def duty_cycle(segments, period: float | None = None) -> DutyCycle:
                 + f", repeated (period {loaded:.6g} s)")
     else:
         if not np.isfinite(period) or period < loaded * (1 - 1e-12):
-            raise ValueError(f"--cycle period {period!r} s is shorter than the loaded "
+            raise ArgumentError(f"--cycle period {period!r} s is shorter than the loaded "
                              f"motion ({loaded!r} s)")
         what = (" then ".join(f"{s.source} ({s.span:.6g} s)" for s in segments)
                 + f", then {period - loaded:.6g} s idle (no load); period {period:.6g} s")

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..errors import TableError
 from ..names import unit_of
 from .catalogue import Catalogue
 from .requirements import DutyCycle
@@ -340,10 +341,10 @@ def select(tr: Transmission, cycle: DutyCycle, catalogue: Catalogue) -> DriveSel
 
 
 def check_drives(drives: dict[str, Transmission], coordinates: tuple[str, ...]) -> None:
-    """Raise ``ValueError`` (one line) if a drive names a coordinate not in ``coordinates``."""
+    """Raise `TableError` (one line) if a drive names a coordinate not in ``coordinates``."""
     missing = [c for c in drives if c not in coordinates]
     if missing:
-        raise ValueError(f"drives file names {', '.join(missing)}, not a coordinate of the "
+        raise TableError(f"drives file names {', '.join(missing)}, not a coordinate of the "
                          f"controls ({', '.join(coordinates)})")
 
 

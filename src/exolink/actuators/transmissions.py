@@ -33,6 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..checks import Problems, finite_number
+from ..errors import TableError
 from ..io.tables import read_text
 from ..names import is_coordinate, is_length
 
@@ -126,64 +128,68 @@ _KEYS = {"gear": {"transmission", "efficiency", "back_efficiency", "ratio", "rat
                   "radius"}}
 
 
-def _number(where: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ValueError(f"{where} = {value!r} must be a finite number")
-    return float(value)
+def _number(problems: Problems, key: str, value, *, minimum: float | None = None,
+            maximum: float | None = None) -> float | None:
+    """``value`` as a float, or None with a problem ``key = value must be ...`` added."""
+    if not finite_number(value):
+        problems.note(f"{key} = {value!r} must be a finite number")
+    elif maximum is not None and not minimum < value <= maximum:
+        problems.note(f"{key} = {value!r} must be in ({minimum:g}, {maximum:g}]")
+    elif minimum is not None and not value > minimum:
+        problems.note(f"{key} = {value!r} must be > {minimum:g}")
+    else:
+        return float(value)
+    return None
 
 
-def _positive(where: str, value) -> float:
-    x = _number(where, value)
-    if x <= 0:
-        raise ValueError(f"{where} = {value!r} must be > 0")
-    return x
-
-
-def _efficiency(where: str, value) -> float:
-    x = _number(where, value)
-    if not 0 < x <= 1:
-        raise ValueError(f"{where} = {value!r} must be in (0, 1]")
-    return x
-
-
-def _transmission(name: str, spec, where: str) -> Transmission:
+def _transmission(problems: Problems, name: str, spec, where: str) -> Transmission | None:
+    """The transmission of the table ``spec`` at key path ``where``, or None with its
+    problems added."""
     if not isinstance(spec, dict):
-        raise ValueError(f"{where} must be a table, got {spec!r}")
+        problems.note(f"{where} must be a table, got {spec!r}")
+        return None
     kind = spec.get("transmission")
     if kind not in KINDS:
-        raise ValueError(f"{where}.transmission = {kind!r} must be one of {', '.join(KINDS)}")
+        problems.note(f"{where}.transmission = {kind!r} must be one of {', '.join(KINDS)}")
+        return None
+    before = len(problems)
     unknown = sorted(set(spec) - _KEYS[kind])
     if unknown:
-        raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)} for a {kind} "
-                         f"(allowed: {', '.join(sorted(_KEYS[kind]))})")
+        problems.note(f"{where}: unknown key(s) {', '.join(unknown)} for a {kind} "
+                      f"(allowed: {', '.join(sorted(_KEYS[kind]))})")
     length = is_length(name)
     if length != (kind != "gear"):
         need = "screw or rack" if length else "gear"
-        raise ValueError(f"{where}.transmission = {kind!r}: {name} is "
-                         f"{'a length' if length else 'an angle'}; use a {need}")
-    eta = _efficiency(f"{where}.efficiency", spec.get("efficiency"))
-    eta_b = _efficiency(f"{where}.back_efficiency", spec.get("back_efficiency", eta))
+        problems.note(f"{where}.transmission = {kind!r}: {name} is "
+                      f"{'a length' if length else 'an angle'}; use a {need}")
+    eta = _number(problems, f"{where}.efficiency", spec.get("efficiency"), minimum=0, maximum=1)
+    eta_b = (_number(problems, f"{where}.back_efficiency", spec["back_efficiency"], minimum=0,
+                     maximum=1) if "back_efficiency" in spec else eta)
+    ratio_range = (1.0, 1.0)
     if "ratio" in spec and "ratio_range" in spec:
-        raise ValueError(f"{where}: give 'ratio' (fixed) or 'ratio_range' (chosen), not both")
-    if "ratio" in spec:
-        n = _positive(f"{where}.ratio", spec["ratio"])
+        problems.note(f"{where}: give 'ratio' (fixed) or 'ratio_range' (chosen), not both")
+    elif "ratio" in spec:
+        n = _number(problems, f"{where}.ratio", spec["ratio"], minimum=0)
         ratio_range = (n, n)
     elif "ratio_range" in spec:
         rr = spec["ratio_range"]
         if not isinstance(rr, list) or len(rr) != 2:
-            raise ValueError(f"{where}.ratio_range = {rr!r} must be [N_min, N_max]")
-        lo = _positive(f"{where}.ratio_range[0]", rr[0])
-        hi = _positive(f"{where}.ratio_range[1]", rr[1])
-        if lo > hi:
-            raise ValueError(f"{where}.ratio_range = {rr!r}: N_min > N_max")
-        ratio_range = (lo, hi)
+            problems.note(f"{where}.ratio_range = {rr!r} must be [N_min, N_max]")
+        else:
+            lo = _number(problems, f"{where}.ratio_range[0]", rr[0], minimum=0)
+            hi = _number(problems, f"{where}.ratio_range[1]", rr[1], minimum=0)
+            if lo is not None and hi is not None and lo > hi:
+                problems.note(f"{where}.ratio_range = {rr!r}: N_min > N_max")
+            ratio_range = (lo, hi)
     elif kind == "gear":
-        raise ValueError(f"{where}: a gear needs 'ratio' (fixed) or 'ratio_range' "
-                         "(chosen by the selection)")
-    else:
-        ratio_range = (1.0, 1.0)
-    lead = _positive(f"{where}.lead", spec.get("lead")) if kind == "screw" else None
-    radius = _positive(f"{where}.radius", spec.get("radius")) if kind == "rack" else None
+        problems.note(f"{where}: a gear needs 'ratio' (fixed) or 'ratio_range' "
+                      "(chosen by the selection)")
+    lead = (_number(problems, f"{where}.lead", spec.get("lead"), minimum=0)
+            if kind == "screw" else None)
+    radius = (_number(problems, f"{where}.radius", spec.get("radius"), minimum=0)
+              if kind == "rack" else None)
+    if len(problems) > before:
+        return None
     return Transmission(coordinate=name, kind=kind, efficiency=eta, back_efficiency=eta_b,
                         ratio_range=ratio_range, lead=lead, radius=radius)
 
@@ -193,26 +199,30 @@ def read_drives(path: str | os.PathLike) -> dict[str, Transmission]:
 
     Raises
     ------
-    ValueError
-        One line naming the file, the key and the bad value.
+    TableError
+        Listing every problem of the file, each naming the file, the key and the value.
     """
     path = Path(path)
     text = read_text(path)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: not valid TOML ({exc})") from None
+        raise TableError(f"{path}: not valid TOML ({exc})") from None
+    problems = Problems(str(path))
     extra = sorted(set(data) - {"drives"})
     if extra:
-        raise ValueError(f"{path}: unknown top-level key(s) {', '.join(extra)} "
-                         "(expected [drives.<coordinate>] tables)")
+        problems.note(f"unknown top-level key(s) {', '.join(extra)} "
+                      "(expected [drives.<coordinate>] tables)")
     drives = data.get("drives")
     if not isinstance(drives, dict) or not drives:
-        raise ValueError(f"{path}: no [drives.<coordinate>] table")
+        problems.note("no [drives.<coordinate>] table")
+        drives = {}
     out = {}
     for name, spec in drives.items():
-        where = f"{path}: drives.{name}"
+        where = f"drives.{name}"
         if not is_coordinate(name):
-            raise ValueError(f"{where}: {name!r} is not a coordinate name (alpha_1, xi_2, ...)")
-        out[name] = _transmission(name, spec, where)
+            problems.note(f"{where}: {name!r} is not a coordinate name (alpha_1, xi_2, ...)")
+            continue
+        out[name] = _transmission(problems, name, spec, where)
+    problems.raise_if_any(TableError)
     return out

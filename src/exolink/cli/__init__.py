@@ -2,8 +2,9 @@
 
 Each subcommand lives in its own module with ``register(subparsers)``, which adds
 its parser and sets ``run(args) -> int`` as the default ``func``. Bad input raises
-`UsageError` (or ``ValueError`` from the library) and ends as a one-line message on
-standard error with exit code 2, never a traceback.
+`UsageError` (or another `exolink.errors.ExolinkError` from the library) and ends as a
+one-line message on standard error with exit code 2. Any other exception is a bug, not
+bad input, and keeps its traceback.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import os
 import sys
 from collections.abc import Sequence
 
+from ..errors import ExolinkError
 from .common import UsageError
 
 __all__ = ["UsageError", "main"]
@@ -49,7 +51,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         code = int(args.func(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
         return code
-    except (UsageError, ValueError) as exc:
+    except ExolinkError as exc:  # UsageError too; anything else is a bug: its traceback shows
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(
             message if message.startswith("exolink") else f"exolink: error: {message}",

@@ -5,12 +5,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..errors import ExolinkError
+
 __all__ = ["UsageError", "add_axial_inertia", "at_least", "non_negative", "output_dir", "positive",
            "print_table"]
 
 
-class UsageError(ValueError):
-    """Bad command-line input: reported in one line, exit code 2."""
+class UsageError(ExolinkError):
+    """Bad command-line input: reported in one line, exit code 2 (as every `ExolinkError`)."""
 
 
 def at_least(minimum: int):

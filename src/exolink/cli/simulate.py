@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..checks import match_coordinates
 from .common import UsageError, at_least, non_negative, output_dir, positive
 from .model_source import add_model_arguments, load_chain
 
@@ -63,11 +64,8 @@ def _setup(args):
     else:
         law = None
     if law is not None:
-        missing = [c for c in chain.coordinates if c not in law.coordinates]
-        if missing:
-            raise UsageError(f"--motion: no {', '.join(missing)} (the chain's coordinates: "
-                             f"{', '.join(chain.coordinates)})")
-        order = [law.coordinates.index(c) for c in chain.coordinates]
+        order = match_coordinates(chain.coordinates, law.coordinates, what="--motion",
+                                  extra=True)
         t0 = float(law.t_start)
         q0, qd0 = (a[order] for a in law.evaluate(t0)[:2])
         if not args.t_end > t0:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 
+from ..errors import ArgumentError
 from ..names import force_name
 from .plan import FLOOR, engine_limits, frame_name, joint_specs, section_inertial
 
@@ -61,7 +62,7 @@ def export_map(chain, engine: str, *, limits: Mapping[str, tuple[float, float]] 
         [kg, kg*m^2], why, and what was raised per frame).
     """
     if engine not in ENGINE_FORMATS:
-        raise ValueError(f"engine = {engine!r} (must be one of {', '.join(ENGINE_FORMATS)})")
+        raise ArgumentError(f"engine = {engine!r} (must be one of {', '.join(ENGINE_FORMATS)})")
     specs = joint_specs(chain)
     ranges = engine_limits(chain, limits, specs)
     floor = FLOOR[engine]

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ModelError
 from ..model.parts import normalized_limits
 
 __all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "inertial",
@@ -226,7 +227,7 @@ def engine_limits(chain, limits: Mapping[str, tuple[float, float]] | None,
         limits = chain.limit_map
     ordered, problems = normalized_limits(chain.coordinates, limits)
     if problems:
-        raise ValueError(f"limits: {problems[0]}")
+        raise ModelError(f"limits: {problems[0]}")
     by_name = {s.coordinate: s for s in specs}
     out = {}
     for name, lo, hi in ordered:

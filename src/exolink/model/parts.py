@@ -5,7 +5,7 @@ hinge ``A_i``; it is a rigid section ``A_{i-1}B_i`` (the *proximal* section), a
 weightless linear drive ``B_iC_i`` of length ``xi_i`` and a rigid section
 ``C_iA_i`` (the *distal* section). Every object here is immutable and validated
 when it is built; all problems of one call are reported together in one
-``ValueError``.
+`ModelError`.
 """
 
 from __future__ import annotations

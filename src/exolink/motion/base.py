@@ -6,6 +6,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from ..errors import ArgumentError
+
 __all__ = ["Trajectory"]
 
 
@@ -42,5 +44,5 @@ class Trajectory(ABC):
     def times(self, samples: int) -> np.ndarray:
         """``samples`` equally spaced times on ``[t_start, t_end]``, both ends included [s]."""
         if samples < 2:
-            raise ValueError(f"samples = {samples!r} (must be >= 2)")
+            raise ArgumentError(f"samples = {samples!r} (must be >= 2)")
         return np.linspace(self.t_start, self.t_end, samples)

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ArgumentError
 from .base import Trajectory
 
 __all__ = ["CycleSamples", "gait_cycle"]
@@ -51,12 +52,12 @@ def gait_cycle(trajectory: Trajectory, percent=101) -> CycleSamples:
     """
     if isinstance(percent, (int, np.integer)) and not isinstance(percent, bool):
         if percent < 2:
-            raise ValueError(f"percent = {percent!r} (a count must be >= 2)")
+            raise ArgumentError(f"percent = {percent!r} (a count must be >= 2)")
         p = np.linspace(0.0, 100.0, int(percent))
     else:
         p = np.asarray(percent, dtype=float)
         if p.ndim != 1 or p.size == 0 or not np.all((p >= 0) & (p <= 100)):
-            raise ValueError(f"percent = {percent!r} (must be percentages in [0, 100])")
+            raise ArgumentError(f"percent = {percent!r} (must be percentages in [0, 100])")
     t = trajectory.t_start + p / 100.0 * (trajectory.t_end - trajectory.t_start)
     q, qd, qdd = trajectory.evaluate(t)
     return CycleSamples(percent=p, t=t, q=q, qd=qd, qdd=qdd,

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from ..errors import ArgumentError
 from .simplify import tidy
 from .symbols import parameter
 
@@ -86,5 +87,5 @@ def _elimination(n_links: int) -> dict[sp.Symbol, sp.Expr]:
 def abbreviate(e: sp.Expr, n_links: int) -> sp.Expr:
     """``e`` in terms of the abbreviations (see the module docstring), simplified."""
     if n_links > MAX_LINKS:
-        raise ValueError(f"n_links = {n_links} (abbreviations only up to {MAX_LINKS} links)")
+        raise ArgumentError(f"n_links = {n_links} (abbreviations only up to {MAX_LINKS} links)")
     return tidy(sp.expand(e.xreplace(_elimination(n_links))))

@@ -18,6 +18,8 @@ import numpy as np
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
+from ..errors import ArgumentError
+
 __all__ = ["NumericEquations", "cse_program", "python_source"]
 
 
@@ -75,7 +77,7 @@ FORMS = ("lagrange", "christoffel")
 def inverse_dynamics_exprs(eqs, form: str = "lagrange") -> list[sp.Expr]:
     """The expressions of ``Q`` in the chosen form (see `Equations.numeric`)."""
     if form not in FORMS:
-        raise ValueError(f"form = {form!r} (must be one of {', '.join(FORMS)})")
+        raise ArgumentError(f"form = {form!r} (must be one of {', '.join(FORMS)})")
     return list(eqs.lagrange_lhs if form == "lagrange" else eqs.lhs)
 
 
@@ -127,16 +129,16 @@ class NumericEquations:
 
         if eqs.parameters:
             if chain is None:
-                raise ValueError("chain = None: symbolic equations need a Chain for their "
+                raise ArgumentError("chain = None: symbolic equations need a Chain for their "
                                  "parameter values")
             if chain.n_links != eqs.n_links:
-                raise ValueError(f"chain has {chain.n_links} links; the equations have "
+                raise ArgumentError(f"chain has {chain.n_links} links; the equations have "
                                  f"{eqs.n_links}")
             values = parameter_values(chain)
             self.p = np.array([values[s] for s in eqs.parameters])
         else:
             if chain is not None:
-                raise ValueError("chain: these equations were derived from a chain; its "
+                raise ArgumentError("chain: these equations were derived from a chain; its "
                                  "numbers are already in them")
             self.p = np.zeros(0)
         self.coordinates = eqs.coordinates

@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import sympy as sp
 
+from ..errors import ArgumentError
 from .symbols import parameter
 
 if TYPE_CHECKING:
@@ -22,15 +23,16 @@ def parameter_values(chain: Chain) -> dict[sp.Symbol, float]:
 
     Raises
     ------
-    ValueError
+    ArgumentError
         If the chain has attachments or locked coordinates.
     """
     if chain.locked:
-        raise ValueError(f"chain has locked coordinates {sorted(chain.locked)}: use derive(chain)")
+        raise ArgumentError(
+            f"chain has locked coordinates {sorted(chain.locked)}: use derive(chain)")
     values: dict[sp.Symbol, float] = {}
     for i, link in enumerate(chain.links, start=1):
         if link.attachments:
-            raise ValueError(f"link {i} has attachments: use derive(chain)")
+            raise ArgumentError(f"link {i} has attachments: use derive(chain)")
         for j, s in ((1, link.proximal), (2, link.distal)):
             for kind, x in zip("lmIJc", (s.length, s.mass, s.inertia, s.axial_inertia,
                                           s.com_distance), strict=True):
