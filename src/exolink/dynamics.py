@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 
 from .backend import Mode, backend
+from .checks import states
 from .reference import kinetic, potential
-from .validation import states
 
 __all__ = [
     "bias_forces",

@@ -30,6 +30,7 @@ import numpy as np
 
 from . import Attachment, Chain, Hinge, Link, Section
 from .article import article_chain
+from .errors import ArgumentError
 
 __all__ = [
     "Variant",
@@ -260,16 +261,16 @@ def random(seed: int | np.random.Generator, n: int,
 
     Raises
     ------
-    ValueError
+    ArgumentError
         For an unknown variant or ``hinges`` of the wrong length.
     """
     known = {v.value for v in Variant}
     wanted = {str(v) for v in variants}
     if wanted - known:
-        raise ValueError(f"unknown variants {sorted(wanted - known)} "
+        raise ArgumentError(f"unknown variants {sorted(wanted - known)} "
                          f"(known: {', '.join(sorted(known))})")
     if hinges is not None and len(hinges) != n:
-        raise ValueError(f"hinges has {len(hinges)} entries for {n} links")
+        raise ArgumentError(f"hinges has {len(hinges)} entries for {n} links")
     if hinges is None:
         hinges = [_HINGE_CYCLE[(i - 1) % 4] if Variant.HINGES in wanted else None
                   for i in range(1, n + 1)]

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .checks import state_array
 from .structure import JointKind, Structure
-from .validation import state_array
 
 __all__ = ["frame_poses", "points", "rotate", "rotate_back"]
 

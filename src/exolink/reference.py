@@ -20,9 +20,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
+from .checks import states
 from .kinematics import joint_angles, joint_shift, rotate, rotate_back, world_frames
 from .structure import Mode, Structure
-from .validation import states
 
 if TYPE_CHECKING:
     from .model import Chain

@@ -34,8 +34,8 @@ import weakref
 
 import numpy as np
 
+from ..checks import states
 from ..structure import Mode
-from ..validation import states
 from .aba import aba_kernel
 from .common import sincos_into
 from .crba import LANES_BELOW_DOF, crba_kernel
@@ -72,7 +72,7 @@ ABA_FROM_DOF = 24
 # The kernels see flat 1-D arrays only (one compiled signature each). A call whose
 # arrays are already float64, C-contiguous, of one shape (dof,) or (N, dof), goes
 # straight to the kernel, which checks finiteness; anything else (lists, broadcasting,
-# other dtypes or layouts, more leading axes) goes through `exolink.validation.states`.
+# other dtypes or layouts, more leading axes) goes through `exolink.checks.states`.
 
 _F64 = np.dtype(np.float64)
 _ND = np.ndarray
@@ -101,7 +101,7 @@ def _flat(chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ..
     """The arrays as flat C-contiguous writeable float64 arrays, and their leading shape.
 
     Float64 arrays of one shape ``(..., dof)`` are copied only if they must be (the
-    kernel checks finiteness); anything else goes through `exolink.validation.states`.
+    kernel checks finiteness); anything else goes through `exolink.checks.states`.
     """
     arrays = list(named.values())
     shape = getattr(arrays[0], "shape", ())
