@@ -104,22 +104,45 @@ def test_spline_derivatives_give_the_same_selection(article):
 
 
 def test_cycle_options(article):
-    """--cycle FILE with the same table: the same RMS and twice the work per cycle;
-    --cycle 2 t_k (the second half idle): the RMS is 1/sqrt(2) times, the work the same."""
-    from exolink.actuators import requirements, segment_from_table
-    from exolink.cli.size import make_cycle
+    """--then FILE with the same table: the same RMS and twice the work per cycle;
+    --period 2 t_k (the second half idle): the RMS is 1/sqrt(2) times, the work the same."""
+    from exolink.actuators import requirements, segment_from_table, size_drives
 
     _, root, _ = article
     table = str(root / "controls.csv")
     seg = segment_from_table(table)
-    base, twice, idle = (requirements(make_cycle(seg, spec)) for spec in ("phase", table, "0.72"))
+    base, twice, idle = (requirements(size_drives(seg, **kw).cycle)
+                         for kw in ({}, {"then": table}, {"period": 0.72}))
     assert np.allclose(twice.rms_force, base.rms_force, rtol=1e-12)
     assert np.allclose(twice.positive_work, 2 * base.positive_work, rtol=1e-12)
     assert np.allclose(twice.negative_work, 2 * base.negative_work, rtol=1e-12)
     assert np.allclose(idle.rms_force, base.rms_force / np.sqrt(2), rtol=1e-12)
     assert np.allclose(idle.positive_work, base.positive_work, rtol=1e-12)
     assert np.allclose(idle.mean_power, base.mean_power / 2, rtol=1e-12)
-    assert "0.36 s idle" in make_cycle(seg, "0.72").description
+    assert "0.36 s idle" in size_drives(seg, period=0.72).cycle.description
+
+
+def test_deprecated_cycle_option_warns_and_maps(article, tmp_path, capsys):
+    """--cycle phase|PERIOD|FILE (one more release) warns on stderr and writes exactly what
+    no option, --period PERIOD and --then FILE write."""
+    _, root, _ = article
+    table = str(root / "controls.csv")
+    for old, new in (("phase", []), ("0.72", ["--period", "0.72"]), (table, ["--then", table])):
+        base = ["size", "--controls", table, "--top", "1"]
+        assert main([*base, "--out", str(tmp_path / "new"), *new]) == 0
+        printed = capsys.readouterr()
+        assert printed.err == ""
+        assert main([*base, "--out", str(tmp_path / "old"), "--cycle", old]) == 0
+        again = capsys.readouterr()
+        assert "--cycle is deprecated" in again.err and again.err.count("\n") == 1
+        assert again.out == printed.out.replace(str(tmp_path / "new"), str(tmp_path / "old"))
+        for name in ("requirements.csv", "selection.csv", "operating_points.csv"):
+            assert (tmp_path / "old" / name).read_bytes() == (tmp_path / "new" / name).read_bytes()
+    assert main(["size", "--controls", table, "--cycle", "-1", "--out", str(tmp_path / "x")]) == 2
+    assert "a period must be a finite number > 0" in capsys.readouterr().err
+    assert main(["size", "--controls", table, "--cycle", "0.72", "--period", "0.72",
+                 "--out", str(tmp_path / "x")]) == 2
+    assert "cannot be combined" in capsys.readouterr().err
 
 
 def _bad(tmp_path, name, text):
@@ -142,9 +165,9 @@ DRIVE = '[drives.beta_1]\ntransmission = "gear"\nratio_range = [1, 100]\nefficie
     ("drives", lambda p: _bad(p, "d.toml", DRIVE.replace("beta_1", "beta_2")),
      "names beta_2, not a coordinate"),
     ("catalog", lambda p: _bad(p, "m.csv", "name,peak_torque_Nm\nA,1\n"), "missing column(s)"),
-    ("cycle", lambda p: "0.1", "shorter than the loaded motion"),
-    ("cycle", lambda p: "-1", "a period must be a finite number > 0"),
-    ("cycle", lambda p: str(p / "nothing.csv"), "neither 'phase', a period [s] nor a file"),
+    ("period", lambda p: "0.1", "shorter than the loaded motion"),
+    ("period", lambda p: "-1", "must be a finite number > 0"),
+    ("then", lambda p: str(p / "nothing.csv"), "nothing.csv: cannot read (No such file"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, what, make, message):
     args = {"controls": _bad(tmp_path, "good.csv", GOOD), "drives": _bad(tmp_path, "g.toml", DRIVE)}
@@ -236,10 +259,10 @@ CATALOG = ("name,continuous_torque_Nm,peak_torque_Nm,max_speed_rad_s,rotor_inert
            "A,1,2,100,1e-5,1\n")
 
 
-@pytest.mark.parametrize("what", ["controls", "drives", "catalog", "cycle"])
+@pytest.mark.parametrize("what", ["controls", "drives", "catalog", "then"])
 def test_input_that_is_not_utf8_names_the_file(tmp_path, capsys, what):
     args = {"controls": _bad(tmp_path, "good.csv", GOOD), "drives": _bad(tmp_path, "g.toml", DRIVE),
-            "catalog": _bad(tmp_path, "m.csv", CATALOG), "cycle": "phase"}
+            "catalog": _bad(tmp_path, "m.csv", CATALOG)}
     bad = _latin1(tmp_path, "bad.txt", {"drives": DRIVE, "catalog": CATALOG}.get(what, GOOD))
     args[what] = bad
     out = tmp_path / "out"
@@ -291,7 +314,7 @@ def test_example_drives_for_none_of_the_coordinates(tmp_path, capsys):
     write_table(table, ["t", "beta_7", "M_beta_7"], np.column_stack([t, t, 1 + t]))
     assert main(["size", "--controls", str(table), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert "example drives" in err and "give --drives" in err and err.count("\n") == 1
+    assert "example drives" in err and "give a drives file" in err and err.count("\n") == 1
 
 
 def test_units_in_the_report_are_those_of_unit_of(article):

@@ -5,7 +5,9 @@
 - `catalogue`: motor ratings (CSV);
 - `selection`: feasible gear-ratio intervals in closed form, the RMS-optimal ratio,
   the ranking, and why a drive has no feasible motor;
-- `report`: the files of ``exolink size``.
+- `sizing`: one sizing run (`size_drives`: read the inputs, build the cycle, rank the
+  motors; `SizingRun.write`: its files);
+- `report`: the files of a sizing run.
 
 Conventions, schemas and formulas: ``docs/sizing.md``. The sizing math does not need
 Matplotlib: `plot_torque_speed` and `write_sizing` load `report` (and Matplotlib) on
@@ -14,8 +16,6 @@ first use.
 
 from __future__ import annotations
 
-from importlib.resources import files
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .catalogue import Catalogue, read_catalogue
@@ -29,6 +29,7 @@ from .requirements import (
     segment_from_table,
 )
 from .selection import DriveSelection, Option, select, select_all
+from .sizing import EXAMPLE_CATALOGUE, EXAMPLE_DRIVES, SizingRun, size_drives
 from .transmissions import Transmission, read_drives
 
 if TYPE_CHECKING:
@@ -36,15 +37,10 @@ if TYPE_CHECKING:
 
 __all__ = [
     "EXAMPLE_CATALOGUE", "EXAMPLE_DRIVES", "Catalogue", "DriveSelection", "DutyCycle",
-    "Option", "Requirements", "Segment", "Transmission", "duty_cycle", "plot_torque_speed",
-    "read_catalogue", "read_drives", "requirements", "segment_from_controls",
-    "segment_from_table", "select", "select_all", "write_sizing",
+    "Option", "Requirements", "Segment", "SizingRun", "Transmission", "duty_cycle",
+    "plot_torque_speed", "read_catalogue", "read_drives", "requirements", "segment_from_controls",
+    "segment_from_table", "select", "select_all", "size_drives", "write_sizing",
 ]
-
-EXAMPLE_DRIVES = Path(str(files("exolink") / "data" / "drives_article.toml"))
-"""The example drives file for the article's seven coordinates (illustrative values)."""
-EXAMPLE_CATALOGUE = Path(str(files("exolink") / "data" / "motors_example.csv"))
-"""The example motor catalogue (illustrative rows)."""
 
 
 def __getattr__(name: str) -> Any:

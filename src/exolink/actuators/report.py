@@ -221,7 +221,8 @@ def _drive_section(sel: DriveSelection, plot: str | None, top: int) -> list[str]
 
 def write_sizing(cycle: DutyCycle, drives: dict[str, Transmission], catalogue: Catalogue,
                  out: Path, *, inputs: dict[str, str] | None = None,
-                 top: int = 3) -> list[DriveSelection]:
+                 top: int = 3,
+                 selections: list[DriveSelection] | None = None) -> list[DriveSelection]:
     """Size every drive and write the run's files into the folder ``out`` (atomically).
 
     Files: ``requirements.csv`` (load side, one row per coordinate),
@@ -242,12 +243,16 @@ def write_sizing(cycle: DutyCycle, drives: dict[str, Transmission], catalogue: C
         Labels and paths of the input files, for the report.
     top : int
         Motors per drive in the report and the plots.
+    selections : list of DriveSelection, optional
+        The ranked options of every drive, if already computed (as `select_all`
+        returns them for these ``drives``, ``cycle`` and ``catalogue``).
 
     Returns
     -------
     list of DriveSelection
     """
-    selections = select_all(drives, cycle, catalogue)
+    if selections is None:
+        selections = select_all(drives, cycle, catalogue)
     req = requirements(cycle)
     atomic_write_text(out / "requirements.csv",
                       _csv(REQUIREMENT_COLUMNS, _requirement_rows(req, drives)))

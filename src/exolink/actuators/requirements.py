@@ -228,7 +228,7 @@ def duty_cycle(segments, period: float | None = None) -> DutyCycle:
                 + f", repeated (period {loaded:.6g} s)")
     else:
         if not np.isfinite(period) or period < loaded * (1 - 1e-12):
-            raise ValueError(f"--cycle period {period!r} s is shorter than the loaded "
+            raise ValueError(f"period {period!r} s is shorter than the loaded "
                              f"motion ({loaded!r} s)")
         what = (" then ".join(f"{s.source} ({s.span:.6g} s)" for s in segments)
                 + f", then {period - loaded:.6g} s idle (no load); period {period:.6g} s")

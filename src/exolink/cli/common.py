@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
-__all__ = ["UsageError", "add_axial_inertia", "at_least", "non_negative", "output_dir", "positive",
-           "print_table"]
+__all__ = ["UsageError", "add_axial_inertia", "at_least", "deprecated", "non_negative",
+           "output_dir", "output_file", "positive", "print_sizing", "print_table"]
 
 
 class UsageError(ValueError):
@@ -67,6 +68,41 @@ def output_dir(path: str) -> Path:
     except OSError as exc:
         raise UsageError(f"--out {path!r}: cannot create the folder ({exc.strerror})") from None
     return out
+
+
+def output_file(path: str) -> Path:
+    """The output file ``--out FILE``: not a folder, in an existing folder (else `UsageError`)."""
+    out = Path(path)
+    if out.is_dir():
+        raise UsageError(f"--out {path!r} is a folder, not a file")
+    if not out.parent.is_dir():
+        raise UsageError(f"--out {path!r}: the folder {str(out.parent)!r} does not exist")
+    return out
+
+
+def deprecated(old: str, new: str) -> None:
+    """Say on standard error that the option ``old`` is deprecated in favour of ``new``."""
+    print(f"exolink: warning: {old} is deprecated and will be removed in the next release; "
+          f"use {new}", file=sys.stderr)
+
+
+def print_sizing(run, out: Path) -> None:
+    """Print the summary of an `exolink.actuators.SizingRun` written to ``out``: the run,
+    then the best motor of every drive (or the closest one and why it fails)."""
+    from ..actuators.report import best
+
+    print(f"exolink size: {len(run.selections)} drives, {len(run.catalogue)} motors, cycle "
+          f"T = {run.cycle.period:.6g} s -> {out}")
+    rows = []
+    for sel in run.selections:
+        o = best(sel)
+        if o is None:
+            closest = sel.options[0]
+            rows.append([sel.coordinate, "none", "", "", f"{closest.motor}: {closest.failing}"])
+        else:
+            rows.append([sel.coordinate, o.motor, f"{o.ratio:.4g}", f"{o.mass:.3g}",
+                         f"margin {o.margin:.1%}"])
+    print_table(["drive", "best motor", "ratio N", "mass [kg]", "note"], rows)
 
 
 def print_table(header: list[str], rows: list[list[str]]) -> None:

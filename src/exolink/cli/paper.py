@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import add_axial_inertia, at_least, output_dir, print_table
+from .common import add_axial_inertia, at_least, output_dir, print_sizing, print_table
 
 HELP = "synthesize the article's controls (Figs. 3-5) for its walking law"
 
@@ -31,9 +31,12 @@ def run(args) -> int:
     print(f"exolink paper: {args.samples} samples on [0, {law.t_end}] s -> {out}")
     print_table(["force", "unit", "peak |Q|", "t at peak [s]", "RMS"], summary_rows(summary))
     if args.size:
-        from ..actuators import segment_from_controls
-        from .size import size
+        from ..actuators import segment_from_controls, size_drives
 
-        size(segment_from_controls(controls, source="the article's single-support phase"),
-             out / "sizing", controls_label=str(out / "controls.csv"))
+        sizing = size_drives(
+            segment_from_controls(controls, source="the article's single-support phase"),
+            controls_label=str(out / "controls.csv"))
+        sizing_out = output_dir(str(out / "sizing"))
+        sizing.write(sizing_out)
+        print_sizing(sizing, sizing_out)
     return 0
