@@ -1,4 +1,4 @@
-"""``exolink simulate``: output files, drive kinds, one-line errors with exit code 2."""
+"""``exolink simulate``: output files, input kinds, one-line errors with exit code 2."""
 
 from pathlib import Path
 
@@ -41,9 +41,9 @@ def test_controls_table_and_tracking(tmp_path, capsys):
     law = walking_law()
     table = tmp_path / "controls.csv"
     synthesize(article_chain(5e-3), law, law.times(37)).to_csv(table)
-    for drives in (str(table), "track"):
-        out = tmp_path / drives.replace("/", "_")
-        assert main(["simulate", "--article", "--drives", drives, "--t-end", "0.05",
+    for inputs in (str(table), "track"):
+        out = tmp_path / inputs.replace("/", "_")
+        assert main(["simulate", "--article", "--inputs", inputs, "--t-end", "0.05",
                      "--axial-inertia", "5e-3", "--spline-degree", "5", "--out", str(out)]) == 0
         cols = read_table(out / "states.csv")
         assert np.abs(cols["W"]).max() > 0  # the drives did work
@@ -60,8 +60,8 @@ def test_thin_links_are_refused(tmp_path, capsys):
     (["--article", "--t-end", "-1"], "--t-end"),
     (["--article", "--t-end", "0"], "--t-end"),
     (["--t-end", "1"], "--article"),
-    (["--article", "--t-end", "1", "--drives", "nosuch.csv"], "nosuch.csv"),
-    (["--article", "--t-end", "1", "--drives", "track"], "0.36"),
+    (["--article", "--t-end", "1", "--inputs", "nosuch.csv"], "nosuch.csv"),
+    (["--article", "--t-end", "1", "--inputs", "track"], "0.36"),
     (["--article", "--t-end", "1", "--method", "Euler"], "--method"),
 ])
 def test_bad_arguments(tmp_path, capsys, argv, needle):
@@ -76,7 +76,7 @@ def test_model_file_with_a_controls_table(tmp_path, capsys):
     table = tmp_path / "controls.csv"
     synthesize(article_chain(5e-3), law, law.times(361)).to_csv(table)
     out = tmp_path / "model"
-    assert main(["simulate", "--model", str(model), "--axial-inertia", "5e-3", "--drives",
+    assert main(["simulate", "--model", str(model), "--axial-inertia", "5e-3", "--inputs",
                  str(table), "--t-end", "0.02", "--out", str(out)]) == 0
     cols = read_table(out / "states.csv")
     q0, qd0, _ = law.evaluate(0.0)
@@ -86,7 +86,7 @@ def test_model_file_with_a_controls_table(tmp_path, capsys):
     assert np.abs(np.array([cols["qd_" + c][0] for c in chain.coordinates]) - qd0).max() < 1e-4
     capsys.readouterr()
     _one_line_error(capsys, ["simulate", "--model", str(model), "--axial-inertia", "5e-3",
-                             "--t-end", "0.02", "--out", str(out)], "--drives CONTROLS.csv")
+                             "--t-end", "0.02", "--out", str(out)], "--inputs CONTROLS.csv")
 
 
 def test_model_run_starts_at_the_table_first_time(tmp_path):
@@ -99,7 +99,7 @@ def test_model_run_starts_at_the_table_first_time(tmp_path):
     table[:, 0] += 0.1
     write_table(shifted, controls.columns, table)
     out = tmp_path / "shifted"
-    assert main(["simulate", "--model", str(model), "--axial-inertia", "5e-3", "--drives",
+    assert main(["simulate", "--model", str(model), "--axial-inertia", "5e-3", "--inputs",
                  str(shifted), "--t-end", "0.12", "--out", str(out)]) == 0
     cols = read_table(out / "states.csv")
     assert cols["t"][0] == 0.1
@@ -111,18 +111,18 @@ def test_model_run_starts_at_the_table_first_time(tmp_path):
 def test_a_states_table_drives_a_replay_with_its_own_velocities(tmp_path):
     """states.csv (with qd_ columns, T, Pi, E, W) is a controls table for simulate."""
     first = tmp_path / "first"
-    assert main(["simulate", "--article", "--axial-inertia", "5e-3", "--drives", "track",
+    assert main(["simulate", "--article", "--axial-inertia", "5e-3", "--inputs", "track",
                  "--t-end", "0.05", "--out", str(first)]) == 0
     model = Path(__file__).resolve().parents[1] / "examples" / "article.toml"
     second = tmp_path / "second"
-    assert main(["simulate", "--model", str(model), "--axial-inertia", "5e-3", "--drives",
+    assert main(["simulate", "--model", str(model), "--axial-inertia", "5e-3", "--inputs",
                  str(first / "states.csv"), "--t-end", "0.01", "--out", str(second)]) == 0
     a, b = read_table(first / "states.csv"), read_table(second / "states.csv")
     assert b["qd_beta_1"][0] == a["qd_beta_1"][0]  # exact, not a spline slope
 
 
 def test_model_tracks_a_motion_file(tmp_path):
-    """--model with --motion and --drives track: computed torque keeps the chain on the
+    """--model with --motion and --inputs track: computed torque keeps the chain on the
     motion (started on it, with an exact model the error stays at integration level)."""
     from exolink import Chain
     from exolink.motion import load_motion
@@ -130,7 +130,7 @@ def test_model_tracks_a_motion_file(tmp_path):
     examples = Path(__file__).resolve().parents[1] / "examples"
     out = tmp_path / "track"
     assert main(["simulate", "--model", str(examples / "planar_leg.toml"), "--motion",
-                 str(examples / "planar_motion.toml"), "--drives", "track", "--t-end", "0.2",
+                 str(examples / "planar_motion.toml"), "--inputs", "track", "--t-end", "0.2",
                  "--out", str(out)]) == 0
     cols = read_table(out / "states.csv")
     chain = Chain.from_toml(examples / "planar_leg.toml")
@@ -139,3 +139,23 @@ def test_model_tracks_a_motion_file(tmp_path):
     order = [motion.coordinates.index(c) for c in chain.coordinates]
     q = np.column_stack([cols[c] for c in chain.coordinates])
     assert np.abs(q - q_ref[:, order]).max() < 1e-6
+
+
+def test_deprecated_drives_option_warns_and_maps(tmp_path, capsys):
+    """--drives (one more release) warns on stderr and writes what --inputs writes."""
+    law = walking_law()
+    table = tmp_path / "controls.csv"
+    synthesize(article_chain(5e-3), law, law.times(37)).to_csv(table)
+    base = ["simulate", "--article", "--axial-inertia", "5e-3", "--t-end", "0.02",
+            "--samples", "11"]
+    assert main([*base, "--inputs", str(table), "--out", str(tmp_path / "new")]) == 0
+    new = capsys.readouterr()
+    assert new.err == ""
+    assert main([*base, "--drives", str(table), "--out", str(tmp_path / "old")]) == 0
+    old = capsys.readouterr()
+    assert "--drives is deprecated" in old.err and "--inputs" in old.err
+    assert old.out == new.out.replace(str(tmp_path / "new"), str(tmp_path / "old"))
+    assert ((tmp_path / "old" / "states.csv").read_bytes()
+            == (tmp_path / "new" / "states.csv").read_bytes())
+    assert main([*base, "--drives", "none", "--inputs", "none", "--out", str(tmp_path)]) == 2
+    assert "cannot be combined" in capsys.readouterr().err

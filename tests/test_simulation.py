@@ -8,7 +8,7 @@ from matplotlib.figure import Figure
 
 import exolink as ex
 from exolink.article import T_K, article_chain, walking_law
-from exolink.drives import ControlsDrive
+from exolink.inputs import ControlsInput
 from exolink.events import GIMBAL_LOCK_SIN
 from exolink.io.tables import read_table
 from exolink.synthesis import synthesize
@@ -90,7 +90,7 @@ def test_energy_balance_with_drives_that_do_work():
 
     rng = np.random.default_rng(22)
     sim = ex.simulate(chain, (0.0, 0.5), q0=HANGING, qd0=rng.normal(size=7) * 0.5,
-                      drives=drives, rtol=1e-12, atol=1e-14)
+                      inputs=drives, rtol=1e-12, atol=1e-14)
     assert sim.status == "finished", sim.message
     assert np.abs(sim.W).max() > 1.0  # the drives really work
     assert np.abs(sim.residual).max() / abs(sim.E[0]) < 1e-9
@@ -108,7 +108,7 @@ def test_thin_links_are_refused_at_once():
         return np.zeros(7)
 
     with pytest.raises(ex.SingularConfigurationError, match="axial inertia") as info:
-        ex.simulate(article_chain(0.0), (0.0, T_K), q0=q0, qd0=qd0, drives=drives)
+        ex.simulate(article_chain(0.0), (0.0, T_K), q0=q0, qd0=qd0, inputs=drives)
     assert "cannot simulate" in str(info.value)
     assert len(calls) == 1  # only the initial state was looked at
 
@@ -124,7 +124,7 @@ def test_replay_of_synthesized_controls_reproduces_the_motion():
     controls = synthesize(chain, law, law.times(361))
     drives = controls
     q0, qd0, _ = law.evaluate(0.0)
-    sim = ex.simulate(chain, (0.0, T_K), q0=q0, qd0=qd0, drives=drives,
+    sim = ex.simulate(chain, (0.0, T_K), q0=q0, qd0=qd0, inputs=drives,
                       rtol=1e-12, atol=1e-14)
     assert sim.status == "finished", sim.message
     assert set(controls.t[1:-1]) <= set(sim.t)  # restarted at every knot
@@ -142,7 +142,7 @@ def test_tracking_error_follows_the_closed_loop_law():
     q0, qd0, _ = law.evaluate(0.0)
     delta = np.linspace(0.01, -0.01, 7)
     sim = ex.simulate(chain, (0.0, T_K), q0=q0 + delta, qd0=qd0,
-                      drives=ex.TrackingController(law, kp=kp, kd=kd), rtol=1e-11, atol=1e-13)
+                      inputs=ex.TrackingController(law, kp=kp, kd=kd), rtol=1e-11, atol=1e-13)
     assert sim.status == "finished", sim.message
     t = np.linspace(0.0, T_K, 50)
     e = sim.state(t)[0] - law.evaluate(t)[0]
@@ -179,15 +179,15 @@ def test_controls_table_columns_are_checked(tmp_path):
     path = tmp_path / "controls.csv"
     controls.to_csv(path)
     q0, qd0, _ = law.evaluate(0.0)
-    sim = ex.simulate(chain, (0.0, 0.01), q0=q0, qd0=qd0, drives=path)
+    sim = ex.simulate(chain, (0.0, 0.01), q0=q0, qd0=qd0, inputs=path)
     assert sim.status == "finished"
     text = path.read_text().replace("M_gamma_1", "M_gamma_9")
     path.write_text(text)
     with pytest.raises(ValueError, match="M_gamma_1") as info:
-        ex.simulate(chain, (0.0, 0.01), q0=q0, qd0=qd0, drives=path)
+        ex.simulate(chain, (0.0, 0.01), q0=q0, qd0=qd0, inputs=path)
     assert "M_gamma_9" in str(info.value)
     with pytest.raises(ValueError, match="leaves the interval"):
-        ex.simulate(chain, (0.0, 1.0), q0=q0, qd0=qd0, drives=controls)
+        ex.simulate(chain, (0.0, 1.0), q0=q0, qd0=qd0, inputs=controls)
 
 
 def test_bad_drives_output_is_named():
@@ -197,10 +197,10 @@ def test_bad_drives_output_is_named():
         return Q
 
     with pytest.raises(ValueError, match="M_gamma_1"):
-        ex.simulate(article_chain(5e-3), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7), drives=drives)
+        ex.simulate(article_chain(5e-3), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7), inputs=drives)
     with pytest.raises(ValueError, match="shape"):
         ex.simulate(article_chain(5e-3), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7),
-                    drives=lambda t, q, qd: np.zeros(3))
+                    inputs=lambda t, q, qd: np.zeros(3))
     with pytest.raises(ValueError, match="method"):
         ex.simulate(article_chain(5e-3), (0.0, 0.1), q0=UPRIGHT, qd0=np.zeros(7), method="Euler")
 
@@ -270,10 +270,79 @@ def test_controls_splines_interpolate_the_synthesized_forces(degree, bound):
     law = walking_law()
     chain = article_chain(5e-3)
     t = law.times(361)
-    table = ControlsDrive(chain, synthesize(chain, law, t), degree=degree)
+    table = ControlsInput(chain, synthesize(chain, law, t), degree=degree)
     mid = (t[:-1] + t[1:]) / 2
     exact = synthesize(chain, law, mid).Q
     between = np.array([table(x, None, None) for x in mid])
     assert np.abs(between - exact).max() < bound * np.abs(exact).max()
     assert np.abs(np.array([table(x, None, None) for x in t]) - table.Q).max() < 1e-9
     assert set(table.breaks) <= set(t[1:-1].tolist()) and len(table.breaks) >= 350
+
+
+def test_deprecated_drive_names_warn_and_behave_the_same(tmp_path):
+    """exolink.drives, its old class names and simulate(drives=...) stay one release: each
+    warns (DeprecationWarning) and is the new object or gives the same run."""
+    import importlib
+    import sys
+
+    from exolink import inputs
+
+    sys.modules.pop("exolink.drives", None)
+    with pytest.warns(DeprecationWarning, match="exolink.inputs"):
+        drives = importlib.import_module("exolink.drives")
+    for old, new in (("ControlsDrive", "ControlsInput"), ("Drive", "Input"),
+                     ("DriveSpec", "InputSpec"), ("make_drive", "make_input")):
+        with pytest.warns(DeprecationWarning, match=f"exolink.inputs.{new}"):
+            assert getattr(drives, old) is getattr(inputs, new)
+    assert drives.TrackingController is inputs.TrackingController
+    law = walking_law()
+    chain = article_chain(5e-3)
+    controls = synthesize(chain, law, law.times(11))
+    q0, qd0, _ = law.evaluate(0.0)
+    new = ex.simulate(chain, (0.0, 0.01), q0=q0, qd0=qd0, inputs=controls)
+    with pytest.warns(DeprecationWarning, match="inputs="):
+        old = ex.simulate(chain, (0.0, 0.01), q0=q0, qd0=qd0, drives=controls)
+    assert np.array_equal(old.table(), new.table()) and old.message == new.message
+    with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match="inputs= only"):
+        ex.simulate(chain, (0.0, 0.01), q0=q0, qd0=qd0, drives=controls, inputs=controls)
+
+
+def test_input_kinds_are_a_str_enum():
+    from exolink.inputs import InputKind, make_input
+
+    chain = article_chain(5e-3)
+    kinds = [make_input(chain, spec).kind for spec in
+             (None, lambda t, q, qd: np.zeros(7), walking_law())]
+    assert kinds == ["none", "callable", "tracking"]
+    assert all(isinstance(k, InputKind) for k in kinds)
+
+
+def test_initial_state_of_a_motion_and_of_a_table(tmp_path):
+    from exolink.inputs import ControlsInput
+    from exolink.simulation import initial_state
+
+    law = walking_law()
+    chain = article_chain(5e-3)
+    t0, q0, qd0 = initial_state(chain, law)
+    q_ref, qd_ref, _ = law.evaluate(0.0)
+    assert t0 == 0.0 and np.array_equal(q0, q_ref) and np.array_equal(qd0, qd_ref)
+    controls = synthesize(chain, law, law.times(21))
+    t1, q1, qd1 = initial_state(chain, controls)
+    t2, q2, qd2 = initial_state(chain, ControlsInput(chain, controls))
+    assert t1 == t2 == 0.0 and np.array_equal(q1, q_ref) and np.array_equal(qd1, qd2)
+    with pytest.raises(ValueError, match="no alpha_1"):
+        initial_state(chain, _drop(law))
+
+
+def _drop(law):
+    """``law`` without its first coordinate (a Trajectory over the others)."""
+    from exolink.motion.base import Trajectory
+
+    class Fewer(Trajectory):
+        coordinates = law.coordinates[1:]
+        t_start, t_end = law.t_start, law.t_end
+
+        def evaluate(self, t):
+            return tuple(a[..., 1:] for a in law.evaluate(t))
+
+    return Fewer()

@@ -5,7 +5,7 @@ radians between the links, lengths in metres, SI throughout.
 """
 
 from ._version import __version__ as __version__
-from .drives import TrackingController
+from .inputs import TrackingController
 from .dynamics import (
     bias_forces,
     gravity_forces,

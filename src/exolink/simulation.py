@@ -1,14 +1,14 @@
-"""Forward simulation (the Cauchy problem) under given drives, with the energy balance.
+"""Forward simulation (the Cauchy problem) under given inputs, with the energy balance.
 
 The state is ``y = (q, qd, W)``: the coordinates, their velocities and the work ``W``
-done by the drives, ``dW/dt = Q . qd`` [W], integrated with the motion so that the
+done by the inputs (`exolink.inputs`: the forces the drives deliver), ``dW/dt = Q . qd`` [W], integrated with the motion so that the
 energy balance ``E(t) - E(0) - W(t) = 0`` is a check of the integration (and of the
 dynamics) rather than a tautology. Steps are taken by SciPy's `solve_ivp` integrator
 classes (``DOP853`` by default; ``Radau`` or ``BDF`` for stiff cases) driven by a loop
 of the same shape as `scipy.integrate.solve_ivp`'s, so that a singular configuration
 met inside a step ends the run with the motion so far and a message instead of an
 exception that would lose it, and so that the integrator restarts at the times where
-the drive forces are not smooth (a controls table's spline knots). Events
+the input forces are not smooth (a controls table's spline knots). Events
 (`exolink.events`) are located on the dense output with Brent's method, as `solve_ivp`
 does.
 """
@@ -17,21 +17,25 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import integrate, optimize
 
-from .drives import Drive, DriveSpec, make_drive
+from .inputs import ControlsInput, Input, InputSpec, make_input
 from .dynamics import kinetic_energy, potential_energy
 from .events import Event, chain_events
 from .forward import SingularConfigurationError, solve_flat
 from .io.tables import Tabular
+from .motion.base import Trajectory
 from .names import velocity_name
+from .synthesis import Controls
 from .validation import state_array
 
-__all__ = ["METHODS", "Simulation", "simulate"]
+__all__ = ["METHODS", "Simulation", "initial_state", "simulate"]
 
 #: The integrators `simulate` accepts (SciPy's `solve_ivp` methods).
 METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
@@ -49,11 +53,11 @@ class Simulation(Tabular):
     q, qd : ndarray, shape (N, dof)
         Coordinates [rad, m] and velocities [rad/s, m/s].
     Q : ndarray, shape (N, dof)
-        Generalized forces of the drives [N*m, N].
+        Generalized forces of the inputs [N*m, N].
     T, Pi : ndarray, shape (N,)
         Kinetic and potential energy [J].
     W : ndarray, shape (N,)
-        Work done by the drives since the start [J].
+        Work done by the inputs since the start [J].
     status : str
         ``"finished"`` (reached the end of ``t_span``), ``"event"`` (an event stopped
         it), ``"singular"`` (the mass matrix became singular) or ``"failed"`` (the
@@ -152,12 +156,12 @@ class _Stop(Exception):
         self.t, self.error = t, error
 
 
-def _rhs(chain, drive: Drive):
+def _rhs(chain, source: Input):
     n = chain.dof
 
     def rhs(t, y):
         q, qd = y[:n], y[n:2 * n]
-        Q = _drive_output(chain, drive, t, q, qd)
+        Q = _input_output(chain, source, t, q, qd)
         try:
             qdd = solve_flat(chain, q[None], qd[None], Q[None])[0]
         except SingularConfigurationError as exc:
@@ -167,14 +171,14 @@ def _rhs(chain, drive: Drive):
     return rhs
 
 
-def _drive_output(chain, drive: Drive, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-    Q = np.asarray(drive(t, q.copy(), qd.copy()), dtype=float)
+def _input_output(chain, source: Input, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    Q = np.asarray(source(t, q.copy(), qd.copy()), dtype=float)
     if Q.shape != (chain.dof,):
-        raise ValueError(f"drives returned shape {Q.shape} at t = {t!r} s; expected "
+        raise ValueError(f"inputs returned shape {Q.shape} at t = {t!r} s; expected "
                          f"({chain.dof},): {', '.join(chain.forces)}")
     if not np.all(np.isfinite(Q)):
         k = int(np.flatnonzero(~np.isfinite(Q))[0])
-        raise ValueError(f"drives returned {chain.forces[k]} = {Q[k]!r} at t = {t!r} s "
+        raise ValueError(f"inputs returned {chain.forces[k]} = {Q[k]!r} at t = {t!r} s "
                          "(must be finite)")
     return Q
 
@@ -188,7 +192,7 @@ def _locate(event: Event, sol, n: int, t_a: float, t_b: float) -> float:
 def _integrate(solver_class, rhs, events: list[Event], n: int, t0: float, y0: np.ndarray,
                t1: float, breaks: tuple[float, ...], options: dict):
     """Step from ``t0`` to ``t1``, restarting the integrator at every break (a time where
-    the drive forces are not smooth, such as a spline knot), and stop at the first event.
+    the input forces are not smooth, such as a spline knot), and stop at the first event.
 
     Returns the step times and states, the dense-output pieces, the status, the
     message, the event hit (or None) and the number of right-hand-side evaluations.
@@ -235,17 +239,17 @@ def _integrate(solver_class, rhs, events: list[Event], n: int, t0: float, y0: np
     return ts, ys, pieces, status, message, hit, nfev
 
 
-def _check_start(chain, t_span, q0, qd0, drive: Drive):
+def _check_start(chain, t_span, q0, qd0, source: Input):
     try:
         t0, t1 = (float(x) for x in t_span)
     except (TypeError, ValueError):
         raise ValueError(f"t_span = {t_span!r} (must be two times (t0, t1) [s])") from None
     if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
         raise ValueError(f"t_span = {t_span!r} (must be finite with t1 > t0)")
-    lo, hi = drive.t_range
+    lo, hi = source.t_range
     if t0 < lo or t1 > hi:
         raise ValueError(f"t_span = ({t0!r}, {t1!r}) s leaves the interval [{lo!r}, {hi!r}] s "
-                         f"on which the {drive.kind} drives are defined")
+                         f"on which the {source.kind} inputs are defined")
     q0 = state_array(chain, "q0", q0)[0]
     qd0 = state_array(chain, "qd0", qd0)[0]
     if q0.shape[0] != 1 or qd0.shape[0] != 1:
@@ -261,11 +265,15 @@ def _check_admissible(events: list[Event], q0: np.ndarray) -> None:
             raise ValueError(f"q0: {ev.coordinate} = {q0[ev.index]!r} ({what})")
 
 
-def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = "DOP853",
+_UNSET = object()
+"""The default of `simulate`'s deprecated ``drives`` keyword: not given."""
+
+
+def simulate(chain, t_span, *, q0, qd0, inputs: InputSpec = None, method: str = "DOP853",
              rtol: float = 1e-9, atol: float = 1e-12,
              stroke: float | Mapping[str, float] | None = None, samples: int | None = None,
-             **options) -> Simulation:
-    """Integrate the Lagrange equations from an initial state under given drives.
+             drives: InputSpec = _UNSET, **options) -> Simulation:
+    """Integrate the Lagrange equations from an initial state under given inputs.
 
     Parameters
     ----------
@@ -278,11 +286,11 @@ def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = 
         Initial coordinates [rad, m], ``chain.coordinates`` order.
     qd0 : array_like, shape (dof,)
         Initial velocities [rad/s, m/s].
-    drives : None, Controls, path-like, callable, TrackingController or Trajectory
-        ``None``: ballistic (all drives idle); a controls table (``t`` plus the
-        ``chain.forces`` columns), interpolated by cubic splines, with the integrator
-        restarted at every knot; a function ``(t, q, qd) -> Q``; or a tracking
-        controller (see `exolink.drives`).
+    inputs : None, Controls, path-like, callable, TrackingController or Trajectory
+        The generalized forces applied [N*m, N]. ``None``: ballistic (all drives
+        idle); a controls table (``t`` plus the ``chain.forces`` columns), interpolated
+        by cubic splines, with the integrator restarted at every knot; a function
+        ``(t, q, qd) -> Q``; or a tracking controller (see `exolink.inputs`).
     method : str
         A `solve_ivp` method: ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``,
         ``"Radau"``, ``"BDF"``, ``"LSODA"``.
@@ -295,6 +303,8 @@ def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = 
     samples : int or None
         None: output at the integrator's steps; an integer >= 2: that many evenly
         spaced times from the start to where the run stopped (dense output).
+    drives : InputSpec
+        Deprecated (one release) name of ``inputs``: warns and is used as ``inputs``.
     **options
         Passed to the integrator (e.g. ``max_step``, ``first_step``).
 
@@ -310,8 +320,14 @@ def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = 
         If the mass matrix is singular at the initial state (thin links: always).
     ValueError
         On bad arguments, an inadmissible initial state (``xi_i <= 0``, beyond the
-        stroke, gimbal lock), or drives that return a wrong shape or non-finite values.
+        stroke, gimbal lock), or inputs that return a wrong shape or non-finite values.
     """
+    if drives is not _UNSET:
+        warnings.warn("simulate(drives=...) is deprecated; use inputs=...", DeprecationWarning,
+                      stacklevel=2)
+        if inputs is not None:
+            raise ValueError("give inputs= only (drives= is its deprecated name)")
+        inputs = drives
     if method not in METHODS:
         raise ValueError(f"method = {method!r} (must be one of {', '.join(METHODS)})")
     for name, value in (("rtol", rtol), ("atol", atol)):
@@ -319,11 +335,11 @@ def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = 
             raise ValueError(f"{name} = {value!r} (must be a finite number > 0)")
     if samples is not None and (not isinstance(samples, int) or samples < 2):
         raise ValueError(f"samples = {samples!r} (must be None or an integer >= 2)")
-    drive = make_drive(chain, drives)
-    t0, t1, q0, qd0 = _check_start(chain, t_span, q0, qd0, drive)
+    source = make_input(chain, inputs)
+    t0, t1, q0, qd0 = _check_start(chain, t_span, q0, qd0, source)
     events = chain_events(chain, stroke, q0)
     _check_admissible(events, q0)
-    Q0 = _drive_output(chain, drive, t0, q0, qd0)
+    Q0 = _input_output(chain, source, t0, q0, qd0)
     try:  # singular at the start (thin links: everywhere): refuse at once
         solve_flat(chain, q0[None], qd0[None], Q0[None])
     except SingularConfigurationError as exc:
@@ -332,8 +348,8 @@ def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = 
             direction=exc.direction, condition=exc.condition) from None
 
     y0 = np.concatenate([q0, qd0, [0.0]])
-    run = _integrate(getattr(integrate, method), _rhs(chain, drive), events, chain.dof,
-                     t0, y0, t1, drive.breaks, dict(rtol=rtol, atol=atol, **options))
+    run = _integrate(getattr(integrate, method), _rhs(chain, source), events, chain.dof,
+                     t0, y0, t1, source.breaks, dict(rtol=rtol, atol=atol, **options))
     ts, ys, pieces, status, message, hit, nfev = run
     n = chain.dof
     t_out = np.array(ts)
@@ -346,9 +362,49 @@ def simulate(chain, t_span, *, q0, qd0, drives: DriveSpec = None, method: str = 
     else:
         y = np.array(ys)
     q, qd, W = y[:, :n], y[:, n:2 * n], y[:, 2 * n]
-    Q = np.array([_drive_output(chain, drive, float(t), a, b)
+    Q = np.array([_input_output(chain, source, float(t), a, b)
                   for t, a, b in zip(t_out, q, qd, strict=True)])
     return Simulation(chain=chain, t=t_out, q=q, qd=qd, Q=Q,
                       T=kinetic_energy(chain, q=q, qd=qd), Pi=potential_energy(chain, q=q),
                       W=W, status=status, message=message, event=hit, nfev=nfev,
                       dense=dense)
+
+
+def initial_state(chain, source: Trajectory | ControlsInput | Controls | str | os.PathLike,
+                  ) -> tuple[float, np.ndarray, np.ndarray]:
+    """Where a run starts: the start time and the state of a motion or a controls table.
+
+    Parameters
+    ----------
+    chain : Chain
+    source : Trajectory, ControlsInput, Controls or path-like
+        A trajectory: its state at its start time ``t_start``; it must prescribe every
+        coordinate of ``chain``. A controls table (a `ControlsInput`, or a `Controls`
+        or CSV path read as one, cubic splines): the state of its first row (see
+        `ControlsInput.initial_state`), at its first time.
+
+    Returns
+    -------
+    t0 : float
+        Start time [s].
+    q0, qd0 : ndarray, shape (dof,)
+        Coordinates [rad, m] and velocities [rad/s, m/s], ``chain.coordinates`` order.
+
+    Raises
+    ------
+    ValueError
+        If the trajectory lacks a coordinate of the chain, or the table lacks a
+        coordinate column.
+    """
+    if isinstance(source, Trajectory):
+        missing = [c for c in chain.coordinates if c not in source.coordinates]
+        if missing:
+            raise ValueError(f"no {', '.join(missing)} (the chain's coordinates: "
+                             f"{', '.join(chain.coordinates)})")
+        order = [source.coordinates.index(c) for c in chain.coordinates]
+        t0 = float(source.t_start)
+        q0, qd0 = (a[order] for a in source.evaluate(t0)[:2])
+        return t0, q0, qd0
+    table = source if isinstance(source, ControlsInput) else ControlsInput(chain, source)
+    q0, qd0 = table.initial_state()
+    return float(table.t[0]), q0, qd0

@@ -1,13 +1,13 @@
-"""``exolink simulate``: forward simulation of a chain under given drives."""
+"""``exolink simulate``: forward simulation of a chain under given inputs."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from .common import UsageError, at_least, non_negative, output_dir, positive
+from .common import UsageError, at_least, deprecated, non_negative, output_dir, positive
 from .model_source import add_model_arguments, load_chain
 
-HELP = "simulate a chain from an initial state under given drives (the Cauchy problem)"
+HELP = "simulate a chain from an initial state under given inputs (the Cauchy problem)"
 
 
 def register(sub) -> None:
@@ -15,14 +15,17 @@ def register(sub) -> None:
 
     p = sub.add_parser("simulate", help=HELP, description=HELP)
     add_model_arguments(p)  # --article (from its law at t = 0) | --model FILE, --axial-inertia
-    p.add_argument("--drives", default="none", metavar="none|CONTROLS.csv|track",
-                   help="none: ballistic (default); a controls CSV (t and the force columns, "
-                        "e.g. from 'exolink paper'), spline-interpolated; track: computed "
+    p.add_argument("--inputs", metavar="none|CONTROLS.csv|track",
+                   help="the forces applied: none: ballistic (default); a controls CSV (t "
+                        "and the force columns, e.g. from 'exolink paper'), spline-interpolated; "
+                        "track: computed "
                         "torque + PD along the motion (--motion, or the article's law); with "
                         "--model the initial state is the motion's start or the CSV's first row")
+    p.add_argument("--drives", metavar="none|CONTROLS.csv|track",
+                   help="deprecated name of --inputs")
     p.add_argument("--motion", metavar="FILE",
                    help="a motion file (docs/motion-files.md): the initial state at its start "
-                        "time and, with --drives track, the motion to track")
+                        "time and, with --inputs track, the motion to track")
     p.add_argument("--t-end", type=positive, required=True, metavar="T",
                    help="end time [s] (the run starts where the motion or the table starts)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
@@ -44,12 +47,23 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _setup(args):
-    """The chain, the drives and the initial state the arguments describe."""
-    from ..article import walking_law
-    from ..drives import ControlsDrive, TrackingController
+def _inputs_kind(args) -> str:
+    """``--inputs``, or the deprecated ``--drives`` it replaces (warned on stderr)."""
+    if args.drives is None:
+        return args.inputs or "none"
+    deprecated("--drives", "--inputs")
+    if args.inputs is not None:
+        raise UsageError("--drives (deprecated) cannot be combined with --inputs")
+    return args.drives
 
-    kind = args.drives
+
+def _setup(args):
+    """The chain, the inputs and the initial state the arguments describe."""
+    from ..article import walking_law
+    from ..inputs import ControlsInput, TrackingController
+    from ..simulation import initial_state
+
+    kind = _inputs_kind(args)
     chain = load_chain(args)
     if args.motion:
         from ..motion import load_motion
@@ -58,18 +72,15 @@ def _setup(args):
     elif args.article:
         law = walking_law()
     elif kind in ("none", "track"):
-        raise UsageError(f"--model with --drives {kind}: the initial state comes from a "
-                         "motion or a controls table; give --motion FILE or --drives CONTROLS.csv")
+        raise UsageError(f"--model with --inputs {kind}: the initial state comes from a "
+                         "motion or a controls table; give --motion FILE or --inputs CONTROLS.csv")
     else:
         law = None
     if law is not None:
-        missing = [c for c in chain.coordinates if c not in law.coordinates]
-        if missing:
-            raise UsageError(f"--motion: no {', '.join(missing)} (the chain's coordinates: "
-                             f"{', '.join(chain.coordinates)})")
-        order = [law.coordinates.index(c) for c in chain.coordinates]
-        t0 = float(law.t_start)
-        q0, qd0 = (a[order] for a in law.evaluate(t0)[:2])
+        try:
+            t0, q0, qd0 = initial_state(chain, law)
+        except ValueError as exc:
+            raise UsageError(f"--motion: {exc}") from None
         if not args.t_end > t0:
             raise UsageError(f"--t-end {args.t_end!r} s: must be after the motion's start {t0!r} s")
     if kind == "none":
@@ -77,12 +88,11 @@ def _setup(args):
     if kind == "track":
         return chain, TrackingController(law, kp=args.kp, kd=args.kd), q0, qd0, t0
     if not Path(kind).is_file():
-        raise UsageError(f"--drives {kind!r}: not 'none', 'track' or an existing CSV file")
-    table = ControlsDrive(chain, kind, degree=args.spline_degree)
+        raise UsageError(f"--inputs {kind!r}: not 'none', 'track' or an existing CSV file")
+    table = ControlsInput(chain, kind, degree=args.spline_degree)
     if law is not None:
         return chain, table, q0, qd0, t0
-    q0, qd0 = table.initial_state()  # at the table's first time, where the run starts
-    t0 = float(table.t[0])
+    t0, q0, qd0 = initial_state(chain, table)  # the table's first row, where the run starts
     if not args.t_end > t0:
         raise UsageError(f"--t-end {args.t_end!r} s: must be after the table's first time {t0!r} s")
     return chain, table, q0, qd0, t0
@@ -94,8 +104,8 @@ def run(args) -> int:
     from ..simulation import simulate
     from ..simulation_plots import plot_energy
 
-    chain, drives, q0, qd0, t0 = _setup(args)
-    sim = simulate(chain, (t0, args.t_end), q0=q0, qd0=qd0, drives=drives,
+    chain, inputs, q0, qd0, t0 = _setup(args)
+    sim = simulate(chain, (t0, args.t_end), q0=q0, qd0=qd0, inputs=inputs,
                    method=args.method, rtol=args.rtol, atol=args.atol, stroke=args.stroke,
                    samples=args.samples)
     out = output_dir(args.out)
