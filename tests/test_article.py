@@ -64,10 +64,14 @@ def test_synthesis_and_table_round_trip(tmp_path):
         "t,alpha_1,beta_1,xi_1,gamma_1,alpha_2,beta_2,xi_2,"
         "M_alpha_1,M_beta_1,F_1,M_gamma_1,M_alpha_2,M_beta_2,F_2"
     )
-    t, cols = Controls.read_csv(path)
-    np.testing.assert_array_equal(t, controls.t)  # repr-exact: bit-for-bit
-    np.testing.assert_array_equal(cols["F_2"], controls.Q[:, 6])
-    np.testing.assert_array_equal(cols["gamma_1"], controls.q[:, 3])
+    back = Controls.read_csv(path)
+    assert isinstance(back, Controls)
+    assert back.coordinates == controls.coordinates and back.forces == controls.forces
+    np.testing.assert_array_equal(back.t, controls.t)  # repr-exact: bit-for-bit
+    np.testing.assert_array_equal(back.Q, controls.Q)
+    np.testing.assert_array_equal(back.q, controls.q)
+    assert np.isnan(back.qd).all() and np.isnan(back.qdd).all()  # not in the table
+    np.testing.assert_array_equal(back.table(), controls.table())
     frame = controls.to_pandas()
     assert list(frame.columns) == header.split(",")
     np.testing.assert_array_equal(frame["M_beta_1"].to_numpy(), controls.Q[:, 1])

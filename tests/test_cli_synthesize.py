@@ -28,12 +28,11 @@ def test_article_files_give_the_outputs_of_exolink_paper(tmp_path, capsys, axial
                  "--axial-inertia", axial]) == 0
     assert "exolink synthesize: 2 links, 7 coordinates, 21 samples" in capsys.readouterr().out
     assert sorted(p.name for p in (tmp_path / "files").iterdir()) == OUTPUTS
-    t1, paper = Controls.read_csv(tmp_path / "paper" / "controls.csv")
-    t2, files = Controls.read_csv(tmp_path / "files" / "controls.csv")
-    assert list(paper) == list(files)
-    np.testing.assert_array_equal(t1, t2)
-    for name in paper:
-        np.testing.assert_allclose(files[name], paper[name], rtol=0, atol=1e-12)
+    paper = Controls.read_csv(tmp_path / "paper" / "controls.csv")
+    files = Controls.read_csv(tmp_path / "files" / "controls.csv")
+    assert paper.columns == files.columns
+    np.testing.assert_array_equal(paper.t, files.t)
+    np.testing.assert_allclose(files.table(), paper.table(), rtol=0, atol=1e-12)
     s1 = json.loads((tmp_path / "paper" / "summary.json").read_text())
     s2 = json.loads((tmp_path / "files" / "summary.json").read_text())
     assert s1["units"] == s2["units"] and s1["forces"].keys() == s2["forces"].keys()
@@ -117,12 +116,13 @@ def test_ten_link_chain_from_files_end_to_end(tmp_path, capsys):
                  str(tmp_path / "motion.toml"), "--out", str(out), "--samples", "41"]) == 0
     assert f"10 links, {chain.dof} coordinates" in capsys.readouterr().out
     assert sorted(p.name for p in out.iterdir()) == OUTPUTS
-    t, cols = Controls.read_csv(out / "controls.csv")
+    got = Controls.read_csv(out / "controls.csv")
+    t = got.t
     np.testing.assert_allclose(t, np.linspace(0, PERIOD, 41), rtol=0, atol=1e-15)
     q, qd, qdd = evaluate(t)
     Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
-    got_q = np.column_stack([cols[c] for c in chain.coordinates])
-    got_Q = np.column_stack([cols[f] for f in chain.forces])
+    assert got.coordinates == chain.coordinates and got.forces == chain.forces
+    got_q, got_Q = got.q, got.Q
     np.testing.assert_allclose(got_q, q, rtol=0, atol=1e-13)
     np.testing.assert_allclose(got_Q, Q, rtol=0, atol=1e-11 * np.abs(Q).max())
 
@@ -133,9 +133,10 @@ def test_ten_link_chain_from_files_end_to_end(tmp_path, capsys):
     out2 = tmp_path / "out2"
     assert main(["synthesize", "--model", str(tmp_path / "ten.toml"), "--motion",
                  str(tmp_path / "sampled.toml"), "--out", str(out2), "--samples", "41"]) == 0
-    t2, cols2 = Controls.read_csv(out2 / "controls.csv")
-    np.testing.assert_allclose(t2, t, atol=1e-15)
-    got_Q2 = np.column_stack([cols2[f] for f in chain.forces])
+    got2 = Controls.read_csv(out2 / "controls.csv")
+    np.testing.assert_allclose(got2.t, t, atol=1e-15)
+    assert got2.forces == chain.forces
+    got_Q2 = got2.Q
     # quintic fit of 401 samples of harmonics n <= 2: qdd to ~1e-6 relative (see
     # test_motion_files); the forces follow to well within 1e-4 of their peak
     np.testing.assert_allclose(got_Q2, Q, rtol=0, atol=1e-4 * np.abs(Q).max())

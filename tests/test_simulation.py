@@ -8,8 +8,8 @@ from matplotlib.figure import Figure
 
 import exolink as ex
 from exolink.article import T_K, article_chain, walking_law
-from exolink.inputs import ControlsInput
 from exolink.events import GIMBAL_LOCK_SIN
+from exolink.inputs import ControlsInput
 from exolink.io.tables import read_table
 from exolink.synthesis import synthesize
 

@@ -5,7 +5,6 @@ radians between the links, lengths in metres, SI throughout.
 """
 
 from ._version import __version__ as __version__
-from .inputs import TrackingController
 from .dynamics import (
     bias_forces,
     gravity_forces,
@@ -15,6 +14,7 @@ from .dynamics import (
     potential_energy,
 )
 from .forward import SingularConfigurationError, forward_dynamics
+from .inputs import TrackingController
 from .kinematics import frame_poses, points
 from .model import Attachment, Chain, Hinge, Link, ModelError, Section
 from .simulation import Simulation, simulate

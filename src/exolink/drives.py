@@ -13,10 +13,11 @@ from typing import Any
 from . import inputs as _inputs
 from .inputs import TrackingController
 
-__all__ = ["ControlsDrive", "Drive", "DriveSpec", "TrackingController", "make_drive"]
-
 _RENAMED = {"ControlsDrive": "ControlsInput", "Drive": "Input", "DriveSpec": "InputSpec",
             "make_drive": "make_input"}
+"""Old name -> new name in `exolink.inputs`."""
+
+__all__ = ["TrackingController", *_RENAMED]
 
 warnings.warn("exolink.drives is deprecated; use exolink.inputs", DeprecationWarning,
               stacklevel=2)

@@ -1,8 +1,9 @@
 """The inputs of a simulation: the generalized forces ``Q(t, q, qd)`` applied to the chain.
 
 (The drives are the hardware that delivers them: the variable sections, transmissions
-and motors of `exolink.actuators`.) Every input kind becomes a function ``(t, q, qd) -> Q`` on one state (``q, qd`` of
-shape (dof,), ``Q`` of shape (dof,), in ``chain.forces`` order, [N*m] and [N]):
+and motors of `exolink.actuators`.) Every input kind becomes a function
+``(t, q, qd) -> Q`` on one state (``q, qd`` of shape (dof,), ``Q`` of shape (dof,), in
+``chain.forces`` order, [N*m] and [N]):
 
 - ``None``: ballistic, every drive idle (``Q = 0``);
 - a controls table (a `Controls`, or the path of a CSV such as ``exolink paper``
@@ -25,6 +26,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
 from .dynamics import inverse_dynamics
+from .io.tables import read_table
 from .motion.base import Trajectory
 from .names import acceleration_name, velocity_name
 from .synthesis import Controls
@@ -103,7 +105,8 @@ class ControlsInput:
             cols.update(zip(controls.coordinates, controls.q.T, strict=True))
         else:
             source = os.fspath(controls)
-            t, cols = Controls.read_csv(controls)
+            cols = read_table(controls, required=("t",))
+            t = cols["t"]
         known = {"t", "T", "Pi", "E", "W", *chain.forces, *chain.coordinates,
                  *map(velocity_name, chain.coordinates), *map(acceleration_name, chain.coordinates)}
         unknown = [c for c in cols if c not in known]

@@ -1,9 +1,10 @@
 """Forward simulation (the Cauchy problem) under given inputs, with the energy balance.
 
 The state is ``y = (q, qd, W)``: the coordinates, their velocities and the work ``W``
-done by the inputs (`exolink.inputs`: the forces the drives deliver), ``dW/dt = Q . qd`` [W], integrated with the motion so that the
-energy balance ``E(t) - E(0) - W(t) = 0`` is a check of the integration (and of the
-dynamics) rather than a tautology. Steps are taken by SciPy's `solve_ivp` integrator
+done by the inputs (`exolink.inputs`: the forces the drives deliver),
+``dW/dt = Q . qd`` [W], integrated with the motion so that the energy balance
+``E(t) - E(0) - W(t) = 0`` is a check of the integration (and of the dynamics) rather
+than a tautology. Steps are taken by SciPy's `solve_ivp` integrator
 classes (``DOP853`` by default; ``Radau`` or ``BDF`` for stiff cases) driven by a loop
 of the same shape as `scipy.integrate.solve_ivp`'s, so that a singular configuration
 met inside a step ends the run with the motion so far and a message instead of an
@@ -25,10 +26,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate, optimize
 
-from .inputs import ControlsInput, Input, InputSpec, make_input
 from .dynamics import kinetic_energy, potential_energy
 from .events import Event, chain_events
 from .forward import SingularConfigurationError, solve_flat
+from .inputs import ControlsInput, Input, InputSpec, make_input
 from .io.tables import Tabular
 from .motion.base import Trajectory
 from .names import velocity_name

@@ -10,7 +10,7 @@ import numpy as np
 from .dynamics import inverse_dynamics
 from .io.tables import Tabular, read_table
 from .motion.base import Trajectory
-from .names import is_length
+from .names import acceleration_name, force_name, is_coordinate, is_length, velocity_name
 
 __all__ = ["Controls", "synthesize"]
 
@@ -67,14 +67,44 @@ class Controls(Tabular):
         return out
 
     @classmethod
-    def read_csv(cls, path: str | os.PathLike) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Read a controls table: its times [s] and its named columns.
+    def read_csv(cls, path: str | os.PathLike) -> Controls:
+        """Read a controls table (as `to_csv` writes it) back into a `Controls`.
 
-        Only the table is stored (t, q, Q), so this returns raw columns rather than a
-        `Controls`; the coordinates and forces are the columns after ``t``.
+        Parameters
+        ----------
+        path : path-like
+            A CSV with a ``t`` column [s], the coordinate columns (``MODEL.md`` names,
+            [rad, m]) and the force column of each ([N*m, N]); optional
+            ``qd_<coordinate>`` [rad/s, m/s] and ``qdd_<coordinate>`` [rad/s^2, m/s^2]
+            columns; other columns (e.g. ``T``, ``Pi``, ``E``, ``W``) are ignored.
+
+        Returns
+        -------
+        Controls
+            Coordinates in the file's column order; ``qd`` and ``qdd`` are NaN where
+            the file has no such column (the table stores only ``t``, ``q``, ``Q``).
+
+        Raises
+        ------
+        ValueError
+            Naming the file: unreadable, no coordinate column, or a missing force column.
         """
         cols = read_table(path, required=("t",))
-        return cols["t"], cols
+        coordinates = tuple(c for c in cols if is_coordinate(c))
+        if not coordinates:
+            raise ValueError(f"{path}: no coordinate column (alpha_i, beta_i, gamma_i, xi_i)")
+        forces = tuple(force_name(c) for c in coordinates)
+        missing = [f for f in forces if f not in cols]
+        if missing:
+            raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
+        t = cols["t"]
+
+        def stack(names):
+            return np.column_stack([cols.get(c, np.full(t.shape, np.nan)) for c in names])
+
+        return cls(t=t, q=stack(coordinates), qd=stack(map(velocity_name, coordinates)),
+                   qdd=stack(map(acceleration_name, coordinates)), Q=stack(forces),
+                   coordinates=coordinates, forces=forces)
 
 
 def synthesize(chain, trajectory: Trajectory, t) -> Controls:

@@ -22,8 +22,7 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..io.tables import read_table
-from ..names import acceleration_name, force_name, is_coordinate, velocity_name
+from ..names import acceleration_name, velocity_name
 from ..synthesis import Controls
 
 __all__ = ["DutyCycle", "Requirements", "Segment", "duty_cycle", "requirements",
@@ -83,30 +82,23 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
         One line naming the file and the missing column or bad value.
     """
     path = Path(path)
-    cols = read_table(path, required=("t",))
-    coordinates = tuple(c for c in cols if is_coordinate(c))
-    if not coordinates:
-        raise ValueError(f"{path}: no coordinate column (alpha_i, beta_i, gamma_i, xi_i)")
-    missing = [force_name(c) for c in coordinates if force_name(c) not in cols]
-    if missing:
-        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
-    t = cols["t"]
+    table = Controls.read_csv(path)  # qd, qdd: NaN where the table has no such column
+    coordinates, t, q = table.coordinates, table.t, table.q
     _check_times(t, str(path))
-    q = np.column_stack([cols[c] for c in coordinates])
     spline = CubicSpline(t, q, axis=0, bc_type="not-a-knot")
     qd = spline(t, 1)
     qdd = spline(t, 2)
     given, from_qd = [], []
     for k, c in enumerate(coordinates):
-        rate, second = velocity_name(c), acceleration_name(c)
-        if rate in cols:
-            qd[:, k] = cols[rate]
+        has_rate, has_second = not np.isnan(table.qd[0, k]), not np.isnan(table.qdd[0, k])
+        if has_rate:
+            qd[:, k] = table.qd[:, k]
             qdd[:, k] = CubicSpline(t, qd[:, k], bc_type="not-a-knot")(t, 1)
-            given.append(rate)
-        if second in cols:
-            qdd[:, k] = cols[second]
-            given.append(second)
-        elif rate in cols:
+            given.append(velocity_name(c))
+        if has_second:
+            qdd[:, k] = table.qdd[:, k]
+            given.append(acceleration_name(c))
+        elif has_rate:
             from_qd.append(c)
     h = float(np.max(np.diff(t)))
     parts = [f"columns {', '.join(given)} of the table"] if given else []
@@ -118,10 +110,8 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
                      + f"not-a-knot cubic spline of q (its exact derivatives; step h <= "
                      f"{h:.3g} s, errors O(h^3) in qd and O(h^2) in qdd)")
     how = "; ".join(parts)
-    forces = tuple(force_name(c) for c in coordinates)
-    Q = np.column_stack([cols[f] for f in forces])
-    return Segment(t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=coordinates, forces=forces,
-                   derivatives=how, source=str(path))
+    return Segment(t=t, q=q, qd=qd, qdd=qdd, Q=table.Q, coordinates=coordinates,
+                   forces=table.forces, derivatives=how, source=str(path))
 
 
 def segment_from_controls(controls, source: str = "synthesis") -> Segment:

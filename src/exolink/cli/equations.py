@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-from .common import UsageError
+from .common import output_file
 
 HELP = "derive the Lagrange equations of an n-link chain (LaTeX, Markdown, JSON, Python)"
 
@@ -37,20 +36,11 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _target(path: str) -> Path:
-    out = Path(path)
-    if out.is_dir():
-        raise UsageError(f"--out {path!r} is a folder, not a file")
-    if not out.parent.is_dir():
-        raise UsageError(f"--out {path!r}: the folder {str(out.parent)!r} does not exist")
-    return out
-
-
 def run(args) -> int:
     from ..io.atomic import atomic_write_text
     from ..symbolic import derive
 
-    target = _target(args.out) if args.out else None
+    target = output_file(args.out) if args.out else None
     eqs = derive(args.links, cache=not args.no_cache)
     text = {"latex": eqs.to_latex, "markdown": eqs.to_markdown, "json": eqs.to_json,
             "python": eqs.to_python}[args.format]()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import UsageError
+from .common import output_file
 from .model_source import add_model_arguments, load_chain
 
 HELP = "export the chain to URDF or MJCF, with a coordinate map (JSON) beside the file"
@@ -30,11 +30,7 @@ def run(args) -> int:
     from ..io import atomic_path
 
     chain = load_chain(args)
-    out = Path(args.out)
-    if out.is_dir():
-        raise UsageError(f"--out {args.out!r} is a folder, not a file")
-    if not out.parent.is_dir():
-        raise UsageError(f"--out {args.out!r}: the folder {str(out.parent)!r} does not exist")
+    out = output_file(args.out)
     text = to_urdf(chain) if args.format == "urdf" else to_mjcf(chain)
     cmap = export_map(chain, args.format)
     # both to temporaries; the map is renamed into place first, then the file: the file

@@ -20,8 +20,8 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..article import article_chain, walking_law
-    from ..outputs import summary_rows, write_synthesis
     from ..synthesis import synthesize
+    from ..synthesis_files import summary_rows, write_synthesis
 
     chain = article_chain(args.axial_inertia)
     law = walking_law()

@@ -25,8 +25,8 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..motion.files import load_motion
-    from ..outputs import summary_rows, write_synthesis
     from ..synthesis import synthesize
+    from ..synthesis_files import summary_rows, write_synthesis
 
     for flag, name in (("--model", args.model), ("--motion", args.motion)):
         if not Path(name).is_file():

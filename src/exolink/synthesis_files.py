@@ -1,4 +1,4 @@
-"""The files a synthesis run writes: table, figures, summary."""
+"""The files of a synthesis run: the controls table, the figures, the summary."""
 
 from __future__ import annotations
 
