@@ -28,7 +28,7 @@ EXAMPLE_CATALOGUE = Path(str(files("exolink") / "data" / "motors_example.csv"))
 
 @dataclass(frozen=True, eq=False)
 class SizingRun:
-    """The inputs and the ranked motors of one sizing run.
+    """The input files, the duty cycle and the ranked motors of one sizing run.
 
     Attributes
     ----------
@@ -41,7 +41,7 @@ class SizingRun:
         The motors considered.
     selections : tuple of DriveSelection
         One per drive, in ``transmissions`` order, its options ranked.
-    inputs : dict of str to str
+    input_files : dict of str to str
         Labels of the input files (e.g. ``"Drives (example)"``) and their paths, for
         the report.
     top : int
@@ -52,7 +52,7 @@ class SizingRun:
     transmissions: dict[str, Transmission]
     catalogue: Catalogue
     selections: tuple[DriveSelection, ...]
-    inputs: dict[str, str]
+    input_files: dict[str, str]
     top: int
 
     def write(self, out: str | os.PathLike) -> None:
@@ -61,7 +61,7 @@ class SizingRun:
         from .report import write_sizing
 
         write_sizing(self.cycle, self.transmissions, self.catalogue, Path(out),
-                     inputs=self.inputs, top=self.top, selections=list(self.selections))
+                     inputs=self.input_files, top=self.top, selections=list(self.selections))
 
 
 def size_drives(segment: Segment, *, drives: str | os.PathLike | None = None,
@@ -125,9 +125,10 @@ def size_drives(segment: Segment, *, drives: str | os.PathLike | None = None,
     drives_label = "Drives" if drives is not None else (
         "Drives (example" + (f"; used: {', '.join(transmissions)}; not in the controls: "
                              f"{', '.join(unknown)}" if unknown else "") + ")")
-    inputs = {"Controls": controls_label or segment.source,
-              drives_label: str(drives_path),
-              "Catalogue" if catalogue is not None else "Catalogue (example)": str(catalog_path)}
+    input_files = {"Controls": controls_label or segment.source,
+                   drives_label: str(drives_path),
+                   "Catalogue" if catalogue is not None else "Catalogue (example)":
+                       str(catalog_path)}
     selections = tuple(select_all(transmissions, cycle, motors))
     return SizingRun(cycle=cycle, transmissions=transmissions, catalogue=motors,
-                     selections=selections, inputs=inputs, top=top)
+                     selections=selections, input_files=input_files, top=top)
