@@ -5,7 +5,6 @@ radians between the links, lengths in metres, SI throughout.
 """
 
 from ._version import __version__ as __version__
-from .drives import TrackingController
 from .dynamics import (
     bias_forces,
     gravity_forces,
@@ -25,6 +24,7 @@ from .errors import (
     TableError,
 )
 from .forward import forward_dynamics
+from .inputs import TrackingController
 from .kinematics import frame_poses, points
 from .model import Attachment, Chain, Hinge, Link, Section
 from .simulation import Simulation, simulate
