@@ -95,9 +95,9 @@ def _diagnose(chain, q: np.ndarray, M: np.ndarray, bad: int,
         message += (
             f"; link(s) {', '.join(map(str, thin))} have no axial inertia (thin rods), so "
             "spinning such a link about its own axis costs no kinetic energy and the mass "
-            "matrix is singular at every configuration (MODEL.md, Checks): give the "
+            "matrix is singular at every configuration (docs/conventions.md, Checks): give the "
             "sections an axial inertia, e.g. J = m r^2 / 2 for a solid cylinder of radius "
-            "r (Section(axial_inertia=J), Chain.with_axial_inertia(J), or --axial-inertia J)"
+            "r (Section(axial_inertia=J) or Chain.with_axial_inertia(J))"
         )
     else:
         locked = [f"hinge A_{i - 1} is in gimbal lock (sin alpha_{i} = {s:.2g})"

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import ExolinkError
+from ..errors import ExolinkError, SingularConfigurationError
+from ..forward import thin_links
 from .common import UsageError, at_least, deprecated, non_negative, output_dir, positive
 from .model_source import add_model_arguments, load_chain
 
@@ -106,9 +107,14 @@ def run(args) -> int:
     from ..simulation_plots import plot_energy
 
     chain, inputs, q0, qd0, t0 = _setup(args)
-    sim = simulate(chain, (t0, args.t_end), q0=q0, qd0=qd0, inputs=inputs,
-                   method=args.method, rtol=args.rtol, atol=args.atol, stroke=args.stroke,
-                   samples=args.samples)
+    try:
+        sim = simulate(chain, (t0, args.t_end), q0=q0, qd0=qd0, inputs=inputs,
+                       method=args.method, rtol=args.rtol, atol=args.atol, stroke=args.stroke,
+                       samples=args.samples)
+    except SingularConfigurationError as exc:
+        if not thin_links(chain):
+            raise
+        raise UsageError(f"{exc}; here: --axial-inertia J") from None
     out = output_dir(args.out)
     sim.to_csv(out / "states.csv")
     save_figure(plot_energy(sim), out / "energy.png")
