@@ -43,9 +43,10 @@ def test_readme_commands_are_the_ci_commands():
     paper, tests = _commands("Two commands")
     ci = [shlex.split(line) for line in (README.parent / ".ci" / "run").read_text().splitlines()
           if line.startswith("python ")]
-    install, run = _steps(tests)
+    install, *checks, run = _steps(tests)
     assert install[:2] == ["pip", "install"] and run[:3] == ["python", "-m", "pytest"]
-    assert ci == [["python", "-m", "pip", "install", "--quiet", *install[2:]], run]
+    assert ["python", "-m", "mypy", "src/exolink"] in checks
+    assert ci == [["python", "-m", "pip", "install", "--quiet", *install[2:]], *checks, run]
 
     install, command = _steps(paper)
     assert install == ["pip", "install", "."] and command[0] == "exolink"

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .model import Chain, Link, Section
 from .motion.base import Trajectory
@@ -70,7 +71,7 @@ class WalkingLaw(Trajectory):
         "xi_2",
     )
 
-    def evaluate(self, t):
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=float)
         w = 2 * math.pi / self.period
         cw, sw = np.cos(w * t), np.sin(w * t)
@@ -100,10 +101,11 @@ class WalkingLaw(Trajectory):
             _plus(half_pi, cosine(self.j2, self.f2)),  # beta_2
             drive(self.xi_star[1]),  # xi_2
         ]
-        return tuple(
+        q, qd, qdd = (
             np.stack([np.broadcast_to(col[k], t.shape) for col in columns], axis=-1)
             for k in range(3)
         )
+        return q, qd, qdd
 
 
 def _plus(constant, triple):

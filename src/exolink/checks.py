@@ -12,10 +12,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import ArgumentError, ExolinkError, MotionError
+
+if TYPE_CHECKING:
+    from .model import Chain
 
 __all__ = ["Problem", "Problems", "finite_number", "match_coordinates", "short_repr", "state_array",
            "states"]
@@ -71,10 +75,10 @@ def match_coordinates(expected: Sequence[str], given: Sequence[str], *, what: st
     missing = [c for c in expected if c not in given]
     unknown = [] if extra else [c for c in given if c not in expected]
     if missing or unknown:
-        parts = [missing and f"missing {', '.join(missing)}",
-                 unknown and f"not in the chain {', '.join(unknown)}"]
-        raise MotionError(f"{what} coordinates do not match the chain: "
-                          + "; ".join(filter(None, parts)))
+        parts = [f"missing {', '.join(missing)}"] if missing else []
+        if unknown:
+            parts.append(f"not in the chain {', '.join(unknown)}")
+        raise MotionError(f"{what} coordinates do not match the chain: " + "; ".join(parts))
     return [list(given).index(c) for c in expected]
 
 
@@ -162,7 +166,7 @@ class Problems:
 
 
 def state_array(
-    chain, name: str, value, *, width: int | None = None
+    chain: Chain, name: str, value: object, *, width: int | None = None
 ) -> tuple[np.ndarray, tuple[int, ...]]:
     """A state argument as a float array of shape ``(N, width)`` and its leading shape.
 
@@ -202,11 +206,24 @@ def state_array(
     return arr.reshape(-1, width), lead
 
 
-def states(chain, **named) -> tuple[list[np.ndarray], tuple[int, ...]]:
+def states(chain: Chain, **named: object) -> tuple[list[np.ndarray], tuple[int, ...]]:
     """Several state arguments, checked, broadcast over their leading axes, flattened.
 
     Returns the arrays in the order given, each of shape ``(N, dof)``, and the common
     leading shape (so that results can be reshaped to ``lead + (...)``).
+
+    Parameters
+    ----------
+    chain : Chain
+        Gives the expected width, ``chain.dof``.
+    **named : array_like, shape (..., dof)
+        The state arguments by name (``q=...``, ``qd=...``), each checked by
+        `state_array`; units those of the argument ([rad, m], [rad/s, m/s], ...).
+
+    Raises
+    ------
+    ArgumentError
+        As `state_array`, or if the leading shapes do not broadcast.
     """
     arrays, leads = [], []
     for name, value in named.items():

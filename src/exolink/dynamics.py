@@ -15,11 +15,17 @@ and lengthwise forces [N]).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .backend import Mode, backend
 from .checks import states
 from .reference import kinetic, potential
+
+if TYPE_CHECKING:
+    from .model import Chain
 
 __all__ = [
     "bias_forces",
@@ -31,7 +37,8 @@ __all__ = [
 ]
 
 
-def inverse_dynamics(chain, *, q, qd, qdd, jit: bool | None = None) -> np.ndarray:
+def inverse_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
+                     jit: bool | None = None) -> np.ndarray:
     """Generalized forces that produce a motion: ``Q = M(q) qdd + h(q, qd)``.
 
     Parameters
@@ -69,7 +76,8 @@ def inverse_dynamics(chain, *, q, qd, qdd, jit: bool | None = None) -> np.ndarra
     return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL)
 
 
-def bias_forces(chain, *, q, qd, jit: bool | None = None) -> np.ndarray:
+def bias_forces(chain: Chain, *, q: ArrayLike, qd: ArrayLike,
+                jit: bool | None = None) -> np.ndarray:
     """Coriolis, centrifugal and gravity forces ``h(q, qd)``, shape (..., dof) [N*m, N].
 
     ``jit`` as in `inverse_dynamics`.
@@ -77,7 +85,7 @@ def bias_forces(chain, *, q, qd, jit: bool | None = None) -> np.ndarray:
     return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS)
 
 
-def gravity_forces(chain, *, q, jit: bool | None = None) -> np.ndarray:
+def gravity_forces(chain: Chain, *, q: ArrayLike, jit: bool | None = None) -> np.ndarray:
     """Generalized gravity forces ``dPi/dq``, shape (..., dof) [N*m, N].
 
     ``jit`` as in `inverse_dynamics`.
@@ -85,7 +93,7 @@ def gravity_forces(chain, *, q, jit: bool | None = None) -> np.ndarray:
     return backend(jit).inverse_dynamics(chain, q, None, None, Mode.GRAVITY)
 
 
-def mass_matrix(chain, *, q, jit: bool | None = None) -> np.ndarray:
+def mass_matrix(chain: Chain, *, q: ArrayLike, jit: bool | None = None) -> np.ndarray:
     """The mass (inertia) matrix ``M(q)``, shape (..., dof, dof), symmetric.
 
     Units follow the coordinates: kg*m^2 between angles, kg between lengths,
@@ -94,14 +102,14 @@ def mass_matrix(chain, *, q, jit: bool | None = None) -> np.ndarray:
     return backend(jit).mass_matrix(chain, q)
 
 
-def kinetic_energy(chain, *, q, qd) -> np.ndarray:
+def kinetic_energy(chain: Chain, *, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
     """Kinetic energy ``T`` [J], shape (...), from the velocities of the sections."""
     (q, qd), lead = states(chain, q=q, qd=qd)
     st = chain.structure
     return kinetic(st, st.full(q), st.full(qd, velocity=True)).reshape(lead)
 
 
-def potential_energy(chain, *, q) -> np.ndarray:
+def potential_energy(chain: Chain, *, q: ArrayLike) -> np.ndarray:
     """Gravitational potential energy ``Pi`` [J] (zero at the height of ``A_0``), shape (...)."""
     (q,), lead = states(chain, q=q)
     st = chain.structure

@@ -14,12 +14,13 @@ every configuration (``MODEL.md``, "Checks"): the error then says so and what to
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import reference
 from .backend import Mode, backend
 from .checks import states
 from .errors import SingularConfigurationError
-from .model import Hinge
+from .model import Chain, Hinge
 
 __all__ = ["CONDITION_LIMIT", "SingularConfigurationError", "forward_dynamics"]
 
@@ -45,7 +46,7 @@ _RTOL = 1.0 / CONDITION_LIMIT  # the back ends' relative tolerance
 _NAMED_FRACTION = 0.3
 
 
-def thin_links(chain) -> list[int]:
+def thin_links(chain: Chain) -> list[int]:
     """Links (1-based) whose own axial spin costs no kinetic energy: M is then singular.
 
     Link ``i >= 2`` behind a spherical hinge can spin about its own axis (``gamma_{i-1},
@@ -63,7 +64,7 @@ def thin_links(chain) -> list[int]:
     return out
 
 
-def gimbal_sines(chain, q: np.ndarray) -> list[tuple[int, float]]:
+def gimbal_sines(chain: Chain, q: np.ndarray) -> list[tuple[int, float]]:
     """``(i, sin alpha_i)`` for every spherical hinge ``A_{i-1}`` (i >= 2) with a free
     ``alpha_i``, at one state ``q`` of shape (dof,)."""
     out = []
@@ -74,7 +75,7 @@ def gimbal_sines(chain, q: np.ndarray) -> list[tuple[int, float]]:
     return out
 
 
-def _diagnose(chain, q: np.ndarray, M: np.ndarray, bad: int,
+def _diagnose(chain: Chain, q: np.ndarray, M: np.ndarray, bad: int,
               lead: tuple[int, ...]) -> SingularConfigurationError:
     w, v = np.linalg.eigh(M[bad])
     direction = v[:, 0] * np.sign(v[np.argmax(np.abs(v[:, 0])), 0])
@@ -112,7 +113,7 @@ def _diagnose(chain, q: np.ndarray, M: np.ndarray, bad: int,
                                       condition=condition, sample=sample)
 
 
-def solve_flat(chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
+def solve_flat(chain: Chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
                lead: tuple[int, ...] = (), jit: bool | None = None) -> np.ndarray:
     """Forward dynamics on checked flat arrays ``(N, dof)``; the kernel behind the API.
 
@@ -134,7 +135,8 @@ def solve_flat(chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
     return qdd
 
 
-def forward_dynamics(chain, *, q, qd, Q, jit: bool | None = None) -> np.ndarray:
+def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
+                     jit: bool | None = None) -> np.ndarray:
     """Accelerations produced by generalized forces: ``qdd = M(q)^-1 (Q - h(q, qd))``.
 
     Parameters

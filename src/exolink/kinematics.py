@@ -5,10 +5,16 @@ Arrays of vectors have the components on the last axis; leading axes are samples
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .checks import state_array
 from .structure import JointKind, Structure
+
+if TYPE_CHECKING:
+    from .model import Chain
 
 __all__ = ["frame_poses", "points", "rotate", "rotate_back"]
 
@@ -79,7 +85,7 @@ def world_frames(st: Structure, q_full: np.ndarray) -> tuple[np.ndarray, np.ndar
     return W, r
 
 
-def frame_poses(chain, *, q) -> tuple[np.ndarray, np.ndarray]:
+def frame_poses(chain: Chain, *, q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """World orientation and origin of every elementary joint frame of a chain.
 
     Parameters
@@ -100,7 +106,7 @@ def frame_poses(chain, *, q) -> tuple[np.ndarray, np.ndarray]:
     return W.reshape(lead + W.shape[1:]), r.reshape(lead + r.shape[1:])
 
 
-def points(chain, *, q) -> dict[str, np.ndarray]:
+def points(chain: Chain, *, q: ArrayLike) -> dict[str, np.ndarray]:
     """World positions of the chain's named points, for drawing.
 
     Parameters

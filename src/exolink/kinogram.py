@@ -7,6 +7,8 @@ colour runs from early (dark) to late (light) frames.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 from matplotlib import colormaps
 from matplotlib.cm import ScalarMappable
@@ -16,17 +18,20 @@ from matplotlib.figure import Figure
 from .errors import ArgumentError
 from .kinematics import points
 
+if TYPE_CHECKING:
+    from .model import Chain
+
 __all__ = ["kinogram"]
 
 
-_STYLE = {
+_STYLE: dict[str, dict[str, Any]] = {
     "rigid": dict(lw=3.2, ls="-"),
     "drive": dict(lw=1.2, ls="--"),
     "fixed drive": dict(lw=1.2, ls="-"),
 }
 
 
-def _segments(chain, pts: dict[str, np.ndarray], k: int):
+def _segments(chain: Chain, pts: dict[str, np.ndarray], k: int):
     """(start, end, style key) for every section of frame ``k``."""
     for i, link in enumerate(chain.links, start=1):
         a0, b, c, a1 = (pts[f"A_{i - 1}"][k], pts[f"B_{i}"][k], pts[f"C_{i}"][k], pts[f"A_{i}"][k])
@@ -35,7 +40,7 @@ def _segments(chain, pts: dict[str, np.ndarray], k: int):
         yield c, a1, "rigid"
 
 
-def kinogram(chain, t: np.ndarray, q: np.ndarray, *, frames: int = 9, title: str = ""):
+def kinogram(chain: Chain, t: np.ndarray, q: np.ndarray, *, frames: int = 9, title: str = ""):
     """Draw stick frames of a motion in a 3-D view beside a sagittal (x–z) view.
 
     Parameters

@@ -8,18 +8,23 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
+from matplotlib.figure import Figure, SubFigure
 
 from .errors import ArgumentError
 from .io.atomic import atomic_path
 from .names import tex_label, unit_of
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
 __all__ = ["plot_forces", "save_figure"]
 
 
-def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: str = "", ax=None):
+def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: str = "",
+                ax: Axes | None = None) -> Figure | SubFigure:
     """Plot generalized forces of one unit over time.
 
     Parameters
@@ -41,6 +46,7 @@ def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: st
     units = {unit_of(n) for n in names}
     if len(units) != 1:
         raise ArgumentError(f"plot_forces needs forces of one unit, got {sorted(units)}")
+    fig: Figure | SubFigure
     if ax is None:
         fig = Figure(figsize=(7.5, 4.5), layout="constrained")
         ax = fig.add_subplot()
@@ -60,7 +66,7 @@ def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: st
     return fig
 
 
-def save_figure(fig, path: str | os.PathLike, *, dpi: int = 150) -> None:
+def save_figure(fig: Figure, path: str | os.PathLike, *, dpi: int = 150) -> None:
     """Save a figure to ``path`` atomically (the format follows the suffix)."""
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi)

@@ -245,7 +245,7 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
 
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
-    named = {"q": q}
+    named: dict[str, ArrayLike | None] = {"q": q}
     if mode < Mode.GRAVITY:
         named["qd"] = qd
     if mode == Mode.FULL:

@@ -26,8 +26,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .model import Chain
 
 __all__ = ["JointKind", "Mode", "Structure", "compile_chain"]
 
@@ -152,17 +156,28 @@ def _section_body(section, attachments) -> tuple[float, np.ndarray, np.ndarray]:
     return m, h, inertia
 
 
-def compile_chain(chain) -> Structure:
+def compile_chain(chain: Chain) -> Structure:
     """Compile a `exolink.Chain` into a `Structure`."""
-    kinds, shift, sign, offset, body = [], [], [], [], []
-    masses, moments, inertias, names, lengths = [], [], [], [], []
+    kinds: list[JointKind] = []
+    shift: list[float] = []
+    sign: list[float] = []
+    offset: list[float] = []
+    body: list[int | None] = []
+    masses: list[float] = []
+    moments: list[np.ndarray] = []
+    inertias: list[np.ndarray] = []
+    names: list[str] = []
+    lengths: list[tuple[float, float]] = []
     locked = chain.locked
     held = [locked.get(c, math.nan) for c in chain.all_coordinates]
     for i, link in enumerate(chain.links, start=1):
         prior = chain.links[i - 2].distal.length if i > 1 else 0.0
         label = f"link {i}" + (f" ({link.name})" if link.name else "")
         if i > 1:
-            kinds.append(JointKind.RZ), shift.append(prior), sign.append(1.0), offset.append(0.0)
+            kinds.append(JointKind.RZ)
+            shift.append(prior)
+            sign.append(1.0)
+            offset.append(0.0)
             body.append(None)
         kinds += [JointKind.RX, JointKind.RY, JointKind.PZ]
         shift += [0.0, 0.0, link.proximal.length]
@@ -172,7 +187,9 @@ def compile_chain(chain) -> Structure:
             m, h, inertia = _section_body(
                 section, [a for a in link.attachments if a.section == part]
             )
-            masses.append(m), moments.append(h), inertias.append(inertia)
+            masses.append(m)
+            moments.append(h)
+            inertias.append(inertia)
             names.append(f"{label} {part}")
         body += [None, len(masses) - 2, len(masses) - 1]
         lengths.append((link.proximal.length, link.distal.length))

@@ -16,6 +16,7 @@ every h seconds; see ``docs/sizing.md``).
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -115,7 +116,7 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
                    forces=table.forces, derivatives=how, source=str(path))
 
 
-def segment_from_controls(controls, source: str = "synthesis") -> Segment:
+def segment_from_controls(controls: Controls, source: str = "synthesis") -> Segment:
     """A `Segment` from an in-memory `exolink.synthesis.Controls` (exact derivatives)."""
     t = np.asarray(controls.t, dtype=float)
     _check_times(t, source)
@@ -194,7 +195,7 @@ class DutyCycle:
         return np.sum(w * values, axis=0) / self.period
 
 
-def duty_cycle(segments, period: float | None = None) -> DutyCycle:
+def duty_cycle(segments: Iterable[Segment], period: float | None = None) -> DutyCycle:
     """Build a `DutyCycle` from segments and an optional period [s].
 
     Parameters

@@ -5,11 +5,18 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import ExolinkError
 
-__all__ = ["UsageError", "add_axial_inertia", "at_least", "deprecated", "non_negative",
-           "output_dir", "output_file", "positive", "print_sizing", "print_table"]
+if TYPE_CHECKING:
+    from ..actuators import SizingRun
+
+__all__ = ["Subparsers", "UsageError", "add_axial_inertia", "at_least", "deprecated",
+           "non_negative", "output_dir", "output_file", "positive", "print_sizing", "print_table"]
+
+#: What ``parser.add_subparsers()`` returns: every subcommand's ``register`` adds to it.
+Subparsers = argparse._SubParsersAction
 
 
 class UsageError(ExolinkError):
@@ -53,7 +60,7 @@ def positive(text: str) -> float:
     return _number(text, strict=True)
 
 
-def add_axial_inertia(parser) -> None:
+def add_axial_inertia(parser: argparse.ArgumentParser) -> None:
     """Add ``--axial-inertia J``: an axial moment of inertia [kg*m^2], finite and >= 0,
     added to every section (default 0)."""
     parser.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
@@ -88,7 +95,7 @@ def deprecated(old: str, new: str) -> None:
           f"use {new}", file=sys.stderr)
 
 
-def print_sizing(run, out: Path) -> None:
+def print_sizing(run: SizingRun, out: Path) -> None:
     """Print the summary of an `exolink.actuators.SizingRun` written to ``out``: the run,
     then the best motor of every drive (or the closest one and why it fails)."""
     from ..actuators.report import best

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import output_file
+from .common import Subparsers, output_file
 
 HELP = "derive the Lagrange equations of an n-link chain (LaTeX, Markdown, JSON, Python)"
 
@@ -24,7 +24,8 @@ def _links(text: str) -> int:
     return value
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
+    """Add ``exolink equations`` and its options to the subcommands ``sub``."""
     p = sub.add_parser("equations", help=HELP, description=HELP)
     p.add_argument("--links", type=_links, required=True, metavar="N",
                    help=f"number of links, 1..{MAX_LINKS} (symbolic parameters)")
@@ -36,7 +37,8 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Run ``exolink equations`` with the parsed ``args``; the exit status."""
     from ..io.atomic import atomic_write_text
     from ..symbolic import derive
 

@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import argparse
+from typing import TYPE_CHECKING
+
 from .common import add_axial_inertia
 
+if TYPE_CHECKING:
+    from ..model import Chain
 
-def add_model_arguments(parser) -> None:
+
+def add_model_arguments(parser: argparse.ArgumentParser) -> None:
     """Add ``--article | --model FILE`` (one required) and ``--axial-inertia J``."""
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--article", action="store_true", help="the article's two-link leg")
@@ -13,7 +19,7 @@ def add_model_arguments(parser) -> None:
     add_axial_inertia(parser)
 
 
-def load_chain(args):
+def load_chain(args: argparse.Namespace) -> Chain:
     """The chain the arguments name, with ``--axial-inertia`` added to every section.
 
     ``--article`` (for commands that offer it) or ``--model FILE``; a file that cannot

@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from ..errors import ExolinkError
-from .common import UsageError, at_least, deprecated, non_negative, output_dir, positive
+from .common import Subparsers, UsageError, at_least, deprecated, non_negative, output_dir, positive
 from .model_source import add_model_arguments, load_chain
 
 HELP = "simulate a chain from an initial state under given inputs (the Cauchy problem)"
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
+    """Add ``exolink simulate`` and its options to the subcommands ``sub``."""
     from ..simulation import METHODS
 
     p = sub.add_parser("simulate", help=HELP, description=HELP)
@@ -99,7 +101,8 @@ def _setup(args):
     return chain, table, q0, qd0, t0
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Run ``exolink simulate`` with the parsed ``args``; the exit status."""
     from ..kinogram import kinogram
     from ..plots import save_figure
     from ..simulation import simulate

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
-from .common import UsageError, at_least, deprecated, output_dir, positive, print_sizing
+from .common import Subparsers, UsageError, at_least, deprecated, output_dir, positive, print_sizing
 
 HELP = "size motors, gears, screws and racks for the torques and forces of a controls table"
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
+    """Add ``exolink size`` and its options to the subcommands ``sub``."""
     p = sub.add_parser("size", help=HELP, description=HELP)
     p.add_argument("--controls", required=True, metavar="CONTROLS.csv",
                    help="controls table: t, the coordinates, their forces (as 'exolink paper' "
@@ -49,7 +51,8 @@ def _cycle_alias(spec: str) -> tuple[float | None, str | None]:
     return period, None
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Run ``exolink size`` with the parsed ``args``; the exit status."""
     from ..actuators import segment_from_table, size_drives
 
     period, then = args.period, args.then

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
-from .common import UsageError, add_axial_inertia, at_least, output_dir, print_table
+from .common import Subparsers, UsageError, add_axial_inertia, at_least, output_dir, print_table
 from .model_source import load_chain
 
 HELP = "synthesize the drive torques and forces of a model file for a motion file"
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
+    """Add ``exolink synthesize`` and its options to the subcommands ``sub``."""
     p = sub.add_parser("synthesize", help=HELP, description=HELP)
     p.add_argument("--model", required=True, metavar="FILE",
                    help="model file (TOML, docs/model-files.md)")
@@ -23,7 +25,8 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Run ``exolink synthesize`` with the parsed ``args``; the exit status."""
     from ..motion.files import load_motion
     from ..synthesis import synthesize
     from ..synthesis_files import summary_rows, write_synthesis

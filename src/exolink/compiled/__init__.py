@@ -31,8 +31,10 @@ dynamics). ``docs/performance.md`` has the figures.
 from __future__ import annotations
 
 import weakref
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..checks import states
 from ..structure import Mode
@@ -41,6 +43,9 @@ from .common import sincos_into
 from .crba import LANES_BELOW_DOF, crba_kernel
 from .kernels import crba_serial_kernel, forward_kernel, rnea_kernel
 from .packing import BIAS, BLOCK, FULL, GRAVITY, packed
+
+if TYPE_CHECKING:
+    from ..model import Chain
 
 __all__ = [
     "ABA_FROM_DOF",
@@ -79,7 +84,7 @@ _ND = np.ndarray
 _CHAINS: dict[int, tuple[np.ndarray, int, float]] = {}  # id(chain) -> (P, dof, g)
 
 
-def _args(chain) -> tuple[np.ndarray, int, float]:
+def _args(chain: Chain) -> tuple[np.ndarray, int, float]:
     """The packed structure, the number of free coordinates and g, kept per chain."""
     key = id(chain)
     hit = _CHAINS.get(key)
@@ -97,7 +102,7 @@ def _one_state(dof: int, q, qd, qdd) -> bool:
             and q.shape == (dof,))
 
 
-def _flat(chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
+def _flat(chain: Chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
     """The arrays as flat C-contiguous writeable float64 arrays, and their leading shape.
 
     Float64 arrays of one shape ``(..., dof)`` are copied only if they must be (the
@@ -114,7 +119,7 @@ def _flat(chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ..
             for a in flat], shape[:-1]
 
 
-def _checked(chain, named: dict, kernel, *args):
+def _checked(chain: Chain, named: dict, kernel, *args):
     """``kernel(*args)``; a non-finite input is reported by `states`, naming the entry."""
     try:
         return kernel(*args)
@@ -131,37 +136,38 @@ def _named(mode: int, q, qd, qdd) -> dict:
     return {"q": q, "qd": qd, "qdd": qdd}
 
 
-def inverse_dynamics(chain, q, qd, qdd, mode: Mode = Mode.FULL) -> np.ndarray:
+def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
+                     mode: Mode = Mode.FULL) -> np.ndarray:
     """`exolink.inverse_dynamics` (``mode`` `FULL`), `exolink.bias_forces` (`BIAS`, ``qdd``
     ignored) or `exolink.gravity_forces` (`GRAVITY`, ``qd`` and ``qdd`` ignored).
 
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
     P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
-    mode = int(mode)  # the kernel's one signature takes a plain int
-    if mode:
+    code = int(mode)  # the kernel's one signature takes a plain int
+    if code:
         qdd = q
-        if mode == GRAVITY:
+        if code == GRAVITY:
             qd = q
     if _one_state(dof, q, qd, qdd):  # the short path of a controller's call
         out = np.empty(dof)
         try:
-            rnea_kernel(P, q, qd, qdd, g, mode, out)
+            rnea_kernel(P, q, qd, qdd, g, code, out)
         except ValueError:
-            states(chain, **_named(mode, q, qd, qdd))  # raises, naming the entry
+            states(chain, **_named(code, q, qd, qdd))  # raises, naming the entry
             raise
         return out
-    named = _named(mode, q, qd, qdd)
+    named = _named(code, q, qd, qdd)
     arrays, lead = _flat(chain, dof, named)
     q = arrays[0]
-    qd = arrays[1] if mode < GRAVITY else q
-    qdd = arrays[2] if mode == FULL else q
+    qd = arrays[1] if code < GRAVITY else q
+    qdd = arrays[2] if code == FULL else q
     out = np.empty(q.shape)
-    _checked(chain, named, rnea_kernel, P, q, qd, qdd, g, mode, out)
+    _checked(chain, named, rnea_kernel, P, q, qd, qdd, g, code, out)
     return out.reshape(lead + (dof,))
 
 
-def mass_matrix(chain, q) -> np.ndarray:
+def mass_matrix(chain: Chain, q: ArrayLike) -> np.ndarray:
     """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg].
 
     Samples in SIMD lanes (`crba_kernel`) below `LANES_BELOW_DOF` coordinates, one by one
@@ -175,7 +181,8 @@ def mass_matrix(chain, q) -> np.ndarray:
     return out.reshape(lead + (dof, dof))
 
 
-def forward_dynamics(chain, q, qd, Q, rtol: float) -> tuple[np.ndarray, int]:
+def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
+                     rtol: float) -> tuple[np.ndarray, int]:
     """Accelerations ``M(q)^-1 (Q - h(q, qd))`` and the first singular sample.
 
     Mass matrix and Cholesky (`forward_kernel`) below `ABA_FROM_DOF` coordinates, the

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -34,6 +35,9 @@ from .plan import (
     section_inertial,
     vec,
 )
+
+if TYPE_CHECKING:
+    from ..model import Chain
 
 __all__ = ["to_mjcf"]
 
@@ -56,7 +60,8 @@ def _quat(r: np.ndarray) -> tuple[float, float, float, float]:
         v = [0.0, 0.0, 0.0]
         v[i], v[j], v[m] = s / 4, (r[j, i] + r[i, j]) / s, (r[m, i] + r[i, m]) / s
         q = ((r[m, j] - r[j, m]) / s, *v)
-    return tuple(float(x) for x in q)
+    w, x, y, z = q
+    return (float(w), float(x), float(y), float(z))
 
 
 class Body:
@@ -82,15 +87,16 @@ class Body:
         self.rot = self.rot @ rot
 
 
-def bodies(chain) -> list[Body]:
+def bodies(chain: Chain) -> list[Body]:
     """The MJCF bodies in chain order (each the child of the previous one)."""
     bodies: list[Body] = []
     previous: JointSpec | None = None
     for spec in joint_specs(chain):
         current = bodies[-1] if bodies else None
         locked = spec.held is not None
-        trivial = locked and spec.shift == 0.0 and spec.engine_value(spec.held) == 0.0
-        if (current is None or previous.section is not None
+        trivial = (spec.held is not None and spec.shift == 0.0
+                   and spec.engine_value(spec.held) == 0.0)
+        if (current is None or previous is None or previous.section is not None
                 or (current.joints and (spec.shift != 0.0 or (locked and not trivial)))):
             current = Body(frame_name(spec))
             bodies.append(current)
@@ -114,7 +120,7 @@ def _inertial(body: Inertial) -> str:
             f'diaginertia="{vec(body.principal)}"/>')
 
 
-def to_mjcf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
+def to_mjcf(chain: Chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
             name: str = "exolink") -> str:
     """The chain as an MJCF document.
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -31,6 +32,9 @@ from .plan import (
     section_inertial,
     vec,
 )
+
+if TYPE_CHECKING:
+    from ..model import Chain
 
 __all__ = ["to_urdf"]
 
@@ -78,7 +82,7 @@ def _visual(length: float) -> list[str]:
     ]
 
 
-def to_urdf(chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
+def to_urdf(chain: Chain, *, limits: Mapping[str, tuple[float, float]] | None = None,
             name: str = "exolink") -> str:
     """The chain as a URDF document.
 

@@ -193,12 +193,12 @@ class Chain:
         """
         problems: list[str] = []
 
-        def bump(i: int, link: Link, part: str) -> Section | None:
+        def bump(i: int, link: Link, part: str) -> Section:
             s = getattr(link, part)
             found = section_problems(s.length, s.mass, s.inertia, s.axial_inertia + extra, s.com)
             label = f"link {i}" + (f" ({link.name!r})" if link.name else "")
             problems.extend(f"{label} {part}: {p}" for p in found)
-            return None if found else replace(s, axial_inertia=s.axial_inertia + extra)
+            return s if found else replace(s, axial_inertia=s.axial_inertia + extra)  # s: unused
 
         links = [(k, bump(i, k, "proximal"), bump(i, k, "distal"))
                  for i, k in enumerate(self.links, start=1)]

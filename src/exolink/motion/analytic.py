@@ -7,6 +7,7 @@ from collections.abc import Mapping
 
 import numpy as np
 import sympy as sp
+from numpy.typing import ArrayLike
 
 from ..checks import finite_number, short_repr
 from ..errors import MotionError
@@ -53,9 +54,10 @@ class AnalyticMotion(Trajectory):
     """
 
     def __init__(self, expressions: Mapping[str, str], *,
-                 parameters: Mapping[str, float | str] = (),
-                 definitions: Mapping[str, str] = (), t_start: float, t_end: float):
-        parameters, definitions = dict(parameters), dict(definitions)
+                 parameters: Mapping[str, float | str] | None = None,
+                 definitions: Mapping[str, str] | None = None, t_start: float,
+                 t_end: float) -> None:
+        parameters, definitions = dict(parameters or {}), dict(definitions or {})
         problems: list[str] = []
         names: dict[str, sp.Expr] = {}
         values: dict[str, float] = {}
@@ -121,7 +123,7 @@ class AnalyticMotion(Trajectory):
             raise ExpressionError("a parameter must not depend on t (use [definitions])")
         return expr
 
-    def evaluate(self, t):
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Coordinates, velocities and accelerations at times ``t`` [s] (see `Trajectory`).
 
         Raises
@@ -141,4 +143,5 @@ class AnalyticMotion(Trajectory):
                 raise MotionError(f"{what} of {name} = {self.texts[name]!r} is not finite "
                                  f"at t = {float(t[tuple(idx[:-1])])!r} s")
             out.append(arr)
-        return tuple(out)
+        q, qd, qdd = out
+        return q, qd, qdd

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import ArgumentError
 from .base import Trajectory
@@ -36,7 +37,7 @@ class CycleSamples:
     coordinates: tuple[str, ...]
 
 
-def gait_cycle(trajectory: Trajectory, percent=101) -> CycleSamples:
+def gait_cycle(trajectory: Trajectory, percent: int | ArrayLike = 101) -> CycleSamples:
     """Sample ``trajectory`` at percentages of its cycle ``[t_start, t_end]``.
 
     Parameters

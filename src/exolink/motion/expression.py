@@ -66,13 +66,14 @@ _MAX_LOG10 = 300.0  # constant powers beyond ~1e300 would overflow a float
 
 
 def _tokens(text: str) -> list[tuple[str, str, int]]:
-    out, pos = [], 0
+    out: list[tuple[str, str, int]] = []
+    pos = 0
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if m is None:  # reported when the parser reaches it, so errors come in text order
             out.append(("bad", text[pos], pos + 1))
             return out
-        if m.lastgroup != "space":
+        if m.lastgroup is not None and m.lastgroup != "space":
             out.append((m.lastgroup, m.group(), pos + 1))
         pos = m.end()
     out.append(("end", "", len(text) + 1))

@@ -71,6 +71,7 @@ def load_motion(path: str | os.PathLike) -> Trajectory:
         if key not in _KEYS[kind]:
             problems.append(f"{key} = {short_repr(doc[key])} (unknown key for a {kind} motion; "
                             f"allowed: {', '.join(_KEYS[kind])})")
+    motion: Trajectory | None
     if kind == "analytic":
         try:
             motion = _analytic(doc, problems)
@@ -81,6 +82,7 @@ def load_motion(path: str | os.PathLike) -> Trajectory:
         motion = _sampled(doc, path, problems)
     if problems:
         raise MotionError([f"{source}: {p}" for p in problems])
+    assert motion is not None  # a motion is None only with its problems
     return motion
 
 
@@ -130,7 +132,7 @@ def _sampled(doc: dict, path: Path, problems: list[str]) -> SampledMotion | None
     cycle = doc.get("cycle_s")
     if cycle is not None and not finite_number(cycle, minimum=0, strict=True):
         problems.append(f"cycle_s = {short_repr(cycle)} (must be a number of seconds > 0)")
-    if problems:
+    if problems or not isinstance(csv_name, str):
         return None
     t, q, names = read_samples(path.parent / csv_name, cycle)
     smoothing = [rms["smoothing_rms_m" if is_length(n) else "smoothing_rms_rad"] for n in names]

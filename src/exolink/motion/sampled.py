@@ -16,6 +16,7 @@ import os
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import BSpline, splrep
 
 from ..errors import MotionError, TableError
@@ -63,9 +64,9 @@ class SampledMotion(Trajectory):
         Naming the source, the column and the value.
     """
 
-    def __init__(self, t, q, coordinates: Sequence[str], *, periodic: bool = False,
-                 degree: int = 5, smoothing: Sequence[float] | None = None,
-                 source: str = "samples"):
+    def __init__(self, t: ArrayLike, q: ArrayLike, coordinates: Sequence[str], *,
+                 periodic: bool = False, degree: int = 5, smoothing: Sequence[float] | None = None,
+                 source: str = "samples") -> None:
         t = np.asarray(t, dtype=float)
         q = np.asarray(q, dtype=float)
         self.coordinates = tuple(coordinates)
@@ -110,7 +111,7 @@ class SampledMotion(Trajectory):
             splines.append(BSpline(*tck, extrapolate="periodic" if self.periodic else False))
         self._splines = [(s, s.derivative(1), s.derivative(2)) for s in splines]
 
-    def evaluate(self, t):
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Coordinates, velocities and accelerations of the fit at times ``t`` [s].
 
         Raises
@@ -126,7 +127,8 @@ class SampledMotion(Trajectory):
                 raise MotionError(f"t outside the samples [{self.t_start!r}, {self.t_end!r}] s: "
                                  f"{low if low < self.t_start - tol else high!r}")
             t = np.clip(t, self.t_start, self.t_end)
-        return tuple(np.stack([s[d](t) for s in self._splines], axis=-1) for d in range(3))
+        q, qd, qdd = (np.stack([s[d](t) for s in self._splines], axis=-1) for d in range(3))
+        return q, qd, qdd
 
 
 def read_samples(path: str | os.PathLike, cycle_s: float | None = None
@@ -209,7 +211,10 @@ def read_samples(path: str | os.PathLike, cycle_s: float | None = None
                 raise TableError(f"{source}: line {line}, column {header[k]!r}: "
                                  f"{cell!r} is not finite")
             values[i, k] = x
-    t = values[:, 0] if header[0] == "t" else values[:, 0] / 100.0 * cycle_s
+    if cycle_s is None:  # then the first column is 't' (checked above)
+        t = values[:, 0]
+    else:
+        t = values[:, 0] / 100.0 * cycle_s
     return t, values[:, 1:] * np.array(scale), tuple(names)
 
 

@@ -16,12 +16,16 @@ import os
 import sys
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 
 from .. import _version
 from .equations import Equations
 from .serialize import Reader, Writer
+
+if TYPE_CHECKING:
+    from ..model import Chain
 
 __all__ = ["CachedEquations", "cache_dir", "key", "load", "store"]
 
@@ -41,7 +45,7 @@ def cache_dir() -> Path:
     return Path(base) / "exolink" / "symbolic"
 
 
-def key(source, *, simplify: bool) -> str:
+def key(source: int | Chain, *, simplify: bool) -> str:
     """The cache key text of a derivation: version, format, source and options."""
     what = f"n={source}" if isinstance(source, int) else f"chain={source!r}"
     return json.dumps({"exolink": _version.__version__, "format": FORMAT, "source": what,
@@ -115,8 +119,10 @@ class CachedEquations(Equations):
     """`Equations` read from the cache file; complete from the caller's view, but
     ``Gamma`` (most of a file's nodes) is built on first access."""
 
-    def __init__(self, *args, christoffel: _Christoffel | None = None, **fields) -> None:
-        super().__init__(*args, **({"Gamma": None} if christoffel else {}), **fields)
+    def __init__(self, *args: Any, christoffel: _Christoffel | None = None, **fields: Any) -> None:
+        if christoffel is not None:
+            fields["Gamma"] = None
+        super().__init__(*args, **fields)
         if christoffel is not None:
             del self.__dict__["Gamma"]  # now the cached property below answers
             self.__dict__["_christoffel"] = christoffel

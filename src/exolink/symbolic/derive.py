@@ -109,7 +109,7 @@ def _symbolic_model(n: int):
     return names, joints, bodies, sp.Symbol("g")
 
 
-def _chain_model(chain):
+def _chain_model(chain: Chain):
     st = chain.structure
     free = {int(j): k for k, j in enumerate(st.free)}
     joints, bodies = [], {}
@@ -244,7 +244,7 @@ def _derive(source, n: int, simplify: bool, advance: Callable) -> Equations:
     dM = []
     for k, x in enumerate(q):
         advance(0.1 + 0.6 * k / dof, "dM/dq")
-        rows = [[None] * dof for _ in range(dof)]
+        rows: list[list[sp.Expr]] = [[sp.S.Zero] * dof for _ in range(dof)]
         for a in range(dof):
             for c in range(a, dof):
                 rows[a][c] = rows[c][a] = d(M[a][c], x)

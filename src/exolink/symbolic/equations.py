@@ -4,10 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import sympy as sp
 
 from ..names import kind_of
+
+if TYPE_CHECKING:
+    from ..model import Chain
+    from .codegen import NumericEquations
 
 __all__ = ["ARTICLE_MATRICES", "Equations"]
 
@@ -200,7 +205,7 @@ class Equations:
 
         return python_source(self, form)
 
-    def numeric(self, chain=None, form: str = "lagrange"):
+    def numeric(self, chain: Chain | None = None, form: str = "lagrange") -> NumericEquations:
         """Batched NumPy functions of the equations (common subexpressions eliminated).
 
         Parameters

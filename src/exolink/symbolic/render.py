@@ -9,11 +9,15 @@ gravity term ``g R_k``; long coefficients are broken after every few terms.
 from __future__ import annotations
 
 import json
+from typing import TYPE_CHECKING
 
 import sympy as sp
 
 from .simplify import tidy
 from .symbols import latex_names
+
+if TYPE_CHECKING:
+    from .equations import Equations
 
 __all__ = ["json_text", "latex", "markdown"]
 
@@ -142,7 +146,7 @@ def _coordinates_text(eqs, math: str) -> str:
     return f"Coordinates {q}; generalized forces {forces}."
 
 
-def latex(eqs, *, document: bool = True) -> str:
+def latex(eqs: Equations, *, document: bool = True) -> str:
     """LaTeX text: a complete ``article`` (amsmath only), or just its body."""
     display = _Display(eqs)
     T, Pi = display.T, display.Pi
@@ -176,7 +180,7 @@ def latex(eqs, *, document: bool = True) -> str:
             "\\begin{document}\n" + text + "\\end{document}\n")
 
 
-def markdown(eqs) -> str:
+def markdown(eqs: Equations) -> str:
     """Markdown text with ``$...$`` and ``$$\\begin{aligned}...$$`` mathematics."""
     display = _Display(eqs)
     T, Pi = display.T, display.Pi
@@ -207,7 +211,7 @@ def markdown(eqs) -> str:
     return "\n".join(out)
 
 
-def json_text(eqs) -> str:
+def json_text(eqs: Equations) -> str:
     """JSON: names and every nonzero expression as SymPy text (``sympy.sstr``).
 
     Unsimplified equations are written in terms of ``"subexpressions"`` (``x_k``, each

@@ -10,6 +10,7 @@ one linear pass over the graph, so that the text grows like the graph does.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterable
 
 import sympy as sp
 
@@ -27,7 +28,7 @@ def _inline(e: sp.Basic) -> bool:
     return e.is_Mul and len(e.args) == 2 and e.args[0].is_Number and _inline(e.args[1])
 
 
-def post_order(roots) -> tuple[list[sp.Basic], Counter]:
+def post_order(roots: Iterable[sp.Basic]) -> tuple[list[sp.Basic], Counter]:
     """The distinct nodes of expression graphs, children before parents.
 
     Returns the nodes and, for each node, how often it stands as an argument of
