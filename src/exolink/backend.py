@@ -51,7 +51,8 @@ class Backend(Protocol):
 
     def mass_matrix(self, chain: Chain, q: ArrayLike) -> np.ndarray:
         """``M(q)`` from coordinates (..., dof) [rad, m], shape (..., dof, dof), symmetric
-        [kg*m^2, kg*m, kg]."""
+        [kg*m^2, kg*m, kg].
+        """
         ...
 
     def forward_dynamics(self, chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,

@@ -50,7 +50,8 @@ class ModelError(ExolinkError):
 
 class MotionError(ExolinkError):
     """An invalid motion: a motion file, its expressions or samples, or a trajectory that
-    does not fit the chain."""
+    does not fit the chain.
+    """
 
 
 class ExpressionError(MotionError):
@@ -63,7 +64,8 @@ class TableError(ExolinkError):
 
 class ArgumentError(ExolinkError):
     """An invalid argument to a library function: an option outside its range, a state
-    or time array of the wrong shape or not finite."""
+    or time array of the wrong shape or not finite.
+    """
 
 
 class SingularConfigurationError(ExolinkError):

@@ -66,7 +66,8 @@ def thin_links(chain: Chain) -> list[int]:
 
 def gimbal_sines(chain: Chain, q: np.ndarray) -> list[tuple[int, float]]:
     """``(i, sin alpha_i)`` for every spherical hinge ``A_{i-1}`` (i >= 2) with a free
-    ``alpha_i``, at one state ``q`` of shape (dof,)."""
+    ``alpha_i``, at one state ``q`` of shape (dof,).
+    """
     out = []
     for i in range(2, chain.n_links + 1):
         name = f"alpha_{i}"

@@ -111,10 +111,10 @@ def unit_of(name: str, *, ascii: bool = False) -> str:
 
 
 def tex_label(name: str) -> str:
-    """A Matplotlib TeX label: ``M_alpha_1 -> $M_{\\alpha_1}$``, ``F_2 -> $F_{2}$``.
+    r"""A Matplotlib TeX label: ``M_alpha_1 -> $M_{\alpha_1}$``, ``F_2 -> $F_{2}$``.
 
     >>> tex_label("M_alpha_1"), tex_label("F_2"), tex_label("xi_3")
-    ('$M_{\\\\alpha_1}$', '$F_{2}$', '$\\\\xi_{3}$')
+    ('$M_{\\alpha_1}$', '$F_{2}$', '$\\xi_{3}$')
     """
     parts = name.split("_")
     if parts[0] in ("M", "F") and len(parts) == 3:

@@ -58,7 +58,8 @@ class SizingRun:
 
     def write(self, out: str | os.PathLike) -> None:
         """Write the run's files into the existing folder ``out`` (atomically, file by
-        file): see `exolink.actuators.write_sizing`."""
+        file): see `exolink.actuators.write_sizing`.
+        """
         from .report import write_sizing
 
         write_sizing(self.cycle, self.transmissions, self.catalogue, Path(out),

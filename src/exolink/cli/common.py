@@ -62,7 +62,8 @@ def positive(text: str) -> float:
 
 def add_axial_inertia(parser: argparse.ArgumentParser) -> None:
     """Add ``--axial-inertia J``: an axial moment of inertia [kg*m^2], finite and >= 0,
-    added to every section (default 0)."""
+    added to every section (default 0).
+    """
     parser.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
                         help="axial moment of inertia added to every section [kg*m^2] (default 0)")
 
@@ -97,7 +98,8 @@ def deprecated(old: str, new: str) -> None:
 
 def print_sizing(run: SizingRun, out: Path) -> None:
     """Print the summary of an `exolink.actuators.SizingRun` written to ``out``: the run,
-    then the best motor of every drive (or the closest one and why it fails)."""
+    then the best motor of every drive (or the closest one and why it fails).
+    """
     from ..actuators.report import best
 
     print(f"exolink size: {len(run.selections)} drives, {len(run.catalogue)} motors, cycle "

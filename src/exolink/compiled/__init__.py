@@ -96,7 +96,8 @@ def _args(chain: Chain) -> tuple[np.ndarray, int, float]:
 
 def _one_state(dof: int, q, qd, qdd) -> bool:
     """Three float64 arrays of shape (dof,): they go to the kernel as they are (a strided
-    or read-only one gets a compiled signature of its own, on first use)."""
+    or read-only one gets a compiled signature of its own, on first use).
+    """
     return (type(q) is _ND and type(qd) is _ND and type(qdd) is _ND and q.dtype is _F64
             and qd.dtype is _F64 and qdd.dtype is _F64 and q.shape == qd.shape == qdd.shape
             and q.shape == (dof,))

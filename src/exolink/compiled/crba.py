@@ -50,7 +50,8 @@ LANES_BELOW_DOF = 48
 @_inline
 def _rotate(A, ra, rb, X, j, L):
     """Rows ``ra, rb`` of ``A`` (rows, L) rotated by joint ``j``'s angle, lane by lane:
-    ``a, b = c a - s b, s a + c b``."""
+    ``a, b = c a - s b, s a + c b``.
+    """
     for i in range(L):
         c, s = X[1, j, i], X[2, j, i]
         x, y = A[ra, i], A[rb, i]

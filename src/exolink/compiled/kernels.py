@@ -1,5 +1,6 @@
 """Compiled kernels: the angles pass, inverse dynamics, mass matrix, and forward
-dynamics by the mass matrix and a Cholesky solve (see `exolink.compiled`)."""
+dynamics by the mass matrix and a Cholesky solve (see `exolink.compiled`).
+"""
 
 from __future__ import annotations
 

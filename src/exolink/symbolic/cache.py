@@ -1,8 +1,8 @@
-"""The disk cache of derived equations.
+r"""The disk cache of derived equations.
 
 One JSON file per derivation in the user's cache directory (``$EXOLINK_CACHE_DIR``,
 else ``$XDG_CACHE_HOME/exolink`` or ``~/.cache/exolink``; ``~/Library/Caches/exolink``
-on macOS, ``%LOCALAPPDATA%\\exolink`` on Windows), keyed by the number of links or the
+on macOS, ``%LOCALAPPDATA%\exolink`` on Windows), keyed by the number of links or the
 chain's numbers, the options and the exolink version. Files are written atomically and
 read through `exolink.symbolic.serialize` (no ``eval``); a file that does not parse, or
 whose key differs, is ignored and the equations are derived again.
@@ -117,7 +117,8 @@ class _Christoffel:
 
 class CachedEquations(Equations):
     """`Equations` read from the cache file; complete from the caller's view, but
-    ``Gamma`` (most of a file's nodes) is built on first access."""
+    ``Gamma`` (most of a file's nodes) is built on first access.
+    """
 
     def __init__(self, *args: Any, christoffel: _Christoffel | None = None, **fields: Any) -> None:
         if christoffel is not None:

@@ -18,7 +18,8 @@ __all__ = ["Differentiator"]
 class Differentiator:
     """``d(expr, x)``: the derivative of ``expr`` with respect to the symbol ``x``;
     ``d.along(expr, rates)``: the directional derivative ``sum_s rates[s] d expr/ds``
-    (with ``rates = {q: qd, qd: qdd}`` the total time derivative)."""
+    (with ``rates = {q: qd, qd: qdd}`` the total time derivative).
+    """
 
     def __init__(self) -> None:
         self._memo: dict[object, dict[sp.Basic, sp.Expr]] = {}

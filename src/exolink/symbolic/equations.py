@@ -125,7 +125,8 @@ class Equations:
 
         The gradients of ``T`` and ``Pi`` are taken by reverse accumulation and the
         time derivative forward, so the terms share their subexpressions: this is the
-        compact form the generated code uses."""
+        compact form the generated code uses.
+        """
         from .calculus import Differentiator, gradient
 
         d = Differentiator()

@@ -127,7 +127,7 @@ def _equation(eqs, k: int, display: _Display) -> list[str]:
 
 
 def _broken(eqs, name: str, e: sp.Expr) -> str:
-    """``name &= t_1 + t_2 + t_3 \\\\ &\\quad + ...``: a long sum over several lines."""
+    r"""``name &= t_1 + t_2 + t_3 \\ &\quad + ...``: a long sum over several lines."""
     terms = e.as_ordered_terms() if e.is_Add else [e]
     chunks = [terms[i:i + TERMS_PER_LINE] for i in range(0, len(terms), TERMS_PER_LINE)]
     lines = [" ".join(_signed(eqs, t, first=(n == 0 and k == 0)) for k, t in enumerate(chunk))
@@ -181,7 +181,7 @@ def latex(eqs: Equations, *, document: bool = True) -> str:
 
 
 def markdown(eqs: Equations) -> str:
-    """Markdown text with ``$...$`` and ``$$\\begin{aligned}...$$`` mathematics."""
+    r"""Markdown text with ``$...$`` and ``$$\begin{aligned}...$$`` mathematics."""
     display = _Display(eqs)
     T, Pi = display.T, display.Pi
     out = [
@@ -215,7 +215,8 @@ def json_text(eqs: Equations) -> str:
     """JSON: names and every nonzero expression as SymPy text (``sympy.sstr``).
 
     Unsimplified equations are written in terms of ``"subexpressions"`` (``x_k``, each
-    using only earlier ones), as the LaTeX and Markdown are."""
+    using only earlier ones), as the LaTeX and Markdown are.
+    """
     n = eqs.dof
     display = _Display(eqs, abbreviations=False)  # the section parameters, for machines
     show = display.show

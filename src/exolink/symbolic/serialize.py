@@ -66,7 +66,8 @@ def _leaf(e: sp.Basic) -> list | None:
 
 class Writer:
     """Collects expressions into one node table; `add` returns an expression's index,
-    `table` the JSON-ready table."""
+    `table` the JSON-ready table.
+    """
 
     def __init__(self) -> None:
         self._functions: dict[str, int] = {}
@@ -139,7 +140,8 @@ def _build_leaf(k: int, node) -> sp.Basic:
 @contextmanager
 def _collector_paused() -> Iterator[None]:
     """Pause the cyclic garbage collector while many acyclic objects are made: it
-    would otherwise walk the growing table again and again (most of the build time)."""
+    would otherwise walk the growing table again and again (most of the build time).
+    """
     enabled = gc.isenabled()
     gc.disable()
     try:
@@ -153,7 +155,8 @@ class Reader:
     """Rebuilds the expressions of a node table; ``reader[i]`` is node ``i``.
 
     The whole table is checked here; nodes are built on demand, in order, as far as
-    the highest index asked for."""
+    the highest index asked for.
+    """
 
     def __init__(self, table: dict) -> None:
         if not isinstance(table, dict):

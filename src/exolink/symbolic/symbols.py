@@ -1,8 +1,8 @@
-"""The SymPy symbols of the equations: coordinates, their rates, parameters, forces.
+r"""The SymPy symbols of the equations: coordinates, their rates, parameters, forces.
 
 Names follow ``MODEL.md`` (``alpha_1``, ``xi_2``, ``M_beta_1``, ``F_2``). Velocities
 and accelerations are ``alphadot_1`` and ``alphaddot_1``, which SymPy prints as
-``\\dot{\\alpha}_{1}`` and ``\\ddot{\\alpha}_{1}``. Section parameters are ``l_ij``,
+``\dot{\alpha}_{1}`` and ``\ddot{\alpha}_{1}``. Section parameters are ``l_ij``,
 ``m_ij``, ``I_ij``, ``J_ij``, ``c_ij`` (link ``i``, section ``j = 1`` proximal, ``2``
 distal) and ``g``; for ``i >= 10`` the indices are separated (``l_10_1``).
 """
@@ -64,8 +64,9 @@ _GREEK = {"alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "xi": r"\xi"
 
 
 def latex_names(coordinates: tuple[str, ...]) -> dict[sp.Symbol, str]:
-    """LaTeX for the force symbols (``M_{\\alpha_1}``, ``F_{2}``); SymPy's own names
-    already print the coordinates and their rates well."""
+    r"""LaTeX for the force symbols (``M_{\alpha_1}``, ``F_{2}``); SymPy's own names
+    already print the coordinates and their rates well.
+    """
     out = {}
     for c in coordinates:
         kind, index = _split(c)
