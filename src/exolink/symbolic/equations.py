@@ -4,10 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import sympy as sp
 
 from ..names import kind_of
+
+if TYPE_CHECKING:
+    from ..model import Chain
+    from .codegen import NumericEquations
 
 __all__ = ["ARTICLE_MATRICES", "Equations"]
 
@@ -120,7 +125,8 @@ class Equations:
 
         The gradients of ``T`` and ``Pi`` are taken by reverse accumulation and the
         time derivative forward, so the terms share their subexpressions: this is the
-        compact form the generated code uses."""
+        compact form the generated code uses.
+        """
         from .calculus import Differentiator, gradient
 
         d = Differentiator()
@@ -200,7 +206,7 @@ class Equations:
 
         return python_source(self, form)
 
-    def numeric(self, chain=None, form: str = "lagrange"):
+    def numeric(self, chain: Chain | None = None, form: str = "lagrange") -> NumericEquations:
         """Batched NumPy functions of the equations (common subexpressions eliminated).
 
         Parameters

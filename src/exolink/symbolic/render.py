@@ -9,11 +9,15 @@ gravity term ``g R_k``; long coefficients are broken after every few terms.
 from __future__ import annotations
 
 import json
+from typing import TYPE_CHECKING
 
 import sympy as sp
 
 from .simplify import tidy
 from .symbols import latex_names
+
+if TYPE_CHECKING:
+    from .equations import Equations
 
 __all__ = ["json_text", "latex", "markdown"]
 
@@ -123,7 +127,7 @@ def _equation(eqs, k: int, display: _Display) -> list[str]:
 
 
 def _broken(eqs, name: str, e: sp.Expr) -> str:
-    """``name &= t_1 + t_2 + t_3 \\\\ &\\quad + ...``: a long sum over several lines."""
+    r"""``name &= t_1 + t_2 + t_3 \\ &\quad + ...``: a long sum over several lines."""
     terms = e.as_ordered_terms() if e.is_Add else [e]
     chunks = [terms[i:i + TERMS_PER_LINE] for i in range(0, len(terms), TERMS_PER_LINE)]
     lines = [" ".join(_signed(eqs, t, first=(n == 0 and k == 0)) for k, t in enumerate(chunk))
@@ -142,7 +146,7 @@ def _coordinates_text(eqs, math: str) -> str:
     return f"Coordinates {q}; generalized forces {forces}."
 
 
-def latex(eqs, *, document: bool = True) -> str:
+def latex(eqs: Equations, *, document: bool = True) -> str:
     """LaTeX text: a complete ``article`` (amsmath only), or just its body."""
     display = _Display(eqs)
     T, Pi = display.T, display.Pi
@@ -176,8 +180,8 @@ def latex(eqs, *, document: bool = True) -> str:
             "\\begin{document}\n" + text + "\\end{document}\n")
 
 
-def markdown(eqs) -> str:
-    """Markdown text with ``$...$`` and ``$$\\begin{aligned}...$$`` mathematics."""
+def markdown(eqs: Equations) -> str:
+    r"""Markdown text with ``$...$`` and ``$$\begin{aligned}...$$`` mathematics."""
     display = _Display(eqs)
     T, Pi = display.T, display.Pi
     out = [
@@ -207,11 +211,12 @@ def markdown(eqs) -> str:
     return "\n".join(out)
 
 
-def json_text(eqs) -> str:
+def json_text(eqs: Equations) -> str:
     """JSON: names and every nonzero expression as SymPy text (``sympy.sstr``).
 
     Unsimplified equations are written in terms of ``"subexpressions"`` (``x_k``, each
-    using only earlier ones), as the LaTeX and Markdown are."""
+    using only earlier ones), as the LaTeX and Markdown are.
+    """
     n = eqs.dof
     display = _Display(eqs, abbreviations=False)  # the section parameters, for machines
     show = display.show
