@@ -7,6 +7,7 @@ radians between the links, lengths in metres, SI throughout.
 from ._version import __version__ as __version__
 from .drives import TrackingController
 from .dynamics import (
+    base_reaction,
     bias_forces,
     gravity_forces,
     inverse_dynamics,
@@ -16,19 +17,23 @@ from .dynamics import (
 )
 from .forward import SingularConfigurationError, forward_dynamics
 from .kinematics import frame_poses, points
+from .loads import BaseMotion, Load
 from .model import Attachment, Chain, Hinge, Link, ModelError, Section
 from .simulation import Simulation, simulate
 
 __all__ = [
     "Attachment",
+    "BaseMotion",
     "Chain",
     "Hinge",
     "Link",
+    "Load",
     "ModelError",
     "Section",
     "Simulation",
     "SingularConfigurationError",
     "TrackingController",
+    "base_reaction",
     "bias_forces",
     "forward_dynamics",
     "frame_poses",

@@ -25,6 +25,9 @@ from . import reference
 from .structure import Mode
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from .loads import BaseMotion, Load
     from .model import Chain
 
 __all__ = ["Backend", "Mode", "backend"]
@@ -39,14 +42,25 @@ class Backend(Protocol):
     """
 
     def inverse_dynamics(self, chain: Chain, q: ArrayLike, qd: ArrayLike | None,
-                         qdd: ArrayLike | None, mode: Mode = Mode.FULL) -> np.ndarray:
+                         qdd: ArrayLike | None, mode: Mode = Mode.FULL, *,
+                         loads: Sequence[Load] | None = None,
+                         base: BaseMotion | None = None) -> np.ndarray:
         """Generalized forces, shape (..., dof) [N*m, N].
 
         ``mode`` `Mode.FULL`: ``M(q) qdd + h(q, qd)`` from coordinates [rad, m],
         velocities [rad/s, m/s] and accelerations [rad/s^2, m/s^2]; `Mode.BIAS`:
         ``h(q, qd)`` (``qdd`` not read); `Mode.GRAVITY`: the gravity forces (``qd`` and
-        ``qdd`` not read).
+        ``qdd`` not read). ``loads`` and ``base`` (`exolink.loads`, checked) enter ``h``;
+        without them the numbers are those of the plain chain, bit for bit. The leading
+        shape is the state's broadcast with the loads' and the base's.
         """
+        ...
+
+    def base_reaction(self, chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
+                      loads: Sequence[Load] | None = None,
+                      base: BaseMotion | None = None) -> np.ndarray:
+        """The force [N] and moment about ``A_0`` [N*m], world frame, that the base
+        exerts on link 1, shape (..., 6)."""
         ...
 
     def mass_matrix(self, chain: Chain, q: ArrayLike) -> np.ndarray:
@@ -55,7 +69,8 @@ class Backend(Protocol):
         ...
 
     def forward_dynamics(self, chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
-                         rtol: float) -> tuple[np.ndarray, int]:
+                         rtol: float, *, loads: Sequence[Load] | None = None,
+                         base: BaseMotion | None = None) -> tuple[np.ndarray, int]:
         """Accelerations ``M(q)^-1 (Q - h(q, qd))`` and the first singular sample.
 
         ``q, qd, Q`` (..., dof): coordinates [rad, m], velocities [rad/s, m/s],
@@ -63,7 +78,8 @@ class Backend(Protocol):
         the test of relative tolerance ``rtol`` (dimensionless; its condition number
         then exceeds ``1 / rtol``). Returns ``qdd`` (..., dof) [rad/s^2, m/s^2], NaN in
         singular samples, and the flat index of the first singular sample (C order
-        over the leading axes), or -1.
+        over the leading axes), or -1. ``loads`` and ``base`` as in
+        `inverse_dynamics`.
         """
         ...
 

@@ -22,6 +22,7 @@ from .reference import kinetic, potential
 from .validation import states
 
 __all__ = [
+    "base_reaction",
     "bias_forces",
     "gravity_forces",
     "inverse_dynamics",
@@ -31,7 +32,8 @@ __all__ = [
 ]
 
 
-def inverse_dynamics(chain, *, q, qd, qdd, jit: bool | None = None) -> np.ndarray:
+def inverse_dynamics(chain, *, q, qd, qdd, loads=None, base=None,
+                     jit: bool | None = None) -> np.ndarray:
     """Generalized forces that produce a motion: ``Q = M(q) qdd + h(q, qd)``.
 
     Parameters
@@ -43,6 +45,11 @@ def inverse_dynamics(chain, *, q, qd, qdd, jit: bool | None = None) -> np.ndarra
         Their velocities [rad/s, m/s].
     qdd : array_like, shape (..., dof)
         Their accelerations [rad/s^2, m/s^2].
+    loads : sequence of Load, optional
+        External forces and moments on the sections (`exolink.Load`); default none.
+    base : BaseMotion or None, optional
+        The prescribed motion of frame 0 (`exolink.BaseMotion`); None: fixed at the
+        world's origin (the article).
     jit : bool or None
         Compiled kernels or numpy (see `exolink.backend.backend`); None chooses.
 
@@ -50,7 +57,14 @@ def inverse_dynamics(chain, *, q, qd, qdd, jit: bool | None = None) -> np.ndarra
     -------
     ndarray, shape (..., dof)
         Generalized forces in ``chain.forces`` order: hinge torques [N*m] and
-        lengthwise forces [N].
+        lengthwise forces [N]. With loads and a base the sample shape is the state's
+        broadcast with theirs. The loads enter as ``Q = M qdd + h - sum J^T w``
+        (``docs/loads.md``): the drives need less where a load helps the motion.
+
+    Raises
+    ------
+    exolink.loads.LoadError
+        A load on a link the chain lacks, or sample shapes that do not broadcast.
 
     Examples
     --------
@@ -66,15 +80,58 @@ def inverse_dynamics(chain, *, q, qd, qdd, jit: bool | None = None) -> np.ndarra
     array([  0.    ,   0.    , 101.8768,   0.    ,   0.    ,   0.    ,
             43.8016])
     """
+    if loads or base is not None:
+        return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL, loads=loads,
+                                             base=base)
     return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL)
 
 
-def bias_forces(chain, *, q, qd, jit: bool | None = None) -> np.ndarray:
+def bias_forces(chain, *, q, qd, loads=None, base=None, jit: bool | None = None) -> np.ndarray:
     """Coriolis, centrifugal and gravity forces ``h(q, qd)``, shape (..., dof) [N*m, N].
 
-    ``jit`` as in `inverse_dynamics`.
+    With ``loads`` and a moving ``base`` (as in `inverse_dynamics`), ``h`` includes the
+    base's motion and minus the loads' generalized forces, so that
+    ``forward_dynamics`` is ``M^-1 (Q - h)``. ``jit`` as in `inverse_dynamics`.
     """
+    if loads or base is not None:
+        return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS, loads=loads,
+                                             base=base)
     return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS)
+
+
+def base_reaction(chain, *, q, qd, qdd, loads=None, base=None,
+                  jit: bool | None = None) -> np.ndarray:
+    """The wrench that the base (frame 0) exerts on link 1 through hinge ``A_0``.
+
+    Parameters
+    ----------
+    chain : Chain
+    q, qd, qdd : array_like, shape (..., dof)
+        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
+    loads, base, jit
+        As in `inverse_dynamics`.
+
+    Returns
+    -------
+    ndarray, shape (..., 6)
+        The force ``(F_x, F_y, F_z)`` [N] and the moment about ``A_0``
+        ``(M_x, M_y, M_z)`` [N*m], both in the world frame. With the chain at rest and no
+        loads it is the chain's weight, pointing up, and ``r_G x`` that weight. The
+        hinge torques at ``A_0`` are the components of the moment along its axes.
+
+    Examples
+    --------
+    The article's leg standing straight up at rest: the support carries its weight,
+    (2.91 + 8.93) kg * 9.81 m/s^2.
+
+    >>> import numpy as np
+    >>> from exolink import base_reaction, examples
+    >>> q = [np.pi / 2, np.pi / 2, 0.08, 0.0, np.pi / 2, np.pi / 2, 0.08]
+    >>> R = base_reaction(examples.article(), q=q, qd=np.zeros(7), qdd=np.zeros(7))
+    >>> np.round(R, 4) + 0.0
+    array([  0.    ,   0.    , 116.1504,   0.    ,   0.    ,   0.    ])
+    """
+    return backend(jit).base_reaction(chain, q, qd, qdd, loads=loads, base=base)
 
 
 def gravity_forces(chain, *, q, jit: bool | None = None) -> np.ndarray:

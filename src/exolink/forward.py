@@ -158,7 +158,8 @@ def solve_flat(chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
     return qdd
 
 
-def forward_dynamics(chain, *, q, qd, Q, jit: bool | None = None) -> np.ndarray:
+def forward_dynamics(chain, *, q, qd, Q, loads=None, base=None,
+                     jit: bool | None = None) -> np.ndarray:
     """Accelerations produced by generalized forces: ``qdd = M(q)^-1 (Q - h(q, qd))``.
 
     Parameters
@@ -171,6 +172,12 @@ def forward_dynamics(chain, *, q, qd, Q, jit: bool | None = None) -> np.ndarray:
     Q : array_like, shape (..., dof)
         Generalized forces in ``chain.forces`` order: hinge torques [N*m] and
         lengthwise forces [N].
+    loads : sequence of Load, optional
+        External loads on the sections (`exolink.Load`); default none.
+    base : BaseMotion or None, optional
+        The motion of frame 0 in the world (`exolink.BaseMotion`); None: fixed at the
+        origin. With loads and a base, ``h`` includes them (``docs/loads.md``) and the
+        result has the state's sample shape broadcast with theirs.
     jit : bool or None
         None: the compiled kernels when numba is installed (and ``EXOLINK_NO_JIT`` is
         unset); False: the numpy reference; True: compiled or ImportError.
@@ -187,8 +194,27 @@ def forward_dynamics(chain, *, q, qd, Q, jit: bool | None = None) -> np.ndarray:
         number exceeds `CONDITION_LIMIT`; the message names the sample and the
         coordinates of the null direction (and, for thin links, what to do).
     """
+    if loads or base is not None:
+        return _with_loads(chain, q, qd, Q, loads, base, jit)
     qdd, first = backend(jit).forward_dynamics(chain, q, qd, Q, _RTOL)  # checks the state
     if first < 0:
         return qdd
     (q, qd, Q), lead = states(chain, q=q, qd=qd, Q=Q)
     return solve_flat(chain, q, qd, Q, lead, jit=False).reshape(lead + (chain.dof,))
+
+
+def _with_loads(chain, q, qd, Q, loads, base, jit) -> np.ndarray:
+    """`forward_dynamics` with loads or a moving base; a singular sample is diagnosed
+    as without them (the mass matrix does not depend on them)."""
+    kernels = backend(jit)
+    qdd, first = kernels.forward_dynamics(chain, q, qd, Q, _RTOL, loads=loads, base=base)
+    if first < 0:
+        return qdd
+    lead = qdd.shape[:-1]
+    h = kernels.inverse_dynamics(chain, q, qd, None, Mode.BIAS, loads=loads, base=base)
+    (q, Q), _ = states(chain, q=np.broadcast_to(q, qdd.shape), Q=np.broadcast_to(Q, qdd.shape))
+    M = reference.mass_matrix(chain, q)
+    qdd, first = reference.solve(M, Q - h.reshape(-1, chain.dof), _RTOL)
+    if first >= 0:
+        raise _diagnose(chain, q, M, first, lead)
+    return qdd.reshape(lead + (chain.dof,))

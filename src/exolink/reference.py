@@ -14,6 +14,7 @@ tested against this one. Equations are those of ``MODEL.md``:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -21,6 +22,15 @@ from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
 from .kinematics import joint_angles, joint_shift, rotate, rotate_back, world_frames
+from .loads import (
+    BaseMotion,
+    Load,
+    Prepared,
+    broadcast_states,
+    in_frame0,
+    prepare,
+    to_world,
+)
 from .structure import Mode, Structure
 from .validation import states
 
@@ -28,6 +38,7 @@ if TYPE_CHECKING:
     from .model import Chain
 
 __all__ = [
+    "base_reaction",
     "crba",
     "forward_dynamics",
     "inverse_dynamics",
@@ -67,7 +78,27 @@ def _unit(k: int, n: int) -> np.ndarray:
     return e
 
 
-def rnea(st: Structure, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, g: float) -> np.ndarray:
+def _load_wrenches(st: Structure, q: np.ndarray, joints: np.ndarray,
+                   values: np.ndarray) -> dict:
+    """``{joint: (force, moment)}``: the loads on the body of each joint, in its child
+    frame, the moment about its origin, summed per joint, shapes (N, 3); from the
+    loads in frame 0 (`exolink.loads.in_frame0`)."""
+    W, r = world_frames(st, q)
+    out: dict = {}
+    for k, (j, world) in enumerate(joints[:, :2]):
+        Wj = W[:, j]
+        f0, m0, p = (values[:, k, 3 * i:3 * i + 3] for i in range(3))
+        f = np.einsum("nji,nj->ni", Wj, f0)
+        p = np.einsum("nji,nj->ni", Wj, p - r[:, j]) if world else p
+        moment = _cross(p, f) + np.einsum("nji,nj->ni", Wj, m0)
+        if j in out:
+            f, moment = out[j][0] + f, out[j][1] + moment
+        out[j] = (f, moment)
+    return out
+
+
+def rnea(st: Structure, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, g: float,
+         prep: Prepared | None = None, reaction: bool = False):
     """Recursive Newton-Euler inverse dynamics over all joints.
 
     Parameters
@@ -77,11 +108,20 @@ def rnea(st: Structure, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, g: float
         Joint values, velocities and accelerations (locked joints held: 0 rates).
     g : float
         Gravity along ``-z`` [m/s^2].
+    prep : Prepared or None
+        Loads and a moving base (`exolink.loads.prepare`, N samples); None:
+        none and a fixed base (``g`` is then the support's upward acceleration; with a
+        base, ``prep.base`` carries it).
+    reaction : bool
+        Also return the base reaction in frame 0.
 
     Returns
     -------
-    ndarray, shape (N, J)
+    tau : ndarray, shape (N, J)
         The generalized force of every joint [N*m or N].
+    reaction : ndarray, shape (N, 6)
+        Only with ``reaction=True``: the force [N] and the moment about ``A_0`` [N*m] that
+        frame 0 exerts on link 1, in frame 0.
     """
     n, n_joints = q.shape
     c, s = joint_angles(st, q)
@@ -89,6 +129,13 @@ def rnea(st: Structure, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, g: float
     domega = np.zeros((n, 3))
     acc = np.zeros((n, 3))
     acc[:, 2] = g  # the support accelerates upwards: gravity on every body
+    ext = {}
+    if prep is not None:
+        base, values = in_frame0(prep, g)
+        if base is not None:
+            omega, domega, acc = (base[:, 3 * i:3 * i + 3].copy() for i in range(3))
+        if len(prep.joints):
+            ext = _load_wrenches(st, q, prep.joints, values)
     frames = []
     for j, kind in enumerate(st.kinds):
         d = np.asarray(joint_shift(st, q, j))[..., None]
@@ -116,6 +163,9 @@ def rnea(st: Structure, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, g: float
             m, h, inertia = st.mass[b], st.first_moment[b], st.inertia[b]
             force = force + m * acc + _cross(domega, h) + _cross(omega, _cross(omega, h))
             moment = moment + domega @ inertia.T + _cross(omega, omega @ inertia.T) + _cross(h, acc)
+            if j in ext:
+                force = force - ext[j][0]
+                moment = moment - ext[j][1]
         kind = st.kinds[j]
         if kind.prismatic:
             tau[:, j] = force[:, 2]
@@ -126,6 +176,8 @@ def rnea(st: Structure, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, g: float
             moment = rotate(k, c[:, j], s[:, j], moment)
         d = np.asarray(joint_shift(st, q, j))[..., None]
         moment = moment + d * _z_cross(force)
+    if reaction:
+        return tau, np.concatenate([force, moment], axis=1)
     return tau
 
 
@@ -238,24 +290,46 @@ def potential(st: Structure, q: np.ndarray, g: float) -> np.ndarray:
 
 
 def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
-                     mode: Mode = Mode.FULL) -> np.ndarray:
+                     mode: Mode = Mode.FULL, *, loads: Sequence[Load] | None = None,
+                     base: BaseMotion | None = None) -> np.ndarray:
     """`exolink.inverse_dynamics` (``mode`` `Mode.FULL`), `exolink.bias_forces`
     (`Mode.BIAS`, ``qdd`` ignored) or `exolink.gravity_forces` (`Mode.GRAVITY`, ``qd``
-    and ``qdd`` ignored).
+    and ``qdd`` ignored), with external ``loads`` and a moving ``base``
+    (`exolink.loads`; none and a fixed base by default).
 
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
+    return _rnea_free(chain, q, qd, qdd, mode, loads, base, reaction=False)
+
+
+def base_reaction(chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
+                  loads: Sequence[Load] | None = None,
+                  base: BaseMotion | None = None) -> np.ndarray:
+    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``, the force [N] and
+    the moment about ``A_0`` [N*m], world frame, that the base exerts on link 1."""
+    return _rnea_free(chain, q, qd, qdd, Mode.FULL, loads, base, reaction=True)
+
+
+def _rnea_free(chain, q, qd, qdd, mode, loads, base, reaction):
     named = {"q": q}
     if mode < Mode.GRAVITY:
         named["qd"] = qd
     if mode == Mode.FULL:
         named["qdd"] = qdd
     arrays, lead = states(chain, **named)
+    prep = None
+    if loads or base is not None or reaction:
+        prep = prepare(chain, lead, loads, base)
+        arrays = broadcast_states(arrays, lead, prep.lead)
+        lead = prep.lead
     zero = np.zeros_like(arrays[0])
     q, qd, qdd = arrays + [zero] * (3 - len(arrays))
     st = chain.structure
-    tau = rnea(st, st.full(q), st.full(qd, velocity=True), st.full(qdd, velocity=True), chain.g)
-    return tau[:, st.free].reshape(lead + (chain.dof,))
+    out = rnea(st, st.full(q), st.full(qd, velocity=True), st.full(qdd, velocity=True),
+               chain.g, prep, reaction)
+    if reaction:
+        return to_world(prep, out[1]).reshape(lead + (6,))
+    return out[:, st.free].reshape(lead + (chain.dof,))
 
 
 def mass_matrix(chain: Chain, q: ArrayLike) -> np.ndarray:
@@ -314,15 +388,23 @@ def solve(M: np.ndarray, b: np.ndarray, rtol: float) -> tuple[np.ndarray, int]:
 
 
 def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
-                     rtol: float) -> tuple[np.ndarray, int]:
+                     rtol: float, *, loads: Sequence[Load] | None = None,
+                     base: BaseMotion | None = None) -> tuple[np.ndarray, int]:
     """Accelerations ``M(q)^-1 (Q - h(q, qd))`` [rad/s^2, m/s^2] and the first singular
     sample, as `exolink.backend.Backend.forward_dynamics` says.
 
-    The mass matrix (`crba`), the bias forces (`rnea` with ``qdd = 0``), then `solve`,
-    whose singularity test ``rtol`` is (dimensionless).
+    The mass matrix (`crba`), the bias forces (`rnea` with ``qdd = 0``, with the
+    ``loads`` and the ``base``), then `solve`, whose singularity test ``rtol`` is
+    (dimensionless).
     """
     (q, qd, Q), lead = states(chain, q=q, qd=qd, Q=Q)
+    if loads or base is not None:
+        prep = prepare(chain, lead, loads, base)
+        q, qd, Q = broadcast_states([q, qd, Q], lead, prep.lead)
+        lead = prep.lead
+        q, qd, Q = (a.reshape(lead + (chain.dof,)) for a in (q, qd, Q))
     M = mass_matrix(chain, q)
-    h = inverse_dynamics(chain, q, qd, None, Mode.BIAS)
-    qdd, first = solve(M, Q - h, rtol)
+    h = inverse_dynamics(chain, q, qd, None, Mode.BIAS, loads=loads, base=base)
+    qdd, first = solve(M.reshape(-1, chain.dof, chain.dof), (Q - h).reshape(-1, chain.dof),
+                       rtol)
     return qdd.reshape(lead + (chain.dof,)), first

@@ -34,12 +34,13 @@ import weakref
 
 import numpy as np
 
+from ..loads import broadcast_states, fixed_base, prepare
 from ..structure import Mode
 from ..validation import states
 from .aba import aba_kernel
 from .common import sincos_into
 from .crba import LANES_BELOW_DOF, crba_kernel
-from .kernels import crba_serial_kernel, forward_kernel, rnea_kernel
+from .kernels import crba_serial_kernel, forward_kernel, rnea_kernel, rnea_loads_kernel
 from .packing import BIAS, BLOCK, FULL, GRAVITY, packed
 
 __all__ = [
@@ -50,6 +51,7 @@ __all__ = [
     "GRAVITY",
     "LANES_BELOW_DOF",
     "aba_kernel",
+    "base_reaction",
     "crba_kernel",
     "crba_serial_kernel",
     "forward_dynamics",
@@ -58,6 +60,7 @@ __all__ = [
     "mass_matrix",
     "packed",
     "rnea_kernel",
+    "rnea_loads_kernel",
     "sincos_into",
 ]
 
@@ -77,6 +80,12 @@ ABA_FROM_DOF = 24
 _F64 = np.dtype(np.float64)
 _ND = np.ndarray
 _CHAINS: dict[int, tuple[np.ndarray, int, float]] = {}  # id(chain) -> (P, dof, g)
+# `rnea_loads_kernel`'s "no loads", "no reaction" and fixed base. Its arrays are
+# writeable but for the base's, which are read-only as the fields of a BaseMotion are:
+# one compiled signature serves every call.
+_NO_LOADS = np.zeros((0, 8), dtype=np.int64)
+_NO_VALUES = np.zeros(0)
+_FIXED_BASE = fixed_base()
 
 
 def _args(chain) -> tuple[np.ndarray, int, float]:
@@ -131,12 +140,16 @@ def _named(mode: int, q, qd, qdd) -> dict:
     return {"q": q, "qd": qd, "qdd": qdd}
 
 
-def inverse_dynamics(chain, q, qd, qdd, mode: Mode = Mode.FULL) -> np.ndarray:
+def inverse_dynamics(chain, q, qd, qdd, mode: Mode = Mode.FULL, *, loads=None,
+                     base=None) -> np.ndarray:
     """`exolink.inverse_dynamics` (``mode`` `FULL`), `exolink.bias_forces` (`BIAS`, ``qdd``
-    ignored) or `exolink.gravity_forces` (`GRAVITY`, ``qd`` and ``qdd`` ignored).
+    ignored) or `exolink.gravity_forces` (`GRAVITY`, ``qd`` and ``qdd`` ignored), with
+    external ``loads`` and a moving ``base`` (`exolink.loads`).
 
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
+    if loads or base is not None:
+        return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False)
     P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
     mode = int(mode)  # the kernel's one signature takes a plain int
     if mode:
@@ -161,6 +174,36 @@ def inverse_dynamics(chain, q, qd, qdd, mode: Mode = Mode.FULL) -> np.ndarray:
     return out.reshape(lead + (dof,))
 
 
+def _with_loads(chain, q, qd, qdd, mode: int, loads, base, reaction: bool):
+    """`inverse_dynamics` or `base_reaction` with loads and a base: checked states and
+    loads, broadcast together, then `rnea_loads_kernel`."""
+    P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
+    named = _named(mode, q, qd, qdd)
+    arrays, lead = _flat(chain, dof, named)
+    prep = prepare(chain, lead, loads, base)
+    if prep.lead != lead:  # the loads or the base have more samples than the state
+        arrays = [np.require(a, requirements=("C", "W"))
+                  for a in broadcast_states([a.reshape(-1, dof) for a in arrays], lead,
+                                            prep.lead)]
+    q = arrays[0]
+    qd = arrays[1] if mode < GRAVITY else q
+    qdd = arrays[2] if mode == FULL else q
+    out = np.empty(q.size)
+    react = np.empty(q.size // dof * 6) if reaction else _NO_VALUES
+    _checked(chain, named, rnea_loads_kernel, P, q.reshape(-1), qd.reshape(-1),
+             qdd.reshape(-1), g, mode, _FIXED_BASE if prep.base is None else prep.base,
+             prep.joints, prep.values, out, react)
+    if reaction:
+        return react.reshape(prep.lead + (6,))
+    return out.reshape(prep.lead + (dof,))
+
+
+def base_reaction(chain, q, qd, qdd, *, loads=None, base=None) -> np.ndarray:
+    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``, the force [N] and
+    the moment about ``A_0`` [N*m], world frame, that the base exerts on link 1."""
+    return _with_loads(chain, q, qd, qdd, FULL, loads, base, True)
+
+
 def mass_matrix(chain, q) -> np.ndarray:
     """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg].
 
@@ -175,7 +218,8 @@ def mass_matrix(chain, q) -> np.ndarray:
     return out.reshape(lead + (dof, dof))
 
 
-def forward_dynamics(chain, q, qd, Q, rtol: float) -> tuple[np.ndarray, int]:
+def forward_dynamics(chain, q, qd, Q, rtol: float, *, loads=None,
+                     base=None) -> tuple[np.ndarray, int]:
     """Accelerations ``M(q)^-1 (Q - h(q, qd))`` and the first singular sample.
 
     Mass matrix and Cholesky (`forward_kernel`) below `ABA_FROM_DOF` coordinates, the
@@ -190,6 +234,10 @@ def forward_dynamics(chain, q, qd, Q, rtol: float) -> tuple[np.ndarray, int]:
         A Cholesky pivot of ``M`` at or below ``rtol`` times the largest diagonal entry
         of ``M`` makes the sample singular; its 2-norm condition number then exceeds
         ``1 / rtol`` (the converse holds up to a factor of order dof).
+    loads : sequence of Load, optional
+    base : BaseMotion, optional
+        External loads and a moving base (`exolink.loads`): ``h`` then comes from
+        Newton-Euler with them, and the kernel solves ``M qdd = Q - h``.
 
     Returns
     -------
@@ -204,8 +252,19 @@ def forward_dynamics(chain, q, qd, Q, rtol: float) -> tuple[np.ndarray, int]:
         A state argument of the wrong shape or not finite (named).
     """
     P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
-    named = {"q": q, "qd": qd, "Q": Q}
     kernel = aba_kernel if dof >= ABA_FROM_DOF else forward_kernel
+    if loads or base is not None:
+        # qdd = M^-1 (Q - h) with h from Newton-Euler with the loads and the base; the
+        # kernel then solves with qd = 0 and g = 0, where its own bias forces are 0.
+        (q, Q), lead = states(chain, q=q, Q=Q)
+        h = _with_loads(chain, q.reshape(lead + (dof,)), qd, None, BIAS, loads, base, False)
+        q, Q = (np.ascontiguousarray(a).reshape(-1)
+                for a in broadcast_states([q, Q], lead, h.shape[:-1]))
+        rhs = Q - h.reshape(-1)
+        out = np.empty(q.shape)
+        first = kernel(P, q, np.zeros_like(q), rhs, 0.0, rtol, out)
+        return out.reshape(h.shape), first
+    named = {"q": q, "qd": qd, "Q": Q}
     if _one_state(dof, q, qd, Q):  # a simulation's step
         out = np.empty(dof)
         return out, _checked(chain, named, kernel, P, q, qd, Q, g, rtol, out)

@@ -1,10 +1,12 @@
-"""Compiled kernels: the angles pass, inverse dynamics, mass matrix, and forward
-dynamics by the mass matrix and a Cholesky solve (see `exolink.compiled`)."""
+"""Compiled kernels: the angles pass, inverse dynamics (with loads and a moving base:
+`rnea_loads_kernel`), mass matrix, and forward dynamics by the mass matrix and a
+Cholesky solve (see `exolink.compiled`)."""
 
 from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from .common import angles, composite_to_parent, joint_state, n_free
@@ -26,6 +28,10 @@ from .packing import (
     _inline,
     _jit,
 )
+
+# Fused multiply-adds allowed (no other fast-math: NaN and inf keep their meaning, which
+# the finiteness check relies on).
+_contract = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath={"contract"})
 
 
 @_inline
@@ -178,6 +184,258 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
         for s in range(count):
             i = (b + s) * dof
             bad += _rnea_sample(P, q, qd, qdd, i, mode, g, cos, sin, s * J, W, out, i)
+    if bad != 0.0:
+        raise ValueError("a state argument is not finite")
+
+
+@_inline
+def _rnea_loads_sample(P, q, qd, qdd, base, mode, g, B, bbase, cos, sin, cbase, W, out, obase,
+                 LJ, L, lbase, react, rbase):
+    """`_rnea_sample` with a moving base, loads and the base reaction; returns 0.0, or
+    NaN if an input is not finite. With loads, the world pose of the frame is carried
+    along the joints.
+
+    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`angles`). ``B``: the
+    base's motion in the world (`exolink.loads.Prepared.base`: rotation world <- base,
+    position, angular velocity, angular acceleration, origin acceleration), sample
+    ``bbase`` of those fields that have one per sample, brought into frame 0 here with
+    gravity ``g`` (a fixed base gives exactly ``0, 0, (0, 0, g)``). ``LJ`` (K, 8) and
+    ``L``: the loads in the world (`exolink.loads.Prepared`), sample ``lbase``; none
+    when K = 0.
+    ``react[rbase:]`` receives the base reaction in the world (6 values) unless
+    ``react`` is empty.
+    """
+    J = P.shape[0]
+    K = LJ.shape[0]
+    bad = 0.0
+    BR, BP, BW, BE, BA = B
+    o = 9 * bbase if BR.size > 9 else 0
+    b00, b01, b02 = BR[o], BR[o + 1], BR[o + 2]  # world <- base, by rows
+    b10, b11, b12 = BR[o + 3], BR[o + 4], BR[o + 5]
+    b20, b21, b22 = BR[o + 6], BR[o + 7], BR[o + 8]
+    o = 3 * bbase if BP.size > 3 else 0
+    p0, p1, p2 = BP[o], BP[o + 1], BP[o + 2]  # A_0; then the current frame's origin
+    o = 3 * bbase if BW.size > 3 else 0
+    x0, x1, x2 = BW[o], BW[o + 1], BW[o + 2]  # angular velocity
+    w0, w1, w2 = (b00 * x0 + b10 * x1 + b20 * x2, b01 * x0 + b11 * x1 + b21 * x2,
+                  b02 * x0 + b12 * x1 + b22 * x2)
+    o = 3 * bbase if BE.size > 3 else 0
+    x0, x1, x2 = BE[o], BE[o + 1], BE[o + 2]  # angular acceleration
+    e0, e1, e2 = (b00 * x0 + b10 * x1 + b20 * x2, b01 * x0 + b11 * x1 + b21 * x2,
+                  b02 * x0 + b12 * x1 + b22 * x2)
+    # acceleration of the origin, with gravity as a support acceleration: R^T (a + g e_z)
+    o = 3 * bbase if BA.size > 3 else 0
+    x0, x1, x2 = BA[o], BA[o + 1], BA[o + 2]
+    a0 = b00 * x0 + b10 * x1 + b20 * x2 + g * b20
+    a1 = b01 * x0 + b11 * x1 + b21 * x2 + g * b21
+    a2 = b02 * x0 + b12 * x1 + b22 * x2 + g * b22
+    # World pose of the current frame (rows r0., r1., r2.; origin p), for the loads.
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = b00, b01, b02, b10, b11, b12, b20, b21, b22
+    for j in range(J):
+        kind = int(P[j, KIND])
+        x, v, acc, chk = joint_state(P, j, q, qd, qdd, base, mode)
+        bad += chk
+        d = P[j, SHIFT]
+        if kind == PZ:
+            d += x
+        if d != 0.0:
+            a0 += d * (e1 + w0 * w2)
+            a1 += d * (w1 * w2 - e0)
+            a2 -= d * (w0 * w0 + w1 * w1)
+        c, s = 1.0, 0.0
+        if kind == PZ:
+            a0 += 2.0 * v * w1
+            a1 -= 2.0 * v * w0
+            a2 += acc
+        else:
+            sg = P[j, SIGN]
+            c, s = cos[cbase + j], sin[cbase + j]
+            u, ua = sg * v, sg * acc
+            if kind == RX:  # about x: mixes y, z
+                a1, a2 = c * a1 + s * a2, c * a2 - s * a1
+                w1, w2 = c * w1 + s * w2, c * w2 - s * w1
+                e1, e2 = c * e1 + s * e2, c * e2 - s * e1
+                w0 += u
+                e0 += ua
+                e1 += u * w2
+                e2 -= u * w1
+            elif kind == RY:  # about y: mixes z, x
+                a2, a0 = c * a2 + s * a0, c * a0 - s * a2
+                w2, w0 = c * w2 + s * w0, c * w0 - s * w2
+                e2, e0 = c * e2 + s * e0, c * e0 - s * e2
+                w1 += u
+                e1 += ua
+                e2 += u * w0
+                e0 -= u * w2
+            else:  # about z: mixes x, y
+                a0, a1 = c * a0 + s * a1, c * a1 - s * a0
+                w0, w1 = c * w0 + s * w1, c * w1 - s * w0
+                e0, e1 = c * e0 + s * e1, c * e1 - s * e0
+                w2 += u
+                e2 += ua
+                e0 += u * w1
+                e1 -= u * w0
+        W[j, 0] = c
+        W[j, 1] = s
+        W[j, 2] = d
+        if K > 0:  # R <- R Rk, p <- p + d R e_z (before the rotation)
+            p0 += d * r02
+            p1 += d * r12
+            p2 += d * r22
+            if kind == RX:  # columns y, z
+                r01, r02 = c * r01 + s * r02, c * r02 - s * r01
+                r11, r12 = c * r11 + s * r12, c * r12 - s * r11
+                r21, r22 = c * r21 + s * r22, c * r22 - s * r21
+            elif kind == RY:  # columns z, x
+                r02, r00 = c * r02 + s * r00, c * r00 - s * r02
+                r12, r10 = c * r12 + s * r10, c * r10 - s * r12
+                r22, r20 = c * r22 + s * r20, c * r20 - s * r22
+            elif kind != PZ:  # columns x, y
+                r00, r01 = c * r00 + s * r01, c * r01 - s * r00
+                r10, r11 = c * r10 + s * r11, c * r11 - s * r10
+                r20, r21 = c * r20 + s * r21, c * r21 - s * r20
+        if P[j, HAS_BODY] != 0.0:
+            m = P[j, MASS]
+            h0, h1, h2 = P[j, H0], P[j, H0 + 1], P[j, H0 + 2]
+            ixx, iyy, izz = P[j, I0], P[j, I0 + 1], P[j, I0 + 2]
+            ixy, ixz, iyz = P[j, I0 + 3], P[j, I0 + 4], P[j, I0 + 5]
+            # f = m a + e x h + w x (w x h)
+            t0 = w1 * h2 - w2 * h1
+            t1 = w2 * h0 - w0 * h2
+            t2 = w0 * h1 - w1 * h0
+            W[j, 3] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
+            W[j, 4] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
+            W[j, 5] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
+            # n = I e + w x (I w) + h x a
+            l0 = ixx * w0 + ixy * w1 + ixz * w2
+            l1 = ixy * w0 + iyy * w1 + iyz * w2
+            l2 = ixz * w0 + iyz * w1 + izz * w2
+            W[j, 6] = ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1 + h1 * a2 - h2 * a1
+            W[j, 7] = ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2 + h2 * a0 - h0 * a2
+            W[j, 8] = ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0 + h0 * a1 - h1 * a0
+            for k in range(K):
+                if LJ[k, 0] != j:
+                    continue
+                o = LJ[k, 2] + LJ[k, 3] * lbase
+                x0, x1, x2 = L[o], L[o + 1], L[o + 2]  # the force, world -> this frame
+                fx = r00 * x0 + r10 * x1 + r20 * x2
+                fy = r01 * x0 + r11 * x1 + r21 * x2
+                fz = r02 * x0 + r12 * x1 + r22 * x2
+                o = LJ[k, 4] + LJ[k, 5] * lbase
+                y0, y1, y2 = L[o], L[o + 1], L[o + 2]  # the free moment
+                o = LJ[k, 6] + LJ[k, 7] * lbase
+                x0, x1, x2 = L[o], L[o + 1], L[o + 2]  # the point
+                if LJ[k, 1] != 0:  # a world point: from this origin, in this frame
+                    x0, x1, x2 = x0 - p0, x1 - p1, x2 - p2
+                    x0, x1, x2 = (r00 * x0 + r10 * x1 + r20 * x2,
+                                  r01 * x0 + r11 * x1 + r21 * x2,
+                                  r02 * x0 + r12 * x1 + r22 * x2)
+                W[j, 3] -= fx
+                W[j, 4] -= fy
+                W[j, 5] -= fz
+                W[j, 6] -= x1 * fz - x2 * fy + r00 * y0 + r10 * y1 + r20 * y2
+                W[j, 7] -= x2 * fx - x0 * fz + r01 * y0 + r11 * y1 + r21 * y2
+                W[j, 8] -= x0 * fy - x1 * fx + r02 * y0 + r12 * y1 + r22 * y2
+    f0 = f1 = f2 = 0.0
+    n0 = n1 = n2 = 0.0
+    for j in range(J - 1, -1, -1):
+        if P[j, HAS_BODY] != 0.0:
+            f0 += W[j, 3]
+            f1 += W[j, 4]
+            f2 += W[j, 5]
+            n0 += W[j, 6]
+            n1 += W[j, 7]
+            n2 += W[j, 8]
+        kind = int(P[j, KIND])
+        c, s = W[j, 0], W[j, 1]
+        if kind == PZ:
+            tau = f2
+        elif kind == RX:
+            tau = P[j, SIGN] * n0
+            f1, f2 = c * f1 - s * f2, s * f1 + c * f2
+            n1, n2 = c * n1 - s * n2, s * n1 + c * n2
+        elif kind == RY:
+            tau = P[j, SIGN] * n1
+            f2, f0 = c * f2 - s * f0, s * f2 + c * f0
+            n2, n0 = c * n2 - s * n0, s * n2 + c * n0
+        else:
+            tau = P[j, SIGN] * n2
+            f0, f1 = c * f0 - s * f1, s * f0 + c * f1
+            n0, n1 = c * n0 - s * n1, s * n0 + c * n1
+        slot = int(P[j, SLOT])
+        if slot >= 0:
+            out[obase + slot] = tau
+        d = W[j, 2]
+        n0 -= d * f1
+        n1 += d * f0
+    if react.size:  # frame 0 -> world
+        react[rbase] = b00 * f0 + b01 * f1 + b02 * f2
+        react[rbase + 1] = b10 * f0 + b11 * f1 + b12 * f2
+        react[rbase + 2] = b20 * f0 + b21 * f1 + b22 * f2
+        react[rbase + 3] = b00 * n0 + b01 * n1 + b02 * n2
+        react[rbase + 4] = b10 * n0 + b11 * n1 + b12 * n2
+        react[rbase + 5] = b20 * n0 + b21 * n1 + b22 * n2
+    return bad
+
+
+@_contract
+def rnea_loads_kernel(P, q, qd, qdd, g, mode, B, LJ, L, out, react):
+    """`rnea_kernel` with a moving base, external loads and the base reaction.
+
+    A kernel of its own, so that `rnea_kernel` (no loads, a fixed base) keeps its
+    speed and its numbers: the two agree to rounding on a fixed base without loads.
+
+    Parameters
+    ----------
+    P : ndarray, shape (J, 17)
+        The packed structure (`packed`).
+    q, qd, qdd : ndarray, shape (N * dof,), C-contiguous float64
+        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2]
+        of N samples, one after the other.
+        With ``mode`` `BIAS`, ``qdd`` is not read; with `GRAVITY`, neither ``qd`` nor
+        ``qdd`` (pass ``q``).
+    mode : int
+        `FULL` (``M qdd + h``), `BIAS` (``h``) or `GRAVITY` (gravity forces).
+    g : float
+        Gravity along the world's ``-z`` [m/s^2].
+    B : tuple of 5 read-only float64 arrays
+        The base's motion in the world (`exolink.loads.Prepared.base`): rotation
+        world <- base (row-major, 9 per sample), position [m], angular velocity [rad/s],
+        angular acceleration [rad/s^2], the origin's acceleration [m/s^2] (3 per
+        sample); each of one sample (for all) or of N. A fixed base:
+        `exolink.loads.fixed_base`.
+    LJ : ndarray of int64, shape (K, 8)
+        Per load: the joint carrying it, 1 for a world point, and where its force,
+        moment and point are in ``L`` (offset, step per sample: 3 or 0)
+        (`exolink.loads.Prepared.joints`).
+    L : ndarray, shape (M,)
+        The loads' force [N] and moment [N*m] in the world, point [m] in the link frame
+        or the world (`exolink.loads.Prepared.values`).
+    out : ndarray, shape (N * dof,), C-contiguous float64
+        Receives the generalized forces [N*m, N].
+    react : ndarray, shape (N * 6,) or (0,)
+        Receives the base reaction in the world (force [N], moment about ``A_0``
+        [N*m]), unless empty.
+
+    Raises
+    ------
+    ValueError
+        If an input read is not finite.
+    """
+    dof = n_free(P)
+    J, n = P.shape[0], q.size // dof
+    m = min(n, BLOCK) * J
+    T = np.empty(3 * m + 9 * J)  # one allocation: angles, cosines, sines, body wrenches
+    theta, cos, sin, W = T[:m], T[m:2 * m], T[2 * m:3 * m], T[3 * m:].reshape((J, 9))
+    bad = 0.0
+    for b in range(0, n, BLOCK):
+        count = min(BLOCK, n - b)
+        bad += angles(P, q, b * dof, count, dof, theta, cos, sin)
+        for s in range(count):
+            k = b + s
+            i = k * dof
+            bad += _rnea_loads_sample(P, q, qd, qdd, i, mode, g, B, k, cos, sin, s * J, W, out, i,
+                                LJ, L, k, react, k * 6)
     if bad != 0.0:
         raise ValueError("a state argument is not finite")
 

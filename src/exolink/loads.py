@@ -1,0 +1,459 @@
+"""External loads on the links and a moving base (frame 0), checked at the door.
+
+A `Load` is a force and a free moment, both in the world frame, acting on one rigid
+section of one link at a point given in the link's frame or in the world frame. A
+`BaseMotion` is the prescribed pose of frame 0 (origin ``A_0``) in the world, with its
+velocities and accelerations. ``docs/loads.md`` has the physics and the signs.
+
+`prepare` turns them, for a chain and a leading (sample) shape, into the arrays the
+kernels read, all expressed in frame 0: the base's angular velocity and acceleration
+and the origin's acceleration with gravity (``R^T (a + g e_z)``), and per load its force,
+moment and point. Both back ends (`exolink.reference`, `exolink.compiled`) take them
+from here, so they see the same numbers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["ORTHONORMAL_TOLERANCE", "BaseMotion", "Load", "LoadError", "Prepared", "prepare"]
+
+#: A rotation is accepted when ``max |R^T R - I| <= ORTHONORMAL_TOLERANCE`` (entry-wise,
+#: dimensionless) and ``det R > 0``.
+ORTHONORMAL_TOLERANCE = 1e-9
+
+
+class LoadError(ValueError):
+    """A load or a base motion that cannot be used; ``problems`` lists every one found.
+
+    Each problem is one line naming the load (or the base), the field and the value.
+    """
+
+    def __init__(self, problems: Sequence[str]):
+        self.problems = tuple(problems)
+        super().__init__("; ".join(self.problems))
+
+
+def _show(value: Any) -> str:
+    text = np.array2string(np.asarray(value), threshold=8, precision=6) if isinstance(
+        value, np.ndarray) else repr(value)
+    return " ".join(text.split())
+
+
+def _vectors(owner: str, name: str, value: Any, unit: str, problems: list[str],
+             width: tuple[int, ...] = (3,)) -> np.ndarray | None:
+    """``value`` as a read-only float array of shape ``(..., *width)``, or None (and a
+    problem) if it is not numeric, has the wrong trailing shape or is not finite."""
+    shape_txt = "(..., " + ", ".join(map(str, width)) + ")"
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        problems.append(f"{owner}: {name} = {_show(value)} (must be numbers of shape "
+                        f"{shape_txt} [{unit}])")
+        return None
+    if arr.ndim < len(width) or arr.shape[arr.ndim - len(width):] != width:
+        problems.append(f"{owner}: {name} has shape {arr.shape} (must be {shape_txt} "
+                        f"[{unit}])")
+        return None
+    if not np.all(np.isfinite(arr)):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+        problems.append(f"{owner}: {name}[{', '.join(map(str, bad))}] = "
+                        f"{float(arr[bad])!r} {unit} (must be finite)")
+        return None
+    arr.setflags(write=False)
+    return arr
+
+
+def _lead(arr: np.ndarray, width: int) -> tuple[int, ...]:
+    return arr.shape[:arr.ndim - width]
+
+
+@dataclass(frozen=True, eq=False)
+class Load:
+    """A force and a free moment on one rigid section of one link.
+
+    Parameters
+    ----------
+    link : int
+        The link, from 1 (checked against a chain when the load is used).
+    section : {1, 2}
+        Its rigid section: 1 the proximal one ``A_{i-1} B_i``, 2 the distal one
+        ``C_i A_i``.
+    point : array_like, shape (..., 3), optional
+        The point of application in the link's frame ``i`` (``z_i`` along the link),
+        measured from the section's proximal end (``A_{i-1}`` for section 1, ``C_i``
+        for section 2) [m]. It moves with the section.
+    world_point : array_like, shape (..., 3), optional
+        Or the point of application in the world frame at each sample, e.g. a centre of
+        pressure [m]. Exactly one of ``point`` and ``world_point`` is given.
+    force : array_like, shape (..., 3)
+        The force on the section, world frame [N].
+    moment : array_like, shape (..., 3), optional
+        A free moment (couple) on the section, world frame [N*m]; default 0.
+    name : str, optional
+        A label for messages (default: ``"load (link i, section s)"``).
+
+    Every array broadcasts over the samples (the leading axes); the arrays of one load
+    must broadcast with each other and, when used, with the state. A load on an
+    attachment is a load on the section the attachment is fixed to, at a point in the
+    same frame as `exolink.Attachment.position` (see `at_attachment`).
+
+    Raises
+    ------
+    LoadError
+        A field that is not valid (``problems`` names every one, with its value).
+    """
+
+    link: int
+    section: int
+    point: Any = field(default=None, kw_only=True)
+    world_point: Any = field(default=None, kw_only=True)
+    force: Any = field(kw_only=True)
+    moment: Any = field(default=0.0, kw_only=True)
+    name: str | None = field(default=None, kw_only=True)
+
+    def __post_init__(self) -> None:
+        owner = self.label
+        problems: list[str] = []
+        if isinstance(self.link, bool) or not isinstance(self.link, (int, np.integer)) \
+                or self.link < 1:
+            problems.append(f"{owner}: link = {self.link!r} (must be an integer >= 1)")
+        if self.section not in (1, 2) or isinstance(self.section, bool):
+            problems.append(f"{owner}: section = {self.section!r} (must be 1, proximal, "
+                            "or 2, distal)")
+        if (self.point is None) == (self.world_point is None):
+            given = "both" if self.point is not None else "neither"
+            problems.append(f"{owner}: {given} of point and world_point given (exactly one "
+                            "must be)")
+        arrays = {}
+        for key, unit in (("point", "m"), ("world_point", "m"), ("force", "N"),
+                          ("moment", "N*m")):
+            value = getattr(self, key)
+            if value is None:
+                continue
+            if key == "moment" and np.ndim(value) == 0 and np.isscalar(value) \
+                    and value == 0:
+                value = np.zeros(3)
+            arr = _vectors(owner, key, value, unit, problems)
+            if arr is not None:
+                object.__setattr__(self, key, arr)
+                arrays[key] = arr
+        if len(arrays) > 1:
+            try:
+                np.broadcast_shapes(*(_lead(a, 1) for a in arrays.values()))
+            except ValueError:
+                shapes = ", ".join(f"{k} {a.shape}" for k, a in arrays.items())
+                problems.append(f"{owner}: sample shapes do not broadcast: {shapes}")
+        if problems:
+            raise LoadError(problems)
+
+    @property
+    def label(self) -> str:
+        """How messages name the load."""
+        return self.name or f"load (link {self.link!r}, section {self.section!r})"
+
+    @property
+    def sample_shape(self) -> tuple[int, ...]:
+        """The leading (sample) shape of the load's arrays, broadcast."""
+        arrays = [a for a in (self.point, self.world_point, self.force, self.moment)
+                  if a is not None]
+        return np.broadcast_shapes(*(_lead(a, 1) for a in arrays))
+
+    @classmethod
+    def at_attachment(cls, chain, link: int, index: int, *, force, moment=0.0,
+                      offset=(0.0, 0.0, 0.0), name: str | None = None) -> Load:
+        """A load on attachment ``index`` (from 1) of ``link``, at its centre of mass
+        plus ``offset`` (link frame) [m].
+
+        An attachment is rigidly part of its section, so this is the `Load` on that
+        section at ``attachment.position + offset``.
+        """
+        links = chain.links
+        if not 1 <= link <= len(links) or not 1 <= index <= len(links[link - 1].attachments):
+            raise LoadError([f"{name or 'load'}: attachment {index!r} of link {link!r} does "
+                             "not exist"])
+        a = links[link - 1].attachments[index - 1]
+        point = np.asarray(a.position, dtype=float) + np.asarray(offset, dtype=float)
+        return cls(link, 1 if a.section == "proximal" else 2, point=point, force=force,
+                   moment=moment, name=name or f"load on {a.name or f'attachment {index}'} "
+                                               f"(link {link})")
+
+
+@dataclass(frozen=True, eq=False)
+class BaseMotion:
+    """The prescribed motion of frame 0 (origin ``A_0``) in the world.
+
+    Parameters
+    ----------
+    position : array_like, shape (..., 3)
+        ``A_0`` in the world [m]; default the origin.
+    rotation : array_like, shape (..., 3, 3)
+        World <- base rotation (columns: the base axes in the world); default identity.
+        Orthonormal within `ORTHONORMAL_TOLERANCE`, determinant > 0.
+    velocity : array_like, shape (..., 3)
+        Velocity of ``A_0``, world frame [m/s]; default 0.
+    angular_velocity : array_like, shape (..., 3)
+        Angular velocity of the base, world frame [rad/s]; default 0.
+    acceleration : array_like, shape (..., 3)
+        Acceleration of ``A_0`` (the second derivative of ``position``), world frame
+        [m/s^2]; default 0. Gravity is not included (it stays along the world's -z).
+    angular_acceleration : array_like, shape (..., 3)
+        Derivative of ``angular_velocity``, world frame [rad/s^2]; default 0.
+
+    Every array broadcasts over the samples. The position and the velocity do not enter
+    the dynamics of the chain (only world points of loads are measured from
+    ``position``); they are part of the motion for the loads and the energy.
+
+    Raises
+    ------
+    LoadError
+        A field that is not valid (named, with its value).
+    """
+
+    position: Any = (0.0, 0.0, 0.0)
+    rotation: Any = field(default_factory=lambda: np.eye(3))
+    velocity: Any = (0.0, 0.0, 0.0)
+    angular_velocity: Any = (0.0, 0.0, 0.0)
+    acceleration: Any = (0.0, 0.0, 0.0)
+    angular_acceleration: Any = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        problems: list[str] = []
+        arrays = {}
+        for key, unit in (("position", "m"), ("rotation", ""), ("velocity", "m/s"),
+                          ("angular_velocity", "rad/s"), ("acceleration", "m/s^2"),
+                          ("angular_acceleration", "rad/s^2")):
+            width = (3, 3) if key == "rotation" else (3,)
+            arr = _vectors("base", key, getattr(self, key), unit, problems, width)
+            if arr is not None:
+                object.__setattr__(self, key, arr)
+                arrays[key] = arr
+        R = arrays.get("rotation")
+        if R is not None:
+            err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-2, -1))
+            det = np.linalg.det(R)
+            bad = ~(err <= ORTHONORMAL_TOLERANCE) | ~(det > 0)
+            if np.any(bad):
+                k = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
+                at = f"[{', '.join(map(str, k))}]" if k else ""
+                problems.append(
+                    f"base: rotation{at} = {_show(R[k])} is not a rotation (max |R^T R - I| "
+                    f"= {float(err[k]):.3g}, det = {float(det[k]):.6g}; must be orthonormal "
+                    f"within {ORTHONORMAL_TOLERANCE:g} with det > 0)")
+        if len(arrays) == 6:
+            try:
+                np.broadcast_shapes(*(_lead(a, 2 if k == "rotation" else 1)
+                                      for k, a in arrays.items()))
+            except ValueError:
+                shapes = ", ".join(f"{k} {a.shape}" for k, a in arrays.items())
+                problems.append(f"base: sample shapes do not broadcast: {shapes}")
+        if problems:
+            raise LoadError(problems)
+
+    @property
+    def sample_shape(self) -> tuple[int, ...]:
+        """The leading (sample) shape of the motion's arrays, broadcast."""
+        return np.broadcast_shapes(
+            _lead(self.rotation, 2), *(_lead(getattr(self, k), 1) for k in (
+                "position", "velocity", "angular_velocity", "acceleration",
+                "angular_acceleration")))
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """Loads and base for the kernels, over ``N`` flat samples, in the world frame.
+
+    Flat arrays, made without copies where the fields already have one sample or N;
+    the kernels bring the values into frame 0 themselves (``v_0 = R^T v``), per
+    sample.
+
+    Attributes
+    ----------
+    lead : tuple of int
+        The leading shape of the result (the state's, broadcast with the loads' and the
+        base's); ``N`` is its product.
+    base : tuple of 5 read-only ndarrays, or None
+        The rotation world <- base (row-major; 9 values per sample), the position of
+        ``A_0`` [m], the angular velocity [rad/s], the angular acceleration [rad/s^2]
+        and the acceleration of ``A_0`` [m/s^2] (3 per sample), world frame, flat:
+        each has one sample (for all) or N; None: a fixed base (`fixed_base`).
+    joints : ndarray of int64, shape (K, 8)
+        Per load: the joint whose child frame carries its section; 1 if its point is a
+        world point, 0 if a link point; then for its force, moment and point, the
+        offset into ``values`` and the step per sample (3, or 0 for one value for all).
+    values : ndarray, shape (M,)
+        The loads' force [N] and moment [N*m] (world frame), and point [m] (in the link
+        frame, or in the world), 3 values per sample or for all (`joints` says where);
+        `loads` gives them as (K, 3, N, 3).
+    """
+
+    lead: tuple[int, ...]
+    base: tuple[np.ndarray, ...] | None
+    joints: np.ndarray
+    values: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return int(np.prod(self.lead, dtype=np.int64))
+
+    def _field(self, i: int, width: int) -> np.ndarray:
+        a = self.base[i]
+        return np.broadcast_to(a.reshape(-1, width), (self.n, width))
+
+    @property
+    def rotation(self) -> np.ndarray | None:
+        """World <- base, (N, 3, 3), or None (identity)."""
+        return None if self.base is None else self._field(0, 9).reshape(-1, 3, 3)
+
+    def base_vectors(self) -> np.ndarray:
+        """Position, angular velocity, angular acceleration, acceleration of ``A_0``
+        (without gravity): (4, N, 3), world frame."""
+        return np.stack([self._field(i, 3) for i in range(1, 5)])
+
+    @property
+    def loads(self) -> np.ndarray:
+        """(K, 3, N, 3): force, moment, point of each load per sample."""
+        out = np.empty((len(self.joints), 3, self.n, 3))
+        for k, row in enumerate(self.joints):
+            for f in range(3):
+                start, step = row[2 + 2 * f], row[3 + 2 * f]
+                block = self.values[start:start + (3 * self.n if step else 3)]
+                out[k, f] = block.reshape(-1, 3)
+        return out
+
+
+def fixed_base() -> tuple[np.ndarray, ...]:
+    """`Prepared.base` of a base fixed at the world's origin: identity, zeros."""
+    out = (np.eye(3).reshape(-1),) + tuple(np.zeros(3) for _ in range(4))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
+def _field(a: np.ndarray, full: tuple[int, ...], width: tuple[int, ...]) -> np.ndarray:
+    """A read-only C-contiguous field of one sample or of all: flat, without a copy when
+    it has one of those shapes already."""
+    if a.shape in (width, full + width) and a.flags.c_contiguous:
+        out = a.reshape(-1)
+    else:
+        out = np.ascontiguousarray(np.broadcast_to(a, full + width)).reshape(-1)
+    if out.flags.writeable:
+        out = out.view()
+        out.setflags(write=False)
+    return out
+
+
+def section_joint(structure, link: int, section: int) -> int:
+    """The joint whose child frame carries section ``section`` of ``link`` (1-based)."""
+    return structure.body.index(2 * (link - 1) + (section - 1))
+
+
+def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
+            base: BaseMotion | None) -> Prepared:
+    """Check loads and base against a chain and a state's leading shape; frame-0 arrays.
+
+    Raises
+    ------
+    LoadError
+        A load on a link the chain does not have, an object that is not a `Load` or a
+        `BaseMotion`, or sample shapes that do not broadcast with the state's ``lead``.
+    """
+    loads = () if loads is None else tuple(loads)
+    problems: list[str] = []
+    shapes = [lead]
+    for k, load in enumerate(loads):
+        if not isinstance(load, Load):
+            problems.append(f"loads[{k}] = {load!r} (must be an exolink.Load)")
+            continue
+        if load.link > chain.n_links:
+            problems.append(f"loads[{k}] {load.label}: link = {load.link} (the chain has "
+                            f"{chain.n_links} link{'s' if chain.n_links > 1 else ''})")
+        try:
+            shapes.append(np.broadcast_shapes(lead, load.sample_shape))
+        except ValueError:
+            problems.append(f"loads[{k}] {load.label}: sample shape {load.sample_shape} "
+                            f"does not broadcast with the state's {lead}")
+    if base is not None and not isinstance(base, BaseMotion):
+        problems.append(f"base = {base!r} (must be an exolink.BaseMotion or None)")
+    elif base is not None:
+        try:
+            shapes.append(np.broadcast_shapes(lead, base.sample_shape))
+        except ValueError:
+            problems.append(f"base: sample shape {base.sample_shape} does not broadcast "
+                            f"with the state's {lead}")
+    if problems:
+        raise LoadError(problems)
+    full = np.broadcast_shapes(*shapes)
+    n = int(np.prod(full, dtype=np.int64))
+
+    def flat(a: np.ndarray, width: tuple[int, ...] = (3,)) -> np.ndarray:
+        return np.broadcast_to(a, full + width).reshape((n,) + width)
+
+    base_arr = None
+    if base is not None:
+        base_arr = (_field(base.rotation, full, (3, 3)),) + tuple(
+            _field(v, full, (3,)) for v in (base.position, base.angular_velocity,
+                                            base.angular_acceleration, base.acceleration))
+    st = chain.structure
+    joints = np.zeros((len(loads), 8), dtype=np.int64)
+    parts, size = [], 0
+    for k, load in enumerate(loads):
+        joints[k, 0] = section_joint(st, load.link, load.section)
+        joints[k, 1] = load.world_point is not None
+        point = load.point if load.world_point is None else load.world_point
+        for f, a in enumerate((load.force, load.moment, point)):
+            if a.shape == (3,):
+                step, part = 0, a
+            elif a.shape == full + (3,):
+                step, part = 3, a.reshape(-1)
+            else:
+                step, part = 3, np.broadcast_to(a, full + (3,)).reshape(-1)
+            joints[k, 2 + 2 * f], joints[k, 3 + 2 * f] = size, step
+            parts.append(part)
+            size += part.size
+    values = np.concatenate(parts) if parts else np.zeros(0)
+    return Prepared(full, base_arr, joints, values)
+
+
+def in_frame0(prep: Prepared, g: float) -> tuple[np.ndarray | None, np.ndarray]:
+    """What the kernels compute from `Prepared`, for the numpy reference: the base's
+    ``omega_0, domega_0, acc_0`` (N, 9) and the loads' force, moment and point (N, K, 9)
+    in frame 0 (a world point from ``A_0``; a link point as it is)."""
+    values = np.ascontiguousarray(prep.loads.transpose(2, 0, 1, 3)).reshape(
+        prep.n, len(prep.joints), 9)
+    if prep.base is None:
+        return None, values
+    R = prep.rotation
+    vec = prep.base_vectors()
+    base = np.concatenate([np.einsum("nji,nj->ni", R, v) for v in vec[1:]], axis=1)
+    base[:, 6:9] += g * R[:, 2, :]  # R^T (a + g e_z)
+    for k, world in enumerate(prep.joints[:, 1]):
+        values[:, k, 0:3] = np.einsum("nji,nj->ni", R, values[:, k, 0:3])
+        values[:, k, 3:6] = np.einsum("nji,nj->ni", R, values[:, k, 3:6])
+        if world:
+            values[:, k, 6:9] = np.einsum("nji,nj->ni", R, values[:, k, 6:9] - vec[0])
+    return base, values
+
+
+def broadcast_states(arrays: list[np.ndarray], lead: tuple[int, ...],
+                     full: tuple[int, ...]) -> list[np.ndarray]:
+    """Flat state arrays ``(N, dof)`` of leading shape ``lead`` broadcast to ``full``."""
+    if lead == full:
+        return arrays
+    n = int(np.prod(full, dtype=np.int64))
+    return [np.broadcast_to(a.reshape(lead + a.shape[-1:]), full + a.shape[-1:])
+            .reshape(n, a.shape[-1]) for a in arrays]
+
+
+def to_world(prep: Prepared, wrench0: np.ndarray) -> np.ndarray:
+    """Base reactions ``(N, 6)`` (force, moment about ``A_0``) from frame 0 to the world."""
+    if prep.rotation is None:
+        return wrench0
+    out = np.empty_like(wrench0)
+    out[:, :3] = np.einsum("nij,nj->ni", prep.rotation, wrench0[:, :3])
+    out[:, 3:] = np.einsum("nij,nj->ni", prep.rotation, wrench0[:, 3:])
+    return out
