@@ -31,8 +31,9 @@ def _body_at_com(st, b: int) -> tuple[float, np.ndarray, np.ndarray]:
     return m, c, st.inertia[b] - m * (c @ c * np.eye(3) - np.outer(c, c))
 
 
-def pinocchio_model(chain):
-    """A `pinocchio.Model` of the chain: one RX/RY/RZ/PZ joint per elementary joint."""
+def pinocchio_model(chain, free_flyer: bool = False):
+    """A `pinocchio.Model` of the chain: one RX/RY/RZ/PZ joint per elementary joint,
+    after a free-flyer root joint (frame 0) if ``free_flyer``."""
     import pinocchio as pin
 
     st = chain.structure
@@ -40,6 +41,8 @@ def pinocchio_model(chain):
     joint = {JointKind.RX: pin.JointModelRX, JointKind.RY: pin.JointModelRY,
              JointKind.RZ: pin.JointModelRZ, JointKind.PZ: pin.JointModelPZ}
     parent = 0
+    if free_flyer:
+        parent = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
     for j, kind in enumerate(st.kinds):
         place = pin.SE3(np.eye(3), np.array([0.0, 0.0, st.shift[j]]))
         parent = model.addJoint(parent, joint[kind](), place, f"j{j}")

@@ -28,6 +28,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "src"))
 
+import bench_loads  # noqa: E402
 import bench_simulate  # noqa: E402
 from equivalent import mujoco_model, pinocchio_model, state_map  # noqa: E402
 
@@ -363,6 +364,12 @@ def main(argv=None) -> int:
             print(f"  n={f['links']:3d} ({f['dof']:3d} DOF): exolink {f['exolink_us']:8.3f}"
                   f"  mj_inverse {f['mj_inverse_loop_us']:8.3f}"
                   f"   ratio {ratio(f['exolink_us'], f['mj_inverse_loop_us'])}")
+
+    # 5b. Two loads and a moving base (bench_loads.py), beside plain inverse dynamics and
+    # Pinocchio's rnea with fext and a free flyer.
+    results["loads_inverse_dynamics"] = loads = bench_loads.measure(big, repeat, race=race)
+    print()
+    bench_loads.report(loads)
 
     # 6. Forward dynamics and simulation (bench_simulate.py).
     sim = bench_simulate.measure(big)
