@@ -378,6 +378,10 @@ def test_loads_checked_against_the_chain_and_the_state():
         ex.inverse_dynamics(chain, q=q, qd=q, qdd=q, loads=["not a load"])
     _one_problem(e, "loads[0]")
     with pytest.raises(LoadError) as e:
+        ex.inverse_dynamics(chain, q=q, qd=q, qdd=q,
+                            loads=ex.Load(1, 1, point=(0, 0, 0), force=(0, 0, 1)))
+    _one_problem(e, "must be a sequence of exolink.Load")
+    with pytest.raises(LoadError) as e:
         ex.inverse_dynamics(chain, q=q, qd=q, qdd=q, base=ex.BaseMotion(position=np.ones((3, 3))))
     _one_problem(e, "base", "(3,)", "(4,)")
     assert issubclass(LoadError, ValueError)

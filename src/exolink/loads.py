@@ -362,6 +362,9 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
         A load on a link the chain does not have, an object that is not a `Load` or a
         `BaseMotion`, or sample shapes that do not broadcast with the state's ``lead``.
     """
+    if isinstance(loads, Load) or not (loads is None or isinstance(loads, Sequence)):
+        raise LoadError([f"loads = {loads!r} (must be a sequence of exolink.Load, e.g. "
+                         "[load], or None)"])
     loads = () if loads is None else tuple(loads)
     problems: list[str] = []
     shapes = [lead]
