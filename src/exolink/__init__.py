@@ -6,6 +6,7 @@ radians between the links, lengths in metres, SI throughout.
 
 from ._version import __version__ as __version__
 from .dynamics import (
+    base_reaction,
     bias_forces,
     gravity_forces,
     inverse_dynamics,
@@ -18,6 +19,7 @@ from .errors import (
     ExolinkError,
     ExpressionError,
     FileWriteError,
+    LoadError,
     ModelError,
     MotionError,
     SingularConfigurationError,
@@ -26,18 +28,22 @@ from .errors import (
 from .forward import forward_dynamics
 from .inputs import TrackingController
 from .kinematics import frame_poses, points
+from .loads import BaseMotion, Load
 from .model import Attachment, Chain, Hinge, Link, Section
 from .simulation import Simulation, simulate
 
 __all__ = [
     "ArgumentError",
     "Attachment",
+    "BaseMotion",
     "Chain",
     "ExolinkError",
     "ExpressionError",
     "FileWriteError",
     "Hinge",
     "Link",
+    "Load",
+    "LoadError",
     "ModelError",
     "MotionError",
     "Section",
@@ -45,6 +51,7 @@ __all__ = [
     "SingularConfigurationError",
     "TableError",
     "TrackingController",
+    "base_reaction",
     "bias_forces",
     "forward_dynamics",
     "frame_poses",

@@ -20,6 +20,7 @@ __all__ = [
     "ExolinkError",
     "ExpressionError",
     "FileWriteError",
+    "LoadError",
     "ModelError",
     "MotionError",
     "SingularConfigurationError",
@@ -46,6 +47,13 @@ class ExolinkError(ValueError):
 
 class ModelError(ExolinkError):
     """An invalid model parameter or model file."""
+
+
+class LoadError(ExolinkError):
+    """An external load or a base motion that cannot be used (`exolink.loads`).
+
+    Each problem is one line naming the load (or the base), the field and the value.
+    """
 
 
 class MotionError(ExolinkError):
