@@ -23,6 +23,7 @@ __all__ = [
     "Hinge",
     "Link",
     "ModelError",
+    "Part",
     "Section",
     "attachment_problems",
     "normalized_limits",
@@ -42,6 +43,22 @@ class Hinge(StrEnum):
     SPHERICAL = "spherical"
     UNIVERSAL = "universal"
     SAGITTAL = "sagittal"
+
+
+class Part(StrEnum):
+    """The rigid section of a link an `Attachment` is fixed to (equal to its string).
+
+    ``PROXIMAL``: ``A_{i-1}B_i``, measured from the hinge ``A_{i-1}``. ``DISTAL``:
+    ``C_iA_i``, measured from ``C_i``, so it moves with the drive length ``xi_i``.
+    """
+
+    PROXIMAL = "proximal"
+    DISTAL = "distal"
+
+
+_PARTS = tuple(p.value for p in Part)
+_PARTS_TEXT = " or ".join(map(repr, _PARTS))
+"""The allowed `Attachment.section` values as error messages spell them."""
 
 
 def section_problems(
@@ -155,8 +172,8 @@ class Attachment:
 
     Parameters
     ----------
-    section : {"proximal", "distal"}
-        The section it is fixed to.
+    section : Part or {"proximal", "distal"}
+        The section it is fixed to (a string is turned into its `Part`).
     mass : float
         Mass [kg], >= 0.
     position : tuple of 3 floats
@@ -169,7 +186,7 @@ class Attachment:
         A label for reports.
     """
 
-    section: str
+    section: Part
     mass: float
     position: tuple[float, float, float] = _ORIGIN
     inertia: tuple[float, float, float, float, float, float] = _NO_INERTIA
@@ -180,6 +197,8 @@ class Attachment:
             value = getattr(self, name)
             if isinstance(value, Iterable) and not isinstance(value, (str, bytes)):
                 object.__setattr__(self, name, tuple(value))
+        if self.section in _PARTS:
+            object.__setattr__(self, "section", Part(self.section))
         problems = attachment_problems(self.section, self.mass, self.position, self.inertia)
         if problems:
             label = f"attachment {self.name!r}" if self.name else "attachment"
@@ -195,8 +214,8 @@ def attachment_problems(section: object, mass: object, position: object = _ORIGI
                         inertia: object = _NO_INERTIA) -> list[Problem]:
     """Every problem with one attachment's parameters (as those of `Attachment`)."""
     problems = []
-    if section not in ("proximal", "distal"):
-        problems.append(Problem("section", section, "", "must be 'proximal' or 'distal'"))
+    if section not in _PARTS:
+        problems.append(Problem("section", section, "", f"must be {_PARTS_TEXT}"))
     if not finite_number(mass, minimum=0):
         problems.append(Problem("mass", mass, "kg", "must be a finite number >= 0"))
     if (not isinstance(position, tuple) or len(position) != 3

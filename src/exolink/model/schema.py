@@ -14,6 +14,8 @@ from typing import Any
 
 from ..checks import Problems, finite_number
 from .parts import (
+    _PARTS,
+    _PARTS_TEXT,
     Attachment,
     Hinge,
     Link,
@@ -111,9 +113,9 @@ def _attachment(problems: Problems, value: object, where: str) -> Attachment | N
     name = _string(problems, table, "name", where)
     section = _string(problems, table, "section", where)
     if section is None and "section" not in table:
-        problems.add_text(f"{where}.section", " is missing ('proximal' or 'distal')")
-    elif section is not None and section not in ("proximal", "distal"):
-        problems.add(f"{where}.section", section, "must be 'proximal' or 'distal'")
+        problems.add_text(f"{where}.section", f" is missing ({_PARTS_TEXT})")
+    elif section is not None and section not in _PARTS:
+        problems.add(f"{where}.section", section, f"must be {_PARTS_TEXT}")
     mass = _number(problems, table, "mass_kg", where, required=True)
     position = _numbers(problems, table, "position_m", where, 3)
     inertia = _numbers(problems, table, "inertia_kg_m2", where, 6)
@@ -247,8 +249,8 @@ def document_of(
         if link.attachments:
             doc["attachments"] = []
             for a in link.attachments:
-                item = {"name": a.name} if a.name is not None else {}
-                item.update(section=a.section, mass_kg=_number_out(a.mass),
+                item: dict[str, Any] = {"name": a.name} if a.name is not None else {}
+                item.update(section=a.section.value, mass_kg=_number_out(a.mass),
                             position_m=[_number_out(x) for x in a.position],
                             inertia_kg_m2=[_number_out(x) for x in a.inertia])
                 doc["attachments"].append(item)
