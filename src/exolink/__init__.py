@@ -26,8 +26,8 @@ from .errors import (
 from .forward import forward_dynamics
 from .inputs import TrackingController
 from .kinematics import frame_poses, points
-from .model import Attachment, Chain, Hinge, Link, Section
-from .simulation import Simulation, simulate
+from .model import Attachment, Chain, Hinge, Link, Part, Section
+from .simulation import Simulation, Status, simulate
 
 __all__ = [
     "ArgumentError",
@@ -40,9 +40,11 @@ __all__ = [
     "Link",
     "ModelError",
     "MotionError",
+    "Part",
     "Section",
     "Simulation",
     "SingularConfigurationError",
+    "Status",
     "TableError",
     "TrackingController",
     "bias_forces",

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from enum import StrEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,7 +26,10 @@ from .errors import ArgumentError
 from .model import Hinge
 from .names import is_length
 
-__all__ = ["GIMBAL_LOCK_SIN", "Event", "chain_events"]
+if TYPE_CHECKING:
+    from .model import Chain
+
+__all__ = ["GIMBAL_LOCK_SIN", "Event", "EventKind", "chain_events"]
 
 GIMBAL_LOCK_SIN = 1e-3
 """A run stops when ``|sin alpha_i|`` (i >= 2, spherical hinge) falls to this value:
@@ -34,14 +39,26 @@ still well inside `exolink.forward.CONDITION_LIMIT`, so the stop comes before th
 solve degrades."""
 
 
+class EventKind(StrEnum):
+    """What an `Event` watches (its values compare equal to the plain strings)."""
+
+    CLOSED = "closed"
+    """``xi_i`` reaches 0: the variable section of link ``i`` has closed."""
+    STROKE = "stroke"
+    """``xi_i`` reaches its stroke limit."""
+    GIMBAL_LOCK = "gimbal_lock"
+    """``|sin alpha_i|`` falls to `GIMBAL_LOCK_SIN` at a spherical hinge."""
+
+
 @dataclass(frozen=True)
 class Event:
     """One stopping condition.
 
     Attributes
     ----------
-    kind : str
-        ``"closed"``, ``"stroke"`` or ``"gimbal_lock"``.
+    kind : EventKind
+        ``"closed"``, ``"stroke"`` or ``"gimbal_lock"`` (a string is turned into its
+        member).
     coordinate : str
         The coordinate it watches.
     index : int
@@ -54,36 +71,48 @@ class Event:
         lock (``|sin|`` would dip and rise again unseen between two steps).
     """
 
-    kind: str
+    kind: EventKind
     coordinate: str
     index: int
     limit: float
     side: float = 1.0
 
+    def __post_init__(self) -> None:
+        try:
+            object.__setattr__(self, "kind", EventKind(self.kind))
+        except ValueError:
+            kinds = ", ".join(k.value for k in EventKind)
+            raise ArgumentError(f"kind = {self.kind!r} (must be one of {kinds})") from None
+
     def value(self, q: np.ndarray) -> float:
         """``g(q)``: positive while admissible [m, or dimensionless for gimbal lock]."""
         x = q[self.index]
-        if self.kind == "closed":
-            return float(x)
-        if self.kind == "stroke":
-            return float(self.limit - x)
-        return float(self.side * math.sin(x) - self.limit)
+        match self.kind:
+            case EventKind.CLOSED:
+                return float(x)
+            case EventKind.STROKE:
+                return float(self.limit - x)
+            case EventKind.GIMBAL_LOCK:
+                return float(self.side * math.sin(x) - self.limit)
 
     def describe(self, t: float, q: np.ndarray) -> str:
         """The stop message at time ``t`` [s] and state ``q``."""
         i = self.coordinate.split("_")[1]
-        if self.kind == "closed":
-            return (f"{self.coordinate} reached 0 at t = {t:.9g} s: the variable section of "
-                    f"link {i} closed (the rigid sections meet)")
-        if self.kind == "stroke":
-            return (f"{self.coordinate} reached its stroke limit {self.limit!r} m at "
-                    f"t = {t:.9g} s")
-        return (f"{self.coordinate} = {q[self.index]:.9g} rad at t = {t:.9g} s: hinge "
-                f"A_{int(i) - 1} reached gimbal lock (|sin {self.coordinate}| = "
-                f"{self.limit:g}); gamma_{int(i) - 1} and beta_{i} turn about one axis there")
+        match self.kind:
+            case EventKind.CLOSED:
+                return (f"{self.coordinate} reached 0 at t = {t:.9g} s: the variable section "
+                        f"of link {i} closed (the rigid sections meet)")
+            case EventKind.STROKE:
+                return (f"{self.coordinate} reached its stroke limit {self.limit!r} m at "
+                        f"t = {t:.9g} s")
+            case EventKind.GIMBAL_LOCK:
+                return (f"{self.coordinate} = {q[self.index]:.9g} rad at t = {t:.9g} s: hinge "
+                        f"A_{int(i) - 1} reached gimbal lock (|sin {self.coordinate}| = "
+                        f"{self.limit:g}); gamma_{int(i) - 1} and beta_{i} turn about one "
+                        "axis there")
 
 
-def chain_events(chain, stroke: float | Mapping[str, float] | None = None,
+def chain_events(chain: Chain, stroke: float | Mapping[str, float] | None = None,
                  q0: np.ndarray | None = None) -> list[Event]:
     """The events of ``chain``.
 
@@ -112,12 +141,12 @@ def chain_events(chain, stroke: float | Mapping[str, float] | None = None,
     for name, value in limits.items():
         if not finite_number(value, minimum=0, strict=True):
             raise ArgumentError(f"stroke[{name!r}] = {value!r} m (must be a finite number > 0)")
-        events.append(Event("stroke", name, coords.index(name), float(value)))
-    events += [Event("closed", c, coords.index(c), 0.0) for c in free_xi]
+        events.append(Event(EventKind.STROKE, name, coords.index(name), float(value)))
+    events += [Event(EventKind.CLOSED, c, coords.index(c), 0.0) for c in free_xi]
     for i in range(2, chain.n_links + 1):
         name = f"alpha_{i}"
         if chain.hinge(i) == Hinge.SPHERICAL and name in coords:
             k = coords.index(name)
             side = 1.0 if q0 is None or math.sin(q0[k]) >= 0 else -1.0
-            events.append(Event("gimbal_lock", name, k, GIMBAL_LOCK_SIN, side))
+            events.append(Event(EventKind.GIMBAL_LOCK, name, k, GIMBAL_LOCK_SIN, side))
     return events

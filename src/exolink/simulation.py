@@ -20,16 +20,19 @@ import itertools
 import math
 import os
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import TYPE_CHECKING, Any, Literal, cast, get_args
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import integrate, optimize
 
 from .checks import finite_number, match_coordinates, state_array
 from .dynamics import kinetic_energy, potential_energy
 from .errors import ArgumentError
-from .events import Event, chain_events
+from .events import Event, EventKind, chain_events
 from .forward import SingularConfigurationError, solve_flat
 from .inputs import ControlsInput, Input, InputSpec, make_input
 from .io.tables import Tabular
@@ -37,10 +40,33 @@ from .motion.base import Trajectory
 from .names import velocity_name
 from .synthesis import Controls
 
-__all__ = ["METHODS", "Simulation", "initial_state", "simulate"]
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from scipy.integrate import OdeSolution
+
+    from .model import Chain
+
+__all__ = ["METHODS", "Method", "Simulation", "Status", "initial_state", "simulate"]
+
+Method = Literal["DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"]
+"""A SciPy `solve_ivp` method name that `simulate` accepts."""
 
 #: The integrators `simulate` accepts (SciPy's `solve_ivp` methods).
-METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+METHODS: tuple[Method, ...] = get_args(Method)
+
+
+class Status(StrEnum):
+    """Why a `Simulation` stopped (its values compare equal to the plain strings)."""
+
+    FINISHED = "finished"
+    """It reached the end of ``t_span``."""
+    EVENT = "event"
+    """An event (`exolink.events`) stopped it."""
+    SINGULAR = "singular"
+    """The mass matrix became singular."""
+    FAILED = "failed"
+    """The integrator gave up, or the state became non-finite."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,7 +86,7 @@ class Simulation(Tabular):
         Kinetic and potential energy [J].
     W : ndarray, shape (N,)
         Work done by the inputs since the start [J].
-    status : str
+    status : Status
         ``"finished"`` (reached the end of ``t_span``), ``"event"`` (an event stopped
         it), ``"singular"`` (the mass matrix became singular) or ``"failed"`` (the
         integrator gave up).
@@ -72,7 +98,7 @@ class Simulation(Tabular):
         Evaluations of the right-hand side.
     """
 
-    chain: object
+    chain: Chain
     t: np.ndarray
     q: np.ndarray
     qd: np.ndarray
@@ -80,11 +106,14 @@ class Simulation(Tabular):
     T: np.ndarray
     Pi: np.ndarray
     W: np.ndarray
-    status: str
+    status: Status
     message: str
     event: Event | None = None
     nfev: int = 0
-    dense: object = field(default=None, repr=False)
+    dense: OdeSolution | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "status", Status(self.status))
 
     @property
     def E(self) -> np.ndarray:
@@ -98,13 +127,15 @@ class Simulation(Tabular):
 
     @property
     def coordinates(self) -> tuple[str, ...]:
+        """The chain's free coordinates, the column order of ``q`` and ``qd``."""
         return self.chain.coordinates
 
     @property
     def forces(self) -> tuple[str, ...]:
+        """The generalized forces, the column order of ``Q``."""
         return self.chain.forces
 
-    def state(self, t) -> tuple[np.ndarray, np.ndarray]:
+    def state(self, t: Any) -> tuple[np.ndarray, np.ndarray]:
         """Coordinates and velocities at any times in ``[t[0], t[-1]]`` (dense output).
 
         Parameters
@@ -115,19 +146,30 @@ class Simulation(Tabular):
         Returns
         -------
         q, qd : ndarray, shape (..., dof)
+            Coordinates [rad, m] and velocities [rad/s, m/s].
+
+        Raises
+        ------
+        ArgumentError
+            If a time lies outside the simulated span, or the run has no step.
         """
         t = np.asarray(t, dtype=float)
         if np.any(t < self.t[0]) or np.any(t > self.t[-1]):
             raise ArgumentError(
                 f"t must lie in [{self.t[0]!r}, {self.t[-1]!r}] s, the simulated span")
+        if self.dense is None:
+            raise ArgumentError("the run took no step: it has no dense output")
         y = np.moveaxis(np.asarray(self.dense(t.ravel())), 0, -1).reshape(t.shape + (-1,))
         n = self.chain.dof
         return y[..., :n], y[..., n:2 * n]
 
     @property
     def columns(self) -> tuple[str, ...]:
-        """The table header: ``t``, the coordinates, their velocities (``qd_alpha_1``,
-        ...), the forces, ``T``, ``Pi``, ``E``, ``W``."""
+        """The table header.
+
+        ``t``, the coordinates, their velocities (``qd_alpha_1``, ...), the forces,
+        ``T``, ``Pi``, ``E``, ``W``.
+        """
         return ("t", *self.coordinates, *map(velocity_name, self.coordinates),
                 *self.forces, "T", "Pi", "E", "W")
 
@@ -138,18 +180,27 @@ class Simulation(Tabular):
 
     def _table_attrs(self) -> dict:
         """``to_pandas().attrs``: why the run ended."""
-        return {"status": self.status, "message": self.message}
+        return {"status": str(self.status), "message": self.message}
 
-    def plot(self, *, title: str = ""):
+    def plot(self, ax: Sequence[Axes] | None = None, *, title: str = "") -> Figure:
         """Angles, lengths, energies and the energy balance over time.
+
+        Parameters
+        ----------
+        ax : sequence of 4 matplotlib Axes, optional
+            Where to draw, top to bottom: angles [rad], lengths [m], energies [J], the
+            balance residual [J]; a new figure when None.
+        title : str
+            The figure's title; default: the status and the message.
 
         Returns
         -------
         matplotlib.figure.Figure
+            The figure drawn into (that of ``ax`` when given).
         """
         from .simulation_plots import plot_simulation
 
-        return plot_simulation(self, title=title)
+        return plot_simulation(self, ax, title=title)
 
 
 class _Stop(Exception):
@@ -194,11 +245,12 @@ def _locate(event: Event, sol, n: int, t_a: float, t_b: float) -> float:
 
 def _integrate(solver_class, rhs, events: list[Event], n: int, t0: float, y0: np.ndarray,
                t1: float, breaks: tuple[float, ...], options: dict):
-    """Step from ``t0`` to ``t1``, restarting the integrator at every break (a time where
-    the input forces are not smooth, such as a spline knot), and stop at the first event.
+    """Step from ``t0`` to ``t1`` and stop at the first event.
 
-    Returns the step times and states, the dense-output pieces, the status, the
-    message, the event hit (or None) and the number of right-hand-side evaluations.
+    The integrator restarts at every break (a time where the input forces are not
+    smooth, such as a spline knot). Returns the step times and states, the dense-output
+    pieces, the status, the message, the event hit (or None) and the number of
+    right-hand-side evaluations.
     """
     bounds = [t0, *sorted(b for b in set(breaks) if t0 < b < t1), t1]
     ts, ys, pieces = [t0], [y0], []
@@ -211,15 +263,17 @@ def _integrate(solver_class, rhs, events: list[Event], n: int, t0: float, y0: np
             try:
                 failure = solver.step()
             except _Stop as stop:
-                status = "singular"
+                status = Status.SINGULAR
                 message = (f"stopped at t = {t_prev:.9g} s: the mass matrix became singular "
                            f"within the next step (near t = {stop.t:.9g} s): {stop.error}")
                 break
             if solver.status == "failed":
-                status, message = "failed", f"integrator failed at t = {solver.t:.9g} s: {failure}"
+                status = Status.FAILED
+                message = f"integrator failed at t = {solver.t:.9g} s: {failure}"
                 break
             if not np.all(np.isfinite(solver.y)):
-                status, message = "failed", f"the state became non-finite at t = {solver.t:.9g} s"
+                status = Status.FAILED
+                message = f"the state became non-finite at t = {solver.t:.9g} s"
                 break
             sol = solver.dense_output()
             t_new, y_new = solver.t, solver.y
@@ -229,7 +283,7 @@ def _integrate(solver_class, rhs, events: list[Event], n: int, t0: float, y0: np
                 t_new, k = min((_locate(events[k], sol, n, t_prev, t_new), k) for k in crossed)
                 y_new = sol(t_new)
                 hit = events[k]
-                status, message = "event", hit.describe(t_new, y_new[:n])
+                status, message = Status.EVENT, hit.describe(t_new, y_new[:n])
             g_old = g_new
             ts.append(t_new)
             ys.append(y_new)
@@ -238,11 +292,12 @@ def _integrate(solver_class, rhs, events: list[Event], n: int, t0: float, y0: np
         if status is not None:
             break
     if status is None:
-        status, message = "finished", f"reached the end of t_span, t = {ts[-1]:.9g} s"
+        status, message = Status.FINISHED, f"reached the end of t_span, t = {ts[-1]:.9g} s"
     return ts, ys, pieces, status, message, hit, nfev
 
 
-def _check_start(chain, t_span, q0, qd0, source: Input):
+def _check_start(chain: Chain, t_span: tuple[float, float], q0: ArrayLike, qd0: ArrayLike,
+                 source: Input) -> tuple[float, float, np.ndarray, np.ndarray]:
     try:
         t0, t1 = (float(x) for x in t_span)
     except (TypeError, ValueError):
@@ -263,8 +318,10 @@ def _check_start(chain, t_span, q0, qd0, source: Input):
 def _check_admissible(events: list[Event], q0: np.ndarray) -> None:
     for ev in events:
         if not ev.value(q0) > 0:
-            what = {"closed": "must be > 0", "stroke": f"must be below the stroke {ev.limit!r} m",
-                    "gimbal_lock": f"|sin| must exceed {ev.limit:g} (gimbal lock)"}[ev.kind]
+            what = {EventKind.CLOSED: "must be > 0",
+                    EventKind.STROKE: f"must be below the stroke {ev.limit!r} m",
+                    EventKind.GIMBAL_LOCK: f"|sin| must exceed {ev.limit:g} (gimbal lock)",
+                    }[ev.kind]
             raise ArgumentError(f"q0: {ev.coordinate} = {q0[ev.index]!r} ({what})")
 
 
@@ -272,10 +329,11 @@ _UNSET = object()
 """The default of `simulate`'s deprecated ``drives`` keyword: not given."""
 
 
-def simulate(chain, t_span, *, q0, qd0, inputs: InputSpec = None, method: str = "DOP853",
-             rtol: float = 1e-9, atol: float = 1e-12,
-             stroke: float | Mapping[str, float] | None = None, samples: int | None = None,
-             drives: InputSpec = _UNSET, **options) -> Simulation:
+def simulate(chain: Chain, t_span: tuple[float, float], *, q0: ArrayLike, qd0: ArrayLike,
+             inputs: InputSpec = None, method: Method = "DOP853", rtol: float = 1e-9,
+             atol: float = 1e-12, stroke: float | Mapping[str, float] | None = None,
+             samples: int | None = None, drives: InputSpec | object = _UNSET,
+             **options: Any) -> Simulation:
     """Integrate the Lagrange equations from an initial state under given inputs.
 
     Parameters
@@ -294,7 +352,7 @@ def simulate(chain, t_span, *, q0, qd0, inputs: InputSpec = None, method: str = 
         idle); a controls table (``t`` plus the ``chain.forces`` columns), interpolated
         by cubic splines, with the integrator restarted at every knot; a function
         ``(t, q, qd) -> Q``; or a tracking controller (see `exolink.inputs`).
-    method : str
+    method : Method
         A `solve_ivp` method: ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``,
         ``"Radau"``, ``"BDF"``, ``"LSODA"``.
     rtol, atol : float
@@ -306,7 +364,7 @@ def simulate(chain, t_span, *, q0, qd0, inputs: InputSpec = None, method: str = 
     samples : int or None
         None: output at the integrator's steps; an integer >= 2: that many evenly
         spaced times from the start to where the run stopped (dense output).
-    drives : InputSpec
+    drives : InputSpec, optional
         Deprecated (one release) name of ``inputs``: warns and is used as ``inputs``.
     **options
         Passed to the integrator (e.g. ``max_step``, ``first_step``).
@@ -344,7 +402,7 @@ def simulate(chain, t_span, *, q0, qd0, inputs: InputSpec = None, method: str = 
                       stacklevel=2)
         if inputs is not None:
             raise ValueError("give inputs= only (drives= is its deprecated name)")
-        inputs = drives
+        inputs = cast("InputSpec", drives)
     if method not in METHODS:
         raise ArgumentError(f"method = {method!r} (must be one of {', '.join(METHODS)})")
     for name, value in (("rtol", rtol), ("atol", atol)):
@@ -372,7 +430,7 @@ def simulate(chain, t_span, *, q0, qd0, inputs: InputSpec = None, method: str = 
     t_out = np.array(ts)
     dense = integrate.OdeSolution(np.array([t0, *[p.t for p in pieces]]), pieces) if pieces \
         else None
-    if samples is not None and pieces:
+    if samples is not None and dense is not None:
         t_out = np.linspace(t0, ts[-1], samples)
         y = dense(t_out).T
         y[-1] = ys[-1]
@@ -387,7 +445,7 @@ def simulate(chain, t_span, *, q0, qd0, inputs: InputSpec = None, method: str = 
                       dense=dense)
 
 
-def initial_state(chain, source: Trajectory | ControlsInput | Controls | str | os.PathLike,
+def initial_state(chain: Chain, source: Trajectory | ControlsInput | Controls | str | os.PathLike,
                   ) -> tuple[float, np.ndarray, np.ndarray]:
     """Where a run starts: the start time and the state of a motion or a controls table.
 

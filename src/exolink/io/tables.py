@@ -96,9 +96,13 @@ class Tabular:
     subclass may fill the DataFrame's ``attrs`` through ``_table_attrs()``.
     """
 
-    columns: tuple[str, ...]
+    @property
+    def columns(self) -> tuple[str, ...]:  # pragma: no cover - provided by the subclass
+        """The table's header, one name per column of `table`."""
+        raise NotImplementedError
 
     def table(self) -> np.ndarray:  # pragma: no cover - provided by the subclass
+        """The table, shape (N, len(columns))."""
         raise NotImplementedError
 
     def _table_attrs(self) -> dict:
