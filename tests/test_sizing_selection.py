@@ -132,7 +132,7 @@ def test_voltage_limit_in_closed_form():
     o = select(_gear(1, 1000, 1.0, 1.0), cyc, cat).options[0]
     r = math.sqrt(1.76)
     assert o.interval == pytest.approx(((2.4 - r) / 0.1, (2.4 + r) / 0.1))
-    assert o.utilization["voltage"] == pytest.approx(1.0)  # no inertia: the largest N
+    assert o.utilization.voltage == pytest.approx(1.0)  # no inertia: the largest N
     assert o.peak_current == pytest.approx(20 / o.ratio / 0.1)
 
 

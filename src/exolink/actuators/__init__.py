@@ -28,16 +28,17 @@ from .requirements import (
     segment_from_controls,
     segment_from_table,
 )
-from .selection import DriveSelection, Option, select, select_all
+from .selection import DriveSelection, Limit, Option, Utilization, select, select_all
 from .sizing import EXAMPLE_CATALOGUE, EXAMPLE_DRIVES, SizingRun, size_drives
-from .transmissions import Transmission, read_drives
+from .transmissions import Transmission, TransmissionKind, read_drives
 
 if TYPE_CHECKING:
     from .report import plot_torque_speed, write_sizing
 
 __all__ = [
-    "EXAMPLE_CATALOGUE", "EXAMPLE_DRIVES", "Catalogue", "DriveSelection", "DutyCycle",
-    "Option", "Requirements", "Segment", "SizingRun", "Transmission", "duty_cycle",
+    "EXAMPLE_CATALOGUE", "EXAMPLE_DRIVES", "Catalogue", "DriveSelection", "DutyCycle", "Limit",
+    "Option", "Requirements", "Segment", "SizingRun", "Transmission", "TransmissionKind",
+    "Utilization", "duty_cycle",
     "plot_torque_speed", "read_catalogue", "read_drives", "requirements", "segment_from_controls",
     "segment_from_table", "select", "select_all", "size_drives", "write_sizing",
 ]

@@ -17,7 +17,7 @@ from ..names import acceleration_name, force_name, unit_of, velocity_name
 from ..plots import save_figure
 from .catalogue import Catalogue
 from .requirements import DutyCycle, Requirements, requirements
-from .selection import LIMITS, TORQUE_UNIT, DriveSelection, Option, select_all
+from .selection import TORQUE_UNIT, DriveSelection, Option, select_all
 from .transmissions import Transmission
 
 __all__ = ["best", "plot_torque_speed", "write_sizing"]
@@ -79,7 +79,7 @@ def _selection_rows(selections: list[DriveSelection], cat: Catalogue) -> list[li
                 _num(o.rms_optimal_ratio), _num(o.peak_torque), _num(o.rms_torque),
                 _num(o.peak_speed), _num(o.peak_current), _num(o.rms_current),
                 _num(o.reflected_inertia), unit,
-                *(_num(o.utilization[k]) for k in LIMITS), _num(o.margin), _num(o.scale),
+                *map(_num, o.utilization.values()), _num(o.margin), _num(o.scale),
                 _num(o.mass), o.failing, cat.sources[cat.names.index(o.motor)]])
     return rows
 
@@ -191,8 +191,7 @@ def _markdown(cycle: DutyCycle, req: Requirements, selections: list[DriveSelecti
 
 
 def _use(o: Option) -> str:
-    return ", ".join("–" if math.isnan(o.utilization[k]) else f"{o.utilization[k]:.0%}"
-                     for k in LIMITS)
+    return ", ".join("–" if math.isnan(u) else f"{u:.0%}" for u in o.utilization.values())
 
 
 def _drive_section(sel: DriveSelection, plot: str | None, top: int) -> list[str]:

@@ -26,7 +26,9 @@ and by how much each limit fails there.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import astuple, dataclass
+from enum import StrEnum
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -37,14 +39,28 @@ from .catalogue import Catalogue
 from .requirements import DutyCycle
 from .transmissions import Transmission
 
-__all__ = ["LIMITS", "DriveSelection", "Option", "abs_below", "below", "check_drives",
-           "rms_interval", "select", "select_all"]
+__all__ = ["LIMITS", "DriveSelection", "Limit", "Option", "Utilization", "abs_below", "below",
+           "check_drives", "rms_interval", "select", "select_all"]
 
-LIMITS = ("peak", "rms", "speed", "voltage")
+
+class Limit(StrEnum):
+    """A motor rating a drive is checked against (its values compare equal to the strings)."""
+
+    PEAK = "peak"
+    """Peak torque [N*m]."""
+    RMS = "rms"
+    """RMS (continuous) torque over the cycle [N*m]."""
+    SPEED = "speed"
+    """Peak speed [rad/s]."""
+    VOLTAGE = "voltage"
+    """Supply voltage [V] (with electrical data)."""
+
+
+LIMITS = tuple(Limit)
 """The limits, in report order: peak torque, RMS (continuous) torque, speed, voltage."""
 
-_LABEL = {"peak": "peak torque", "rms": "RMS torque", "speed": "peak speed",
-          "voltage": "voltage"}
+_LABEL = {Limit.PEAK: "peak torque", Limit.RMS: "RMS torque", Limit.SPEED: "peak speed",
+          Limit.VOLTAGE: "voltage"}
 _RTOL = 1e-9
 TORQUE_UNIT = unit_of("M_")
 """The unit of a motor torque in report text: ``N·m`` (`exolink.names.unit_of`)."""
@@ -140,12 +156,42 @@ def rms_interval(A: ArrayLike, B: ArrayLike, C: ArrayLike,
 
 
 @dataclass(frozen=True)
+class Utilization:
+    """Requirement / rating of one motor at its gear ratio, per `Limit` [-] (> 1: exceeded).
+
+    Attributes
+    ----------
+    peak : float
+        Peak motor torque over the peak torque rating [-].
+    rms : float
+        RMS motor torque over the continuous torque rating [-].
+    speed : float
+        Peak motor speed over the maximum speed [-].
+    voltage : float
+        Peak voltage over the supply voltage [-]; NaN without electrical data.
+    """
+
+    peak: float
+    rms: float
+    speed: float
+    voltage: float
+
+    def of(self, limit: Limit | str) -> float:
+        """The utilization of ``limit`` (a `Limit` or its string) [-]."""
+        return float(getattr(self, Limit(limit).value))
+
+    def values(self) -> tuple[float, ...]:
+        """The utilizations in `LIMITS` order [-]."""
+        return astuple(self)
+
+
+@dataclass(frozen=True)
 class Option:
     """One motor for one drive, at its chosen (or best compromise) gear ratio.
 
     Torques [N*m], speeds [rad/s] and currents [A] are at the motor shaft; the
     reflected inertia is ``(c N)^2 J_m`` [kg*m^2 for hinges, kg for lengths].
-    ``utilization`` maps each limit of `LIMITS` to requirement / rating at ``ratio``
+    ``utilization`` gives requirement / rating at ``ratio`` for each limit of `LIMITS`
     (NaN for the voltage without electrical data). ``scale`` is the smallest common
     factor of all the motor's ratings for which some allowed ratio is feasible:
     ``margin = 1 - scale`` is the motor's reserve (> 0 feasible), and an infeasible
@@ -164,7 +210,7 @@ class Option:
     rms_current: float
     reflected_inertia: float
     mass: float
-    utilization: dict = field(default_factory=dict)
+    utilization: Utilization
     scale: float = 1.0
     failing: str = ""
 
@@ -176,7 +222,17 @@ class Option:
 
 @dataclass(frozen=True)
 class DriveSelection:
-    """All motors for one drive, ranked: feasible by mass then margin, then the rest."""
+    """All motors for one drive, ranked: feasible by mass then margin, then the rest.
+
+    Attributes
+    ----------
+    coordinate : str
+        The driven coordinate.
+    transmission : Transmission
+        Its transmission.
+    options : tuple of Option
+        Every motor of the catalogue, ranked.
+    """
 
     coordinate: str
     transmission: Transmission
@@ -184,7 +240,25 @@ class DriveSelection:
 
     @property
     def feasible(self) -> tuple[Option, ...]:
+        """The feasible options, best first."""
         return tuple(o for o in self.options if o.feasible)
+
+
+class _Evaluation(NamedTuple):
+    """Motor-side figures of one drive at given gear ratios, one entry per motor (M,)."""
+
+    peak: np.ndarray
+    """Peak ``|tau_m|`` [N*m]."""
+    rms: np.ndarray
+    """RMS ``tau_m`` over the cycle [N*m]."""
+    speed: np.ndarray
+    """Peak ``|w_m|`` [rad/s]."""
+    utilization: dict[Limit, np.ndarray]
+    """Requirement / rating per limit [-] (NaN for the voltage without electrical data)."""
+    peak_current: np.ndarray
+    """Peak current [A]."""
+    rms_current: np.ndarray
+    """RMS current [A]."""
 
 
 class _Drive:
@@ -204,23 +278,29 @@ class _Drive:
         self.qd_max = float(np.abs(qd).max())
         self.slope = cat.speed_slope[None, :] * c * self.qd     # (S, M)
 
-    def intervals(self, scale=1.0) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    def intervals(self, scale: ArrayLike = 1.0) -> dict[Limit, tuple[np.ndarray, np.ndarray]]:
         """Per limit, the feasible interval of N for every motor, ratings times ``scale``."""
         cat, s = self.cat, np.asarray(scale, dtype=float)
         m = len(cat)
         with np.errstate(divide="ignore"):
             speed_hi = np.broadcast_to(s * cat.max_speed / (self.c * self.qd_max), (m,))
         return {
-            "peak": abs_below(self.a, self.b, s * cat.peak_torque[None, :]),
-            "rms": rms_interval(np.broadcast_to(self.A, (m,)), self.B, self.C,
+            Limit.PEAK: abs_below(self.a, self.b, s * cat.peak_torque[None, :]),
+            Limit.RMS: rms_interval(np.broadcast_to(self.A, (m,)), self.B, self.C,
                                 s * cat.continuous_torque),
-            "speed": (np.zeros(m), speed_hi),
-            "voltage": abs_below(self.a, self.b + self.slope, s * cat.stall_torque[None, :]),
+            Limit.SPEED: (np.zeros(m), speed_hi),
+            Limit.VOLTAGE: abs_below(self.a, self.b + self.slope, s * cat.stall_torque[None, :]),
         }
 
-    def feasible_interval(self, scale=1.0, bounded: bool = True):
-        lo, hi = self.tr.ratio_range if bounded else (0.0, np.inf)
-        lo, hi = np.full(len(self.cat), lo), np.full(len(self.cat), hi)
+    def feasible_interval(self, scale: ArrayLike = 1.0, bounded: bool = True
+                          ) -> tuple[np.ndarray, np.ndarray]:
+        """The ratios that meet every limit, per motor: ``lo, hi`` (M,) [-].
+
+        The intersection of the limits' intervals (and, if ``bounded``, of the allowed
+        ratios), with the ratings times ``scale``.
+        """
+        low, high = self.tr.ratio_range if bounded else (0.0, np.inf)
+        lo, hi = np.full(len(self.cat), low), np.full(len(self.cat), high)
         for l_k, h_k in self.intervals(scale).values():
             lo, hi = np.maximum(lo, l_k), np.minimum(hi, h_k)
         return lo, hi
@@ -231,7 +311,7 @@ class _Drive:
             return np.where(self.B > 0, (self.A / np.where(self.B > 0, self.B, 1.0)) ** 0.25,
                             np.inf)
 
-    def evaluate(self, ratio: np.ndarray) -> dict[str, np.ndarray]:
+    def evaluate(self, ratio: np.ndarray) -> _Evaluation:
         """Motor-side figures at gear ratios ``ratio`` (M,)."""
         cat = self.cat
         tau = self.a / ratio + self.b * ratio                   # (S, M)
@@ -241,12 +321,13 @@ class _Drive:
         speed = np.abs(w).max(axis=0)
         volt = np.abs(tau + cat.speed_slope * w).max(axis=0)
         with np.errstate(invalid="ignore", divide="ignore"):
-            util = {"peak": peak / cat.peak_torque, "rms": rms / cat.continuous_torque,
-                    "speed": speed / cat.max_speed,
-                    "voltage": np.where(np.isnan(cat.voltage), np.nan, volt / cat.stall_torque)}
-        return {"peak": peak, "rms": rms, "speed": speed, "util": util,
-                "peak_current": peak / cat.torque_constant,
-                "rms_current": rms / cat.torque_constant}
+            util = {Limit.PEAK: peak / cat.peak_torque, Limit.RMS: rms / cat.continuous_torque,
+                    Limit.SPEED: speed / cat.max_speed,
+                    Limit.VOLTAGE: np.where(np.isnan(cat.voltage), np.nan,
+                                            volt / cat.stall_torque)}
+        return _Evaluation(peak=peak, rms=rms, speed=speed, utilization=util,
+                           peak_current=peak / cat.torque_constant,
+                           rms_current=rms / cat.torque_constant)
 
 
 def _scale(drive: _Drive) -> np.ndarray:
@@ -274,12 +355,13 @@ def _scale(drive: _Drive) -> np.ndarray:
     return s_hi
 
 
-def _failing(util: dict, scale: float, tr: Transmission, ratio: float, ev: dict,
+def _failing(scale: float, tr: Transmission, ratio: float, ev: _Evaluation,
              cat: Catalogue, j: int, interval: tuple[float, float]) -> str:
-    need = {"peak": (ev["peak"][j], cat.peak_torque[j], TORQUE_UNIT),
-            "rms": (ev["rms"][j], cat.continuous_torque[j], TORQUE_UNIT),
-            "speed": (ev["speed"][j], cat.max_speed[j], "rad/s"),
-            "voltage": (util["voltage"][j] * cat.voltage[j], cat.voltage[j], "V")}
+    util = ev.utilization
+    need = {Limit.PEAK: (ev.peak[j], cat.peak_torque[j], TORQUE_UNIT),
+            Limit.RMS: (ev.rms[j], cat.continuous_torque[j], TORQUE_UNIT),
+            Limit.SPEED: (ev.speed[j], cat.max_speed[j], "rad/s"),
+            Limit.VOLTAGE: (util[Limit.VOLTAGE][j] * cat.voltage[j], cat.voltage[j], "V")}
     parts = [f"{_LABEL[k]} {need[k][0]:.4g} > {need[k][1]:.4g} {need[k][2]} "
              f"(+{100 * (util[k][j] - 1):.3g}%)"
              for k in LIMITS if util[k][j] > 1 + 1e-6]
@@ -317,7 +399,6 @@ def select(tr: Transmission, cycle: DutyCycle, catalogue: Catalogue) -> DriveSel
     n_opt = drive.optimal()
     ratio = np.clip(n_opt, lo_s, hi_s)
     ev = drive.evaluate(ratio)
-    util = ev["util"]
     options = []
     for j, name in enumerate(catalogue.names):
         empty = motor_lo[j] > motor_hi[j] * (1 + _RTOL)
@@ -325,15 +406,15 @@ def select(tr: Transmission, cycle: DutyCycle, catalogue: Catalogue) -> DriveSel
         options.append(Option(
             motor=name, feasible=bool(feasible[j]), interval=interval,
             ratio=float(ratio[j]), rms_optimal_ratio=float(n_opt[j]),
-            peak_torque=float(ev["peak"][j]), rms_torque=float(ev["rms"][j]),
-            peak_speed=float(ev["speed"][j]), peak_current=float(ev["peak_current"][j]),
-            rms_current=float(ev["rms_current"][j]),
+            peak_torque=float(ev.peak[j]), rms_torque=float(ev.rms[j]),
+            peak_speed=float(ev.speed[j]), peak_current=float(ev.peak_current[j]),
+            rms_current=float(ev.rms_current[j]),
             reflected_inertia=float((tr.unit_ratio * ratio[j]) ** 2
                                     * catalogue.rotor_inertia[j]),
             mass=float(catalogue.mass[j]),
-            utilization={k: float(util[k][j]) for k in LIMITS},
+            utilization=Utilization(*(float(ev.utilization[k][j]) for k in LIMITS)),
             scale=float(scale[j]),
-            failing="" if feasible[j] else _failing(util, scale[j], tr, ratio[j], ev,
+            failing="" if feasible[j] else _failing(float(scale[j]), tr, float(ratio[j]), ev,
                                                     catalogue, j, interval)))
     ranked = sorted((o for o in options if o.feasible), key=lambda o: (o.mass, o.scale))
     ranked += sorted((o for o in options if not o.feasible), key=lambda o: o.scale)

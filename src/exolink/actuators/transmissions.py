@@ -29,18 +29,33 @@ import math
 import os
 import tomllib
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..checks import Problems, finite_number
-from ..errors import TableError
+from ..errors import ArgumentError, TableError
 from ..io.tables import read_text
 from ..names import is_coordinate, is_length
 
-__all__ = ["KINDS", "Transmission", "read_drives"]
+__all__ = ["KINDS", "Transmission", "TransmissionKind", "read_drives"]
 
-KINDS = ("gear", "screw", "rack")
+
+class TransmissionKind(StrEnum):
+    """What turns the motor into the drive (its values compare equal to the strings)."""
+
+    GEAR = "gear"
+    """A reduction gear on a hinge angle."""
+    SCREW = "screw"
+    """A ball or lead screw on a length."""
+    RACK = "rack"
+    """A rack and pinion on a length."""
+
+
+KINDS = tuple(k.value for k in TransmissionKind)
 """Transmission kinds: ``gear`` for hinge angles, ``screw`` and ``rack`` for lengths."""
 
 
@@ -52,7 +67,8 @@ class Transmission:
     ----------
     coordinate : str
         The driven coordinate (``MODEL.md`` name).
-    kind : {"gear", "screw", "rack"}
+    kind : TransmissionKind
+        ``"gear"``, ``"screw"`` or ``"rack"`` (a string is turned into its member).
     efficiency, back_efficiency : float
         Driving and back-driven efficiency, each in (0, 1].
     ratio_range : (float, float)
@@ -64,17 +80,27 @@ class Transmission:
     """
 
     coordinate: str
-    kind: str
+    kind: TransmissionKind
     efficiency: float
     back_efficiency: float
     ratio_range: tuple[float, float]
     lead: float | None = None
     radius: float | None = None
 
+    def __post_init__(self) -> None:
+        try:
+            object.__setattr__(self, "kind", TransmissionKind(self.kind))
+        except ValueError:
+            raise ArgumentError(f"kind = {self.kind!r} (must be one of {', '.join(KINDS)})"
+                                ) from None
+        needs = {TransmissionKind.SCREW: "lead", TransmissionKind.RACK: "radius"}
+        if self.kind in needs and getattr(self, needs[self.kind]) is None:
+            raise ArgumentError(f"a {self.kind} needs its {needs[self.kind]} [m]")
+
     @property
     def linear(self) -> bool:
         """True when the driven coordinate is a length (screw, rack)."""
-        return self.kind != "gear"
+        return self.kind != TransmissionKind.GEAR
 
     @property
     def fixed(self) -> bool:
@@ -84,9 +110,9 @@ class Transmission:
     @property
     def unit_ratio(self) -> float:
         """``c``: motor radians per unit of the coordinate at ``N = 1`` [rad/rad or rad/m]."""
-        if self.kind == "screw":
+        if self.kind == TransmissionKind.SCREW and self.lead is not None:
             return 2 * math.pi / self.lead
-        if self.kind == "rack":
+        if self.kind == TransmissionKind.RACK and self.radius is not None:
             return 1 / self.radius
         return 1.0
 
@@ -95,31 +121,74 @@ class Transmission:
         ratio = (f"N = {self.ratio_range[0]:g}" if self.fixed
                  else f"N in [{self.ratio_range[0]:g}, {self.ratio_range[1]:g}]")
         eff = f"eta = {self.efficiency:g}, eta_b = {self.back_efficiency:g}"
-        if self.kind == "screw":
+        if self.kind == TransmissionKind.SCREW and self.lead is not None:
             return f"ball/lead screw, lead {self.lead * 1e3:g} mm/turn, gear {ratio}, {eff}"
-        if self.kind == "rack":
+        if self.kind == TransmissionKind.RACK and self.radius is not None:
             return f"rack and pinion, r = {self.radius * 1e3:g} mm, gear {ratio}, {eff}"
         return f"reduction gear {ratio}, {eff}"
 
-    def load_factor(self, Q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    def load_factor(self, Q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         """``Q * e / c`` [N*m]: the motor torque at ``N = 1`` without rotor inertia.
 
         ``e = 1 / eta`` where ``Q * qd >= 0`` (driving), ``eta_b`` where it is < 0.
-        Shapes broadcast; the result has the broadcast shape.
+
+        Parameters
+        ----------
+        Q : array_like
+            The drive's generalized force [N*m for a hinge, N for a length].
+        qd : array_like
+            The driven coordinate's velocity [rad/s or m/s], broadcast against ``Q``.
+
+        Returns
+        -------
+        ndarray
+            In the broadcast shape [N*m].
         """
+        Q, qd = np.asarray(Q), np.asarray(qd)
         e = np.where(Q * qd >= 0, 1 / self.efficiency, self.back_efficiency)
         return Q * e / self.unit_ratio
 
-    def motor_speed(self, qd: np.ndarray, ratio) -> np.ndarray:
-        """``w_m = c * N * qd`` [rad/s]."""
-        return self.unit_ratio * np.asarray(ratio) * qd
+    def motor_speed(self, qd: ArrayLike, ratio: ArrayLike) -> np.ndarray:
+        """``w_m = c * N * qd`` [rad/s].
 
-    def motor_torque(self, Q, qd, qdd, ratio, rotor_inertia) -> np.ndarray:
-        """``tau_m = Q e / (c N) + J_m c N qdd`` [N*m] (broadcast over all arguments)."""
+        Parameters
+        ----------
+        qd : array_like
+            The driven coordinate's velocity [rad/s or m/s].
+        ratio : array_like
+            Gear ratios ``N`` [-], broadcast against ``qd``.
+
+        Returns
+        -------
+        ndarray
+            The motor speed in the broadcast shape [rad/s].
+        """
+        return self.unit_ratio * np.asarray(ratio) * np.asarray(qd)
+
+    def motor_torque(self, Q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, ratio: ArrayLike,
+                     rotor_inertia: ArrayLike) -> np.ndarray:
+        """``tau_m = Q e / (c N) + J_m c N qdd`` [N*m] (broadcast over all arguments).
+
+        Parameters
+        ----------
+        Q : array_like
+            The drive's generalized force [N*m for a hinge, N for a length].
+        qd, qdd : array_like
+            The driven coordinate's velocity and acceleration [rad/s, rad/s^2 or m/s,
+            m/s^2].
+        ratio : array_like
+            Gear ratios ``N`` [-].
+        rotor_inertia : array_like
+            The motor's rotor inertia ``J_m`` [kg*m^2].
+
+        Returns
+        -------
+        ndarray
+            The motor torque in the broadcast shape [N*m].
+        """
         ratio = np.asarray(ratio)
         return (self.load_factor(Q, qd) / ratio
-                + np.asarray(rotor_inertia) * self.unit_ratio * ratio * qdd)
-
+                + np.asarray(rotor_inertia) * self.unit_ratio * ratio * np.asarray(qdd))
 
 _KEYS = {"gear": {"transmission", "efficiency", "back_efficiency", "ratio", "ratio_range"},
          "screw": {"transmission", "efficiency", "back_efficiency", "ratio", "ratio_range",
@@ -142,9 +211,12 @@ def _number(problems: Problems, key: str, value, *, minimum: float | None = None
     return None
 
 
-def _transmission(problems: Problems, name: str, spec, where: str) -> Transmission | None:
-    """The transmission of the table ``spec`` at key path ``where``, or None with its
-    problems added."""
+def _transmission(problems: Problems, name: str, spec: Any, where: str
+                  ) -> Transmission | None:
+    """The transmission of the table ``spec`` at key path ``where``, or None.
+
+    None when the table has a problem, each added to ``problems``.
+    """
     if not isinstance(spec, dict):
         problems.note(f"{where} must be a table, got {spec!r}")
         return None
@@ -165,7 +237,7 @@ def _transmission(problems: Problems, name: str, spec, where: str) -> Transmissi
     eta = _number(problems, f"{where}.efficiency", spec.get("efficiency"), minimum=0, maximum=1)
     eta_b = (_number(problems, f"{where}.back_efficiency", spec["back_efficiency"], minimum=0,
                      maximum=1) if "back_efficiency" in spec else eta)
-    ratio_range = (1.0, 1.0)
+    ratio_range: tuple[float | None, float | None] = (1.0, 1.0)
     if "ratio" in spec and "ratio_range" in spec:
         problems.note(f"{where}: give 'ratio' (fixed) or 'ratio_range' (chosen), not both")
     elif "ratio" in spec:
@@ -188,10 +260,11 @@ def _transmission(problems: Problems, name: str, spec, where: str) -> Transmissi
             if kind == "screw" else None)
     radius = (_number(problems, f"{where}.radius", spec.get("radius"), minimum=0)
               if kind == "rack" else None)
-    if len(problems) > before:
+    lo, hi = ratio_range
+    if len(problems) > before or eta is None or eta_b is None or lo is None or hi is None:
         return None
     return Transmission(coordinate=name, kind=kind, efficiency=eta, back_efficiency=eta_b,
-                        ratio_range=ratio_range, lead=lead, radius=radius)
+                        ratio_range=(lo, hi), lead=lead, radius=radius)
 
 
 def read_drives(path: str | os.PathLike) -> dict[str, Transmission]:
@@ -223,6 +296,8 @@ def read_drives(path: str | os.PathLike) -> dict[str, Transmission]:
         if not is_coordinate(name):
             problems.note(f"{where}: {name!r} is not a coordinate name (alpha_1, xi_2, ...)")
             continue
-        out[name] = _transmission(problems, name, spec, where)
+        found = _transmission(problems, name, spec, where)
+        if found is not None:
+            out[name] = found
     problems.raise_if_any(TableError)
     return out
