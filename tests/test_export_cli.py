@@ -15,7 +15,7 @@ import pytest
 from exolink.article import article_chain
 from exolink.cli import main
 from exolink.cli.validate import report
-from exolink.export.crosscheck import check_exports, exports, random_states
+from exolink.export.crosscheck import CrossCheck, check_exports, exports, random_states
 
 
 def _need_engines():
@@ -118,7 +118,7 @@ def test_validate_reports_a_wrong_map_with_exit_1(capsys):
     checks = check_exports(chain, files, q, qd, qdd,
                            engines={"pinocchio/urdf": "urdf", "mujoco/mjcf": "mjcf"})
     assert [c.ok for c in checks] == [True, False]
-    assert report(checks, {}) == 1
+    assert report(CrossCheck(tuple(checks))) == 1
     out = capsys.readouterr().out
     assert "DISAGREES" in out and "DISAGREEMENT with mujoco/mjcf" in out
     row = next(line for line in out.splitlines() if line.startswith("M_beta_2"))
@@ -126,13 +126,14 @@ def test_validate_reports_a_wrong_map_with_exit_1(capsys):
 
 
 def test_validate_counts_a_refused_file_as_failure(capsys):
-    assert report([], {}, {"mujoco/mjcf": "Error: inertia must satisfy A + B >= C"}) == 1
+    refused = {"mujoco/mjcf": "Error: inertia must satisfy A + B >= C"}
+    assert report(CrossCheck((), refused=refused)) == 1
     assert "refused" in capsys.readouterr().out
 
 
 def test_validate_without_engines_is_a_usage_error():
     with pytest.raises(ValueError, match="no engine"):
-        report([], {"mujoco/mjcf": "not installed"})
+        report(CrossCheck((), missing={"mujoco/mjcf": "not installed"}))
 
 
 def test_python_m_exolink_validate_runs(tmp_path):

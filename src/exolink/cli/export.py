@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
+from ..export.plan import ExportFormat
 from .common import output_file
 from .model_source import add_model_arguments, load_chain
 
 HELP = "export the chain to URDF or MJCF, with a coordinate map (JSON) beside the file"
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``export`` subcommand to the parser's subcommands ``sub``."""
     p = sub.add_parser("export", help=HELP, description=HELP)
-    p.add_argument("--format", required=True, choices=("urdf", "mjcf"), help="the file format")
+    p.add_argument("--format", required=True, choices=[f.value for f in ExportFormat],
+                   help="the file format")
     add_model_arguments(p)
     p.add_argument("--out", required=True, metavar="FILE",
                    help="the file to write; the map goes to FILE.map.json")
@@ -24,22 +28,24 @@ def map_path(out: Path) -> Path:
     return out.with_name(out.name + ".map.json")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Run ``exolink export`` with the parsed ``args``; the exit code."""
     from ..export import export_map, to_mjcf, to_urdf
     from ..export.coordmap import map_json
     from ..io import atomic_path
 
+    fmt = ExportFormat(args.format)
     chain = load_chain(args)
     out = output_file(args.out)
-    text = to_urdf(chain) if args.format == "urdf" else to_mjcf(chain)
-    cmap = export_map(chain, args.format)
+    text = to_urdf(chain) if fmt == ExportFormat.URDF else to_mjcf(chain)
+    cmap = export_map(chain, fmt)
     # both to temporaries; the map is renamed into place first, then the file: the file
     # never stands without its map, and a failure before the renames changes nothing
     with atomic_path(out) as tmp_out, atomic_path(map_path(out)) as tmp_map:
         tmp_out.write_text(text, encoding="utf-8")
         tmp_map.write_text(map_json(cmap), encoding="utf-8")
     raised = sum(len(v) for v in cmap["floor"]["raised"].values())
-    print(f"exolink export: {args.format} -> {out} (map: {map_path(out)}); "
+    print(f"exolink export: {fmt} -> {out} (map: {map_path(out)}); "
           f"{chain.dof} coordinates, {len(cmap['locked'])} locked, "
           f"{raised} masses/inertias raised to the floor {cmap['floor']['value']!r}")
     return 0

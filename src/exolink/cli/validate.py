@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
+import argparse
+from typing import TYPE_CHECKING
+
 from .common import UsageError, at_least, print_table
 from .model_source import add_model_arguments, load_chain
+
+if TYPE_CHECKING:
+    from ..export.crosscheck import CrossCheck
 
 HELP = ("compare inverse dynamics and mass matrices with Pinocchio and MuJoCo on the "
         "exported URDF/MJCF at random states")
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``validate`` subcommand to the parser's subcommands ``sub``."""
     p = sub.add_parser("validate", help=HELP, description=HELP)
     add_model_arguments(p)
     p.add_argument("--states", type=at_least(1), default=20, metavar="N",
@@ -18,12 +25,26 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def report(checks, missing: dict[str, str], refused: dict[str, str] | None = None) -> int:
+def report(result: CrossCheck) -> int:
     """Print the table of largest differences and the verdict; the exit code (0 or 1).
 
-    ``refused`` lists engines that could not load the export: a failure (exit code 1).
+    Parameters
+    ----------
+    result : CrossCheck
+        The comparison; an engine in ``result.refused`` (it could not load the export)
+        is a failure.
+
+    Returns
+    -------
+    int
+        0 when every engine agrees, 1 on a disagreement or a refused file.
+
+    Raises
+    ------
+    UsageError
+        When no engine is installed.
     """
-    refused = refused or {}
+    checks, missing, refused = result.checks, result.missing, result.refused
     for engine, message in refused.items():
         print(f"{engine} refused the exported file: {message}")
     if refused and not checks:
@@ -50,11 +71,12 @@ def report(checks, missing: dict[str, str], refused: dict[str, str] | None = Non
     return 0
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Run ``exolink validate`` with the parsed ``args``; the exit code."""
     from ..export.crosscheck import cross_check
 
     chain = load_chain(args)
-    checks, missing, refused = cross_check(chain, samples=args.states, seed=args.seed)
+    result = cross_check(chain, samples=args.states, seed=args.seed)
     print(f"exolink validate: {chain.n_links} links, {chain.dof} coordinates, "
           f"{args.states} random states (seed {args.seed})")
-    return report(checks, missing, refused)
+    return report(result)

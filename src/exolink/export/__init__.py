@@ -7,6 +7,7 @@ compares them with exolink's own kernels.
 
 from .coordmap import export_map
 from .mjcf import to_mjcf
+from .plan import ExportFormat
 from .urdf import to_urdf
 
-__all__ = ["export_map", "to_mjcf", "to_urdf"]
+__all__ = ["ExportFormat", "export_map", "to_mjcf", "to_urdf"]

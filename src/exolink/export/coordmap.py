@@ -16,37 +16,50 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ArgumentError
 from ..names import force_name
-from .plan import FLOOR, engine_limits, frame_name, joint_specs, section_inertial
+from .plan import (
+    FLOOR,
+    ExportFormat,
+    JointSpec,
+    engine_limits,
+    frame_name,
+    joint_specs,
+    section_inertial,
+)
+
+if TYPE_CHECKING:
+    from ..model import Chain
 
 __all__ = ["ENGINE_FORMATS", "export_map", "map_json"]
 
 #: The export formats and the engines the map is meant for.
-ENGINE_FORMATS = ("urdf", "mjcf")
+ENGINE_FORMATS = tuple(ExportFormat)
 
 _RULE = ("engine value = offset + sign * q [rad or m]; engine velocity, acceleration = "
          "sign * qd, sign * qdd; Q = sign * engine generalized force [N*m or N]; "
          "M = S M_engine S with S = diag(sign)")
 
 
-def _joint_type(fmt: str, spec, limited: bool) -> str:
-    if fmt == "mjcf":
+def _joint_type(fmt: ExportFormat, spec: JointSpec, limited: bool) -> str:
+    if fmt == ExportFormat.MJCF:
         return "slide" if spec.prismatic else "hinge"
     if spec.prismatic:
         return "prismatic"
     return "revolute" if limited else "continuous"
 
 
-def export_map(chain, engine: str, *, limits: Mapping[str, tuple[float, float]] | None = None
-               ) -> dict:
+def export_map(chain: Chain, engine: ExportFormat | str, *,
+               limits: Mapping[str, tuple[float, float]] | None = None) -> dict[str, Any]:
     """The coordinate map of `to_urdf` (``engine="urdf"``) or `to_mjcf` (``"mjcf"``).
 
     Parameters
     ----------
     chain : Chain
-    engine : {"urdf", "mjcf"}
+        The exported chain.
+    engine : ExportFormat or {"urdf", "mjcf"}
         The export format.
     limits : mapping, optional
         The same limits given to the writer (exolink units [rad, m]).
@@ -61,19 +74,23 @@ def export_map(chain, engine: str, *, limits: Mapping[str, tuple[float, float]] 
         held ``value``, ``engine_value``, how it is written), ``floor`` (the value
         [kg, kg*m^2], why, and what was raised per frame).
     """
-    if engine not in ENGINE_FORMATS:
-        raise ArgumentError(f"engine = {engine!r} (must be one of {', '.join(ENGINE_FORMATS)})")
+    try:
+        engine = ExportFormat(engine)
+    except ValueError:
+        raise ArgumentError(f"engine = {engine!r} (must be one of {', '.join(ENGINE_FORMATS)})"
+                            ) from None
     specs = joint_specs(chain)
     ranges = engine_limits(chain, limits, specs)
     floor = FLOOR[engine]
-    coordinates, locked = [], []
+    coordinates: list[dict[str, Any]] = []
+    locked: list[dict[str, Any]] = []
     for spec in specs:
         unit = "m" if spec.prismatic else "rad"
         if spec.held is not None:
             locked.append({
                 "coordinate": spec.coordinate, "value": spec.held, "unit": unit,
                 "engine_value": spec.engine_value(spec.held),
-                "written_as": ("fixed joint" if engine == "urdf"
+                "written_as": ("fixed joint" if engine == ExportFormat.URDF
                                else "part of a body placement (no joint)"),
             })
             continue
@@ -92,7 +109,7 @@ def export_map(chain, engine: str, *, limits: Mapping[str, tuple[float, float]] 
             entry["lower"], entry["upper"] = ranges[spec.coordinate]
         coordinates.append(entry)
     return {
-        "format": engine,
+        "format": engine.value,
         "rule": _RULE,
         "gravity": [0.0, 0.0, -float(chain.g)],
         "coordinates": coordinates,
@@ -107,14 +124,16 @@ def export_map(chain, engine: str, *, limits: Mapping[str, tuple[float, float]] 
 
 
 _FLOOR_REASON = {
-    "mjcf": "MuJoCo refuses moving bodies with mass or inertia below mjMINVAL = 1e-15",
-    "urdf": ("MuJoCo's URDF importer refuses inertia eigenvalues below mjEPS = 1e-14 "
+    ExportFormat.MJCF: "MuJoCo refuses moving bodies with mass or inertia below mjMINVAL = 1e-15",
+    ExportFormat.URDF: ("MuJoCo's URDF importer refuses inertia eigenvalues below mjEPS = 1e-14 "
              "(Pinocchio accepts 0); the frames between the rotations of a hinge are massless"),
 }
 
 
-def _raised(chain, engine: str, specs, floor: float) -> dict[str, list[str]]:
-    if engine == "mjcf":
+def _raised(chain: Chain, engine: ExportFormat, specs: list[JointSpec], floor: float
+            ) -> dict[str, list[str]]:
+    frames: list[tuple[str, int | None]]
+    if engine == ExportFormat.MJCF:
         from .mjcf import bodies
 
         frames = [(b.name, b.section) for b in bodies(chain)]
@@ -128,6 +147,17 @@ def _raised(chain, engine: str, specs, floor: float) -> dict[str, list[str]]:
     return out
 
 
-def map_json(cmap: dict) -> str:
-    """The map as JSON text (floats written exactly)."""
+def map_json(cmap: Mapping[str, Any]) -> str:
+    """The map as JSON text (floats written exactly).
+
+    Parameters
+    ----------
+    cmap : mapping
+        A map as `export_map` returns it.
+
+    Returns
+    -------
+    str
+        Indented JSON, ending with a newline.
+    """
     return json.dumps(cmap, indent=2) + "\n"

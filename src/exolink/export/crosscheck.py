@@ -18,31 +18,38 @@ and never solved with.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import importlib
 import math
 import os
 import tempfile
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..dynamics import inverse_dynamics, mass_matrix
 from ..names import kind_of
+from .plan import ExportFormat
 
-__all__ = ["TOLERANCE", "EngineCheck", "available_engines", "check_exports", "cross_check",
-           "engine_dynamics", "exports", "mujoco_model", "random_states"]
+if TYPE_CHECKING:
+    from ..model import Chain
+
+__all__ = ["TOLERANCE", "CrossCheck", "EngineCheck", "available_engines", "check_exports",
+           "cross_check", "engine_dynamics", "exports", "mujoco_model", "random_states"]
 
 #: Agreement required, relative to each state's largest |Q| (and largest |M_jk|).
 TOLERANCE = 1e-9
 
 #: engine label -> (Python module it needs, export format).
 ENGINES = {
-    "pinocchio/urdf": ("pinocchio", "urdf"),
-    "pinocchio/mjcf": ("pinocchio", "mjcf"),
-    "mujoco/mjcf": ("mujoco", "mjcf"),
-    "mujoco/urdf": ("mujoco", "urdf"),
+    "pinocchio/urdf": ("pinocchio", ExportFormat.URDF),
+    "pinocchio/mjcf": ("pinocchio", ExportFormat.MJCF),
+    "mujoco/mjcf": ("mujoco", ExportFormat.MJCF),
+    "mujoco/urdf": ("mujoco", ExportFormat.URDF),
 }
 
 
@@ -62,8 +69,10 @@ class EngineCheck:
     q_absolute : ndarray, shape (dof,)
         Per force: the largest ``|Q_engine - Q|`` [N*m or N].
     m_error : float
-        The largest ``|M_engine - M|`` entry over each state's largest ``|M|`` entry.
+        The largest ``|M_engine - M|`` entry over each state's largest ``|M|`` entry,
+        dimensionless.
     tolerance : float
+        The agreement required of ``q_error`` and ``m_error``, dimensionless.
     """
 
     engine: str
@@ -79,9 +88,39 @@ class EngineCheck:
         return bool(np.all(self.q_error <= self.tolerance) and self.m_error <= self.tolerance)
 
 
-def available_engines() -> tuple[dict[str, str], dict[str, str]]:
+@dataclass(frozen=True)
+class CrossCheck:
+    """The result of `cross_check`: the engines compared, missing and refusing.
+
+    Attributes
+    ----------
+    checks : tuple of EngineCheck
+        One per installed engine that loaded the export.
+    missing : dict of str to str
+        ``{engine: reason}`` for the engines that are not installed.
+    refused : dict of str to str
+        ``{engine: message}`` for the engines that could not load the exported file (a
+        failure).
+    """
+
+    checks: tuple[EngineCheck, ...]
+    missing: dict[str, str] = dataclasses.field(default_factory=dict)
+    refused: dict[str, str] = dataclasses.field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """True when some engine compared, every one agrees, and none refused the file."""
+        return bool(self.checks) and not self.refused and all(c.ok for c in self.checks)
+
+    def __iter__(self) -> Iterator[Any]:
+        """Unpack as ``checks, missing, refused`` (the tuple `cross_check` used to return)."""
+        return iter((list(self.checks), self.missing, self.refused))
+
+
+def available_engines() -> tuple[dict[str, ExportFormat], dict[str, str]]:
     """``({label: format} usable, {label: reason} missing)`` among `ENGINES`."""
-    usable, missing = {}, {}
+    usable: dict[str, ExportFormat] = {}
+    missing: dict[str, str] = {}
     for label, (module, fmt) in ENGINES.items():
         try:
             importlib.import_module(module)
@@ -93,12 +132,27 @@ def available_engines() -> tuple[dict[str, str], dict[str, str]]:
     return usable, missing
 
 
-def random_states(chain, samples: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def random_states(chain: Chain, samples: int, seed: int = 0
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Seeded random states ``q, qd, qdd``, each of shape (samples, dof).
 
     Angles ``alpha, beta`` uniform in [0.2, pi - 0.2] rad, ``gamma`` in [-pi, pi] rad,
     lengths ``xi`` in [0, 0.3] m; rates standard normal [rad/s, m/s] and accelerations
     normal with deviation 3 [rad/s^2, m/s^2].
+
+    Parameters
+    ----------
+    chain : Chain
+        Whose coordinates are drawn.
+    samples : int
+        The number of states.
+    seed : int
+        Seed of `numpy.random.default_rng`.
+
+    Returns
+    -------
+    q, qd, qdd : ndarray, shape (samples, dof)
+        Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
     """
     rng = np.random.default_rng(seed)
     q = np.empty((samples, chain.dof))
@@ -112,14 +166,29 @@ def random_states(chain, samples: int, seed: int = 0) -> tuple[np.ndarray, np.nd
     return q, rng.normal(size=q.shape), 3.0 * rng.normal(size=q.shape)
 
 
-def exports(chain, limits: Mapping[str, tuple[float, float]] | None = None
-            ) -> dict[str, tuple[str, dict]]:
-    """``{format: (text, coordinate map)}`` for ``"urdf"`` and ``"mjcf"``."""
+def exports(chain: Chain, limits: Mapping[str, tuple[float, float]] | None = None
+            ) -> dict[ExportFormat, tuple[str, dict[str, Any]]]:
+    """``{format: (text, coordinate map)}`` for URDF and MJCF.
+
+    Parameters
+    ----------
+    chain : Chain
+        The exported chain.
+    limits : mapping, optional
+        Joint limits as the writers take them (exolink units [rad, m]).
+
+    Returns
+    -------
+    dict
+        The file text and its map (`export_map`) per `ExportFormat`.
+    """
     from . import export_map, to_mjcf, to_urdf
 
     return {
-        "urdf": (to_urdf(chain, limits=limits), export_map(chain, "urdf", limits=limits)),
-        "mjcf": (to_mjcf(chain, limits=limits), export_map(chain, "mjcf", limits=limits)),
+        ExportFormat.URDF: (to_urdf(chain, limits=limits),
+                            export_map(chain, ExportFormat.URDF, limits=limits)),
+        ExportFormat.MJCF: (to_mjcf(chain, limits=limits),
+                            export_map(chain, ExportFormat.MJCF, limits=limits)),
     }
 
 
@@ -143,10 +212,10 @@ def _temp_file(text: str, suffix: str):
         os.unlink(path)
 
 
-def _pinocchio(fmt: str, text: str, cmap: dict):
+def _pinocchio(fmt: ExportFormat, text: str, cmap: dict):
     import pinocchio as pin
 
-    if fmt == "urdf":
+    if fmt == ExportFormat.URDF:
         model = pin.buildModelFromXML(text)
         names = list(model.names)[1:]
         expected = [e["joint"] for e in cmap["coordinates"]]
@@ -213,7 +282,7 @@ def mujoco_model(text: str):
         return mujoco.MjModel.from_xml_string(text)
 
 
-def _mujoco(fmt: str, text: str, cmap: dict):
+def _mujoco(fmt: ExportFormat, text: str, cmap: dict):
     import mujoco
 
     model = mujoco_model(text)
@@ -285,9 +354,32 @@ def engine_dynamics(engine: str, text: str, cmap: dict, q, qd, qdd
     return sign * tau, sign[:, None] * mass * sign[None, :]
 
 
-def compare(chain, engine: str, q_engine: np.ndarray, m_engine: np.ndarray, q, qd, qdd,
-            tolerance: float = TOLERANCE) -> EngineCheck:
-    """Compare an engine's ``Q`` (N, dof) and ``M`` (N, dof, dof) with exolink's."""
+def compare(chain: Chain, engine: str, q_engine: np.ndarray, m_engine: np.ndarray,
+            q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, tolerance: float = TOLERANCE
+            ) -> EngineCheck:
+    """Compare an engine's inverse dynamics and mass matrix with exolink's.
+
+    Parameters
+    ----------
+    chain : Chain
+        The exported chain.
+    engine : str
+        The engine's label (a key of `ENGINES`).
+    q_engine : ndarray, shape (N, dof)
+        The engine's generalized forces in exolink coordinates [N*m, N].
+    m_engine : ndarray, shape (N, dof, dof)
+        The engine's mass matrices in exolink coordinates [kg*m^2, kg*m, kg].
+    q, qd, qdd : array_like, shape (N, dof)
+        The states [rad, m; rad/s, m/s; rad/s^2, m/s^2].
+    tolerance : float
+        The agreement required, dimensionless (relative to each state's largest
+        ``|Q|``, and largest ``|M_jk|``).
+
+    Returns
+    -------
+    EngineCheck
+        The largest errors and the verdict.
+    """
     ref_q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
     ref_m = mass_matrix(chain, q=q)
     scale_q = np.maximum(np.abs(ref_q).max(axis=-1, keepdims=True), np.finfo(float).tiny)
@@ -303,38 +395,72 @@ def compare(chain, engine: str, q_engine: np.ndarray, m_engine: np.ndarray, q, q
     )
 
 
-def check_exports(chain, files: Mapping[str, tuple[str, dict]], q, qd, qdd, *,
-                  engines: Mapping[str, str] | None = None,
+def check_exports(chain: Chain, files: Mapping[ExportFormat, tuple[str, dict[str, Any]]],
+                  q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
+                  engines: Mapping[str, ExportFormat | str] | None = None,
                   tolerance: float = TOLERANCE) -> list[EngineCheck]:
-    """Check given exports (``{format: (text, map)}``, see `exports`) in the engines.
+    """Check given exports in the engines.
 
-    ``engines`` is ``{label: format}`` (default: every installed engine).
+    Parameters
+    ----------
+    chain : Chain
+        The exported chain.
+    files : mapping
+        ``{format: (text, coordinate map)}``, as `exports` returns it.
+    q, qd, qdd : array_like, shape (N, dof)
+        The states [rad, m; rad/s, m/s; rad/s^2, m/s^2].
+    engines : mapping, optional
+        ``{label: format}``; default: every installed engine.
+    tolerance : float
+        The agreement required, dimensionless (see `compare`).
+
+    Returns
+    -------
+    list of EngineCheck
+        One per engine, in the order of ``engines``.
     """
     engines = available_engines()[0] if engines is None else engines
     out = []
     for label, fmt in engines.items():
-        text, cmap = files[fmt]
+        text, cmap = files[ExportFormat(fmt)]
         qe, me = engine_dynamics(label, text, cmap, q, qd, qdd)
         out.append(compare(chain, label, qe, me, q, qd, qdd, tolerance))
     return out
 
 
-def cross_check(chain, *, samples: int = 20, seed: int = 0, tolerance: float = TOLERANCE,
-                limits: Mapping[str, tuple[float, float]] | None = None
-                ) -> tuple[list[EngineCheck], dict[str, str], dict[str, str]]:
+def cross_check(chain: Chain, *, samples: int = 20, seed: int = 0,
+                tolerance: float = TOLERANCE,
+                limits: Mapping[str, tuple[float, float]] | None = None) -> CrossCheck:
     """Export the chain, load it in every installed engine and compare at random states.
 
-    Returns the checks, ``{engine: reason}`` for the engines that are missing, and
-    ``{engine: message}`` for those that refused the exported file (a failure).
+    Parameters
+    ----------
+    chain : Chain
+        The chain to export and check.
+    samples : int
+        The number of random states (`random_states`).
+    seed : int
+        Their seed.
+    tolerance : float
+        The agreement required, dimensionless (see `compare`).
+    limits : mapping, optional
+        Joint limits written into the exports (exolink units [rad, m]).
+
+    Returns
+    -------
+    CrossCheck
+        The checks, ``{engine: reason}`` for the engines that are missing, and
+        ``{engine: message}`` for those that refused the exported file (a failure).
     """
     usable, missing = available_engines()
     q, qd, qdd = random_states(chain, samples, seed)
     files = exports(chain, limits)
-    checks, refused = [], {}
+    checks: list[EngineCheck] = []
+    refused: dict[str, str] = {}
     for label, fmt in usable.items():
         try:
             checks += check_exports(chain, files, q, qd, qdd, engines={label: fmt},
                                     tolerance=tolerance)
         except (ValueError, RuntimeError) as exc:  # the engine refused the file
             refused[label] = " ".join(str(exc).split())
-    return checks, missing, refused
+    return CrossCheck(checks=tuple(checks), missing=missing, refused=refused)

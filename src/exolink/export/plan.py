@@ -27,6 +27,7 @@ import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
@@ -34,11 +35,21 @@ from ..errors import ModelError
 from ..model.parts import normalized_limits
 from ..structure import JointKind
 
-__all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "inertial",
-           "joint_specs", "section_inertial"]
+__all__ = ["FLOOR", "ExportFormat", "Inertial", "JointSpec", "engine_limits", "frame_name",
+           "inertial", "joint_specs", "section_inertial"]
+
+
+class ExportFormat(StrEnum):
+    """A file format exolink exports to (its values compare equal to the strings)."""
+
+    URDF = "urdf"
+    """URDF (Pinocchio, MuJoCo's importer, ...)."""
+    MJCF = "mjcf"
+    """MuJoCo's MJCF."""
+
 
 #: The smallest mass [kg] and principal moment of inertia [kg*m^2] written, per format.
-FLOOR = {"mjcf": 1e-15, "urdf": 1e-14}
+FLOOR = {ExportFormat.MJCF: 1e-15, ExportFormat.URDF: 1e-14}
 
 
 
@@ -105,6 +116,7 @@ class JointSpec:
 
     @property
     def prismatic(self) -> bool:
+        """True for a sliding joint (a length ``xi_i``), False for a rotation."""
         return self.kind.prismatic
 
     def engine_value(self, q: float) -> float:
@@ -113,6 +125,8 @@ class JointSpec:
 
     def held_transform(self) -> tuple[np.ndarray, np.ndarray]:
         """The fixed transform of a locked joint: rotation (3, 3) and translation (3,) [m]."""
+        if self.held is None:
+            raise ValueError(f"{self.coordinate} is free: it has no fixed transform")
         value = self.engine_value(self.held)
         if self.prismatic:
             return np.eye(3), np.array([0.0, 0.0, self.shift + value])
@@ -149,8 +163,11 @@ def joint_specs(chain) -> list[JointSpec]:
 
 def inertial(mass: float, first_moment: np.ndarray, inertia_origin: np.ndarray,
              floor: float) -> Inertial:
-    """A body (mass [kg], first moment ``m c`` [kg*m], inertia about the frame origin
-    [kg*m^2], as in `exolink.structure`) as engines want it, floored at ``floor``."""
+    """A body as engines want it, floored at ``floor`` [kg, kg*m^2].
+
+    The body is given as in `exolink.structure`: mass [kg], first moment ``m c``
+    [kg*m], inertia about the frame origin [kg*m^2].
+    """
     raised = []
     m = float(mass)
     h = np.asarray(first_moment, dtype=float)
@@ -176,11 +193,14 @@ def inertial(mass: float, first_moment: np.ndarray, inertia_origin: np.ndarray,
 
 def _nearest_body_axes(moments: np.ndarray, axes: np.ndarray
                        ) -> tuple[np.ndarray, np.ndarray]:
-    """Principal axes (columns of ``axes``, orthonormal) reordered and flipped so that
-    each stays closest to its own body axis: of the 48 signed permutations of the
-    columns, the proper rotation (det +1) with the largest trace. ``eigh`` sorts by
-    moment, which would put e.g. the axial axis ``z`` of a thin section first."""
-    best, best_trace = None, -math.inf
+    """Principal axes reordered and flipped so that each stays closest to its body axis.
+
+    Of the 48 signed permutations of the columns of ``axes`` (orthonormal), the proper
+    rotation (det +1) with the largest trace. ``eigh`` sorts by moment, which would put
+    e.g. the axial axis ``z`` of a thin section first.
+    """
+    best: tuple[tuple[int, ...], np.ndarray] = ((0, 1, 2), np.ones(3))
+    best_trace = -math.inf
     for perm in itertools.permutations(range(3)):
         cols = axes[:, perm]
         signs = np.where(np.diag(cols) < 0, -1.0, 1.0)
