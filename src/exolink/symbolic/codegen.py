@@ -14,13 +14,43 @@ read from a file) and binds the parameter values.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from enum import StrEnum
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 import sympy as sp
+from numpy.typing import ArrayLike
 from sympy.printing.numpy import NumPyPrinter
 
 from ..errors import ArgumentError
 
-__all__ = ["NumericEquations", "cse_program", "python_source"]
+if TYPE_CHECKING:
+    from ..model import Chain
+    from .equations import Equations
+
+__all__ = ["FORMS", "Form", "NumericEquations", "cse_program", "python_source"]
+
+
+class Form(StrEnum):
+    """The expressions of ``Q`` generated (its values compare equal to the strings)."""
+
+    LAGRANGE = "lagrange"
+    """`Equations.lagrange_lhs`: ``d/dt dT/dqd - dT/dq + dPi/dq``, compact (the default)."""
+    CHRISTOFFEL = "christoffel"
+    """`Equations.lhs`: ``M qdd + sum Gamma qd qd + g R``."""
+
+
+#: The form names, in documentation order.
+FORMS = tuple(f.value for f in Form)
+
+
+def _form(form: Form | str) -> Form:
+    """``form`` as a `Form`; `ArgumentError` naming the allowed ones otherwise."""
+    try:
+        return Form(form)
+    except ValueError:
+        raise ArgumentError(f"form = {form!r} (must be one of {', '.join(FORMS)})") from None
 
 
 def cse_program(exprs: list[sp.Expr]) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
@@ -71,18 +101,39 @@ def _function(eqs, name: str, args: tuple[str, ...], exprs: list[sp.Expr], shape
     return lines
 
 
-FORMS = ("lagrange", "christoffel")
+def inverse_dynamics_exprs(eqs: Equations, form: Form | str = Form.LAGRANGE) -> list[sp.Expr]:
+    """The expressions of ``Q`` in the chosen form (see `Equations.numeric`).
+
+    Parameters
+    ----------
+    eqs : Equations
+        The derived equations.
+    form : Form or str
+        ``"lagrange"`` or ``"christoffel"``.
+
+    Returns
+    -------
+    list of sympy.Expr
+        One per generalized force [N*m, N], ``eqs.coordinates`` order.
+    """
+    return list(eqs.lagrange_lhs if _form(form) == Form.LAGRANGE else eqs.lhs)
 
 
-def inverse_dynamics_exprs(eqs, form: str = "lagrange") -> list[sp.Expr]:
-    """The expressions of ``Q`` in the chosen form (see `Equations.numeric`)."""
-    if form not in FORMS:
-        raise ArgumentError(f"form = {form!r} (must be one of {', '.join(FORMS)})")
-    return list(eqs.lagrange_lhs if form == "lagrange" else eqs.lhs)
+def python_source(eqs: Equations, form: Form | str = Form.LAGRANGE) -> str:
+    """The generated module (see the module docstring) as Python source text.
 
+    Parameters
+    ----------
+    eqs : Equations
+        The derived equations.
+    form : Form or str
+        The expressions of ``Q`` (see `inverse_dynamics_exprs`).
 
-def python_source(eqs, form: str = "lagrange") -> str:
-    """The generated module (see the module docstring) as Python source text."""
+    Returns
+    -------
+    str
+        The module's source.
+    """
     n = eqs.dof
     upper = [(a, c) for a in range(n) for c in range(a, n)]
     header = [
@@ -120,11 +171,15 @@ class NumericEquations:
     Parameters
     ----------
     eqs : Equations
+        The derived equations.
     chain : Chain or None
         Numbers for the symbolic parameters (see `Equations.numeric`).
+    form : Form or str
+        The expressions of ``Q`` (see `inverse_dynamics_exprs`).
     """
 
-    def __init__(self, eqs, chain=None, form: str = "lagrange"):
+    def __init__(self, eqs: Equations, chain: Chain | None = None,
+                 form: Form | str = Form.LAGRANGE):
         from .parameters import parameter_values
 
         if eqs.parameters:
@@ -143,20 +198,54 @@ class NumericEquations:
             self.p = np.zeros(0)
         self.coordinates = eqs.coordinates
         self.source = python_source(eqs, form)
-        namespace = {"__name__": "exolink_generated"}
+        namespace: dict[str, Any] = {"__name__": "exolink_generated"}
         exec(compile(self.source, f"<exolink.symbolic n={eqs.n_links}>", "exec"), namespace)
-        self._id = namespace["inverse_dynamics"]
-        self._mm = namespace["mass_matrix"]
-        self._bias = namespace["bias"]
+        self._id: Callable[..., np.ndarray] = namespace["inverse_dynamics"]
+        self._mm: Callable[..., np.ndarray] = namespace["mass_matrix"]
+        self._bias: Callable[..., np.ndarray] = namespace["bias"]
 
-    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
-        """``Q = M(q) qdd + h(q, qd)``, shape (..., dof) [N*m, N]; arguments (..., dof)."""
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> np.ndarray:
+        """``Q = M(q) qdd + h(q, qd)``, shape (..., dof) [N*m, N].
+
+        Parameters
+        ----------
+        q, qd, qdd : array_like, shape (..., dof)
+            Coordinates [rad, m], velocities [rad/s, m/s], accelerations
+            [rad/s^2, m/s^2].
+
+        Returns
+        -------
+        ndarray, shape (..., dof)
+            Generalized forces [N*m, N].
+        """
         return self._id(q, qd, qdd, self.p)
 
-    def mass_matrix(self, q) -> np.ndarray:
-        """``M(q)``, shape (..., dof, dof)."""
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
+        """``M(q)``, shape (..., dof, dof).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., dof)
+            Coordinates [rad, m].
+
+        Returns
+        -------
+        ndarray, shape (..., dof, dof)
+            The mass matrix [kg*m^2, kg*m, kg].
+        """
         return self._mm(q, self.p)
 
-    def bias(self, q, qd) -> np.ndarray:
-        """``h(q, qd)`` (velocity and gravity terms), shape (..., dof) [N*m, N]."""
+    def bias(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
+        """``h(q, qd)`` (velocity and gravity terms), shape (..., dof) [N*m, N].
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (..., dof)
+            Coordinates [rad, m] and velocities [rad/s, m/s].
+
+        Returns
+        -------
+        ndarray, shape (..., dof)
+            ``Q`` at ``qdd = 0`` [N*m, N].
+        """
         return self._bias(q, qd, self.p)
