@@ -84,13 +84,13 @@ def test_summary_against_the_table():
     summary = controls.summary()
     for k, name in enumerate(controls.forces):
         col = controls.Q[:, k]
-        assert summary[name]["peak"] == np.abs(col).max()
-        assert col[controls.t == summary[name]["t_peak"]][0] in (col.max(), col.min())
+        assert summary[name].peak == np.abs(col).max()
+        assert col[controls.t == summary[name].t_peak][0] in (col.max(), col.min())
         # Trapezoidal time average on a uniform grid, written out.
         w = np.full(len(col), 1.0)
         w[[0, -1]] = 0.5
         rms = math.sqrt(np.sum(w * col * col) / (len(col) - 1))
-        assert summary[name]["rms"] == pytest.approx(rms, rel=1e-12)
+        assert summary[name].rms == pytest.approx(rms, rel=1e-12)
 
 
 def test_trajectory_must_match_chain():
@@ -122,5 +122,5 @@ def test_synthesis_refuses_a_negative_drive_length():
 def test_single_sample_summary_is_finite():
     law = walking_law()
     summary = synthesize(article_chain(), law, [0.1]).summary()
-    assert all(math.isfinite(v) for s in summary.values() for v in s.values())
-    assert summary["F_1"]["rms"] == summary["F_1"]["peak"]
+    assert all(math.isfinite(v) for s in summary.values() for v in s.as_dict().values())
+    assert summary["F_1"].rms == summary["F_1"].peak

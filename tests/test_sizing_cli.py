@@ -55,8 +55,8 @@ def test_size_writes_the_files(article):
     summary = controls.summary()  # an independent computation of peak and RMS
     for r in req:
         s = summary[r["force"]]
-        assert float(r["peak_abs_force"]) == pytest.approx(s["peak"], rel=1e-12)
-        assert float(r["rms_force"]) == pytest.approx(s["rms"], rel=1e-12)
+        assert float(r["peak_abs_force"]) == pytest.approx(s.peak, rel=1e-12)
+        assert float(r["rms_force"]) == pytest.approx(s.rms, rel=1e-12)
         assert float(r["positive_work_J"]) >= 0 >= float(r["negative_work_J"])
     sel = _rows(out / "selection.csv")
     assert len(sel) == len(names) * len(read_catalogue(EXAMPLE_CATALOGUE))

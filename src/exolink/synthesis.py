@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .checks import match_coordinates
 from .dynamics import inverse_dynamics
@@ -14,7 +16,34 @@ from .io.tables import Tabular, read_table
 from .motion.base import Trajectory
 from .names import acceleration_name, force_name, is_coordinate, is_length, velocity_name
 
-__all__ = ["Controls", "synthesize"]
+if TYPE_CHECKING:
+    from .model import Chain
+
+__all__ = ["Controls", "ForceSummary", "synthesize"]
+
+
+@dataclass(frozen=True)
+class ForceSummary:
+    """Peak and RMS of one generalized force over a run, in the force's unit.
+
+    Attributes
+    ----------
+    peak : float
+        The largest ``|Q|`` [N*m for a torque, N for a lengthwise force].
+    t_peak : float
+        The time of that peak [s] (the first, if it repeats).
+    rms : float
+        The time average ``sqrt(integral Q^2 dt / (t_end - t_0))`` by the trapezoidal
+        rule [N*m or N]; for a single sample, its ``|Q|``.
+    """
+
+    peak: float
+    t_peak: float
+    rms: float
+
+    def as_dict(self) -> dict[str, float]:
+        """``{"peak": ..., "t_peak": ..., "rms": ...}``, as ``summary.json`` writes it."""
+        return asdict(self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,12 +80,14 @@ class Controls(Tabular):
         return np.column_stack([self.t, self.q, self.Q])
 
 
-    def summary(self) -> dict[str, dict[str, float]]:
-        """Per generalized force: peak ``|Q|``, the time of that peak, and the RMS.
+    def summary(self) -> dict[str, ForceSummary]:
+        """Per generalized force (``forces`` order): its peak ``|Q|``, time and RMS.
 
-        The RMS is the time average over ``[t_0, t_end]`` by the trapezoidal rule,
-        ``sqrt(integral Q^2 dt / (t_end - t_0))``, in the force's unit (for a single
-        sample, its ``|Q|``).
+        Returns
+        -------
+        dict of str to ForceSummary
+            The RMS is the time average over ``[t_0, t_end]`` by the trapezoidal rule,
+            in the force's unit [N*m, N] (for a single sample, its ``|Q|``).
         """
         out = {}
         span = self.t[-1] - self.t[0]
@@ -65,7 +96,8 @@ class Controls(Tabular):
             peak = int(np.argmax(np.abs(col)))
             rms = float(np.sqrt(np.trapezoid(col * col, self.t) / span) if span > 0
                         else abs(col[0]))
-            out[name] = {"peak": float(abs(col[peak])), "t_peak": float(self.t[peak]), "rms": rms}
+            out[name] = ForceSummary(peak=float(abs(col[peak])), t_peak=float(self.t[peak]),
+                                     rms=rms)
         return out
 
     @classmethod
@@ -109,12 +141,13 @@ class Controls(Tabular):
                    coordinates=coordinates, forces=forces)
 
 
-def synthesize(chain, trajectory: Trajectory, t) -> Controls:
+def synthesize(chain: Chain, trajectory: Trajectory, t: ArrayLike) -> Controls:
     """The generalized forces that make ``chain`` follow ``trajectory`` at times ``t``.
 
     Parameters
     ----------
     chain : Chain
+        The model.
     trajectory : Trajectory
         Must prescribe exactly ``chain.coordinates`` (any order).
     t : array_like, shape (N,)
@@ -123,6 +156,15 @@ def synthesize(chain, trajectory: Trajectory, t) -> Controls:
     Returns
     -------
     Controls
+        The motion and its generalized forces at ``t``.
+
+    Raises
+    ------
+    ArgumentError
+        If ``t`` is not a 1-D array of finite times.
+    MotionError
+        If the trajectory does not prescribe the chain's coordinates, or makes a drive
+        section shorter than 0.
     """
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 1 or not np.all(np.isfinite(t)):

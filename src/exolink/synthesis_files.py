@@ -3,23 +3,45 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .io.atomic import atomic_write_text
 from .kinogram import kinogram
 from .names import is_lengthwise_force, is_torque, unit_of
 from .plots import plot_forces, save_figure
-from .synthesis import Controls
+from .synthesis import Controls, ForceSummary
+
+if TYPE_CHECKING:
+    from .model import Chain
 
 __all__ = ["summary_rows", "write_synthesis"]
 
 
-def write_synthesis(chain, controls: Controls, out: Path, *, title: str = "") -> dict:
-    """Write ``controls.csv``, ``torques.png``, ``forces.png``, ``kinogram.png`` and
-    ``summary.json`` into the folder ``out``; return the summary.
+def write_synthesis(chain: Chain, controls: Controls, out: Path, *, title: str = ""
+                    ) -> dict[str, ForceSummary]:
+    """Write the files of a synthesis run into the folder ``out``; return the summary.
 
-    Every file is written atomically; the summary maps each generalized force to its
-    peak ``|Q|``, the time of that peak [s] and its RMS over the run.
+    The files are ``controls.csv``, ``torques.png``, ``forces.png``, ``kinogram.png`` and
+    ``summary.json``, each written atomically.
+
+    Parameters
+    ----------
+    chain : Chain
+        The model, for the kinogram.
+    controls : Controls
+        The synthesized controls.
+    out : Path
+        An existing folder.
+    title : str
+        Prefix of the figures' titles.
+
+    Returns
+    -------
+    dict of str to ForceSummary
+        `Controls.summary`: per generalized force its peak ``|Q|`` [N*m, N], the time of
+        that peak [s] and its RMS over the run [N*m, N].
     """
     controls.to_csv(out / "controls.csv")
     forces = list(controls.forces)
@@ -49,7 +71,7 @@ def write_synthesis(chain, controls: Controls, out: Path, *, title: str = "") ->
         json.dumps(
             {
                 "units": {f: unit_of(f, ascii=True) for f in forces},
-                "forces": summary,
+                "forces": {name: s.as_dict() for name, s in summary.items()},
             },
             indent=2,
         )
@@ -58,15 +80,26 @@ def write_synthesis(chain, controls: Controls, out: Path, *, title: str = "") ->
     return summary
 
 
-def summary_rows(summary: dict) -> list[list[str]]:
-    """Rows of a printed summary table: force, unit, peak, t at peak, RMS."""
+def summary_rows(summary: Mapping[str, ForceSummary]) -> list[list[str]]:
+    """Rows of a printed summary table: force, unit, peak, t at peak, RMS.
+
+    Parameters
+    ----------
+    summary : mapping of str to ForceSummary
+        As `Controls.summary` returns it.
+
+    Returns
+    -------
+    list of list of str
+        One row per force, numbers formatted to 4 significant digits (``t`` to 0.1 ms).
+    """
     return [
         [
             name,
             unit_of(name, ascii=True),
-            f"{s['peak']:.4g}",
-            f"{s['t_peak']:.4f}",
-            f"{s['rms']:.4g}",
+            f"{s.peak:.4g}",
+            f"{s.t_peak:.4f}",
+            f"{s.rms:.4g}",
         ]
         for name, s in summary.items()
     ]

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import argparse
+
 from .common import add_axial_inertia, at_least, output_dir, print_sizing, print_table
 
 HELP = "synthesize the article's controls (Figs. 3-5) for its walking law"
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``paper`` subcommand to the parser's subcommands ``sub``."""
     p = sub.add_parser("paper", help=HELP, description=HELP)
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--samples", type=at_least(2), default=361, metavar="N",
@@ -18,7 +21,8 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    """Run ``exolink paper`` with the parsed ``args``; the exit code."""
     from ..article import article_chain, walking_law
     from ..synthesis import synthesize
     from ..synthesis_files import summary_rows, write_synthesis
