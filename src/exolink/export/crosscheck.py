@@ -321,8 +321,8 @@ def _mujoco(fmt: ExportFormat, text: str, cmap: dict):
 _LOADERS: dict[str, Callable] = {"pinocchio": _pinocchio, "mujoco": _mujoco}
 
 
-def engine_dynamics(engine: str, text: str, cmap: dict, q, qd, qdd
-                    ) -> tuple[np.ndarray, np.ndarray]:
+def engine_dynamics(engine: str, text: str, cmap: dict[str, Any], q: ArrayLike, qd: ArrayLike,
+                    qdd: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """An engine's inverse dynamics and mass matrix in exolink's coordinates.
 
     Parameters
@@ -333,7 +333,7 @@ def engine_dynamics(engine: str, text: str, cmap: dict, q, qd, qdd
         The exported file (URDF or MJCF as the engine label says).
     cmap : dict
         Its coordinate map.
-    q, qd, qdd : ndarray, shape (N, dof)
+    q, qd, qdd : array_like, shape (N, dof)
         States in exolink coordinates [rad, m; /s; /s^2].
 
     Returns

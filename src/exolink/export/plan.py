@@ -25,15 +25,19 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import ModelError
 from ..model.parts import normalized_limits
 from ..structure import JointKind
+
+if TYPE_CHECKING:
+    from ..model import Chain
 
 __all__ = ["FLOOR", "ExportFormat", "Inertial", "JointSpec", "engine_limits", "frame_name",
            "inertial", "joint_specs", "section_inertial"]
@@ -49,7 +53,7 @@ class ExportFormat(StrEnum):
 
 
 #: The smallest mass [kg] and principal moment of inertia [kg*m^2] written, per format.
-FLOOR = {ExportFormat.MJCF: 1e-15, ExportFormat.URDF: 1e-14}
+FLOOR: dict[str, float] = {ExportFormat.MJCF: 1e-15, ExportFormat.URDF: 1e-14}
 
 
 
@@ -142,8 +146,19 @@ def axis_rotation(kind: JointKind, angle: float) -> np.ndarray:
     return r
 
 
-def joint_specs(chain) -> list[JointSpec]:
-    """The engine joints of a chain, one per entry of ``chain.all_coordinates``."""
+def joint_specs(chain: Chain) -> list[JointSpec]:
+    """The engine joints of a chain, one per entry of ``chain.all_coordinates``.
+
+    Parameters
+    ----------
+    chain : Chain
+        The exported chain.
+
+    Returns
+    -------
+    list of JointSpec
+        Free and locked joints, ``chain.all_coordinates`` order.
+    """
     st = chain.structure
     specs = []
     for j, name in enumerate(chain.all_coordinates):
@@ -227,21 +242,53 @@ def frame_name(spec: JointSpec) -> str:
     return f"frame_{spec.coordinate}"
 
 
-def section_inertial(chain, body: int | None, floor: float) -> Inertial:
-    """The floored inertial of section body ``body`` (None: a massless frame)."""
+def section_inertial(chain: Chain, body: int | None, floor: float) -> Inertial:
+    """The floored inertial of section body ``body``.
+
+    Parameters
+    ----------
+    chain : Chain
+        The exported chain.
+    body : int or None
+        A body of ``chain.structure``; None: a massless frame.
+    floor : float
+        The smallest mass [kg] and principal moment [kg*m^2] written (`FLOOR`).
+
+    Returns
+    -------
+    Inertial
+        About the centre of mass, in principal axes, with what was raised.
+    """
     if body is None:
         return inertial(0.0, np.zeros(3), np.zeros((3, 3)), floor)
     st = chain.structure
     return inertial(st.mass[body], st.first_moment[body], st.inertia[body], floor)
 
 
-def engine_limits(chain, limits: Mapping[str, tuple[float, float]] | None,
+def engine_limits(chain: Chain, limits: Mapping[str, tuple[float, float]] | None,
                   specs: list[JointSpec]) -> dict[str, tuple[float, float]]:
     """Joint limits in engine units, ``{coordinate: (lower, upper)}`` [rad or m].
 
-    ``limits`` gives ``(lower, upper)`` for free coordinates in exolink units; with
-    ``sign = -1`` the engine range is reversed. None: the chain's own `Chain.limits`;
-    empty: no limits.
+    Parameters
+    ----------
+    chain : Chain
+        The exported chain.
+    limits : mapping or None
+        ``(lower, upper)`` for free coordinates in exolink units [rad, m]; None: the
+        chain's own `Chain.limits`; empty: no limits.
+    specs : list of JointSpec
+        The chain's joints (`joint_specs`); with ``sign = -1`` the engine range is
+        reversed.
+
+    Returns
+    -------
+    dict of str to (float, float)
+        Per limited coordinate, ``(lower, upper)`` in engine units [rad or m].
+
+    Raises
+    ------
+    ModelError
+        If a limit names no free coordinate or is not a finite pair lower < upper.
     """
     if limits is None:
         limits = chain.limit_map
@@ -263,6 +310,6 @@ def fmt(x: float) -> str:
     return "0" if x == 0 else repr(x)
 
 
-def vec(v) -> str:
-    """A vector as space-separated exact floats."""
+def vec(v: Iterable[float]) -> str:
+    """A vector as space-separated exact floats (`fmt`)."""
     return " ".join(fmt(x) for x in v)

@@ -186,7 +186,7 @@ class Attachment:
         A label for reports.
     """
 
-    section: Part
+    section: Part | str
     mass: float
     position: tuple[float, float, float] = _ORIGIN
     inertia: tuple[float, float, float, float, float, float] = _NO_INERTIA

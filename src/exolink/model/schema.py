@@ -250,7 +250,7 @@ def document_of(
             doc["attachments"] = []
             for a in link.attachments:
                 item: dict[str, Any] = {"name": a.name} if a.name is not None else {}
-                item.update(section=a.section.value, mass_kg=_number_out(a.mass),
+                item.update(section=str(a.section), mass_kg=_number_out(a.mass),
                             position_m=[_number_out(x) for x in a.position],
                             inertia_kg_m2=[_number_out(x) for x in a.inertia])
                 doc["attachments"].append(item)
