@@ -29,8 +29,8 @@ from .forward import forward_dynamics
 from .inputs import TrackingController
 from .kinematics import frame_poses, points
 from .loads import BaseMotion, Load
-from .model import Attachment, Chain, Hinge, Link, Section
-from .simulation import Simulation, simulate
+from .model import Attachment, Chain, Hinge, Link, Part, Section
+from .simulation import Simulation, Status, simulate
 
 __all__ = [
     "ArgumentError",
@@ -46,9 +46,11 @@ __all__ = [
     "LoadError",
     "ModelError",
     "MotionError",
+    "Part",
     "Section",
     "Simulation",
     "SingularConfigurationError",
+    "Status",
     "TableError",
     "TrackingController",
     "base_reaction",

@@ -114,9 +114,9 @@ class ControlsInput:
         unknown = [c for c in cols if c not in known]
         missing = [f for f in chain.forces if f not in cols]
         if unknown or missing:
-            parts = [missing and f"missing force column(s) {', '.join(missing)}",
-                     unknown and f"column(s) {', '.join(unknown)} not of this chain"]
-            raise TableError(f"{source}: " + "; ".join(filter(None, parts))
+            parts = ([f"missing force column(s) {', '.join(missing)}"] if missing else []) + (
+                [f"column(s) {', '.join(unknown)} not of this chain"] if unknown else [])
+            raise TableError(f"{source}: " + "; ".join(parts)
                              + f" (the chain's forces: {', '.join(chain.forces)})")
         t = np.asarray(t, dtype=float)
         need = 2 if degree == 3 else 6

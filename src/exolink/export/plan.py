@@ -25,8 +25,10 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from enum import StrEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,11 +36,24 @@ from ..errors import ModelError
 from ..model.parts import normalized_limits
 from ..structure import JointKind
 
-__all__ = ["FLOOR", "Inertial", "JointSpec", "engine_limits", "frame_name", "inertial",
-           "joint_specs", "section_inertial"]
+if TYPE_CHECKING:
+    from ..model import Chain
+
+__all__ = ["FLOOR", "ExportFormat", "Inertial", "JointSpec", "engine_limits", "frame_name",
+           "inertial", "joint_specs", "section_inertial"]
+
+
+class ExportFormat(StrEnum):
+    """A file format exolink exports to (its values compare equal to the strings)."""
+
+    URDF = "urdf"
+    """URDF (Pinocchio, MuJoCo's importer, ...)."""
+    MJCF = "mjcf"
+    """MuJoCo's MJCF."""
+
 
 #: The smallest mass [kg] and principal moment of inertia [kg*m^2] written, per format.
-FLOOR = {"mjcf": 1e-15, "urdf": 1e-14}
+FLOOR: dict[str, float] = {ExportFormat.MJCF: 1e-15, ExportFormat.URDF: 1e-14}
 
 
 
@@ -105,6 +120,7 @@ class JointSpec:
 
     @property
     def prismatic(self) -> bool:
+        """True for a sliding joint (a length ``xi_i``), False for a rotation."""
         return self.kind.prismatic
 
     def engine_value(self, q: float) -> float:
@@ -113,6 +129,8 @@ class JointSpec:
 
     def held_transform(self) -> tuple[np.ndarray, np.ndarray]:
         """The fixed transform of a locked joint: rotation (3, 3) and translation (3,) [m]."""
+        if self.held is None:
+            raise ValueError(f"{self.coordinate} is free: it has no fixed transform")
         value = self.engine_value(self.held)
         if self.prismatic:
             return np.eye(3), np.array([0.0, 0.0, self.shift + value])
@@ -128,8 +146,19 @@ def axis_rotation(kind: JointKind, angle: float) -> np.ndarray:
     return r
 
 
-def joint_specs(chain) -> list[JointSpec]:
-    """The engine joints of a chain, one per entry of ``chain.all_coordinates``."""
+def joint_specs(chain: Chain) -> list[JointSpec]:
+    """The engine joints of a chain, one per entry of ``chain.all_coordinates``.
+
+    Parameters
+    ----------
+    chain : Chain
+        The exported chain.
+
+    Returns
+    -------
+    list of JointSpec
+        Free and locked joints, ``chain.all_coordinates`` order.
+    """
     st = chain.structure
     specs = []
     for j, name in enumerate(chain.all_coordinates):
@@ -149,8 +178,11 @@ def joint_specs(chain) -> list[JointSpec]:
 
 def inertial(mass: float, first_moment: np.ndarray, inertia_origin: np.ndarray,
              floor: float) -> Inertial:
-    """A body (mass [kg], first moment ``m c`` [kg*m], inertia about the frame origin
-    [kg*m^2], as in `exolink.structure`) as engines want it, floored at ``floor``."""
+    """A body as engines want it, floored at ``floor`` [kg, kg*m^2].
+
+    The body is given as in `exolink.structure`: mass [kg], first moment ``m c``
+    [kg*m], inertia about the frame origin [kg*m^2].
+    """
     raised = []
     m = float(mass)
     h = np.asarray(first_moment, dtype=float)
@@ -176,11 +208,14 @@ def inertial(mass: float, first_moment: np.ndarray, inertia_origin: np.ndarray,
 
 def _nearest_body_axes(moments: np.ndarray, axes: np.ndarray
                        ) -> tuple[np.ndarray, np.ndarray]:
-    """Principal axes (columns of ``axes``, orthonormal) reordered and flipped so that
-    each stays closest to its own body axis: of the 48 signed permutations of the
-    columns, the proper rotation (det +1) with the largest trace. ``eigh`` sorts by
-    moment, which would put e.g. the axial axis ``z`` of a thin section first."""
-    best, best_trace = None, -math.inf
+    """Principal axes reordered and flipped so that each stays closest to its body axis.
+
+    Of the 48 signed permutations of the columns of ``axes`` (orthonormal), the proper
+    rotation (det +1) with the largest trace. ``eigh`` sorts by moment, which would put
+    e.g. the axial axis ``z`` of a thin section first.
+    """
+    best: tuple[tuple[int, ...], np.ndarray] = ((0, 1, 2), np.ones(3))
+    best_trace = -math.inf
     for perm in itertools.permutations(range(3)):
         cols = axes[:, perm]
         signs = np.where(np.diag(cols) < 0, -1.0, 1.0)
@@ -207,21 +242,53 @@ def frame_name(spec: JointSpec) -> str:
     return f"frame_{spec.coordinate}"
 
 
-def section_inertial(chain, body: int | None, floor: float) -> Inertial:
-    """The floored inertial of section body ``body`` (None: a massless frame)."""
+def section_inertial(chain: Chain, body: int | None, floor: float) -> Inertial:
+    """The floored inertial of section body ``body``.
+
+    Parameters
+    ----------
+    chain : Chain
+        The exported chain.
+    body : int or None
+        A body of ``chain.structure``; None: a massless frame.
+    floor : float
+        The smallest mass [kg] and principal moment [kg*m^2] written (`FLOOR`).
+
+    Returns
+    -------
+    Inertial
+        About the centre of mass, in principal axes, with what was raised.
+    """
     if body is None:
         return inertial(0.0, np.zeros(3), np.zeros((3, 3)), floor)
     st = chain.structure
     return inertial(st.mass[body], st.first_moment[body], st.inertia[body], floor)
 
 
-def engine_limits(chain, limits: Mapping[str, tuple[float, float]] | None,
+def engine_limits(chain: Chain, limits: Mapping[str, tuple[float, float]] | None,
                   specs: list[JointSpec]) -> dict[str, tuple[float, float]]:
     """Joint limits in engine units, ``{coordinate: (lower, upper)}`` [rad or m].
 
-    ``limits`` gives ``(lower, upper)`` for free coordinates in exolink units; with
-    ``sign = -1`` the engine range is reversed. None: the chain's own `Chain.limits`;
-    empty: no limits.
+    Parameters
+    ----------
+    chain : Chain
+        The exported chain.
+    limits : mapping or None
+        ``(lower, upper)`` for free coordinates in exolink units [rad, m]; None: the
+        chain's own `Chain.limits`; empty: no limits.
+    specs : list of JointSpec
+        The chain's joints (`joint_specs`); with ``sign = -1`` the engine range is
+        reversed.
+
+    Returns
+    -------
+    dict of str to (float, float)
+        Per limited coordinate, ``(lower, upper)`` in engine units [rad or m].
+
+    Raises
+    ------
+    ModelError
+        If a limit names no free coordinate or is not a finite pair lower < upper.
     """
     if limits is None:
         limits = chain.limit_map
@@ -243,6 +310,6 @@ def fmt(x: float) -> str:
     return "0" if x == 0 else repr(x)
 
 
-def vec(v) -> str:
-    """A vector as space-separated exact floats."""
+def vec(v: Iterable[float]) -> str:
+    """A vector as space-separated exact floats (`fmt`)."""
     return " ".join(fmt(x) for x in v)

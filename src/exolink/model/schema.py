@@ -10,10 +10,12 @@ losslessly. This module builds parts (`Section`, `Attachment`, `Link`), never a 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 from ..checks import Problems, finite_number
 from .parts import (
+    _PARTS,
+    _PARTS_TEXT,
     Attachment,
     Hinge,
     Link,
@@ -111,9 +113,9 @@ def _attachment(problems: Problems, value: object, where: str) -> Attachment | N
     name = _string(problems, table, "name", where)
     section = _string(problems, table, "section", where)
     if section is None and "section" not in table:
-        problems.add_text(f"{where}.section", " is missing ('proximal' or 'distal')")
-    elif section is not None and section not in ("proximal", "distal"):
-        problems.add(f"{where}.section", section, "must be 'proximal' or 'distal'")
+        problems.add_text(f"{where}.section", f" is missing ({_PARTS_TEXT})")
+    elif section is not None and section not in _PARTS:
+        problems.add(f"{where}.section", section, f"must be {_PARTS_TEXT}")
     mass = _number(problems, table, "mass_kg", where, required=True)
     position = _numbers(problems, table, "position_m", where, 3)
     inertia = _numbers(problems, table, "inertia_kg_m2", where, 6)
@@ -162,8 +164,10 @@ def _link(problems: Problems, value: object, where: str, index: int) -> Link | N
                        for k, a in enumerate(raw)]
     if len(problems.items) > before:
         return None
-    return Link(parts["proximal"], parts["distal"], name=name, hinge=hinge,
-                fixed_xi=fixed_xi, attachments=tuple(attachments))
+    # No problem was added, so every part was built.
+    return Link(cast(Section, parts["proximal"]), cast(Section, parts["distal"]), name=name,
+                hinge=hinge, fixed_xi=fixed_xi,
+                attachments=tuple(cast("list[Attachment]", attachments)))
 
 
 def parts_from_document(
@@ -209,8 +213,8 @@ def parts_from_document(
     raw_limits = doc.get("limits", {})
     if not isinstance(raw_limits, dict):
         problems.add("limits", raw_limits, "must be a table {coordinate = [lower, upper]}")
-    problems.raise_if_any(ModelError)
-    return tuple(links), 9.81 if g is None else g, raw_limits
+    problems.raise_if_any(ModelError)  # so every link was built
+    return tuple(cast("list[Link]", links)), 9.81 if g is None else g, raw_limits
 
 
 def _number_out(x):
@@ -247,8 +251,8 @@ def document_of(
         if link.attachments:
             doc["attachments"] = []
             for a in link.attachments:
-                item = {"name": a.name} if a.name is not None else {}
-                item.update(section=a.section, mass_kg=_number_out(a.mass),
+                item: dict[str, Any] = {"name": a.name} if a.name is not None else {}
+                item.update(section=str(a.section), mass_kg=_number_out(a.mass),
                             position_m=[_number_out(x) for x in a.position],
                             inertia_kg_m2=[_number_out(x) for x in a.inertia])
                 doc["attachments"].append(item)
