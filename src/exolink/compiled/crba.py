@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import n_free, sincos_into
+from .common import composite_to_parent, n_free, sincos_into
 from .packing import (
     HAS_BODY,
     HELD,
@@ -48,20 +48,9 @@ LANES_BELOW_DOF = 48
 
 
 @_inline
-def _rotate(A, ra, rb, X, j, L):
-    """Rows ``ra, rb`` of ``A`` (rows, L) rotated by joint ``j``'s angle, lane by lane:
-    ``a, b = c a - s b, s a + c b``.
-    """
-    for i in range(L):
-        c, s = X[1, j, i], X[2, j, i]
-        x, y = A[ra, i], A[rb, i]
-        A[ra, i] = c * x - s * y
-        A[rb, i] = s * x + c * y
-
-
-@_inline
 def _rotate_column(K, ra, rb, k, X, j, L):
-    """`_rotate` for rows ``ra, rb`` of force column ``k`` (``K`` is (6, dof, L))."""
+    """Rows ``ra, rb`` of force column ``k`` (``K`` is (6, dof, L)) rotated by joint ``j``'s
+    angle, lane by lane: ``a, b = c a - s b, s a + c b``."""
     for i in range(L):
         c, s = X[1, j, i], X[2, j, i]
         x, y = K[ra, k, i], K[rb, k, i]
@@ -180,26 +169,13 @@ def crba_kernel(P, q, out):
             if j == 0:
                 break
             if kind != PZ:
-                # Rotate the columns and the composite into the parent frame: in the plane
-                # (a, b) of the two axes the rotation mixes (R I R^T for the inertia).
+                # Rotate the columns into the parent frame: in the plane (a, b) of the two
+                # axes the rotation mixes.
                 ia, ib = (kind + 1) % 3, (kind + 2) % 3
                 for k in range(lo, dof):
                     _rotate_column(K, 3 + ia, 3 + ib, k, X, j, L)
                     _rotate_column(K, ia, ib, k, X, j, L)
-                _rotate(Z, 1 + ia, 1 + ib, X, j, L)
-                # Inertia rows: the products of the axis with a and b (ka, kb), the two
-                # diagonal entries (aa, bb) and their product (ab).
-                rka, rkb = (7, 8) if kind == RX else ((9, 7) if kind == RY else (8, 9))
-                _rotate(Z, rka, rkb, X, j, L)
-                raa, rbb, rab = 4 + ia, 4 + ib, 9 - kind
-                for s in range(L):
-                    c, sn = X[1, j, s], X[2, j, s]
-                    cc, ss, cs = c * c, sn * sn, c * sn
-                    xa, xb, xab = Z[raa, s], Z[rbb, s], Z[rab, s]
-                    Z[raa, s] = cc * xa - 2.0 * cs * xab + ss * xb
-                    Z[rbb, s] = ss * xa + 2.0 * cs * xab + cc * xb
-                    Z[rab, s] = cs * (xa - xb) + (cc - ss) * xab
-            # Shift the columns and the composite by d e_z into the parent frame.
+            # Shift the columns by d e_z into the parent frame.
             if kind == PZ or P[j, SHIFT] != 0.0:
                 for s in range(L):
                     D[s] = X[0, j, s] if kind == PZ else P[j, SHIFT]
@@ -207,13 +183,13 @@ def crba_kernel(P, q, out):
                     for s in range(L):
                         K[0, k, s] -= D[s] * K[4, k, s]
                         K[1, k, s] += D[s] * K[3, k, s]
-                for s in range(L):
-                    d, m, h2 = D[s], Z[0, s], Z[3, s]
-                    t = m * d * d + 2.0 * d * h2
-                    Z[4, s] += t
-                    Z[5, s] += t
-                    Z[8, s] -= d * Z[1, s]
-                    Z[9, s] -= d * Z[2, s]
-                    Z[3, s] = h2 + m * d
+            # The composite into the parent frame: the step every kernel shares.
+            prismatic = kind == PZ
+            for s in range(L):
+                (Z[0, s], Z[1, s], Z[2, s], Z[3, s], Z[4, s], Z[5, s], Z[6, s], Z[7, s],
+                 Z[8, s], Z[9, s]) = composite_to_parent(
+                    kind, 1.0 if prismatic else X[1, j, s], 0.0 if prismatic else X[2, j, s],
+                    X[0, j, s] if prismatic else P[j, SHIFT], Z[0, s], Z[1, s], Z[2, s],
+                    Z[3, s], Z[4, s], Z[5, s], Z[6, s], Z[7, s], Z[8, s], Z[9, s])
     if bad != 0.0:
         raise ValueError("q is not finite")
