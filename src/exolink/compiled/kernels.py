@@ -35,83 +35,66 @@ _contract = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath={"c
 
 
 @_inline
-def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
-    """One sample of inverse dynamics; returns 0.0, or NaN if an input is not finite.
+def _rotate_motion(kind, c, s, u, ua, w0, w1, w2, e0, e1, e2, a0, a1, a2):
+    """The angular velocity ``w``, angular acceleration ``e`` and origin acceleration
+    ``a`` carried through a rotation joint of kind ``kind`` (cosine ``c``, sine ``s``)
+    with rate ``u`` [rad/s] and acceleration ``ua`` [rad/s^2] (signed): the nine values
+    in the child frame."""
+    if kind == RX:  # about x: mixes y, z
+        a1, a2 = c * a1 + s * a2, c * a2 - s * a1
+        w1, w2 = c * w1 + s * w2, c * w2 - s * w1
+        e1, e2 = c * e1 + s * e2, c * e2 - s * e1
+        w0 += u
+        e0 += ua
+        e1 += u * w2
+        e2 -= u * w1
+    elif kind == RY:  # about y: mixes z, x
+        a2, a0 = c * a2 + s * a0, c * a0 - s * a2
+        w2, w0 = c * w2 + s * w0, c * w0 - s * w2
+        e2, e0 = c * e2 + s * e0, c * e0 - s * e2
+        w1 += u
+        e1 += ua
+        e2 += u * w0
+        e0 -= u * w2
+    else:  # about z: mixes x, y
+        a0, a1 = c * a0 + s * a1, c * a1 - s * a0
+        w0, w1 = c * w0 + s * w1, c * w1 - s * w0
+        e0, e1 = c * e0 + s * e1, c * e1 - s * e0
+        w2 += u
+        e2 += ua
+        e0 += u * w1
+        e1 -= u * w0
+    return w0, w1, w2, e0, e1, e2, a0, a1, a2
 
-    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`angles`).
-    """
+
+@_inline
+def _body_wrench(P, j, W, w0, w1, w2, e0, e1, e2, a0, a1, a2):
+    """``W[j, 3:9]``: the force ``m a + e x h + w x (w x h)`` [N] and the moment about the
+    frame origin ``I e + w x (I w) + h x a`` [N*m] that joint ``j``'s body needs."""
+    m = P[j, MASS]
+    h0, h1, h2 = P[j, H0], P[j, H0 + 1], P[j, H0 + 2]
+    ixx, iyy, izz = P[j, I0], P[j, I0 + 1], P[j, I0 + 2]
+    ixy, ixz, iyz = P[j, I0 + 3], P[j, I0 + 4], P[j, I0 + 5]
+    t0 = w1 * h2 - w2 * h1
+    t1 = w2 * h0 - w0 * h2
+    t2 = w0 * h1 - w1 * h0
+    W[j, 3] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
+    W[j, 4] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
+    W[j, 5] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
+    l0 = ixx * w0 + ixy * w1 + ixz * w2
+    l1 = ixy * w0 + iyy * w1 + iyz * w2
+    l2 = ixz * w0 + iyz * w1 + izz * w2
+    W[j, 6] = ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1 + h1 * a2 - h2 * a1
+    W[j, 7] = ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2 + h2 * a0 - h0 * a2
+    W[j, 8] = ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0 + h0 * a1 - h1 * a0
+
+
+@_inline
+def _inward_pass(P, W, out, obase):
+    """The inward pass of inverse dynamics over the body wrenches ``W[:, 3:9]``: each free
+    joint's generalized force into ``out[obase + slot]`` [N*m, N]; returns the force [N]
+    and the moment about ``A_0`` [N*m], frame 0, that the base exerts on link 1."""
     J = P.shape[0]
-    bad = 0.0
-    w0 = w1 = w2 = 0.0  # angular velocity
-    e0 = e1 = e2 = 0.0  # angular acceleration
-    a0 = a1 = 0.0  # acceleration of the origin (gravity as a support acceleration)
-    a2 = g
-    for j in range(J):
-        kind = int(P[j, KIND])
-        x, v, acc, chk = joint_state(P, j, q, qd, qdd, base, mode)
-        bad += chk
-        d = P[j, SHIFT]
-        if kind == PZ:
-            d += x
-        if d != 0.0:
-            a0 += d * (e1 + w0 * w2)
-            a1 += d * (w1 * w2 - e0)
-            a2 -= d * (w0 * w0 + w1 * w1)
-        c, s = 1.0, 0.0
-        if kind == PZ:
-            a0 += 2.0 * v * w1
-            a1 -= 2.0 * v * w0
-            a2 += acc
-        else:
-            sg = P[j, SIGN]
-            c, s = cos[cbase + j], sin[cbase + j]
-            u, ua = sg * v, sg * acc
-            if kind == RX:  # about x: mixes y, z
-                a1, a2 = c * a1 + s * a2, c * a2 - s * a1
-                w1, w2 = c * w1 + s * w2, c * w2 - s * w1
-                e1, e2 = c * e1 + s * e2, c * e2 - s * e1
-                w0 += u
-                e0 += ua
-                e1 += u * w2
-                e2 -= u * w1
-            elif kind == RY:  # about y: mixes z, x
-                a2, a0 = c * a2 + s * a0, c * a0 - s * a2
-                w2, w0 = c * w2 + s * w0, c * w0 - s * w2
-                e2, e0 = c * e2 + s * e0, c * e0 - s * e2
-                w1 += u
-                e1 += ua
-                e2 += u * w0
-                e0 -= u * w2
-            else:  # about z: mixes x, y
-                a0, a1 = c * a0 + s * a1, c * a1 - s * a0
-                w0, w1 = c * w0 + s * w1, c * w1 - s * w0
-                e0, e1 = c * e0 + s * e1, c * e1 - s * e0
-                w2 += u
-                e2 += ua
-                e0 += u * w1
-                e1 -= u * w0
-        W[j, 0] = c
-        W[j, 1] = s
-        W[j, 2] = d
-        if P[j, HAS_BODY] != 0.0:
-            m = P[j, MASS]
-            h0, h1, h2 = P[j, H0], P[j, H0 + 1], P[j, H0 + 2]
-            ixx, iyy, izz = P[j, I0], P[j, I0 + 1], P[j, I0 + 2]
-            ixy, ixz, iyz = P[j, I0 + 3], P[j, I0 + 4], P[j, I0 + 5]
-            # f = m a + e x h + w x (w x h)
-            t0 = w1 * h2 - w2 * h1
-            t1 = w2 * h0 - w0 * h2
-            t2 = w0 * h1 - w1 * h0
-            W[j, 3] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
-            W[j, 4] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
-            W[j, 5] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
-            # n = I e + w x (I w) + h x a
-            l0 = ixx * w0 + ixy * w1 + ixz * w2
-            l1 = ixy * w0 + iyy * w1 + iyz * w2
-            l2 = ixz * w0 + iyz * w1 + izz * w2
-            W[j, 6] = ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1 + h1 * a2 - h2 * a1
-            W[j, 7] = ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2 + h2 * a0 - h0 * a2
-            W[j, 8] = ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0 + h0 * a1 - h1 * a0
     f0 = f1 = f2 = 0.0
     n0 = n1 = n2 = 0.0
     for j in range(J - 1, -1, -1):
@@ -144,6 +127,49 @@ def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
         d = W[j, 2]
         n0 -= d * f1
         n1 += d * f0
+    return f0, f1, f2, n0, n1, n2
+
+
+@_inline
+def _rnea_sample(P, q, qd, qdd, base, mode, g, cos, sin, cbase, W, out, obase):
+    """One sample of inverse dynamics; returns 0.0, or NaN if an input is not finite.
+
+    ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`angles`).
+    """
+    J = P.shape[0]
+    bad = 0.0
+    w0 = w1 = w2 = 0.0  # angular velocity
+    e0 = e1 = e2 = 0.0  # angular acceleration
+    a0 = a1 = 0.0  # acceleration of the origin (gravity as a support acceleration)
+    a2 = g
+    for j in range(J):
+        kind = int(P[j, KIND])
+        x, v, acc, chk = joint_state(P, j, q, qd, qdd, base, mode)
+        bad += chk
+        d = P[j, SHIFT]
+        if kind == PZ:
+            d += x
+        if d != 0.0:
+            a0 += d * (e1 + w0 * w2)
+            a1 += d * (w1 * w2 - e0)
+            a2 -= d * (w0 * w0 + w1 * w1)
+        c, s = 1.0, 0.0
+        if kind == PZ:
+            a0 += 2.0 * v * w1
+            a1 -= 2.0 * v * w0
+            a2 += acc
+        else:
+            sg = P[j, SIGN]
+            c, s = cos[cbase + j], sin[cbase + j]
+            u, ua = sg * v, sg * acc
+            w0, w1, w2, e0, e1, e2, a0, a1, a2 = _rotate_motion(
+                kind, c, s, u, ua, w0, w1, w2, e0, e1, e2, a0, a1, a2)
+        W[j, 0] = c
+        W[j, 1] = s
+        W[j, 2] = d
+        if P[j, HAS_BODY] != 0.0:
+            _body_wrench(P, j, W, w0, w1, w2, e0, e1, e2, a0, a1, a2)
+    f0, f1, f2, n0, n1, n2 = _inward_pass(P, W, out, obase)
     return bad
 
 
@@ -251,30 +277,8 @@ def _rnea_loads_sample(P, q, qd, qdd, base, mode, g, B, bbase, cos, sin, cbase, 
             sg = P[j, SIGN]
             c, s = cos[cbase + j], sin[cbase + j]
             u, ua = sg * v, sg * acc
-            if kind == RX:  # about x: mixes y, z
-                a1, a2 = c * a1 + s * a2, c * a2 - s * a1
-                w1, w2 = c * w1 + s * w2, c * w2 - s * w1
-                e1, e2 = c * e1 + s * e2, c * e2 - s * e1
-                w0 += u
-                e0 += ua
-                e1 += u * w2
-                e2 -= u * w1
-            elif kind == RY:  # about y: mixes z, x
-                a2, a0 = c * a2 + s * a0, c * a0 - s * a2
-                w2, w0 = c * w2 + s * w0, c * w0 - s * w2
-                e2, e0 = c * e2 + s * e0, c * e0 - s * e2
-                w1 += u
-                e1 += ua
-                e2 += u * w0
-                e0 -= u * w2
-            else:  # about z: mixes x, y
-                a0, a1 = c * a0 + s * a1, c * a1 - s * a0
-                w0, w1 = c * w0 + s * w1, c * w1 - s * w0
-                e0, e1 = c * e0 + s * e1, c * e1 - s * e0
-                w2 += u
-                e2 += ua
-                e0 += u * w1
-                e1 -= u * w0
+            w0, w1, w2, e0, e1, e2, a0, a1, a2 = _rotate_motion(
+                kind, c, s, u, ua, w0, w1, w2, e0, e1, e2, a0, a1, a2)
         W[j, 0] = c
         W[j, 1] = s
         W[j, 2] = d
@@ -295,24 +299,7 @@ def _rnea_loads_sample(P, q, qd, qdd, base, mode, g, B, bbase, cos, sin, cbase, 
                 r10, r11 = c * r10 + s * r11, c * r11 - s * r10
                 r20, r21 = c * r20 + s * r21, c * r21 - s * r20
         if P[j, HAS_BODY] != 0.0:
-            m = P[j, MASS]
-            h0, h1, h2 = P[j, H0], P[j, H0 + 1], P[j, H0 + 2]
-            ixx, iyy, izz = P[j, I0], P[j, I0 + 1], P[j, I0 + 2]
-            ixy, ixz, iyz = P[j, I0 + 3], P[j, I0 + 4], P[j, I0 + 5]
-            # f = m a + e x h + w x (w x h)
-            t0 = w1 * h2 - w2 * h1
-            t1 = w2 * h0 - w0 * h2
-            t2 = w0 * h1 - w1 * h0
-            W[j, 3] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
-            W[j, 4] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
-            W[j, 5] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
-            # n = I e + w x (I w) + h x a
-            l0 = ixx * w0 + ixy * w1 + ixz * w2
-            l1 = ixy * w0 + iyy * w1 + iyz * w2
-            l2 = ixz * w0 + iyz * w1 + izz * w2
-            W[j, 6] = ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1 + h1 * a2 - h2 * a1
-            W[j, 7] = ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2 + h2 * a0 - h0 * a2
-            W[j, 8] = ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0 + h0 * a1 - h1 * a0
+            _body_wrench(P, j, W, w0, w1, w2, e0, e1, e2, a0, a1, a2)
             for k in range(K):
                 if LJ[k, 0] != j:
                     continue
@@ -336,38 +323,7 @@ def _rnea_loads_sample(P, q, qd, qdd, base, mode, g, B, bbase, cos, sin, cbase, 
                 W[j, 6] -= x1 * fz - x2 * fy + r00 * y0 + r10 * y1 + r20 * y2
                 W[j, 7] -= x2 * fx - x0 * fz + r01 * y0 + r11 * y1 + r21 * y2
                 W[j, 8] -= x0 * fy - x1 * fx + r02 * y0 + r12 * y1 + r22 * y2
-    f0 = f1 = f2 = 0.0
-    n0 = n1 = n2 = 0.0
-    for j in range(J - 1, -1, -1):
-        if P[j, HAS_BODY] != 0.0:
-            f0 += W[j, 3]
-            f1 += W[j, 4]
-            f2 += W[j, 5]
-            n0 += W[j, 6]
-            n1 += W[j, 7]
-            n2 += W[j, 8]
-        kind = int(P[j, KIND])
-        c, s = W[j, 0], W[j, 1]
-        if kind == PZ:
-            tau = f2
-        elif kind == RX:
-            tau = P[j, SIGN] * n0
-            f1, f2 = c * f1 - s * f2, s * f1 + c * f2
-            n1, n2 = c * n1 - s * n2, s * n1 + c * n2
-        elif kind == RY:
-            tau = P[j, SIGN] * n1
-            f2, f0 = c * f2 - s * f0, s * f2 + c * f0
-            n2, n0 = c * n2 - s * n0, s * n2 + c * n0
-        else:
-            tau = P[j, SIGN] * n2
-            f0, f1 = c * f0 - s * f1, s * f0 + c * f1
-            n0, n1 = c * n0 - s * n1, s * n0 + c * n1
-        slot = int(P[j, SLOT])
-        if slot >= 0:
-            out[obase + slot] = tau
-        d = W[j, 2]
-        n0 -= d * f1
-        n1 += d * f0
+    f0, f1, f2, n0, n1, n2 = _inward_pass(P, W, out, obase)
     if react.size:  # frame 0 -> world
         react[rbase] = b00 * f0 + b01 * f1 + b02 * f2
         react[rbase + 1] = b10 * f0 + b11 * f1 + b12 * f2
