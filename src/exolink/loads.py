@@ -26,7 +26,7 @@ from .errors import LoadError
 if TYPE_CHECKING:
     from .model import Chain
 
-__all__ = ["ORTHONORMAL_TOLERANCE", "BaseMotion", "Load", "LoadError"]
+__all__ = ["ORTHONORMAL_TOLERANCE", "BaseMotion", "Load", "LoadError", "LoadsFunction"]
 
 #: A rotation is accepted when ``max |R^T R - I| <= ORTHONORMAL_TOLERANCE`` (entry-wise,
 #: dimensionless) and ``det R > 0``.
@@ -485,3 +485,35 @@ def to_world(prep: Prepared, wrench0: np.ndarray) -> np.ndarray:
     out[:, :3] = np.einsum("nij,nj->ni", prep.rotation, wrench0[:, :3])
     out[:, 3:] = np.einsum("nij,nj->ni", prep.rotation, wrench0[:, 3:])
     return out
+
+
+# --- loads that change with the state -------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class LoadsFunction:
+    """Loads that depend on the state: ``function(t, q, qd) -> sequence of Load``.
+
+    `exolink.simulate` takes ``loads`` as a sequence of `Load` (constant), a plain
+    callable of time ``loads(t) -> sequence of Load`` (a loads table, say), or this
+    wrapper around a callable of time and state (an interaction force from a spring
+    between the wearer and the link, say). The wrapper tells the two callables apart
+    explicitly, without inspecting signatures.
+
+    Parameters
+    ----------
+    function : callable
+        ``(t [s], q (dof,) [rad, m], qd (dof,) [rad/s, m/s]) -> sequence of Load``,
+        each load's arrays of shape (3,) [N, N*m, m].
+    t_range : (float, float), optional
+        The times on which it is defined [s]; default all.
+    breaks : tuple of float, optional
+        Times where the loads are not smooth [s] (the integrator restarts there).
+    """
+
+    function: Any
+    t_range: tuple[float, float] = (-np.inf, np.inf)
+    breaks: tuple[float, ...] = ()
+
+    def __call__(self, t: float, q: np.ndarray, qd: np.ndarray) -> Sequence[Load]:
+        return self.function(t, q, qd)

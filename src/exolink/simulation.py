@@ -20,7 +20,7 @@ import itertools
 import math
 import os
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import TYPE_CHECKING, Any, Literal, cast, get_args
@@ -29,15 +29,19 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import integrate, optimize
 
+from . import reference
+from .backend import backend
 from .checks import finite_number, match_coordinates, state_array
-from .dynamics import kinetic_energy, potential_energy
-from .errors import ArgumentError
+from .dynamics import base_reaction, inverse_dynamics, kinetic_energy, potential_energy
+from .errors import ArgumentError, LoadError
 from .events import Event, EventKind, chain_events
-from .forward import SingularConfigurationError, solve_flat
+from .forward import _RTOL, SingularConfigurationError, forward_dynamics, solve_flat
 from .inputs import ControlsInput, Input, InputSpec, make_input
 from .io.tables import Tabular
+from .loads import BaseMotion, Load, LoadsFunction, fixed_base, prepare
 from .motion.base import Trajectory
 from .names import velocity_name
+from .power import world_energies
 from .synthesis import Controls
 
 if TYPE_CHECKING:
@@ -47,7 +51,8 @@ if TYPE_CHECKING:
 
     from .model import Chain
 
-__all__ = ["METHODS", "Method", "Simulation", "Status", "initial_state", "simulate"]
+__all__ = ["METHODS", "BaseSpec", "LoadsSpec", "Method", "Simulation", "Status", "initial_state",
+           "simulate"]
 
 Method = Literal["DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"]
 """A SciPy `solve_ivp` method name that `simulate` accepts."""
@@ -203,6 +208,177 @@ class Simulation(Tabular):
         return plot_simulation(self, ax, title=title)
 
 
+# --- loads and a moving base in a run --------------------------------------------------
+
+LoadsSpec = None | Sequence[Load] | Callable[[float], Sequence[Load]] | LoadsFunction
+"""What `simulate` accepts as ``loads``: none, constant loads, loads of time, or of time
+and state (`exolink.loads.LoadsFunction`)."""
+
+BaseSpec = None | BaseMotion | Callable[[float], BaseMotion]
+"""What `simulate` accepts as ``base``: fixed, a constant motion, or a motion of time."""
+
+
+class _Surroundings:
+    """The loads and the base of one run, bound to the chain once.
+
+    ``forward(t, q, qd, Q)`` gives the accelerations and the power that the drives,
+    the loads and the base deliver to the chain, ``Q . qd + P_loads + P_base``. With the
+    compiled kernels it calls `rnea_loads_kernel` and `forward_kernel` directly, with the
+    packed chain, the loads' joint table and the fixed-base arrays made once per run (and
+    the joint table again only when a callable returns loads on other sections); the
+    numpy reference goes through the public functions.
+    """
+
+    def __init__(self, chain: Chain, loads: LoadsSpec, base: BaseSpec):
+        self.chain = chain
+        self.state_loads = isinstance(loads, LoadsFunction)
+        self.loads_of: Any
+        if loads is None or isinstance(loads, Load) or (
+                isinstance(loads, Sequence) and not callable(loads)):
+            if isinstance(loads, Load):
+                raise LoadError([f"loads = {loads!r} (must be a sequence of exolink.Load, "
+                                 "e.g. [load], a callable of t, or a LoadsFunction)"])
+            fixed = tuple(loads or ())
+            self.loads_of = None
+            self.constant_loads: tuple[Load, ...] = fixed
+        elif callable(loads):
+            self.loads_of = loads
+            self.constant_loads = ()
+        else:
+            raise LoadError([f"loads = {loads!r} (must be a sequence of exolink.Load, a "
+                             "callable loads(t), a LoadsFunction, or None)"])
+        if base is None or isinstance(base, BaseMotion):
+            self.base_of = None
+            self.constant_base = base
+        elif callable(base):
+            self.base_of = base
+            self.constant_base = None
+        else:
+            raise LoadError([f"base = {base!r} (must be an exolink.BaseMotion, a callable "
+                             "base(t), or None)"])
+        ranges = [getattr(s, "t_range", (-np.inf, np.inf)) for s in (loads, base)
+                  if callable(s)]
+        self.t_range = (max([float(r[0]) for r in ranges], default=-np.inf),
+                        min([float(r[1]) for r in ranges], default=np.inf))
+        self.breaks = tuple(float(b) for s in (loads, base) if callable(s)
+                            for b in getattr(s, "breaks", ()))
+        kernels = backend()
+        self.compiled = kernels is not reference
+        self._tables: dict[tuple, tuple[np.ndarray, bool]] = {}
+        if self.compiled:
+            from .compiled import packed
+
+            self._P = packed(chain.structure)
+            self._fixed = fixed_base()
+        self.moving = self.base_of is not None or base is not None
+
+    def at(self, t: float, q: np.ndarray, qd: np.ndarray) -> tuple[tuple[Load, ...],
+                                                                     BaseMotion | None]:
+        """The loads and the base at time ``t`` [s] and state ``q, qd``, checked."""
+        if self.loads_of is None:
+            loads = self.constant_loads
+        else:
+            got = self.loads_of(t, q.copy(), qd.copy()) if self.state_loads else self.loads_of(t)
+            if isinstance(got, Load) or not isinstance(got, Sequence):
+                raise LoadError([f"loads at t = {t!r} s returned {got!r} (must be a sequence "
+                                 "of exolink.Load)"])
+            loads = tuple(got)
+        base = self.constant_base if self.base_of is None else self.base_of(t)
+        if self.base_of is not None and not isinstance(base, BaseMotion):
+            raise LoadError([f"base at t = {t!r} s returned {base!r} (must be an "
+                             "exolink.BaseMotion)"])
+        return loads, base
+
+    def _kernel_args(self, t: float, loads: tuple[Load, ...], base: BaseMotion | None):
+        """The base tuple, the loads' joint table and values for one state."""
+        key = tuple((ld.link, ld.section, ld.world_point is None) for ld in loads)
+        table = self._tables.get(key)
+        one = base is None or base.sample_shape == ()
+        values = []
+        for ld in loads:
+            point = ld.point if ld.world_point is None else ld.world_point
+            if ld.force.shape != (3,) or ld.moment.shape != (3,) or point.shape != (3,):
+                one = False
+                break
+            values += [ld.force, ld.moment, point]
+        if table is None or not one:
+            prep = prepare(self.chain, (), loads, base)  # checks; raises LoadError
+            if prep.lead != ():
+                raise LoadError([f"loads and base at t = {t!r} s must be one sample each "
+                                 f"(shape (3,)), not of sample shape {prep.lead}"])
+            self._tables[key] = (prep.joints, True)
+            joints, vals = prep.joints, prep.values
+        else:
+            joints = table[0]
+            vals = np.concatenate(values) if values else _NO_VALUES
+        if base is None:
+            b = self._fixed
+        else:
+            b = (base.rotation.reshape(-1), base.position, base.angular_velocity,
+                 base.angular_acceleration, base.acceleration)
+        return b, joints, vals
+
+    def forward(self, t: float, q: np.ndarray, qd: np.ndarray,
+                Q: np.ndarray) -> tuple[np.ndarray, float]:
+        """Accelerations [rad/s^2, m/s^2] and the power delivered to the chain [W].
+
+        Raises
+        ------
+        SingularConfigurationError
+            The mass matrix is singular here (diagnosed as `forward_dynamics` does).
+        """
+        loads, base = self.at(t, q, qd)
+        chain = self.chain
+        if not self.compiled:
+            qdd = forward_dynamics(chain, q=q, qd=qd, Q=Q, loads=loads, base=base)
+            return qdd, self._power(q, qd, qdd, base)
+        from .compiled import BIAS, FULL, forward_kernel, rnea_loads_kernel
+
+        P, dof, g = self._P, chain.dof, float(chain.g)
+        q, qd = np.array(q), np.array(qd)
+        b, joints, vals = self._kernel_args(t, loads, base)
+        h = np.empty(dof)
+        rnea_loads_kernel(P, q, qd, q, g, BIAS, b, joints, vals, h, _NO_VALUES)
+        qdd = np.empty(dof)
+        first = forward_kernel(P, q, np.zeros(dof), Q - h, 0.0, _RTOL, qdd)
+        if first >= 0:  # diagnosed (and raised) by the public path
+            forward_dynamics(chain, q=q, qd=qd, Q=Q, loads=loads, base=base)
+        Qn, react = np.empty(dof), np.empty(6)
+        rnea_loads_kernel(P, q, qd, qdd, g, FULL, b, _NO_LOADS, _NO_VALUES, Qn, react)
+        power = float(Qn @ qd)
+        if base is not None:
+            power += float(react[:3] @ base.velocity + react[3:] @ base.angular_velocity)
+        return qdd, power
+
+    def _power(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+               base: BaseMotion | None) -> float:
+        """``Q . qd + P_loads + P_base`` from the motion: the inverse dynamics and the
+        base reaction of the chain without its loads (see `_Surroundings.forward`)."""
+        Qn = inverse_dynamics(self.chain, q=q, qd=qd, qdd=qdd, base=base, jit=False)
+        power = float(Qn @ qd)
+        if base is not None:
+            react = base_reaction(self.chain, q=q, qd=qd, qdd=qdd, base=base, jit=False)
+            power += float(react[:3] @ base.velocity + react[3:] @ base.angular_velocity)
+        return power
+
+    def energies(self, t: np.ndarray, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray,
+                                                                               np.ndarray]:
+        """``T`` and ``Pi`` [J] in the world frame at the output times."""
+        if not self.moving:
+            return kinetic_energy(self.chain, q=q, qd=qd), potential_energy(self.chain, q=q)
+        if self.base_of is None:
+            return world_energies(self.chain, q=q, qd=qd, base=self.constant_base)
+        T, Pi = np.empty(len(t)), np.empty(len(t))
+        for k, (tk, a, b) in enumerate(zip(t, q, qd, strict=True)):
+            base = self.constant_base if self.base_of is None else self.base_of(float(tk))
+            T[k], Pi[k] = (float(x) for x in world_energies(self.chain, q=a, qd=b, base=base))
+        return T, Pi
+
+
+_NO_LOADS = np.zeros((0, 8), dtype=np.int64)
+_NO_VALUES = np.zeros(0)
+
+
 class _Stop(Exception):
     """A singular configuration met inside a step."""
 
@@ -210,8 +386,19 @@ class _Stop(Exception):
         self.t, self.error = t, error
 
 
-def _rhs(chain, source: Input):
+def _rhs(chain, source: Input, around: _Surroundings | None = None):
     n = chain.dof
+    if around is not None:
+        def loaded(t, y):
+            q, qd = y[:n], y[n:2 * n]
+            Q = _input_output(chain, source, t, q, qd)
+            try:
+                qdd, power = around.forward(t, q, qd, Q)
+            except SingularConfigurationError as exc:
+                raise _Stop(t, exc) from None
+            return np.concatenate([qd, qdd, [power]])
+
+        return loaded
 
     def rhs(t, y):
         q, qd = y[:n], y[n:2 * n]
@@ -332,8 +519,8 @@ _UNSET = object()
 def simulate(chain: Chain, t_span: tuple[float, float], *, q0: ArrayLike, qd0: ArrayLike,
              inputs: InputSpec = None, method: Method = "DOP853", rtol: float = 1e-9,
              atol: float = 1e-12, stroke: float | Mapping[str, float] | None = None,
-             samples: int | None = None, drives: InputSpec | object = _UNSET,
-             **options: Any) -> Simulation:
+             samples: int | None = None, loads: LoadsSpec = None, base: BaseSpec = None,
+             drives: InputSpec | object = _UNSET, **options: Any) -> Simulation:
     """Integrate the Lagrange equations from an initial state under given inputs.
 
     Parameters
@@ -364,6 +551,18 @@ def simulate(chain: Chain, t_span: tuple[float, float], *, q0: ArrayLike, qd0: A
     samples : int or None
         None: output at the integrator's steps; an integer >= 2: that many evenly
         spaced times from the start to where the run stopped (dense output).
+    loads : None, sequence of Load, callable or LoadsFunction
+        External loads (`exolink.Load`, ``docs/loads.md``): a sequence of loads constant
+        in time; a callable of time ``loads(t [s]) -> sequence of Load`` (a loads table:
+        its ``t_range`` bounds ``t_span`` and its ``breaks``, if it has them, restart
+        the integrator); or a callable of time and state wrapped in
+        `exolink.loads.LoadsFunction`, ``(t, q, qd) -> sequence of Load``. The loads of
+        one instant have arrays of shape (3,) [N, N*m, m].
+    base : None, BaseMotion or callable
+        The motion of frame 0 (`exolink.BaseMotion`): None, fixed at the origin; one
+        motion for all times (e.g. a uniform translation); or ``base(t [s]) ->
+        BaseMotion`` of one sample. With a moving base ``T``, ``Pi`` and ``E`` are
+        measured in the world frame and ``W`` includes the base's work.
     drives : InputSpec, optional
         Deprecated (one release) name of ``inputs``: warns and is used as ``inputs``.
     **options
@@ -412,19 +611,33 @@ def simulate(chain: Chain, t_span: tuple[float, float], *, q0: ArrayLike, qd0: A
         raise ArgumentError(f"samples = {samples!r} (must be None or an integer >= 2)")
     source = make_input(chain, inputs)
     t0, t1, q0, qd0 = _check_start(chain, t_span, q0, qd0, source)
+    around = None
+    if base is not None or not (loads is None or (isinstance(loads, Sequence)
+                                                  and not isinstance(loads, Load)
+                                                  and len(loads) == 0)):
+        around = _Surroundings(chain, loads, base)
+        lo, hi = around.t_range
+        if t0 < lo or t1 > hi:
+            raise LoadError([f"t_span = ({t0!r}, {t1!r}) s leaves the interval [{lo!r}, "
+                             f"{hi!r}] s on which the loads and the base are defined"])
     events = chain_events(chain, stroke, q0)
     _check_admissible(events, q0)
     Q0 = _input_output(chain, source, t0, q0, qd0)
     try:  # singular at the start (thin links: everywhere): refuse at once
-        solve_flat(chain, q0[None], qd0[None], Q0[None])
+        if around is None:
+            solve_flat(chain, q0[None], qd0[None], Q0[None])
+        else:
+            loads0, base0 = around.at(t0, q0, qd0)
+            forward_dynamics(chain, q=q0, qd=qd0, Q=Q0, loads=loads0, base=base0)
     except SingularConfigurationError as exc:
         raise SingularConfigurationError(
             f"cannot simulate: at the initial state, {exc}", coordinates=exc.coordinates,
             direction=exc.direction, condition=exc.condition) from None
 
     y0 = np.concatenate([q0, qd0, [0.0]])
-    run = _integrate(getattr(integrate, method), _rhs(chain, source), events, chain.dof,
-                     t0, y0, t1, source.breaks, dict(rtol=rtol, atol=atol, **options))
+    breaks = source.breaks + (around.breaks if around is not None else ())
+    run = _integrate(getattr(integrate, method), _rhs(chain, source, around), events,
+                     chain.dof, t0, y0, t1, breaks, dict(rtol=rtol, atol=atol, **options))
     ts, ys, pieces, status, message, hit, nfev = run
     n = chain.dof
     t_out = np.array(ts)
@@ -439,10 +652,12 @@ def simulate(chain: Chain, t_span: tuple[float, float], *, q0: ArrayLike, qd0: A
     q, qd, W = y[:, :n], y[:, n:2 * n], y[:, 2 * n]
     Q = np.array([_input_output(chain, source, float(t), a, b)
                   for t, a, b in zip(t_out, q, qd, strict=True)])
-    return Simulation(chain=chain, t=t_out, q=q, qd=qd, Q=Q,
-                      T=kinetic_energy(chain, q=q, qd=qd), Pi=potential_energy(chain, q=q),
-                      W=W, status=status, message=message, event=hit, nfev=nfev,
-                      dense=dense)
+    if around is None:
+        T, Pi = kinetic_energy(chain, q=q, qd=qd), potential_energy(chain, q=q)
+    else:
+        T, Pi = around.energies(t_out, q, qd)
+    return Simulation(chain=chain, t=t_out, q=q, qd=qd, Q=Q, T=T, Pi=Pi, W=W,
+                      status=status, message=message, event=hit, nfev=nfev, dense=dense)
 
 
 def initial_state(chain: Chain, source: Trajectory | ControlsInput | Controls | str | os.PathLike,
