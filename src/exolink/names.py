@@ -13,8 +13,12 @@ from __future__ import annotations
 import re
 
 __all__ = [
+    "BASE_CHANNELS",
+    "BASE_ORIENTATIONS",
+    "BASE_POSITION",
     "COORDINATE_KINDS",
     "COORDINATE_NAME",
+    "REACTION_COLUMNS",
     "acceleration_name",
     "all_coordinates",
     "force_name",
@@ -22,6 +26,7 @@ __all__ = [
     "is_length",
     "is_lengthwise_force",
     "is_torque",
+    "is_base_channel",
     "kind_of",
     "tex_label",
     "unit_of",
@@ -33,6 +38,19 @@ COORDINATE_KINDS = ("alpha", "beta", "gamma", "xi")
 
 #: A coordinate name (use with ``fullmatch``): ``alpha_1``, ``gamma_2``, ``xi_10``.
 COORDINATE_NAME = re.compile(r"(alpha|beta|gamma|xi)_[1-9]\d*")
+
+#: A motion's base position channels, ``A_0`` in the world [m] (``docs/motion-files.md``).
+BASE_POSITION = ("base_x_m", "base_y_m", "base_z_m")
+#: A motion's base orientation channels [rad], per convention: a rotation vector, or
+#: roll, pitch, yaw (``R = Rz(yaw) Ry(pitch) Rx(roll)``).
+BASE_ORIENTATIONS = {"rotation_vector": ("base_rx_rad", "base_ry_rad", "base_rz_rad"),
+                     "rpy": ("base_roll_rad", "base_pitch_rad", "base_yaw_rad")}
+#: Every base channel, in its canonical unit (m or rad).
+BASE_CHANNELS = BASE_POSITION + BASE_ORIENTATIONS["rotation_vector"] + BASE_ORIENTATIONS["rpy"]
+#: The base reaction's columns in a controls table: the force [N] and the moment about
+#: ``A_0`` [N*m] that the base exerts on link 1, world frame (`exolink.base_reaction`).
+REACTION_COLUMNS = ("reaction_Fx_N", "reaction_Fy_N", "reaction_Fz_N", "reaction_Mx_Nm",
+                    "reaction_My_Nm", "reaction_Mz_Nm")
 
 _GREEK = {"alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "xi": r"\xi"}
 
@@ -54,6 +72,20 @@ def all_coordinates(n_links: int) -> tuple[str, ...]:
 def is_coordinate(name: str) -> bool:
     """Whether ``name`` is a coordinate name (``alpha_1``, ``xi_2``; not ``xi_0``, ``qd_xi_1``)."""
     return COORDINATE_NAME.fullmatch(name) is not None
+
+
+def is_base_channel(name: str) -> bool:
+    """Whether ``name`` is a base channel in its canonical unit (``base_x_m``, ``base_yaw_rad``).
+
+    Parameters
+    ----------
+    name : str
+        A column or key name.
+
+    >>> is_base_channel("base_roll_rad"), is_base_channel("base_roll_deg")
+    (True, False)
+    """
+    return name in BASE_CHANNELS
 
 
 def kind_of(coordinate: str) -> str:

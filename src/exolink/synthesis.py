@@ -3,23 +3,33 @@
 from __future__ import annotations
 
 import os
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .checks import match_coordinates
-from .dynamics import inverse_dynamics
+from .dynamics import base_reaction, inverse_dynamics
 from .errors import ArgumentError, MotionError, TableError
 from .io.tables import Tabular, read_table
+from .loads import BaseMotion, Load
+from .model.parts import BaseKind
 from .motion.base import Trajectory
-from .names import acceleration_name, force_name, is_coordinate, is_length, velocity_name
+from .names import (
+    REACTION_COLUMNS,
+    acceleration_name,
+    force_name,
+    is_coordinate,
+    is_length,
+    velocity_name,
+)
 
 if TYPE_CHECKING:
     from .model import Chain
 
-__all__ = ["Controls", "ForceSummary", "synthesize"]
+__all__ = ["Controls", "ForceSummary", "LoadsSpec", "motion_base", "synthesize"]
 
 
 @dataclass(frozen=True)
@@ -60,6 +70,11 @@ class Controls(Tabular):
         Generalized forces: hinge torques [N*m] and lengthwise forces [N].
     coordinates, forces : tuple of str
         Column names (``MODEL.md``).
+    reaction : ndarray, shape (N, 6), or None
+        The base reaction (`exolink.base_reaction`): the force [N] and the moment about
+        ``A_0`` [N*m] that the base exerts on link 1, world frame; columns
+        `exolink.names.REACTION_COLUMNS`. None (the default, and what `synthesize`
+        gives without loads and a moving base): the table has no such columns.
     """
 
     t: np.ndarray
@@ -69,15 +84,32 @@ class Controls(Tabular):
     Q: np.ndarray
     coordinates: tuple[str, ...]
     forces: tuple[str, ...]
+    reaction: np.ndarray | None = field(default=None, kw_only=True)
 
     @property
     def columns(self) -> tuple[str, ...]:
-        """The CSV header: ``t``, the coordinates, the forces."""
-        return ("t", *self.coordinates, *self.forces)
+        """The CSV header: ``t``, the coordinates, the forces (and the base reaction)."""
+        extra = REACTION_COLUMNS if self.reaction is not None else ()
+        return ("t", *self.coordinates, *self.forces, *extra)
 
     def table(self) -> np.ndarray:
-        """``t``, ``q`` and ``Q`` side by side, shape (N, 1 + 2 dof)."""
+        """``t``, ``q`` and ``Q`` side by side, shape (N, 1 + 2 dof), then the base
+        reaction's 6 columns if there is one."""
+        if self.reaction is not None:
+            return np.column_stack([self.t, self.q, self.Q, self.reaction])
         return np.column_stack([self.t, self.q, self.Q])
+
+    def reaction_summary(self) -> dict[str, ForceSummary]:
+        """Per base reaction column (`exolink.names.REACTION_COLUMNS`): its peak ``|value|``,
+        time and RMS, as `summary` does for the forces [N, N*m]; empty without a reaction.
+
+        Returns
+        -------
+        dict of str to ForceSummary
+        """
+        if self.reaction is None:
+            return {}
+        return _summaries(self.t, self.reaction, REACTION_COLUMNS)
 
 
     def summary(self) -> dict[str, ForceSummary]:
@@ -89,16 +121,7 @@ class Controls(Tabular):
             The RMS is the time average over ``[t_0, t_end]`` by the trapezoidal rule,
             in the force's unit [N*m, N] (for a single sample, its ``|Q|``).
         """
-        out = {}
-        span = self.t[-1] - self.t[0]
-        for k, name in enumerate(self.forces):
-            col = self.Q[:, k]
-            peak = int(np.argmax(np.abs(col)))
-            rms = float(np.sqrt(np.trapezoid(col * col, self.t) / span) if span > 0
-                        else abs(col[0]))
-            out[name] = ForceSummary(peak=float(abs(col[peak])), t_peak=float(self.t[peak]),
-                                     rms=rms)
-        return out
+        return _summaries(self.t, self.Q, self.forces)
 
     @classmethod
     def read_csv(cls, path: str | os.PathLike) -> Controls:
@@ -124,6 +147,11 @@ class Controls(Tabular):
             Naming the file: unreadable, no coordinate column, or a missing force column.
         """
         cols = read_table(path, required=("t",))
+        given = [c for c in REACTION_COLUMNS if c in cols]
+        if given and len(given) < len(REACTION_COLUMNS):
+            raise TableError(f"{path}: base reaction column(s) "
+                             f"{', '.join(c for c in REACTION_COLUMNS if c not in cols)} "
+                             "missing (all six or none)")
         coordinates = tuple(c for c in cols if is_coordinate(c))
         if not coordinates:
             raise TableError(f"{path}: no coordinate column (alpha_i, beta_i, gamma_i, xi_i)")
@@ -138,10 +166,30 @@ class Controls(Tabular):
 
         return cls(t=t, q=stack(coordinates), qd=stack(map(velocity_name, coordinates)),
                    qdd=stack(map(acceleration_name, coordinates)), Q=stack(forces),
-                   coordinates=coordinates, forces=forces)
+                   coordinates=coordinates, forces=forces,
+                   reaction=stack(REACTION_COLUMNS) if given else None)
 
 
-def synthesize(chain: Chain, trajectory: Trajectory, t: ArrayLike) -> Controls:
+def _summaries(t: np.ndarray, values: np.ndarray, names: Sequence[str]
+               ) -> dict[str, ForceSummary]:
+    out = {}
+    span = t[-1] - t[0]
+    for k, name in enumerate(names):
+        col = values[:, k]
+        peak = int(np.argmax(np.abs(col)))
+        rms = float(np.sqrt(np.trapezoid(col * col, t) / span) if span > 0 else abs(col[0]))
+        out[name] = ForceSummary(peak=float(abs(col[peak])), t_peak=float(t[peak]), rms=rms)
+    return out
+
+
+#: Loads for `synthesize`: a sequence of `exolink.Load` (arrays over the times, or
+#: constant), or a callable of the times ``t`` (N,) [s] that returns them (e.g. an
+#: `exolink.loads_table.LoadsTable`).
+LoadsSpec = Sequence[Load] | Callable[[np.ndarray], Sequence[Load]] | None
+
+
+def synthesize(chain: Chain, trajectory: Trajectory, t: ArrayLike, *,
+               loads: LoadsSpec = None, base: BaseMotion | None = None) -> Controls:
     """The generalized forces that make ``chain`` follow ``trajectory`` at times ``t``.
 
     Parameters
@@ -152,19 +200,32 @@ def synthesize(chain: Chain, trajectory: Trajectory, t: ArrayLike) -> Controls:
         Must prescribe exactly ``chain.coordinates`` (any order).
     t : array_like, shape (N,)
         Times [s].
+    loads : sequence of Load, or callable, optional
+        External loads (`exolink.Load`, ``docs/loads.md``): their arrays of shape (3,)
+        or (N, 3); or a callable of ``t`` returning them (a
+        `exolink.loads_table.LoadsTable`). Default none.
+    base : BaseMotion or None, optional
+        The motion of frame 0, sample shape () or (N,). None: from the trajectory
+        (`Trajectory.base`) if ``chain.base`` is ``"motion"``, else fixed.
 
     Returns
     -------
     Controls
-        The motion and its generalized forces at ``t``.
+        The motion and its generalized forces at ``t``; with loads or a moving base
+        also the base reaction (`Controls.reaction`, force [N] and moment about
+        ``A_0`` [N*m], world frame).
 
     Raises
     ------
     ArgumentError
         If ``t`` is not a 1-D array of finite times.
     MotionError
-        If the trajectory does not prescribe the chain's coordinates, or makes a drive
-        section shorter than 0.
+        If the trajectory does not prescribe the chain's coordinates, makes a drive
+        section shorter than 0, or has no base channels for a chain whose base is
+        ``"motion"`` (or has them for a fixed one).
+    LoadError
+        A load the chain cannot take (`exolink.loads`), or a loads table that does not
+        cover ``t``.
     """
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 1 or not np.all(np.isfinite(t)):
@@ -177,7 +238,51 @@ def synthesize(chain: Chain, trajectory: Trajectory, t: ArrayLike) -> Controls:
             value, when = float(q[first, k]), float(t[first])
             raise MotionError(f"{name} = {value!r} m at t = {when!r} s: a drive section cannot "
                              "be shorter than 0 (the rigid sections would overlap)")
-    Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
-    return Controls(
-        t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=chain.coordinates, forces=chain.forces
-    )
+    if base is None:
+        base = motion_base(chain, trajectory, t)
+    if callable(loads):
+        loads = loads(t)
+    if not loads and base is None:
+        Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+        return Controls(
+            t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=chain.coordinates, forces=chain.forces
+        )
+    loads = list(loads or ())
+    Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads, base=base)
+    reaction = base_reaction(chain, q=q, qd=qd, qdd=qdd, loads=loads, base=base)
+    return Controls(t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=chain.coordinates,
+                    forces=chain.forces, reaction=reaction)
+
+
+def motion_base(chain: Chain, trajectory: Trajectory, t: ArrayLike) -> BaseMotion | None:
+    """The base a chain's ``[base]`` asks of a trajectory at times ``t`` [s].
+
+    Parameters
+    ----------
+    chain : Chain
+        ``chain.base``: ``"fixed"`` gives None, ``"motion"`` the trajectory's base.
+    trajectory : Trajectory
+        Its ``base_`` channels (`Trajectory.base`).
+    t : array_like, shape (...)
+        Times [s].
+
+    Returns
+    -------
+    BaseMotion or None
+
+    Raises
+    ------
+    MotionError
+        A chain whose base is ``"motion"`` with a trajectory without base channels, or
+        a fixed chain with a trajectory that has them (they would be ignored).
+    """
+    channels = trajectory.base_channels
+    if chain.base is BaseKind.MOTION:
+        if not channels:
+            raise MotionError("the model's base is 'motion' but the motion has no base_ "
+                              "channels (base_x_m, ..., docs/motion-files.md)")
+        return trajectory.base(t)
+    if channels:
+        raise MotionError(f"the motion has base channels ({', '.join(channels)}) but the "
+                          "model's base is fixed (give the model [base] kind = \"motion\")")
+    return None

@@ -26,7 +26,9 @@ def write_synthesis(chain: Chain, controls: Controls, out: Path, *, title: str =
     """Write the files of a synthesis run into the folder ``out``; return the summary.
 
     The files are ``controls.csv``, ``torques.png``, ``forces.png``, ``kinogram.png`` and
-    ``summary.json``, each written atomically.
+    ``summary.json``, each written atomically. With a base reaction (`Controls.reaction`)
+    ``controls.csv`` has its six columns and ``summary.json`` a ``base_reaction`` entry
+    with their peaks, times and RMS [N, N*m].
 
     Parameters
     ----------
@@ -68,17 +70,18 @@ def write_synthesis(chain: Chain, controls: Controls, out: Path, *, title: str =
         out / "kinogram.png",
     )
     summary = controls.summary()
-    atomic_write_text(
-        out / "summary.json",
-        json.dumps(
-            {
-                "units": {f: unit_of(f, ascii=True) for f in forces},
-                "forces": {name: s.as_dict() for name, s in summary.items()},
-            },
-            indent=2,
-        )
-        + "\n",
-    )
+    doc: dict[str, object] = {
+        "units": {f: unit_of(f, ascii=True) for f in forces},
+        "forces": {name: s.as_dict() for name, s in summary.items()},
+    }
+    reaction = controls.reaction_summary()
+    if reaction:  # only with loads or a moving base: the article's summary stays as it was
+        doc["base_reaction"] = {
+            "frame": "world; moment about A_0",
+            "units": {c: "N" if c.endswith("_N") else "N*m" for c in reaction},
+            "columns": {name: s.as_dict() for name, s in reaction.items()},
+        }
+    atomic_write_text(out / "summary.json", json.dumps(doc, indent=2) + "\n")
     return summary
 
 

@@ -48,6 +48,9 @@ def register(sub: Subparsers) -> None:
                    help="tracking position gain [1/s^2] (default 400)")
     p.add_argument("--kd", type=non_negative, default=40.0,
                    help="tracking velocity gain [1/s] (default 40)")
+    p.add_argument("--loads", metavar="FILE",
+                   help="a loads table (CSV, docs/loads.md): external loads on the links, "
+                        "interpolated linearly in time")
     p.set_defaults(func=run)
 
 
@@ -102,6 +105,25 @@ def _setup(args):
     return chain, table, q0, qd0, t0
 
 
+def _loads(args, chain, t0: float, simulate):
+    """The ``--loads`` table, checked against the chain and the run's interval."""
+    import inspect
+
+    from ..loads_table import read_loads
+
+    if not Path(args.loads).is_file():
+        raise UsageError(f"--loads {args.loads!r}: no such file")
+    table = read_loads(args.loads)
+    table.check_chain(chain)
+    table.check_span(t0, args.t_end, what="the run")
+    # NOTE(issue 12): simulate() gains loads= (a callable of t returning Loads) in a
+    # parallel change; until it has landed, refuse the flag rather than ignore it.
+    if "loads" not in inspect.signature(simulate).parameters:
+        raise UsageError(f"--loads {args.loads}: this exolink's simulate does not take "
+                         "external loads yet (issue 12); synthesize --loads does")
+    return table
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``exolink simulate`` with the parsed ``args``; the exit status."""
     from ..kinogram import kinogram
@@ -110,10 +132,16 @@ def run(args: argparse.Namespace) -> int:
     from ..simulation_plots import plot_energy
 
     chain, inputs, q0, qd0, t0 = _setup(args)
+    if chain.base != "fixed":
+        raise UsageError(f"--model {args.model}: [base] kind = {chain.base.value!r}: this "
+                         "exolink's simulate does not take a moving base yet (issue 12)")
+    extra = {}
+    if args.loads is not None:
+        extra["loads"] = _loads(args, chain, t0, simulate)
     try:
         sim = simulate(chain, (t0, args.t_end), q0=q0, qd0=qd0, inputs=inputs,
                        method=args.method, rtol=args.rtol, atol=args.atol, stroke=args.stroke,
-                       samples=args.samples)
+                       samples=args.samples, **extra)
     except SingularConfigurationError as exc:
         if not thin_links(chain):
             raise

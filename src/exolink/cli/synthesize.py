@@ -21,6 +21,9 @@ def register(sub: Subparsers) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--samples", type=at_least(2), default=361, metavar="N",
                    help="time samples on the motion's interval, both ends included (default 361)")
+    p.add_argument("--loads", metavar="FILE",
+                   help="a loads table (CSV, docs/loads.md): external loads on the links, "
+                        "interpolated linearly in time; adds the base reaction to the outputs")
     add_axial_inertia(p)
     p.set_defaults(func=run)
 
@@ -31,13 +34,23 @@ def run(args: argparse.Namespace) -> int:
     from ..synthesis import synthesize
     from ..synthesis_files import summary_rows, write_synthesis
 
-    for flag, name in (("--model", args.model), ("--motion", args.motion)):
+    files = [("--model", args.model), ("--motion", args.motion)]
+    if args.loads is not None:
+        files.append(("--loads", args.loads))
+    for flag, name in files:
         if not Path(name).is_file():
             raise UsageError(f"{flag} {name!r}: no such file")
     chain = load_chain(args)
     motion = load_motion(args.motion)
-    try:
-        controls = synthesize(chain, motion, motion.times(args.samples))
+    loads = None
+    if args.loads is not None:
+        from ..loads_table import read_loads
+
+        loads = read_loads(args.loads)
+        loads.check_chain(chain)
+        loads.check_span(motion.t_start, motion.t_end, what=f"the motion {args.motion}")
+    try:  # every check before the output folder is touched: bad input writes nothing
+        controls = synthesize(chain, motion, motion.times(args.samples), loads=loads)
     except ValueError as exc:
         raise UsageError(f"--model {args.model} with --motion {args.motion}: {exc}") from None
     out = output_dir(args.out)
@@ -46,4 +59,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"exolink synthesize: {chain.n_links} links, {chain.dof} coordinates, "
           f"{args.samples} samples on [{motion.t_start}, {motion.t_end}] s -> {out}")
     print_table(["force", "unit", "peak |Q|", "t at peak [s]", "RMS"], summary_rows(summary))
+    reaction = controls.reaction_summary()
+    if reaction:
+        print("base reaction on link 1 (world frame, moment about A_0):")
+        print_table(["column", "unit", "peak", "t at peak [s]", "RMS"],
+                    [[name, "N" if name.endswith("_N") else "N*m", f"{r.peak:.4g}",
+                      f"{r.t_peak:.4f}", f"{r.rms:.4g}"] for name, r in reaction.items()])
     return 0

@@ -6,6 +6,6 @@
 """
 
 from .chain import Chain
-from .parts import Attachment, Hinge, Link, ModelError, Part, Section
+from .parts import Attachment, BaseKind, Hinge, Link, ModelError, Part, Section
 
-__all__ = ["Attachment", "Chain", "Hinge", "Link", "ModelError", "Part", "Section"]
+__all__ = ["Attachment", "BaseKind", "Chain", "Hinge", "Link", "ModelError", "Part", "Section"]

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 from ..checks import finite_number
 from ..names import all_coordinates, force_name
 from . import files, schema
-from .parts import Hinge, Link, ModelError, Section, normalized_limits, section_problems
+from .parts import BaseKind, Hinge, Link, ModelError, Section, normalized_limits, section_problems
 
 if TYPE_CHECKING:
     from ..structure import Structure
@@ -39,6 +39,11 @@ class Chain:
         Joint limits ``{coordinate: (lower, upper)}`` of free coordinates [rad, m], for
         exports (URDF/MJCF joint ranges); stored in chain order as ``(name, lower,
         upper)`` triples, `limit_map` gives the mapping back.
+    base : BaseKind or str, optional
+        ``"fixed"`` (default): frame 0 is the world's, fixed; ``"motion"``: frame 0
+        moves as the motion's ``base_`` channels say (`exolink.synthesis.synthesize`
+        takes its `exolink.BaseMotion` from the trajectory). The dynamics functions
+        take the base as their ``base=`` argument either way.
 
     Attributes
     ----------
@@ -67,6 +72,7 @@ class Chain:
     links: tuple[Link, ...]
     g: float = 9.81
     limits: tuple[tuple[str, float, float], ...] = ()
+    base: BaseKind = BaseKind.FIXED
 
     def __post_init__(self) -> None:
         links = tuple(self.links) if isinstance(self.links, Iterable) else self.links
@@ -85,6 +91,11 @@ class Chain:
                     f"{label}: hinge = 'spherical' (the support hinge A_0 has no gamma_0; "
                     "use 'universal' or 'sagittal')"
                 )
+        try:
+            object.__setattr__(self, "base", BaseKind(self.base))
+        except ValueError:
+            problems.append(f"chain: base = {self.base!r} (must be one of "
+                            f"{', '.join(k.value for k in BaseKind)})")
         if not finite_number(self.g, minimum=0):
             problems.append(f"chain: g = {self.g!r} m/s^2 (must be a finite number >= 0: "
                             "gravity acts along -z)")
@@ -168,8 +179,8 @@ class Chain:
         naming its link and field by key path (``links[1].distal.mass_kg = -1.0 kg``);
         ``source`` (a file name, say) starts every problem.
         """
-        links, g, raw_limits = schema.parts_from_document(data, source)
-        chain = cls(links, g=g)
+        links, g, raw_limits, base = schema.parts_from_document(data, source)
+        chain = cls(links, g=g, base=base)
         limits, found = normalized_limits(chain.coordinates, raw_limits)
         if found:
             raise ModelError([f"{source}: limits: {text}" for text in found])
@@ -177,7 +188,7 @@ class Chain:
 
     def to_dict(self) -> dict[str, Any]:
         """This chain as plain data of the model-file schema (`from_dict` inverts it)."""
-        return schema.document_of(self.links, g=self.g, limits=self.limits)
+        return schema.document_of(self.links, g=self.g, limits=self.limits, base=self.base)
 
     def to_toml(self, path: str | os.PathLike) -> None:
         """Write this chain as a model file, atomically and losslessly."""

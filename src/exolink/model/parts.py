@@ -21,6 +21,7 @@ from ..errors import ModelError
 
 __all__ = [
     "Attachment",
+    "BaseKind",
     "Hinge",
     "Link",
     "ModelError",
@@ -44,6 +45,18 @@ class Hinge(StrEnum):
     SPHERICAL = "spherical"
     UNIVERSAL = "universal"
     SAGITTAL = "sagittal"
+
+
+class BaseKind(StrEnum):
+    """Where frame 0 (origin ``A_0``) is: a model file's ``[base] kind``.
+
+    ``FIXED``: at the world's origin, not moving (the article; the default).
+    ``MOTION``: it moves as the motion's ``base_`` channels say
+    (`exolink.motion.Trajectory.base`, ``docs/motion-files.md``).
+    """
+
+    FIXED = "fixed"
+    MOTION = "motion"
 
 
 class Part(StrEnum):

@@ -17,6 +17,7 @@ from .parts import (
     _PARTS,
     _PARTS_TEXT,
     Attachment,
+    BaseKind,
     Hinge,
     Link,
     ModelError,
@@ -41,7 +42,9 @@ _SECTION_KEYS = {
 _SECTION_FIELD_KEY = {field: key for key, (field, _) in _SECTION_KEYS.items()}
 _ATTACHMENT_FIELD_KEY = {"section": "section", "mass": "mass_kg", "position": "position_m",
                          "inertia": "inertia_kg_m2"}
-_TOP_KEYS = ("schema", "g_m_s2", "links", "limits")
+_TOP_KEYS = ("schema", "g_m_s2", "base", "links", "limits")
+_BASE_KEYS = ("kind",)
+_BASE_KINDS = tuple(k.value for k in BaseKind)
 _LINK_KEYS = ("name", "hinge", "fixed_xi_m", "proximal", "distal", "attachments")
 _ATTACHMENT_KEYS = ("name", "section", "mass_kg", "position_m", "inertia_kg_m2")
 
@@ -170,10 +173,24 @@ def _link(problems: Problems, value: object, where: str, index: int) -> Link | N
                 attachments=tuple(cast("list[Attachment]", attachments)))
 
 
+def _base(problems: Problems, doc: dict[str, Any]) -> BaseKind:
+    if "base" not in doc:
+        return BaseKind.FIXED
+    table = _table(problems, doc["base"], "base")
+    if table is None:
+        return BaseKind.FIXED
+    problems.unknown_keys(table, _BASE_KEYS, "base")
+    kind = table.get("kind", BaseKind.FIXED.value)
+    if not isinstance(kind, str) or kind not in _BASE_KINDS:
+        problems.add("base.kind", kind, f"must be one of {', '.join(_BASE_KINDS)}")
+        return BaseKind.FIXED
+    return BaseKind(kind)
+
+
 def parts_from_document(
     doc: dict[str, Any], source: str = "<model>"
-) -> tuple[tuple[Link, ...], float, dict[str, Any]]:
-    """The links, gravity [m/s^2] and raw joint limits of a parsed model document.
+) -> tuple[tuple[Link, ...], float, dict[str, Any], BaseKind]:
+    """The links, gravity [m/s^2], raw joint limits and base of a parsed model document.
 
     Parameters
     ----------
@@ -190,6 +207,8 @@ def parts_from_document(
     limits : dict
         The ``limits`` table as given, ``{coordinate: [lower, upper]}`` [rad, m]; its
         names can only be checked against the chain's coordinates.
+    base : BaseKind
+        The ``[base]`` table's ``kind`` (``fixed`` where the document has none).
 
     Raises
     ------
@@ -202,6 +221,7 @@ def parts_from_document(
         raise ModelError(problems.items)
     problems.unknown_keys(doc, _TOP_KEYS, "")
     g = _number(problems, doc, "g_m_s2", "", required=False)
+    base = _base(problems, doc)
     links = []
     raw = doc.get("links")
     if raw is None:
@@ -214,7 +234,7 @@ def parts_from_document(
     if not isinstance(raw_limits, dict):
         problems.add("limits", raw_limits, "must be a table {coordinate = [lower, upper]}")
     problems.raise_if_any(ModelError)  # so every link was built
-    return tuple(cast("list[Link]", links)), 9.81 if g is None else g, raw_limits
+    return tuple(cast("list[Link]", links)), 9.81 if g is None else g, raw_limits, base
 
 
 def _number_out(x):
@@ -231,11 +251,13 @@ def _section_doc(s: Section) -> dict:
 
 
 def document_of(
-    links: Sequence[Link], *, g: float, limits: Sequence[tuple[str, float, float]] = ()
+    links: Sequence[Link], *, g: float, limits: Sequence[tuple[str, float, float]] = (),
+    base: BaseKind | str = BaseKind.FIXED,
 ) -> dict[str, Any]:
-    """The model document of a chain's links, gravity [m/s^2] and limits [rad, m].
+    """The model document of a chain's links, gravity [m/s^2], limits [rad, m] and base.
 
-    The inverse of `parts_from_document`; ``limits`` are ``(name, lower, upper)`` triples.
+    The inverse of `parts_from_document`; ``limits`` are ``(name, lower, upper)`` triples;
+    a fixed ``base`` (the default) is left out of the document.
     """
     out_links = []
     for link in links:
@@ -257,7 +279,10 @@ def document_of(
                             inertia_kg_m2=[_number_out(x) for x in a.inertia])
                 doc["attachments"].append(item)
         out_links.append(doc)
-    out = {"schema": SCHEMA, "g_m_s2": _number_out(g), "links": out_links}
+    out: dict[str, Any] = {"schema": SCHEMA, "g_m_s2": _number_out(g)}
+    if BaseKind(base) is not BaseKind.FIXED:
+        out["base"] = {"kind": BaseKind(base).value}
+    out["links"] = out_links
     if limits:
         out["limits"] = {name: [_number_out(lo), _number_out(hi)] for name, lo, hi in limits}
     return out

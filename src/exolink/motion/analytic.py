@@ -11,9 +11,10 @@ from numpy.typing import ArrayLike
 
 from ..checks import finite_number, short_repr
 from ..errors import MotionError
-from ..names import is_coordinate
+from ..names import is_base_channel, is_coordinate
 from .base import Trajectory
 from .expression import RESERVED, ExpressionError, T, numeric, parse_expression
+from .pose import base_groups
 
 __all__ = ["AnalyticMotion", "PARAMETER_NAME"]
 
@@ -43,6 +44,11 @@ class AnalyticMotion(Trajectory):
     definitions : mapping of str to str, optional
         Named auxiliary expressions of ``t``, each may use the parameters and the
         definitions before it (e.g. the phase ``s(t)`` of the article's law).
+    base : mapping of str to str, optional
+        Base channels (``base_x_m``, ..., `exolink.names.BASE_CHANNELS`; complete
+        groups) -> expression of ``t`` [m or rad]: the motion of frame 0, `base`,
+        differentiated exactly like the coordinates. A motion file's ``[base]`` table
+        gives them without the ``base_`` prefix (``x_m = "..."``).
     t_start, t_end : float
         The interval of the motion [s], ``t_start < t_end``.
 
@@ -55,7 +61,8 @@ class AnalyticMotion(Trajectory):
 
     def __init__(self, expressions: Mapping[str, str], *,
                  parameters: Mapping[str, float | str] | None = None,
-                 definitions: Mapping[str, str] | None = None, t_start: float,
+                 definitions: Mapping[str, str] | None = None,
+                 base: Mapping[str, str] | None = None, t_start: float,
                  t_end: float) -> None:
         parameters, definitions = dict(parameters or {}), dict(definitions or {})
         problems: list[str] = []
@@ -89,6 +96,24 @@ class AnalyticMotion(Trajectory):
                 q.append(parse_expression(expressions[name], names))
             except ExpressionError as exc:
                 problems.append(f"{key} = {short_repr(expressions[name], end=_CUT)}: {exc}")
+        base = dict(base or {})
+        self.base_channels = tuple(base)
+        base_q = []
+        for name in self.base_channels:
+            key = f"base.{name.removeprefix('base_')}"
+            if not isinstance(name, str) or not is_base_channel(name):
+                problems.append(f"{key}: not a base channel (x_m, y_m, z_m; rx_rad, ry_rad, "
+                                "rz_rad; roll_rad, pitch_rad, yaw_rad)")
+                continue
+            try:
+                base_q.append(parse_expression(base[name], names))
+            except ExpressionError as exc:
+                problems.append(f"{key} = {short_repr(base[name], end=_CUT)}: {exc}")
+        if not problems:
+            try:
+                base_groups(self.base_channels, "base")
+            except MotionError as exc:
+                problems.extend(exc.problems)
         if not self.coordinates:
             problems.append("coordinates: none given (one expression per free coordinate)")
         times_ok = True
@@ -109,6 +134,11 @@ class AnalyticMotion(Trajectory):
         self.qdd_expr = tuple(sp.diff(e, T) for e in self.qd_expr)
         self._functions = [[numeric(e) for e in exprs]
                            for exprs in (self.q_expr, self.qd_expr, self.qdd_expr)]
+        self.base_texts = base
+        self.base_expr = tuple(base_q)
+        base_d = tuple(sp.diff(e, T) for e in base_q)
+        self._base_functions = [[numeric(e) for e in exprs] for exprs in
+                                (self.base_expr, base_d, tuple(sp.diff(e, T) for e in base_d))]
 
     @staticmethod
     def _entry(group: str, text: object, names: dict[str, sp.Expr]) -> sp.Expr:
@@ -131,17 +161,44 @@ class AnalyticMotion(Trajectory):
         MotionError
             If an expression is not finite at some time (e.g. ``log`` of a negative).
         """
+        q, qd, qdd = self._values(t, self._functions, self.coordinates, self.texts)
+        return q, qd, qdd
+
+    def base_values(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The base channels and their exact derivatives at times ``t`` [s].
+
+        Parameters
+        ----------
+        t : array_like, shape (...)
+            Times [s].
+
+        Returns
+        -------
+        x, xd, xdd : ndarray, each of shape (..., len(base_channels))
+            [m, rad], [m/s, rad/s], [m/s^2, rad/s^2].
+
+        Raises
+        ------
+        MotionError
+            If an expression is not finite at some time.
+        """
+        return self._values(t, self._base_functions, self.base_channels, self.base_texts)
+
+    @staticmethod
+    def _values(t: ArrayLike, table, names, texts) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=float)
         out = []
-        for what, functions in zip(("q", "qd", "qdd"), self._functions, strict=True):
+        for what, functions in zip(("q", "qd", "qdd"), table, strict=True):
+            if not functions:
+                out.append(np.zeros(t.shape + (0,)))
+                continue
             with np.errstate(all="ignore"):
                 cols = [np.broadcast_to(f(t), t.shape) for f in functions]
             arr = np.stack(cols, axis=-1)
             if not np.all(np.isfinite(arr)):
                 idx = np.argwhere(~np.isfinite(arr))[0]
-                name = self.coordinates[idx[-1]]
-                raise MotionError(f"{what} of {name} = {self.texts[name]!r} is not finite "
+                name = names[idx[-1]]
+                raise MotionError(f"{what} of {name} = {texts[name]!r} is not finite "
                                  f"at t = {float(t[tuple(idx[:-1])])!r} s")
             out.append(arr)
-        q, qd, qdd = out
-        return q, qd, qdd
+        return out[0], out[1], out[2]

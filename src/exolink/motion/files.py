@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..checks import finite_number, short_repr
 from ..errors import MotionError
-from ..names import is_length
+from ..names import BASE_POSITION, is_length
 from .analytic import AnalyticMotion
 from .base import Trajectory
 from .sampled import SampledMotion, read_samples
@@ -20,7 +20,7 @@ SCHEMA = "exolink.motion/1"
 
 _KEYS = {
     "analytic": ("schema", "kind", "t_start_s", "t_end_s", "parameters", "definitions",
-                 "coordinates"),
+                 "coordinates", "base"),
     "sampled": ("schema", "kind", "csv", "cycle_s", "periodic", "degree", "smoothing_rms_rad",
                 "smoothing_rms_m"),
 }
@@ -88,13 +88,13 @@ def load_motion(path: str | os.PathLike) -> Trajectory:
 
 def _analytic(doc: dict, problems: list[str]) -> AnalyticMotion | None:
     tables = {}
-    for key in ("parameters", "definitions", "coordinates"):
+    for key in ("parameters", "definitions", "coordinates", "base"):
         value = doc.get(key, {})
         if not isinstance(value, dict):
             problems.append(f"{key} = {short_repr(value)} (must be a table)")
             value = {}
         tables[key] = value
-    for key in ("definitions", "coordinates"):
+    for key in ("definitions", "coordinates", "base"):
         for name, text in tables[key].items():
             if not isinstance(text, str):
                 problems.append(f"{key}.{name} = {short_repr(text)} "
@@ -109,6 +109,7 @@ def _analytic(doc: dict, problems: list[str]) -> AnalyticMotion | None:
         return None
     return AnalyticMotion(tables["coordinates"], parameters=tables["parameters"],
                           definitions=tables["definitions"],
+                          base={f"base_{k}": v for k, v in tables["base"].items()},
                           t_start=times["t_start_s"], t_end=times["t_end_s"])
 
 
@@ -135,6 +136,7 @@ def _sampled(doc: dict, path: Path, problems: list[str]) -> SampledMotion | None
     if problems or not isinstance(csv_name, str):
         return None
     t, q, names = read_samples(path.parent / csv_name, cycle)
-    smoothing = [rms["smoothing_rms_m" if is_length(n) else "smoothing_rms_rad"] for n in names]
+    smoothing = [rms["smoothing_rms_m" if is_length(n) or n in BASE_POSITION
+                     else "smoothing_rms_rad"] for n in names]
     return SampledMotion(t, q, names, periodic=periodic, degree=degree,
                          smoothing=smoothing, source=str(path.parent / csv_name))

@@ -21,8 +21,9 @@ from scipy.interpolate import BSpline, splrep
 
 from ..errors import MotionError, TableError
 from ..io.tables import read_text
-from ..names import is_coordinate, is_length
+from ..names import is_base_channel, is_coordinate, is_length
 from .base import Trajectory
+from .pose import base_groups
 
 __all__ = ["SampledMotion", "read_samples"]
 
@@ -44,7 +45,9 @@ class SampledMotion(Trajectory):
     q : array_like, shape (N, len(coordinates))
         Coordinates at those times [rad, m].
     coordinates : sequence of str
-        Their names (``MODEL.md``).
+        Their names (``MODEL.md``); base channels (``base_x_m``, ...,
+        `exolink.names.BASE_CHANNELS`, in m and rad) may be among them: they are
+        fitted alike and give `base`, and `coordinates` leaves them out.
     periodic : bool, optional
         The samples are one period ``t[-1] - t[0]``: the last row must repeat the first
         (to ``1e-9`` of the column's range) and the fit is periodic (C^(degree-1) across
@@ -52,7 +55,7 @@ class SampledMotion(Trajectory):
     degree : {3, 5}, optional
         Spline degree: 5 (default) gives a C^4 fit, so ``q''`` is smooth; 3 gives C^2.
     smoothing : sequence of float, optional
-        Per coordinate, the root-mean-square residual the fit may leave [rad or m];
+        Per column of ``q``, the root-mean-square residual the fit may leave [rad or m];
         0 (default) interpolates the samples. (SciPy's ``s`` is ``N * rms^2``, with N the
         samples used: a periodic fit leaves out the repeated last row.)
     source : str, optional
@@ -69,15 +72,19 @@ class SampledMotion(Trajectory):
                  source: str = "samples") -> None:
         t = np.asarray(t, dtype=float)
         q = np.asarray(q, dtype=float)
-        self.coordinates = tuple(coordinates)
-        width = len(self.coordinates)
+        columns = tuple(coordinates)
+        width = len(columns)
         if t.ndim != 1 or q.shape != (t.size, width):
             raise MotionError(f"{source}: t has shape {t.shape} and q {q.shape}; "
                              f"expected (N,) and (N, {width})")
-        bad = [c for c in self.coordinates if not is_coordinate(c)]
+        bad = [c for c in columns if not (is_coordinate(c) or is_base_channel(c))]
         if bad:
             raise MotionError(f"{source}: column {bad[0]!r} is not a coordinate name "
-                             "(alpha_i, beta_i, xi_i, gamma_i, optionally with _deg)")
+                             "(alpha_i, beta_i, xi_i, gamma_i, optionally with _deg) or a "
+                             "base channel (base_x_m, ..., docs/motion-files.md)")
+        base_groups(columns, source)
+        self.coordinates = tuple(c for c in columns if is_coordinate(c))
+        self.base_channels = tuple(c for c in columns if is_base_channel(c))
         if degree not in (3, 5):
             raise MotionError(f"{source}: degree = {degree!r} (must be 3 or 5)")
         if t.size < degree + 2:
@@ -95,9 +102,10 @@ class SampledMotion(Trajectory):
         self.periodic = bool(periodic)
         self.degree = degree
         self.t_start, self.t_end = float(t[0]), float(t[-1])
-        self.samples = (t.copy(), q.copy())
+        coord = [columns.index(c) for c in self.coordinates]
+        self.samples = (t.copy(), q[:, coord].copy())
         splines = []
-        for k, name in enumerate(self.coordinates):
+        for k, name in enumerate(columns):
             y = q[:, k]
             if self.periodic:
                 span = max(float(np.ptp(y)), 1e-300)
@@ -109,7 +117,9 @@ class SampledMotion(Trajectory):
             used = t.size - int(self.periodic)  # a periodic fit ignores the repeated last row
             tck = splrep(t, y, k=degree, s=used * smoothing[k] ** 2, per=int(self.periodic))
             splines.append(BSpline(*tck, extrapolate="periodic" if self.periodic else False))
-        self._splines = [(s, s.derivative(1), s.derivative(2)) for s in splines]
+        fits = [(s, s.derivative(1), s.derivative(2)) for s in splines]
+        self._splines = [fits[k] for k in coord]
+        self._base_splines = [fits[columns.index(c)] for c in self.base_channels]
 
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Coordinates, velocities and accelerations of the fit at times ``t`` [s].
@@ -119,6 +129,29 @@ class SampledMotion(Trajectory):
         MotionError
             For a non-periodic motion, at times outside ``[t_start, t_end]``.
         """
+        return self._fit(self._splines, t)
+
+    def base_values(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The base channels' fit and its spline derivatives at times ``t`` [s].
+
+        Parameters
+        ----------
+        t : array_like, shape (...)
+            Times [s].
+
+        Returns
+        -------
+        x, xd, xdd : ndarray, each of shape (..., len(base_channels))
+            [m, rad], [m/s, rad/s], [m/s^2, rad/s^2].
+
+        Raises
+        ------
+        MotionError
+            For a non-periodic motion, at times outside ``[t_start, t_end]``.
+        """
+        return self._fit(self._base_splines, t)
+
+    def _fit(self, splines, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=float)
         if not self.periodic and t.size:
             tol = 1e-12 * max(1.0, abs(self.t_end))
@@ -127,7 +160,10 @@ class SampledMotion(Trajectory):
                 raise MotionError(f"t outside the samples [{self.t_start!r}, {self.t_end!r}] s: "
                                  f"{low if low < self.t_start - tol else high!r}")
             t = np.clip(t, self.t_start, self.t_end)
-        q, qd, qdd = (np.stack([s[d](t) for s in self._splines], axis=-1) for d in range(3))
+        if not splines:
+            empty = np.zeros(np.shape(t) + (0,))
+            return empty, empty, empty
+        q, qd, qdd = (np.stack([s[d](t) for s in splines], axis=-1) for d in range(3))
         return q, qd, qdd
 
 
@@ -168,6 +204,16 @@ def read_samples(path: str | os.PathLike, cycle_s: float | None = None
         raise TableError(f"{at}: repeated column names in {header!r}")
     names, scale = [], []
     for h in header[1:]:
+        if h.startswith("base_"):
+            name = h.removesuffix("_deg") + "_rad" if h.endswith("_deg") else h
+            if not is_base_channel(name):
+                raise TableError(f"{at}: column {h!r} is not a base channel (base_x_m, "
+                                 "base_y_m, base_z_m; base_rx_rad, base_ry_rad, base_rz_rad; "
+                                 "base_roll_rad, base_pitch_rad, base_yaw_rad; angles also "
+                                 "_deg)")
+            names.append(name)
+            scale.append(math.pi / 180 if h.endswith("_deg") else 1.0)
+            continue
         name = h.removesuffix("_deg")
         if h.endswith("_deg") and _dimension(name) != "angle":
             raise TableError(f"{at}: column {h!r}: only angles can be in degrees")
@@ -185,6 +231,12 @@ def read_samples(path: str | os.PathLike, cycle_s: float | None = None
             raise TableError(f"{source}: line {unit_line} (units) has {len(units)} fields, "
                              f"the header {len(header)}")
         for k, (h, u) in enumerate(zip(header, units, strict=True)):
+            if k and is_base_channel(names[k - 1]):
+                suffix = h.rpartition("_")[2]
+                if u != suffix:
+                    raise TableError(f"{source}: line {unit_line}, column {h!r}: unit {u!r} "
+                                     f"(a base channel's unit is its suffix: {suffix})")
+                continue
             dim = ("time" if h == "t" else "percent") if k == 0 else _dimension(names[k - 1])
             if u not in _UNITS or _UNITS[u][0] != dim:
                 allowed = [x for x, (d, _) in _UNITS.items() if d == dim]

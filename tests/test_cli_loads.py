@@ -1,0 +1,168 @@
+"""``synthesize --loads``, a base from the motion, the reaction columns; ``simulate --loads``."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import exolink as ex
+from exolink.article import walking_law
+from exolink.cli import main
+from exolink.names import REACTION_COLUMNS
+from exolink.synthesis import Controls
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+ARTICLE = ["--model", str(EXAMPLES / "article.toml"),
+           "--motion", str(EXAMPLES / "article_motion.toml")]
+
+
+def columns(path: Path) -> dict[str, np.ndarray]:
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    data = np.array([[float(c) for c in r] for r in rows[1:]])
+    return {name: data[:, k] for k, name in enumerate(rows[0])}
+
+
+def test_synthesize_with_loads_writes_the_reaction(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["synthesize", *ARTICLE, "--loads", str(EXAMPLES / "article_loads.csv"),
+                 "--out", str(out), "--samples", "37"]) == 0
+    assert "base reaction on link 1" in capsys.readouterr().out
+    got = columns(out / "controls.csv")
+    chain = ex.Chain.from_toml(EXAMPLES / "article.toml")
+    assert list(got)[-6:] == list(REACTION_COLUMNS) == [
+        "reaction_Fx_N", "reaction_Fy_N", "reaction_Fz_N",
+        "reaction_Mx_Nm", "reaction_My_Nm", "reaction_Mz_Nm"]
+    # the loads' rows are at t = 0, 0.02, ...: every second sample of 37 on [0, 0.36]
+    raw = columns(EXAMPLES / "article_loads.csv")
+    rows = np.arange(0, 37, 2)
+    np.testing.assert_allclose(got["t"][rows], raw["t"], rtol=0, atol=1e-15)
+    t = raw["t"]
+    zero = 0 * t
+    hand = [ex.Load(2, 2, point=(0.0, 0.0, 0.1),
+                    force=np.column_stack([raw["strap.Fx_N"], zero, zero])),
+            ex.Load(1, 1, world_point=np.column_stack([raw["push.wx_m"], zero, zero]),
+                    force=np.column_stack([zero, zero, raw["push.Fz_N"]]),
+                    moment=np.column_stack([zero, raw["push.My_Nm"], zero]))]
+    q = np.column_stack([got[c][rows] for c in chain.coordinates])
+    _, qd, qdd = walking_law().evaluate(got["t"][rows])
+    Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=hand)
+    R = ex.base_reaction(chain, q=q, qd=qd, qdd=qdd, loads=hand)
+    np.testing.assert_allclose(np.column_stack([got[f][rows] for f in chain.forces]), Q,
+                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(np.column_stack([got[c][rows] for c in REACTION_COLUMNS]), R,
+                               rtol=0, atol=1e-9)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["base_reaction"]["units"]["reaction_Fz_N"] == "N"
+    assert summary["base_reaction"]["units"]["reaction_My_Nm"] == "N*m"
+    for c in REACTION_COLUMNS:
+        assert summary["base_reaction"]["columns"][c]["peak"] == np.abs(got[c]).max()
+    back = Controls.read_csv(out / "controls.csv")
+    assert back.reaction is not None and back.reaction.shape == (37, 6)
+
+
+def test_without_loads_or_a_moving_base_nothing_new_is_written(tmp_path):
+    assert main(["synthesize", *ARTICLE, "--out", str(tmp_path), "--samples", "5"]) == 0
+    assert not any(c in (tmp_path / "controls.csv").read_text() for c in REACTION_COLUMNS)
+    assert "base_reaction" not in json.loads((tmp_path / "summary.json").read_text())
+
+
+def test_a_leg_hung_from_a_moving_hip(tmp_path):
+    assert main(["synthesize", "--model", str(EXAMPLES / "hung_leg.toml"), "--motion",
+                 str(EXAMPLES / "hung_leg_motion.toml"), "--out", str(tmp_path),
+                 "--samples", "13"]) == 0
+    got = columns(tmp_path / "controls.csv")
+    chain = ex.Chain.from_toml(EXAMPLES / "article.toml")
+    t = got["t"]
+    w = 2 * np.pi / 0.72
+    # the file's base by hand: x = 1.2 t, z = 0.9 + 0.02 cos(2 w t), roll = pi,
+    # pitch = 0.1 sin(w t), yaw = 0, so omega = pitch' e_y
+    zero = 0 * t
+    base = ex.BaseMotion(
+        position=np.column_stack([1.2 * t, zero, 0.9 + 0.02 * np.cos(2 * w * t)]),
+        rotation=Rotation.from_euler("xyz", np.column_stack(
+            [np.pi + zero, 0.1 * np.sin(w * t), zero])).as_matrix(),
+        velocity=np.column_stack([1.2 + zero, zero, -0.04 * w * np.sin(2 * w * t)]),
+        angular_velocity=np.column_stack([zero, 0.1 * w * np.cos(w * t), zero]),
+        acceleration=np.column_stack([zero, zero, -0.08 * w**2 * np.cos(2 * w * t)]),
+        angular_acceleration=np.column_stack([zero, -0.1 * w**2 * np.sin(w * t), zero]))
+    q, qd, qdd = walking_law().evaluate(t)
+    Q = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, base=base)
+    np.testing.assert_allclose(np.column_stack([got[f] for f in chain.forces]), Q,
+                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(np.column_stack([got[c] for c in REACTION_COLUMNS]),
+                               ex.base_reaction(chain, q=q, qd=qd, qdd=qdd, base=base),
+                               rtol=0, atol=1e-9)
+    # hanging: the drives pull (the article's standing leg pushes)
+    assert np.all(got["F_1"] < 0) and np.all(got["F_2"] < 0)
+
+
+def _bad(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+GOOD = (EXAMPLES / "article_loads.csv").read_text()
+
+
+@pytest.mark.parametrize(("make", "words"), [
+    (lambda p: _bad(p, "l.csv", GOOD.replace(",2,2,", ",3,2,")),
+     ["l.csv", "load 'strap'", "strap.link = 3", "2 links"]),
+    (lambda p: _bad(p, "l.csv", "\n".join(GOOD.splitlines()[:11]) + "\n"),
+     ["l.csv", "does not cover", "0.36"]),
+    (lambda p: _bad(p, "l.csv", GOOD.replace("strap.Fy_N", "strap.Fy_kN")),
+     ["l.csv", "'strap.Fy_kN'", "unknown"]),
+    (lambda p: _bad(p, "l.csv", GOOD.replace("0.1,-5.209445", "0.1,nan")),
+     ["l.csv", "'strap.Fx_N'", "'nan'"]),
+    (lambda p: p / "missing.csv", ["--loads", "no such file"]),
+])
+def test_bad_loads_are_one_line_exit_2_and_the_old_set_stays(tmp_path, capsys, make, words):
+    out = tmp_path / "out"
+    assert main(["synthesize", *ARTICLE, "--out", str(out), "--samples", "5"]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    capsys.readouterr()
+    assert main(["synthesize", *ARTICLE, "--loads", str(make(tmp_path)), "--out", str(out),
+                 "--samples", "9"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    for word in words:
+        assert word in err, err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+@pytest.mark.parametrize(("model", "motion", "words"), [
+    ("article.toml", "hung_leg_motion.toml", ["base channels", "fixed"]),
+    ("hung_leg.toml", "article_motion.toml", ["'motion'", "no base_ channels"]),
+])
+def test_a_base_that_the_files_disagree_on_is_refused(tmp_path, capsys, model, motion, words):
+    out = tmp_path / "out"
+    assert main(["synthesize", "--model", str(EXAMPLES / model), "--motion",
+                 str(EXAMPLES / motion), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and all(w in err for w in words)
+    assert not out.exists()
+
+
+def test_simulate_loads_is_checked_then_refused_until_simulate_takes_loads(tmp_path, capsys):
+    import inspect
+
+    from exolink.simulation import simulate
+
+    if "loads" in inspect.signature(simulate).parameters:  # pragma: no cover - then it runs
+        pytest.skip("simulate takes loads=: the flag is passed on")
+    out = tmp_path / "out"
+    base = ["simulate", "--article", "--axial-inertia", "5e-3", "--t-end", "0.05",
+            "--out", str(out)]
+    assert main([*base, "--loads", str(EXAMPLES / "article_loads.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "does not take external loads yet" in err
+    bad = _bad(tmp_path, "l.csv", GOOD.replace(",2,2,", ",3,2,"))
+    assert main([*base, "--loads", str(bad)]) == 2
+    assert "strap.link = 3" in capsys.readouterr().err
+    assert not out.exists()
