@@ -130,6 +130,9 @@ def _loaded_after(statement: str) -> set[str]:
 
 @pytest.mark.parametrize(("statement", "absent"), [
     ("import exolink.motion.sampled", "sympy"),
+    ("import exolink.motion.pose", "sympy"),
+    ("import exolink.loads_table", "sympy"),
+    ("import exolink.loads_table", "matplotlib"),
     ("import exolink.actuators.selection", "matplotlib"),
     ("import exolink.actuators.requirements", "matplotlib"),
     ("import exolink.io", "exolink.export"),
