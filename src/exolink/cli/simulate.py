@@ -3,12 +3,19 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import ExolinkError, SingularConfigurationError
 from ..forward import thin_links
 from .common import Subparsers, UsageError, at_least, deprecated, non_negative, output_dir, positive
 from .model_source import add_model_arguments, load_chain
+
+if TYPE_CHECKING:
+    from ..loads import BaseMotion
+    from ..loads_table import LoadsTable
+    from ..model import Chain
 
 HELP = "simulate a chain from an initial state under given inputs (the Cauchy problem)"
 
@@ -48,6 +55,9 @@ def register(sub: Subparsers) -> None:
                    help="tracking position gain [1/s^2] (default 400)")
     p.add_argument("--kd", type=non_negative, default=40.0,
                    help="tracking velocity gain [1/s] (default 40)")
+    p.add_argument("--loads", metavar="FILE",
+                   help="a loads table (CSV, docs/loads.md): external loads on the links, "
+                        "interpolated linearly in time")
     p.set_defaults(func=run)
 
 
@@ -102,6 +112,39 @@ def _setup(args):
     return chain, table, q0, qd0, t0
 
 
+def _loads(args: argparse.Namespace, chain: Chain, t0: float) -> LoadsTable:
+    """The ``--loads`` table, checked against the chain and the run's interval."""
+    from ..loads_table import read_loads
+
+    if not Path(args.loads).is_file():
+        raise UsageError(f"--loads {args.loads!r}: no such file")
+    table = read_loads(args.loads)
+    table.check_chain(chain)
+    table.check_span(t0, args.t_end, what="the run")
+    return table
+
+
+def _base(args: argparse.Namespace, chain: Chain) -> Callable[[float], BaseMotion] | None:
+    """The base the model's ``[base]`` asks for: None (fixed) or the motion's, in time."""
+    if chain.base == "fixed":
+        return None
+    if not args.motion:
+        raise UsageError(f"--model {args.model}: [base] kind = {chain.base.value!r} takes the "
+                         "base from the motion's base_ channels: give --motion FILE")
+    from ..motion import load_motion
+    from ..synthesis import motion_base
+
+    law = load_motion(args.motion)
+    motion_base(chain, law, 0.0)  # checks that the motion has base channels
+
+    def base(t: float) -> BaseMotion:
+        found = law.base(t)
+        assert found is not None, "checked above"
+        return found
+
+    return base
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``exolink simulate`` with the parsed ``args``; the exit status."""
     from ..kinogram import kinogram
@@ -110,10 +153,12 @@ def run(args: argparse.Namespace) -> int:
     from ..simulation_plots import plot_energy
 
     chain, inputs, q0, qd0, t0 = _setup(args)
+    base = _base(args, chain)
+    loads = None if args.loads is None else _loads(args, chain, t0)
     try:
         sim = simulate(chain, (t0, args.t_end), q0=q0, qd0=qd0, inputs=inputs,
                        method=args.method, rtol=args.rtol, atol=args.atol, stroke=args.stroke,
-                       samples=args.samples)
+                       samples=args.samples, loads=loads, base=base)
     except SingularConfigurationError as exc:
         if not thin_links(chain):
             raise
