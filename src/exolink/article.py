@@ -72,6 +72,7 @@ class WalkingLaw(Trajectory):
     )
 
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``q, qd, qdd`` of the article's law at times ``t`` [s], each shape (N, dof)."""
         t = np.asarray(t, dtype=float)
         w = 2 * math.pi / self.period
         cw, sw = np.cos(w * t), np.sin(w * t)

@@ -59,13 +59,16 @@ class Backend(Protocol):
     def base_reaction(self, chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
                       loads: Sequence[Load] | None = None,
                       base: BaseMotion | None = None) -> np.ndarray:
-        """The force [N] and moment about ``A_0`` [N*m], world frame, that the base
-        exerts on link 1, shape (..., 6)."""
+        """The force and moment that the base exerts on link 1, shape (..., 6).
+
+        The force [N] and the moment about ``A_0`` [N*m], in the world frame.
+        """
         ...
 
     def mass_matrix(self, chain: Chain, q: ArrayLike) -> np.ndarray:
-        """``M(q)`` from coordinates (..., dof) [rad, m], shape (..., dof, dof), symmetric
-        [kg*m^2, kg*m, kg].
+        """``M(q)`` from coordinates (..., dof) [rad, m], shape (..., dof, dof).
+
+        Symmetric; its entries are in [kg*m^2, kg*m, kg].
         """
         ...
 

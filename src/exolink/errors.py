@@ -57,8 +57,9 @@ class LoadError(ExolinkError):
 
 
 class MotionError(ExolinkError):
-    """An invalid motion: a motion file, its expressions or samples, or a trajectory that
-    does not fit the chain.
+    """An invalid motion.
+
+    A motion file, its expressions or samples, or a trajectory that does not fit the chain.
     """
 
 
@@ -71,8 +72,9 @@ class TableError(ExolinkError):
 
 
 class ArgumentError(ExolinkError):
-    """An invalid argument to a library function: an option outside its range, a state
-    or time array of the wrong shape or not finite.
+    """An invalid argument to a library function.
+
+    An option outside its range, a state or time array of the wrong shape or not finite.
     """
 
 

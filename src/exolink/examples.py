@@ -71,8 +71,10 @@ def shin(axial_inertia: float = 0.0) -> Section:
 
 
 def thigh(axial_inertia: float = 0.0) -> Section:
-    """The article's thigh section (0.2 m, 4.465 kg, 0.06 kg*m^2) with its centre of
-    mass moved off the midpoint, to 0.08 m from its proximal end.
+    """The article's thigh section with its centre of mass moved off the midpoint.
+
+    The section is 0.2 m long, 4.465 kg, 0.06 kg*m^2; its centre of mass is 0.08 m from
+    its proximal end.
 
     Parameters
     ----------
@@ -114,9 +116,11 @@ def fixed_length(xi: float = 0.1, g: float = 9.81) -> Chain:
 
 
 def attachments(g: float = 9.81) -> Chain:
-    """Two links carrying attachments: a 2 kg payload with a full inertia tensor on the
-    first link's distal section, a 0.5 kg point mass on the second link's proximal one
-    (whose hinge is universal); the first shin has axial inertia 0.002 kg*m^2.
+    """Two links carrying attachments.
+
+    A 2 kg payload with a full inertia tensor on the first link's distal section, a
+    0.5 kg point mass on the second link's proximal one (whose hinge is universal); the
+    first shin has axial inertia 0.002 kg*m^2.
 
     Parameters
     ----------

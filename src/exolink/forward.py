@@ -71,8 +71,9 @@ def thin_links(chain: Chain) -> list[int]:
 
 
 def gimbal_sines(chain: Chain, q: np.ndarray) -> list[tuple[int, float]]:
-    """``(i, sin alpha_i)`` for every spherical hinge ``A_{i-1}`` (i >= 2) with a free
-    ``alpha_i``, at one state ``q`` of shape (dof,).
+    """``(i, sin alpha_i)`` for every spherical hinge ``A_{i-1}`` (i >= 2) with a free angle.
+
+    At one state ``q`` of shape (dof,); ``alpha_i`` must be free.
     """
     out = []
     for i in range(2, chain.n_links + 1):
@@ -189,8 +190,11 @@ def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
 
 
 def _with_loads(chain, q, qd, Q, loads, base, jit) -> np.ndarray:
-    """`forward_dynamics` with loads or a moving base; a singular sample is diagnosed
-    as without them (the mass matrix does not depend on them)."""
+    """`forward_dynamics` with loads or a moving base.
+
+    A singular sample is diagnosed as without them (the mass matrix does not depend on
+    them).
+    """
     kernels = backend(jit)
     qdd, first = kernels.forward_dynamics(chain, q, qd, Q, _RTOL, loads=loads, base=base)
     if first < 0:

@@ -77,6 +77,7 @@ class Input:
     breaks: tuple[float, ...] = ()
 
     def __call__(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """The forces ``Q`` (dof,) [N*m, N] at time ``t`` [s] and state ``q``, ``qd``."""
         return self.function(t, q, qd)
 
 
@@ -136,6 +137,7 @@ class ControlsInput:
         self._chain = chain
 
     def __call__(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """The interpolated forces ``Q`` (dof,) [N*m, N] at time ``t`` [s]; the state is unused."""
         return self.spline(t)
 
     @property
@@ -145,9 +147,11 @@ class ControlsInput:
         return tuple(float(x) for x in knots if self.t[0] < x < self.t[-1])
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """The table's coordinates at its first time, and their velocities there: the
-        ``qd_<coordinate>`` columns where the table has them (as `exolink simulate`
-        writes), else the slope of a cubic spline through the coordinates.
+        """The table's coordinates at its first time, and their velocities there.
+
+        The velocities are the ``qd_<coordinate>`` columns where the table has them (as
+        `exolink simulate` writes), else the slope of a cubic spline through the
+        coordinates.
 
         Returns ``q0`` [rad, m] and ``qd0`` [rad/s, m/s], shape (dof,) each.
         """

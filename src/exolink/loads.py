@@ -43,8 +43,11 @@ def _show(value: Any) -> str:
 
 def _vectors(owner: str, name: str, value: Any, unit: str, problems: list[str],
              width: tuple[int, ...] = (3,)) -> np.ndarray | None:
-    """``value`` as a read-only float array of shape ``(..., *width)``, or None (and a
-    problem) if it is not numeric, has the wrong trailing shape or is not finite."""
+    """``value`` as a read-only float array of shape ``(..., *width)``, or None.
+
+    None (and a problem) if it is not numeric, has the wrong trailing shape or is not
+    finite.
+    """
     shape_txt = "(..., " + ", ".join(map(str, width)) + ")"
     try:
         arr = np.array(value, dtype=float)
@@ -334,8 +337,10 @@ class Prepared:
         return None if self.base is None else self._field(0, 9).reshape(-1, 3, 3)
 
     def base_vectors(self) -> np.ndarray:
-        """Position, angular velocity, angular acceleration, acceleration of ``A_0``
-        (without gravity): (4, N, 3), world frame."""
+        """Position, angular velocity, angular acceleration, acceleration of ``A_0``.
+
+        Shape (4, N, 3), world frame; the acceleration is without gravity.
+        """
         return np.stack([self._field(i, 3) for i in range(1, 5)])
 
     @property
@@ -359,8 +364,10 @@ def fixed_base() -> tuple[np.ndarray, ...]:
 
 
 def _field(a: np.ndarray, full: tuple[int, ...], width: tuple[int, ...]) -> np.ndarray:
-    """A read-only C-contiguous field of one sample or of all: flat, without a copy when
-    it has one of those shapes already."""
+    """A read-only C-contiguous field of one sample or of all, flat.
+
+    Without a copy when it has one of those shapes already.
+    """
     if a.shape in (width, full + width) and a.flags.c_contiguous:
         out = a.reshape(-1)
     else:
@@ -447,9 +454,11 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
 
 
 def in_frame0(prep: Prepared, g: float) -> tuple[np.ndarray | None, np.ndarray]:
-    """What the kernels compute from `Prepared`, for the numpy reference: the base's
-    ``omega_0, domega_0, acc_0`` (N, 9) and the loads' force, moment and point (N, K, 9)
-    in frame 0 (a world point from ``A_0``; a link point as it is)."""
+    """What the kernels compute from `Prepared`, for the numpy reference.
+
+    The base's ``omega_0, domega_0, acc_0`` (N, 9) and the loads' force, moment and
+    point (N, K, 9) in frame 0 (a world point from ``A_0``; a link point as it is).
+    """
     values = np.ascontiguousarray(prep.loads.transpose(2, 0, 1, 3)).reshape(
         prep.n, len(prep.joints), 9)
     if prep.base is None:

@@ -80,9 +80,11 @@ def _unit(k: int, n: int) -> np.ndarray:
 
 def _load_wrenches(st: Structure, q: np.ndarray, joints: np.ndarray,
                    values: np.ndarray) -> dict:
-    """``{joint: (force, moment)}``: the loads on the body of each joint, in its child
-    frame, the moment about its origin, summed per joint, shapes (N, 3); from the
-    loads in frame 0 (`exolink.loads.in_frame0`)."""
+    """``{joint: (force, moment)}``: the loads on the body of each joint, in its child frame.
+
+    The moment is about the frame's origin, summed per joint, shapes (N, 3); from the
+    loads in frame 0 (`exolink.loads.in_frame0`).
+    """
     W, r = world_frames(st, q)
     out: dict = {}
     for k, (j, world) in enumerate(joints[:, :2]):
@@ -292,7 +294,9 @@ def potential(st: Structure, q: np.ndarray, g: float) -> np.ndarray:
 def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                      mode: Mode = Mode.FULL, *, loads: Sequence[Load] | None = None,
                      base: BaseMotion | None = None) -> np.ndarray:
-    """`exolink.inverse_dynamics` (``mode`` `Mode.FULL`), `exolink.bias_forces`
+    """Inverse dynamics, bias or gravity forces, with external loads and a moving base.
+
+    `exolink.inverse_dynamics` (``mode`` `Mode.FULL`), `exolink.bias_forces`
     (`Mode.BIAS`, ``qdd`` ignored) or `exolink.gravity_forces` (`Mode.GRAVITY`, ``qd``
     and ``qdd`` ignored), with external ``loads`` and a moving ``base``
     (`exolink.loads`; none and a fixed base by default).
@@ -305,8 +309,11 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
 def base_reaction(chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
                   loads: Sequence[Load] | None = None,
                   base: BaseMotion | None = None) -> np.ndarray:
-    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``, the force [N] and
-    the moment about ``A_0`` [N*m], world frame, that the base exerts on link 1."""
+    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``.
+
+    The force [N] and the moment about ``A_0`` [N*m], world frame, that the base exerts
+    on link 1.
+    """
     return _rnea_free(chain, q, qd, qdd, Mode.FULL, loads, base, reaction=True)
 
 
@@ -393,8 +400,9 @@ def solve(M: np.ndarray, b: np.ndarray, rtol: float) -> tuple[np.ndarray, int]:
 def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
                      rtol: float, *, loads: Sequence[Load] | None = None,
                      base: BaseMotion | None = None) -> tuple[np.ndarray, int]:
-    """Accelerations ``M(q)^-1 (Q - h(q, qd))`` [rad/s^2, m/s^2] and the first singular
-    sample, as `exolink.backend.Backend.forward_dynamics` says.
+    """Accelerations ``M(q)^-1 (Q - h(q, qd))`` [rad/s^2, m/s^2] and the first singular sample.
+
+    As `exolink.backend.Backend.forward_dynamics` says.
 
     The mass matrix (`crba`), the bias forces (`rnea` with ``qdd = 0``, with the
     ``loads`` and the ``base``), then `solve`, whose singularity test ``rtol`` is

@@ -128,6 +128,7 @@ class Structure:
 
     @property
     def n_joints(self) -> int:
+        """The number of elementary joints, locked ones included (a count)."""
         return len(self.kinds)
 
     def full(self, q: np.ndarray, *, velocity: bool = False) -> np.ndarray:

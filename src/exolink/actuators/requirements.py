@@ -151,6 +151,7 @@ class DutyCycle:
 
     @property
     def coordinates(self) -> tuple[str, ...]:
+        """The coordinate names of the segments (all segments have the same)."""
         return self.segments[0].coordinates
 
     @property
@@ -160,6 +161,7 @@ class DutyCycle:
 
     @property
     def t(self) -> np.ndarray:
+        """The sample times of the segments end to end [s], shape (N,)."""
         out, start = [], 0.0
         for s in self.segments:
             out.append(s.t - s.t[0] + start)
@@ -168,6 +170,7 @@ class DutyCycle:
 
     @property
     def weights(self) -> np.ndarray:
+        """Trapezoidal quadrature weights of the samples, segment by segment [s], shape (N,)."""
         return np.concatenate([trapezoid_weights(s.t) for s in self.segments])
 
     def _stack(self, name: str) -> np.ndarray:
@@ -175,18 +178,22 @@ class DutyCycle:
 
     @property
     def q(self) -> np.ndarray:
+        """The coordinates of every sample [rad, m], shape (N, dof)."""
         return self._stack("q")
 
     @property
     def qd(self) -> np.ndarray:
+        """The velocities of every sample [rad/s, m/s], shape (N, dof)."""
         return self._stack("qd")
 
     @property
     def qdd(self) -> np.ndarray:
+        """The accelerations of every sample [rad/s^2, m/s^2], shape (N, dof)."""
         return self._stack("qdd")
 
     @property
     def Q(self) -> np.ndarray:
+        """The generalized forces of every sample [N*m, N], shape (N, dof)."""
         return self._stack("Q")
 
     def mean(self, values: np.ndarray) -> np.ndarray:

@@ -57,8 +57,9 @@ class SizingRun:
     top: int
 
     def write(self, out: str | os.PathLike) -> None:
-        """Write the run's files into the existing folder ``out`` (atomically, file by
-        file): see `exolink.actuators.write_sizing`.
+        """Write the run's files into the existing folder ``out``, atomically, file by file.
+
+        See `exolink.actuators.write_sizing`.
         """
         from .report import write_sizing
 

@@ -61,8 +61,9 @@ def positive(text: str) -> float:
 
 
 def add_axial_inertia(parser: argparse.ArgumentParser) -> None:
-    """Add ``--axial-inertia J``: an axial moment of inertia [kg*m^2], finite and >= 0,
-    added to every section (default 0).
+    """Add ``--axial-inertia J``: an axial moment of inertia [kg*m^2] for every section.
+
+    Finite and >= 0, added to every section (default 0).
     """
     parser.add_argument("--axial-inertia", type=non_negative, default=0.0, metavar="J",
                         help="axial moment of inertia added to every section [kg*m^2] (default 0)")
@@ -97,8 +98,10 @@ def deprecated(old: str, new: str) -> None:
 
 
 def print_sizing(run: SizingRun, out: Path) -> None:
-    """Print the summary of an `exolink.actuators.SizingRun` written to ``out``: the run,
-    then the best motor of every drive (or the closest one and why it fails).
+    """Print the summary of an `exolink.actuators.SizingRun` written to ``out``.
+
+    First the run, then the best motor of every drive (or the closest one and why it
+    fails).
     """
     from ..actuators.report import best
 

@@ -106,8 +106,10 @@ def _args(chain: Chain) -> tuple[np.ndarray, int, float]:
 
 
 def _one_state(dof: int, q, qd, qdd) -> bool:
-    """Three float64 arrays of shape (dof,): they go to the kernel as they are (a strided
-    or read-only one gets a compiled signature of its own, on first use).
+    """Whether ``q, qd, qdd`` are three float64 arrays of shape (dof,).
+
+    Those go to the kernel as they are (a strided or read-only one gets a compiled
+    signature of its own, on first use).
     """
     return (type(q) is _ND and type(qd) is _ND and type(qdd) is _ND and q.dtype is _F64
             and qd.dtype is _F64 and qdd.dtype is _F64 and q.shape == qd.shape == qdd.shape
@@ -151,7 +153,9 @@ def _named(mode: int, q, qd, qdd) -> dict:
 def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                      mode: Mode = Mode.FULL, *, loads: Sequence[Load] | None = None,
                      base: BaseMotion | None = None) -> np.ndarray:
-    """`exolink.inverse_dynamics` (``mode`` `FULL`), `exolink.bias_forces` (`BIAS`, ``qdd``
+    """Inverse dynamics, bias or gravity forces, with external loads and a moving base.
+
+    `exolink.inverse_dynamics` (``mode`` `FULL`), `exolink.bias_forces` (`BIAS`, ``qdd``
     ignored) or `exolink.gravity_forces` (`GRAVITY`, ``qd`` and ``qdd`` ignored), with
     external ``loads`` and a moving ``base`` (`exolink.loads`).
 
@@ -186,8 +190,10 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
 def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                 mode: int, loads: Sequence[Load] | None, base: BaseMotion | None,
                 reaction: bool) -> np.ndarray:
-    """`inverse_dynamics` or `base_reaction` with loads and a base: checked states and
-    loads, broadcast together, then `rnea_loads_kernel`."""
+    """`inverse_dynamics` or `base_reaction` with loads and a base.
+
+    The states and loads are checked, broadcast together, then go to `rnea_loads_kernel`.
+    """
     P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
     named = _named(mode, q, qd, qdd)
     arrays, lead = _flat(chain, dof, named)
@@ -212,8 +218,11 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
 def base_reaction(chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
                   loads: Sequence[Load] | None = None,
                   base: BaseMotion | None = None) -> np.ndarray:
-    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``, the force [N] and
-    the moment about ``A_0`` [N*m], world frame, that the base exerts on link 1."""
+    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``.
+
+    The force [N] and the moment about ``A_0`` [N*m], world frame, that the base exerts
+    on link 1.
+    """
     return _with_loads(chain, q, qd, qdd, FULL, loads, base, True)
 
 

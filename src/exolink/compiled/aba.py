@@ -44,8 +44,9 @@ def _rot_back(kind, c, s, x, y, z):
 
 @_jit
 def _force_up(kind, c, s, d, n0, n1, n2, f0, f1, f2):
-    """A spatial force (moment about the origin, force) from a joint's child frame to
-    its parent frame: rotate, then move the reference point back by ``d e_z``.
+    """A spatial force (moment about the origin, force) from a joint's child to its parent.
+
+    Rotate, then move the reference point back by ``d e_z``.
     """
     n0, n1, n2 = _rot(kind, c, s, n0, n1, n2)
     f0, f1, f2 = _rot(kind, c, s, f0, f1, f2)
@@ -54,8 +55,9 @@ def _force_up(kind, c, s, d, n0, n1, n2, f0, f1, f2):
 
 @_jit
 def _motion_down(kind, c, s, d, w0, w1, w2, v0, v1, v2):
-    """A spatial motion (angular, velocity of the origin) from a joint's parent frame to
-    its child frame: move the reference point by ``d e_z``, then rotate back.
+    """A spatial motion (angular, velocity of the origin) from a joint's parent to its child.
+
+    Move the reference point by ``d e_z``, then rotate back.
     """
     v0, v1 = v0 + d * w1, v1 - d * w0
     w0, w1, w2 = _rot_back(kind, c, s, w0, w1, w2)

@@ -1,5 +1,6 @@
-"""Scalar helpers shared by the compiled kernels (`kernels`, `crba`, `aba`): the angles
-pass, a joint's state, and the composite-rigid-body step.
+"""Scalar helpers shared by the compiled kernels (`kernels`, `crba`, `aba`).
+
+The angles pass, a joint's state, and the composite-rigid-body step.
 """
 
 from __future__ import annotations

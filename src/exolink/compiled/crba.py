@@ -1,5 +1,6 @@
-"""The batched mass matrix: the composite-rigid-body recursion run on `LANES` samples at
-once, one sample per SIMD lane (see `exolink.compiled`).
+"""The batched mass matrix: the composite-rigid-body recursion on `LANES` samples at once.
+
+One sample per SIMD lane (see `exolink.compiled`).
 
 Every sample of a chain takes the same branches (a joint's kind, slot and body do not
 depend on the state), so the recursion is written joint by joint with the samples of a
@@ -49,7 +50,8 @@ LANES_BELOW_DOF = 48
 
 @_inline
 def _rotate(A, ra, rb, X, j, L):
-    """Rows ``ra, rb`` of ``A`` (rows, L) rotated by joint ``j``'s angle, lane by lane:
+    """Rotate rows ``ra, rb`` of ``A`` (rows, L) by joint ``j``'s angle, lane by lane.
+
     ``a, b = c a - s b, s a + c b``.
     """
     for i in range(L):

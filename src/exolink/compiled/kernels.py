@@ -1,6 +1,9 @@
-"""Compiled kernels: the angles pass, inverse dynamics (with loads and a moving base:
-`rnea_loads_kernel`), mass matrix, and forward dynamics by the mass matrix and a
-Cholesky solve (see `exolink.compiled`)."""
+"""Compiled kernels: angles, inverse dynamics, mass matrix and forward dynamics.
+
+The angles pass, inverse dynamics (with loads and a moving base: `rnea_loads_kernel`),
+the mass matrix, and forward dynamics by the mass matrix and a Cholesky solve (see
+`exolink.compiled`).
+"""
 
 from __future__ import annotations
 
@@ -191,9 +194,10 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
 @_inline
 def _rnea_loads_sample(P, q, qd, qdd, base, mode, g, B, bbase, cos, sin, cbase, W, out, obase,
                  LJ, L, lbase, react, rbase):
-    """`_rnea_sample` with a moving base, loads and the base reaction; returns 0.0, or
-    NaN if an input is not finite. With loads, the world pose of the frame is carried
-    along the joints.
+    """`_rnea_sample` with a moving base, loads and the base reaction.
+
+    Returns 0.0, or NaN if an input is not finite. With loads, the world pose of the
+    frame is carried along the joints.
 
     ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`angles`). ``B``: the
     base's motion in the world (`exolink.loads.Prepared.base`: rotation world <- base,
@@ -525,8 +529,9 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
 
 @_jit
 def crba_serial_kernel(P, q, out):
-    """The mass matrix of the free coordinates, batched, into ``out``, sample by sample
-    (`exolink.compiled.mass_matrix` runs it for long chains, `crba.crba_kernel` otherwise).
+    """The mass matrix of the free coordinates, batched, into ``out``, sample by sample.
+
+    `exolink.compiled.mass_matrix` runs it for long chains, `crba.crba_kernel` otherwise.
 
     Parameters
     ----------

@@ -134,14 +134,17 @@ class Chain:
 
     @cached_property
     def coordinates(self) -> tuple[str, ...]:
+        """The free coordinates, in chain order (`all_coordinates` without the locked)."""
         return tuple(c for c in self.all_coordinates if c not in self.locked)
 
     @cached_property
     def forces(self) -> tuple[str, ...]:
+        """The generalized forces of the free coordinates (``M_<angle>``, ``F_i``), in order."""
         return tuple(force_name(c) for c in self.coordinates)
 
     @property
     def dof(self) -> int:
+        """The number of free coordinates (a count)."""
         return len(self.coordinates)
 
     @cached_property
@@ -176,7 +179,7 @@ class Chain:
         return replace(chain, limits=limits) if limits else chain
 
     def to_dict(self) -> dict[str, Any]:
-        """This chain as plain data of the model-file schema (`from_dict` inverts it)."""
+        """The chain as plain data of the model-file schema (`from_dict` inverts it)."""
         return schema.document_of(self.links, g=self.g, limits=self.limits)
 
     def to_toml(self, path: str | os.PathLike) -> None:

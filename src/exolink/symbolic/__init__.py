@@ -1,6 +1,8 @@
-"""Symbolic equations of motion: Lagrange's equations from the kinetic and potential
-energy of ``MODEL.md``'s kinematics, the article's eq. (5) blocks, LaTeX, Markdown and
-generated NumPy code.
+"""Symbolic equations of motion: Lagrange's equations, LaTeX, Markdown and NumPy code.
+
+Lagrange's equations from the kinetic and potential energy of the kinematics of
+``docs/conventions.md``, the article's eq. (5) blocks, LaTeX, Markdown and generated
+NumPy code.
 
     >>> from exolink.symbolic import derive
     >>> eqs = derive(1, cache=False)

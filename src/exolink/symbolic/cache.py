@@ -116,8 +116,10 @@ class _Christoffel:
 
 
 class CachedEquations(Equations):
-    """`Equations` read from the cache file; complete from the caller's view, but
-    ``Gamma`` (most of a file's nodes) is built on first access.
+    """`Equations` read from the cache file.
+
+    Complete from the caller's view, but ``Gamma`` (most of a file's nodes) is built on
+    first access.
     """
 
     def __init__(self, *args: Any, christoffel: _Christoffel | None = None, **fields: Any) -> None:

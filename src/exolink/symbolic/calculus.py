@@ -16,7 +16,9 @@ __all__ = ["Differentiator"]
 
 
 class Differentiator:
-    """``d(expr, x)``: the derivative of ``expr`` with respect to the symbol ``x``;
+    """Derivatives, cached: partial ones and directional ones.
+
+    ``d(expr, x)``: the derivative of ``expr`` with respect to the symbol ``x``;
     ``d.along(expr, rates)``: the directional derivative ``sum_s rates[s] d expr/ds``
     (with ``rates = {q: qd, qd: qdd}`` the total time derivative).
     """
@@ -25,9 +27,11 @@ class Differentiator:
         self._memo: dict[object, dict[sp.Basic, sp.Expr]] = {}
 
     def __call__(self, expr: sp.Expr, x: sp.Symbol) -> sp.Expr:
+        """The partial derivative of ``expr`` with respect to the symbol ``x``."""
         return self._d(sp.sympify(expr), {x: sp.S.One}, self._memo.setdefault(x, {}))
 
     def along(self, expr: sp.Expr, rates: dict[sp.Symbol, sp.Expr]) -> sp.Expr:
+        """The directional derivative ``sum_s rates[s] d expr/ds`` of ``expr``."""
         tag = tuple(sorted(rates.items(), key=str))
         return self._d(sp.sympify(expr), rates, self._memo.setdefault(tag, {}))
 

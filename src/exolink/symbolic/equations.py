@@ -87,6 +87,7 @@ class Equations:
 
     @property
     def dof(self) -> int:
+        """The number of free coordinates (a count)."""
         return len(self.coordinates)
 
     def __repr__(self) -> str:
@@ -120,7 +121,8 @@ class Equations:
 
     @cached_property
     def lagrange_lhs(self) -> sp.ImmutableMatrix:
-        """The same left-hand sides straight from the energies, shape (dof, 1):
+        """The same left-hand sides straight from the energies, shape (dof, 1).
+
         ``d/dt dT/dqd_k - dT/dq_k + dPi/dq_k``.
 
         The gradients of ``T`` and ``Pi`` are taken by reverse accumulation and the

@@ -30,10 +30,12 @@ ZERO: Vec = (sp.S.Zero, sp.S.Zero, sp.S.Zero)
 
 @dataclass(frozen=True)
 class Joint:
-    """One elementary joint: its `JointKind`, its coordinate value ``q``
-    (a symbol, or a held number), ``index`` among the free coordinates (None: locked),
-    ``shift`` along the parent ``z`` before it [m] and, for rotations, the cosine and
-    sine of the joint angle ``offset + sign*q`` as expressions of ``q``, and ``sign``.
+    """One elementary joint of the symbolic kinematics.
+
+    Its `JointKind`, its coordinate value ``q`` (a symbol, or a held number), ``index``
+    among the free coordinates (None: locked), ``shift`` along the parent ``z`` before
+    it [m] and, for rotations, the cosine and sine of the joint angle ``offset + sign*q``
+    as expressions of ``q``, and ``sign``.
     """
 
     kind: JointKind

@@ -65,8 +65,9 @@ def _leaf(e: sp.Basic) -> list | None:
 
 
 class Writer:
-    """Collects expressions into one node table; `add` returns an expression's index,
-    `table` the JSON-ready table.
+    """Collects expressions into one node table.
+
+    `add` returns an expression's index, `table` the JSON-ready table.
     """
 
     def __init__(self) -> None:
@@ -78,6 +79,7 @@ class Writer:
         self._index: dict[sp.Basic, int] = {}
 
     def add(self, e: sp.Basic) -> int:
+        """Add ``e`` and its subexpressions (each once); return the index of its node."""
         e = sp.sympify(e)
         hit = self._index.get(e)
         if hit is not None:
@@ -139,8 +141,9 @@ def _build_leaf(k: int, node) -> sp.Basic:
 
 @contextmanager
 def _collector_paused() -> Iterator[None]:
-    """Pause the cyclic garbage collector while many acyclic objects are made: it
-    would otherwise walk the growing table again and again (most of the build time).
+    """Pause the cyclic garbage collector while many acyclic objects are made.
+
+    It would otherwise walk the growing table again and again (most of the build time).
     """
     enabled = gc.isenabled()
     gc.disable()

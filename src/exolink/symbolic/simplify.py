@@ -17,10 +17,11 @@ def _chop(e: sp.Expr) -> sp.Expr:
 
 
 def tidy(e: sp.Expr) -> sp.Expr:
-    """Readable form of an entry: a polynomial in sines and cosines (each ``cos^2``
-    replaced by ``1 - sin^2``), each coefficient collected by the masses ``m_ij`` and
-    factored. With numbers (a chain), round-off left by cancellations (terms below
-    ``1e-13`` of the entry's largest coefficient) is dropped.
+    """Readable form of an entry: a polynomial in sines and cosines.
+
+    Each ``cos^2`` is replaced by ``1 - sin^2``, each coefficient collected by the
+    masses ``m_ij`` and factored. With numbers (a chain), round-off left by
+    cancellations (terms below ``1e-13`` of the entry's largest coefficient) is dropped.
     """
     e = _chop(sp.expand(e))
     squares = {p: (1 - sp.sin(p.base.args[0]) ** 2) ** (p.exp // 2) * p.base ** (p.exp % 2)

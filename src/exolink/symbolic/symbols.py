@@ -35,20 +35,24 @@ def _split(coordinate: str) -> tuple[str, str]:
 
 
 def velocity(name: str) -> sp.Symbol:
+    """The velocity symbol of a coordinate: ``alpha_1 -> alphadot_1`` [rad/s, m/s]."""
     kind, index = _split(name)
     return sp.Symbol(f"{kind}dot_{index}")
 
 
 def acceleration(name: str) -> sp.Symbol:
+    """The acceleration symbol of a coordinate: ``xi_2 -> xiddot_2`` [rad/s^2, m/s^2]."""
     kind, index = _split(name)
     return sp.Symbol(f"{kind}ddot_{index}")
 
 
 def force_symbol(name: str) -> sp.Symbol:
+    """The generalized-force symbol of a coordinate: ``xi_2 -> F_2``, ``beta_1 -> M_beta_1``."""
     return sp.Symbol(force_name(name))
 
 
 def parameter(kind: str, link: int, section: int) -> sp.Symbol:
+    """The symbol of one section parameter: ``("m", 1, 2) -> m_12``, ``("l", 10, 1) -> l_10_1``."""
     sep = "_" if link >= 10 else ""
     return sp.Symbol(f"{kind}_{link}{sep}{section}")
 
@@ -64,8 +68,9 @@ _GREEK = {"alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "xi": r"\xi"
 
 
 def latex_names(coordinates: tuple[str, ...]) -> dict[sp.Symbol, str]:
-    r"""LaTeX for the force symbols (``M_{\alpha_1}``, ``F_{2}``); SymPy's own names
-    already print the coordinates and their rates well.
+    r"""LaTeX for the force symbols (``M_{\alpha_1}``, ``F_{2}``).
+
+    SymPy's own names already print the coordinates and their rates well.
     """
     out = {}
     for c in coordinates:
