@@ -15,6 +15,7 @@ API (the ``__all__`` of the package and of its public modules), parse each docst
 from __future__ import annotations
 
 import dataclasses
+import enum
 import importlib
 import inspect
 import re
@@ -28,80 +29,6 @@ numpydoc = pytest.importorskip("numpydoc.docscrape")
 PUBLIC = ["exolink", "exolink.model", "exolink.motion", "exolink.actuators", "exolink.export",
           "exolink.symbolic", "exolink.io", "exolink.names", "exolink.examples", "exolink.loads",
           "exolink.errors", "exolink.checks"]
-
-# TEMPORARY (issue 11): modules whose docstrings are being fixed on another branch of the
-# same issue. Their objects are expected to fail (not strictly); delete this set when that
-# branch merges.
-PENDING = {
-    "exolink.actuators.report", "exolink.actuators.selection", "exolink.actuators.transmissions",
-    "exolink.events", "exolink.export.coordmap", "exolink.export.crosscheck",
-    "exolink.export.plan", "exolink.inputs", "exolink.model.parts", "exolink.model.schema",
-    "exolink.simulation", "exolink.simulation_plots", "exolink.symbolic.codegen",
-    "exolink.synthesis", "exolink.synthesis_files",
-}
-
-# Objects outside PENDING whose docstrings still lack a parameter or a unit (issue 11): a
-# ratchet, strictly expected to fail; fix one, and delete it here.
-UNDOCUMENTED = {
-    "exolink.actuators.catalogue.Catalogue",
-    "exolink.actuators.catalogue.read_catalogue",
-    "exolink.actuators.requirements.DutyCycle",
-    "exolink.actuators.requirements.DutyCycle.mean",
-    "exolink.actuators.requirements.Requirements",
-    "exolink.actuators.requirements.Segment",
-    "exolink.actuators.requirements.requirements",
-    "exolink.actuators.requirements.segment_from_controls",
-    "exolink.actuators.requirements.segment_from_table",
-    "exolink.actuators.sizing.SizingRun",
-    "exolink.actuators.sizing.SizingRun.write",
-    "exolink.checks.Problem",
-    "exolink.checks.Problem.at",
-    "exolink.checks.Problems.add",
-    "exolink.checks.Problems.add_problem",
-    "exolink.checks.Problems.add_text",
-    "exolink.checks.Problems.note",
-    "exolink.checks.Problems.raise_if_any",
-    "exolink.checks.Problems.unknown_keys",
-    "exolink.checks.finite_number",
-    "exolink.checks.short_repr",
-    "exolink.checks.state_array",
-    "exolink.dynamics.bias_forces",
-    "exolink.dynamics.gravity_forces",
-    "exolink.dynamics.kinetic_energy",
-    "exolink.dynamics.mass_matrix",
-    "exolink.dynamics.potential_energy",
-    "exolink.examples.Variant",
-    "exolink.io.atomic.atomic_path",
-    "exolink.io.atomic.atomic_write_text",
-    "exolink.io.tables.read_table",
-    "exolink.io.tables.read_text",
-    "exolink.model.chain.Chain.from_dict",
-    "exolink.model.chain.Chain.from_toml",
-    "exolink.model.chain.Chain.hinge",
-    "exolink.model.chain.Chain.to_toml",
-    "exolink.model.chain.Chain.with_axial_inertia",
-    "exolink.motion.analytic.AnalyticMotion",
-    "exolink.motion.analytic.AnalyticMotion.evaluate",
-    "exolink.motion.base.Trajectory.times",
-    "exolink.motion.cycle.CycleSamples",
-    "exolink.motion.sampled.SampledMotion.evaluate",
-    "exolink.names.acceleration_name",
-    "exolink.names.all_coordinates",
-    "exolink.names.force_name",
-    "exolink.names.is_coordinate",
-    "exolink.names.is_length",
-    "exolink.names.is_lengthwise_force",
-    "exolink.names.is_torque",
-    "exolink.names.kind_of",
-    "exolink.names.tex_label",
-    "exolink.names.unit_of",
-    "exolink.names.velocity_name",
-    "exolink.symbolic.equations.Equations",
-    "exolink.symbolic.equations.Equations.to_latex",
-    "exolink.symbolic.equations.Equations.to_python",
-    "exolink.symbolic.equations.Equations.velocity_terms",
-    "exolink.symbolic.parameters.parameter_values",
-}
 
 #: A type that is a number or an array of numbers (annotation or documented type).
 _NUMERIC = re.compile(r"\b(float|ArrayLike|array_like|array|ndarray|np\.ndarray)\b")
@@ -140,6 +67,8 @@ def _parameters(obj: Callable) -> list[inspect.Parameter]:
     """The parameters a caller passes (no ``self``/``cls``; a class: its constructor's)."""
     if inspect.isclass(obj) and issubclass(obj, BaseException):
         return []  # the exceptions document their message, not Exception's *args
+    if inspect.isclass(obj) and issubclass(obj, enum.Enum):
+        return []  # an enum's signature is EnumType's functional API; it documents members
     try:
         signature = inspect.signature(obj)
     except (TypeError, ValueError):
@@ -182,13 +111,7 @@ def docstring_problems(obj: Callable) -> list[str]:
 def _cases() -> list:
     cases = []
     for name, obj in sorted(_callables().items()):
-        marks = []
-        if getattr(obj, "__module__", "") in PENDING:
-            marks.append(pytest.mark.xfail(reason="docstrings fixed on another branch",
-                                           strict=False))
-        elif name in UNDOCUMENTED:
-            marks.append(pytest.mark.xfail(reason="docstring not yet complete", strict=True))
-        cases.append(pytest.param(obj, id=name, marks=marks))
+        cases.append(pytest.param(obj, id=name))
     return cases
 
 

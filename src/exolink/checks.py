@@ -34,7 +34,7 @@ def finite_number(value: object, *, minimum: float | None = None, strict: bool =
         The value to check (numpy floats count; numpy integers and strings do not).
     minimum : float or None
         None: any finite number; else also ``value >= minimum`` (``> minimum`` when
-        ``strict``), in the value's unit.
+        ``strict``), in the value's unit (``[m]`` for a length, ``[kg]`` for a mass...).
     strict : bool
         Whether ``minimum`` itself is excluded.
     """
@@ -47,7 +47,17 @@ def finite_number(value: object, *, minimum: float | None = None, strict: bool =
 
 
 def short_repr(value: object, limit: int = 60, *, end: str = "...") -> str:
-    """``repr(value)``, cut to ``limit - 3`` characters and ``end`` when longer than ``limit``."""
+    """``repr(value)``, cut to ``limit - 3`` characters and ``end`` when longer than ``limit``.
+
+    Parameters
+    ----------
+    value : object
+        The value to show (a bad value, for an error message).
+    limit : int
+        The longest text returned unchanged, a count of characters.
+    end : str
+        What replaces the cut tail.
+    """
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + end
 
@@ -86,7 +96,7 @@ def match_coordinates(expected: Sequence[str], given: Sequence[str], *, what: st
 class Problem:
     """One invalid field, rendered ``field = value unit (reason)``.
 
-    Attributes
+    Parameters
     ----------
     field : str
         The field's name (``"length"``, ``"mass"``, ...); a reader renders its own key
@@ -106,7 +116,13 @@ class Problem:
     reason: str
 
     def at(self, key: str) -> str:
-        """The problem with ``key`` in place of the field name."""
+        """The problem with ``key`` in place of the field name.
+
+        Parameters
+        ----------
+        key : str
+            The key path to render (``"links[0].proximal.length_m"``).
+        """
         unit = f" {self.unit}" if self.unit else ""
         return f"{key} = {self.value!r}{unit} ({self.reason})"
 
@@ -136,23 +152,65 @@ class Problems:
         return len(self.items)
 
     def add(self, key: str, value: object, reason: str) -> None:
-        """Add ``SOURCE: key = short_repr(value) (reason)``."""
+        """Add ``SOURCE: key = short_repr(value) (reason)``.
+
+        Parameters
+        ----------
+        key : str
+            The key path of the bad value (``"links[0].proximal.length_m"``).
+        value : object
+            The bad value, shown by `short_repr`.
+        reason : str
+            What the value must be.
+        """
         self.items.append(f"{self.source}: {key} = {short_repr(value)} ({reason})")
 
     def add_problem(self, key: str, problem: Problem) -> None:
-        """Add ``SOURCE: key = value unit (reason)`` of a structured problem."""
+        """Add ``SOURCE: key = value unit (reason)`` of a structured problem.
+
+        Parameters
+        ----------
+        key : str
+            The key path rendered in place of the problem's field name.
+        problem : Problem
+            The field's value, unit and reason.
+        """
         self.items.append(f"{self.source}: {problem.at(key)}")
 
     def add_text(self, key: str, text: str) -> None:
-        """Add ``SOURCE: key`` followed directly by ``text`` (e.g. ``" is missing"``)."""
+        """Add ``SOURCE: key`` followed directly by ``text`` (e.g. ``" is missing"``).
+
+        Parameters
+        ----------
+        key : str
+            The key path the problem is about.
+        text : str
+            The rest of the problem, with its leading space.
+        """
         self.items.append(f"{self.source}: {key}{text}")
 
     def note(self, text: str) -> None:
-        """Add ``SOURCE: text``, a problem already worded with its key and value."""
+        """Add ``SOURCE: text``, a problem already worded with its key and value.
+
+        Parameters
+        ----------
+        text : str
+            The whole problem, without the source.
+        """
         self.items.append(f"{self.source}: {text}")
 
     def unknown_keys(self, table: dict, allowed: Iterable[str], where: str) -> None:
-        """Add one problem for each key of ``table`` (at key path ``where``) not allowed."""
+        """Add one problem for each key of ``table`` (at key path ``where``) not allowed.
+
+        Parameters
+        ----------
+        table : dict
+            A table of the file, as read.
+        allowed : iterable of str
+            The keys the table may have, in the order the message lists them.
+        where : str
+            The table's key path (``"links[0]"``); ``""`` for the top level.
+        """
         allowed = tuple(allowed)
         for key in table:
             if key not in allowed:
@@ -160,7 +218,13 @@ class Problems:
                 self.add(path, table[key], f"unknown key; allowed: {', '.join(allowed)}")
 
     def raise_if_any(self, error: type[ExolinkError]) -> None:
-        """Raise ``error(items)`` if any problem was found."""
+        """Raise ``error(items)`` if any problem was found.
+
+        Parameters
+        ----------
+        error : type of ExolinkError
+            The error class to raise (`ModelError`, `TableError`, ...).
+        """
         if self.items:
             raise error(self.items)
 
@@ -177,6 +241,9 @@ def state_array(
     name : str
         The argument's name, for error messages (``"q"``, ``"qd"``, ...).
     value : array_like, shape (..., width)
+        The argument as passed, in its own unit ([rad, m] for ``q``, ...).
+    width : int or None
+        The length of the last axis, a count; None: ``chain.dof``.
 
     Raises
     ------

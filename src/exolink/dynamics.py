@@ -102,7 +102,27 @@ def bias_forces(chain: Chain, *, q: ArrayLike, qd: ArrayLike,
 
     With ``loads`` and a moving ``base`` (as in `inverse_dynamics`), ``h`` includes the
     base's motion and minus the loads' generalized forces, so that
-    ``forward_dynamics`` is ``M^-1 (Q - h)``. ``jit`` as in `inverse_dynamics`.
+    ``forward_dynamics`` is ``M^-1 (Q - h)``.
+
+    Parameters
+    ----------
+    chain : Chain
+        The chain (its links, locked coordinates and gravity).
+    q : array_like, shape (..., dof)
+        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
+    qd : array_like, shape (..., dof)
+        Their velocities [rad/s, m/s].
+    loads : sequence of Load, optional
+        External forces and moments on the sections (`exolink.Load`); default none.
+    base : BaseMotion or None, optional
+        The prescribed motion of frame 0 (`exolink.BaseMotion`); None: fixed.
+    jit : bool or None
+        Compiled kernels or numpy (see `exolink.backend.backend`); None chooses.
+
+    Returns
+    -------
+    ndarray, shape (..., dof)
+        ``h`` in ``chain.forces`` order [N*m, N].
     """
     if loads or base is not None:
         return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS, loads=loads,
@@ -149,7 +169,14 @@ def base_reaction(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
 def gravity_forces(chain: Chain, *, q: ArrayLike, jit: bool | None = None) -> np.ndarray:
     """Generalized gravity forces ``dPi/dq``, shape (..., dof) [N*m, N].
 
-    ``jit`` as in `inverse_dynamics`.
+    Parameters
+    ----------
+    chain : Chain
+        The chain (its links, locked coordinates and gravity).
+    q : array_like, shape (..., dof)
+        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
+    jit : bool or None
+        Compiled kernels or numpy (see `exolink.backend.backend`); None chooses.
     """
     return backend(jit).inverse_dynamics(chain, q, None, None, Mode.GRAVITY)
 
@@ -158,20 +185,47 @@ def mass_matrix(chain: Chain, *, q: ArrayLike, jit: bool | None = None) -> np.nd
     """The mass (inertia) matrix ``M(q)``, shape (..., dof, dof), symmetric.
 
     Units follow the coordinates: kg*m^2 between angles, kg between lengths,
-    kg*m between an angle and a length. ``jit`` as in `inverse_dynamics`.
+    kg*m between an angle and a length.
+
+    Parameters
+    ----------
+    chain : Chain
+        The chain (its links, locked coordinates and gravity).
+    q : array_like, shape (..., dof)
+        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
+    jit : bool or None
+        Compiled kernels or numpy (see `exolink.backend.backend`); None chooses.
     """
     return backend(jit).mass_matrix(chain, q)
 
 
 def kinetic_energy(chain: Chain, *, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
-    """Kinetic energy ``T`` [J], shape (...), from the velocities of the sections."""
+    """Kinetic energy ``T`` [J], shape (...), from the velocities of the sections.
+
+    Parameters
+    ----------
+    chain : Chain
+        The chain (its links, locked coordinates and gravity).
+    q : array_like, shape (..., dof)
+        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
+    qd : array_like, shape (..., dof)
+        Their velocities [rad/s, m/s].
+    """
     (q, qd), lead = states(chain, q=q, qd=qd)
     st = chain.structure
     return kinetic(st, st.full(q), st.full(qd, velocity=True)).reshape(lead)
 
 
 def potential_energy(chain: Chain, *, q: ArrayLike) -> np.ndarray:
-    """Gravitational potential energy ``Pi`` [J] (zero at the height of ``A_0``), shape (...)."""
+    """Gravitational potential energy ``Pi`` [J] (zero at the height of ``A_0``), shape (...).
+
+    Parameters
+    ----------
+    chain : Chain
+        The chain (its links, locked coordinates and gravity).
+    q : array_like, shape (..., dof)
+        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
+    """
     (q,), lead = states(chain, q=q)
     st = chain.structure
     return potential(st, st.full(q), chain.g).reshape(lead)

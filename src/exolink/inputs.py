@@ -189,7 +189,20 @@ class TrackingController:
     kd: float | tuple[float, ...] = 40.0
 
     def bind(self, chain: Chain) -> Input:
-        """The input function on ``chain``'s coordinates."""
+        """The input function on ``chain``'s coordinates.
+
+        Parameters
+        ----------
+        chain : Chain
+            The simulated chain; the trajectory must prescribe each of its coordinates.
+
+        Raises
+        ------
+        MotionError
+            The trajectory's coordinates do not match the chain's.
+        ArgumentError
+            A gain is negative or not finite.
+        """
         traj = self.trajectory
         order = match_coordinates(chain.coordinates, traj.coordinates,
                                   what="tracking: trajectory")

@@ -40,6 +40,11 @@ _GREEK = {"alpha": r"\alpha", "beta": r"\beta", "gamma": r"\gamma", "xi": r"\xi"
 def all_coordinates(n_links: int) -> tuple[str, ...]:
     """Every coordinate of the full ``n_links``-link model (``4n - 1`` names), in chain order.
 
+    Parameters
+    ----------
+    n_links : int
+        The number of links of the chain, a count (>= 1).
+
     >>> all_coordinates(2)
     ('alpha_1', 'beta_1', 'xi_1', 'gamma_1', 'alpha_2', 'beta_2', 'xi_2')
     """
@@ -52,51 +57,105 @@ def all_coordinates(n_links: int) -> tuple[str, ...]:
 
 
 def is_coordinate(name: str) -> bool:
-    """Whether ``name`` is a coordinate name (``alpha_1``, ``xi_2``; not ``xi_0``, ``qd_xi_1``)."""
+    """Whether ``name`` is a coordinate name (``alpha_1``, ``xi_2``; not ``xi_0``, ``qd_xi_1``).
+
+    Parameters
+    ----------
+    name : str
+        Any name (a table column, a key of a motion file).
+    """
     return COORDINATE_NAME.fullmatch(name) is not None
 
 
 def kind_of(coordinate: str) -> str:
-    """``"alpha"``, ``"beta"``, ``"gamma"`` or ``"xi"``: the part of the name before its index."""
+    """``"alpha"``, ``"beta"``, ``"gamma"`` or ``"xi"``: the part of the name before its index.
+
+    Parameters
+    ----------
+    coordinate : str
+        A coordinate name (``alpha_1``, ``xi_2``, ...).
+    """
     return coordinate.split("_")[0]
 
 
 def is_length(coordinate: str) -> bool:
-    """Whether a coordinate is a drive length ``xi_i`` [m] rather than an angle [rad]."""
+    """Whether a coordinate is a drive length ``xi_i`` [m] rather than an angle [rad].
+
+    Parameters
+    ----------
+    coordinate : str
+        A coordinate name (``alpha_1``, ``xi_2``, ...).
+    """
     return coordinate.startswith("xi_")
 
 
 def is_torque(force: str) -> bool:
-    """Whether a generalized force is a hinge torque ``M_<angle>`` [N*m]."""
+    """Whether a generalized force is a hinge torque ``M_<angle>`` [N*m].
+
+    Parameters
+    ----------
+    force : str
+        A generalized force name (``M_alpha_1``, ``F_2``, ...).
+    """
     return force.startswith("M_")
 
 
 def is_lengthwise_force(force: str) -> bool:
-    """Whether a generalized force is a lengthwise drive force ``F_i`` [N]."""
+    """Whether a generalized force is a lengthwise drive force ``F_i`` [N].
+
+    Parameters
+    ----------
+    force : str
+        A generalized force name (``M_alpha_1``, ``F_2``, ...).
+    """
     return force.startswith("F_")
 
 
 def force_name(coordinate: str) -> str:
-    """The generalized force of a coordinate: ``xi_2 -> F_2``, ``beta_1 -> M_beta_1``."""
+    """The generalized force of a coordinate: ``xi_2 -> F_2``, ``beta_1 -> M_beta_1``.
+
+    Parameters
+    ----------
+    coordinate : str
+        A coordinate name (``alpha_1``, ``xi_2``, ...).
+    """
     if is_length(coordinate):
         return "F_" + coordinate[3:]
     return "M_" + coordinate
 
 
 def velocity_name(coordinate: str) -> str:
-    """The table column of a coordinate's velocity: ``alpha_1 -> qd_alpha_1`` [rad/s, m/s]."""
+    """The table column of a coordinate's velocity: ``alpha_1 -> qd_alpha_1`` [rad/s, m/s].
+
+    Parameters
+    ----------
+    coordinate : str
+        A coordinate name (``alpha_1``, ``xi_2``, ...).
+    """
     return "qd_" + coordinate
 
 
 def acceleration_name(coordinate: str) -> str:
-    """The table column of a coordinate's acceleration: ``xi_2 -> qdd_xi_2`` [rad/s^2, m/s^2]."""
+    """The table column of a coordinate's acceleration: ``xi_2 -> qdd_xi_2`` [rad/s^2, m/s^2].
+
+    Parameters
+    ----------
+    coordinate : str
+        A coordinate name (``alpha_1``, ``xi_2``, ...).
+    """
     return "qdd_" + coordinate
 
 
 def unit_of(name: str, *, ascii: bool = False) -> str:
     """The SI unit of a coordinate or generalized force.
 
-    ``ascii=True`` spells it for plain-text files (``N*m`` instead of ``N·m``).
+    Parameters
+    ----------
+    name : str
+        A coordinate (``xi_1`` -> m, an angle -> rad) or a generalized force (``F_1`` ->
+        N, ``M_beta_2`` -> N·m).
+    ascii : bool
+        Spell it for plain-text files (``N*m`` instead of ``N·m``).
 
     >>> unit_of("F_1"), unit_of("M_beta_2", ascii=True), unit_of("xi_1"), unit_of("gamma_1")
     ('N', 'N*m', 'm', 'rad')
@@ -112,6 +171,11 @@ def unit_of(name: str, *, ascii: bool = False) -> str:
 
 def tex_label(name: str) -> str:
     r"""A Matplotlib TeX label: ``M_alpha_1 -> $M_{\alpha_1}$``, ``F_2 -> $F_{2}$``.
+
+    Parameters
+    ----------
+    name : str
+        A coordinate or a generalized force; any other name is returned as it is.
 
     >>> tex_label("M_alpha_1"), tex_label("F_2"), tex_label("xi_3")
     ('$M_{\\alpha_1}$', '$F_{2}$', '$\\xi_{3}$')

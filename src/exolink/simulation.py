@@ -73,7 +73,7 @@ class Status(StrEnum):
 class Simulation(Tabular):
     """A simulated motion; time is the leading axis of every array.
 
-    Attributes
+    Parameters
     ----------
     chain : Chain
     t : ndarray, shape (N,)
@@ -96,6 +96,9 @@ class Simulation(Tabular):
         The event that stopped the run.
     nfev : int
         Evaluations of the right-hand side.
+    dense : OdeSolution or None
+        The integrator's dense output over the run (`state` evaluates it); None when the
+        run took no step.
     """
 
     chain: Chain
@@ -356,8 +359,8 @@ def simulate(chain: Chain, t_span: tuple[float, float], *, q0: ArrayLike, qd0: A
         A `solve_ivp` method: ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``,
         ``"Radau"``, ``"BDF"``, ``"LSODA"``.
     rtol, atol : float
-        Relative and absolute tolerances of the integrator (``atol`` in the units of
-        each state component: rad, m, rad/s, m/s, J).
+        Relative (dimensionless) and absolute tolerances of the integrator (``atol`` in
+        the units of each state component: [rad, m, rad/s, m/s, J]).
     stroke : float or mapping or None
         Largest length of the drive sections [m] (one value, or per ``xi_i``); the run
         stops when one reaches it.

@@ -32,7 +32,7 @@ _OPTIONAL = (*ELECTRICAL, "source")
 class Catalogue:
     """Motor ratings; every array has shape (M,), one entry per motor.
 
-    Attributes
+    Parameters
     ----------
     names, sources : tuple of str
         Motor names (unique) and where each row's data come from ("illustrative" or a
@@ -77,6 +77,16 @@ class Catalogue:
 
 def read_catalogue(path: str | os.PathLike) -> Catalogue:
     """Read a motor catalogue CSV.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV file: one row per motor, the columns `REQUIRED` (units in their names),
+        optionally `ELECTRICAL` and ``source``; blank lines and ``#`` lines skipped.
+
+    Returns
+    -------
+    Catalogue
 
     Raises
     ------

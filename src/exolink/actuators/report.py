@@ -103,6 +103,23 @@ def plot_torque_speed(cycle: DutyCycle, sel: DriveSelection, cat: Catalogue, *,
     points ``(w_m, tau_m)``, the envelope (peak torque up to the maximum speed, cut by
     the voltage limit when the catalogue gives electrical data) and the continuous
     torque (dashed).
+
+    Parameters
+    ----------
+    cycle : DutyCycle
+        The duty cycle the drive was sized for; holds ``sel.coordinate``.
+    sel : DriveSelection
+        The ranked motors of the drive (`select`).
+    cat : Catalogue
+        The catalogue ``sel`` was ranked from (for the motors' ratings).
+    top : int
+        How many motors to show, a count.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Axes in [rad/s] or [m/s] and [N*m] or [N] (load side), [rad/s] and [N*m]
+        (motor side).
     """
     k = cycle.coordinates.index(sel.coordinate)
     tr = sel.transmission

@@ -38,7 +38,7 @@ MIN_SAMPLES = 4
 class Segment(Controls):
     """Samples of loaded motion: a `Controls` table and where its derivatives come from.
 
-    Attributes
+    Parameters
     ----------
     t, q, qd, qdd, Q, coordinates, forces
         As in `exolink.synthesis.Controls`: times [s], strictly increasing, shape (N,);
@@ -77,6 +77,11 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
     ``qd_<c>``, ``qdd_<c>`` give the derivatives; the missing ones come from a
     not-a-knot cubic spline of ``q`` (``qdd`` from the spline of ``qd_<c>`` when only
     that column is given).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The controls CSV (as ``exolink paper`` writes it), ``t`` in [s].
 
     Raises
     ------
@@ -117,7 +122,20 @@ def segment_from_table(path: str | os.PathLike) -> Segment:
 
 
 def segment_from_controls(controls: Controls, source: str = "synthesis") -> Segment:
-    """A `Segment` from an in-memory `exolink.synthesis.Controls` (exact derivatives)."""
+    """A `Segment` from an in-memory `exolink.synthesis.Controls` (exact derivatives).
+
+    Parameters
+    ----------
+    controls : Controls
+        The samples; ``t`` [s] strictly increasing, at least `MIN_SAMPLES` of them.
+    source : str
+        Where the samples come from (for the report).
+
+    Raises
+    ------
+    TableError
+        Too few samples, or times not strictly increasing.
+    """
     t = np.asarray(controls.t, dtype=float)
     _check_times(t, source)
     return Segment(t=t, q=np.asarray(controls.q), qd=np.asarray(controls.qd),
@@ -143,6 +161,15 @@ class DutyCycle:
     segments end to end, each shifted in time to start where the previous one ended;
     ``weights`` [s] are trapezoidal quadrature weights, segment by segment, so that
     ``sum(weights * f) / period`` is the cycle average of ``f`` (zero during the rest).
+
+    Parameters
+    ----------
+    segments : tuple of Segment
+        The loaded stretches, in the order played; all have the same coordinates.
+    period : float
+        The repetition period [s], at least the segments' total duration.
+    description : str
+        The cycle in words, for the report (`duty_cycle` writes it).
     """
 
     segments: tuple[Segment, ...]
@@ -197,7 +224,13 @@ class DutyCycle:
         return self._stack("Q")
 
     def mean(self, values: np.ndarray) -> np.ndarray:
-        """Cycle average of samples ``values`` (leading axis = samples), idle rest as 0."""
+        """Cycle average of samples ``values`` (leading axis = samples), idle rest as 0.
+
+        Parameters
+        ----------
+        values : ndarray, shape (N, ...)
+            One value per sample of `t`, in any unit; the average has that unit.
+        """
         w = self.weights.reshape((-1,) + (1,) * (np.ndim(values) - 1))
         return np.sum(w * values, axis=0) / self.period
 
@@ -240,6 +273,23 @@ class Requirements:
 
     Forces are in N*m (angles) or N (lengths), speeds in rad/s or m/s, power in W,
     work in J; averages and work are per cycle of ``period`` seconds.
+
+    Parameters
+    ----------
+    coordinates : tuple of str
+        The driven coordinates, in the cycle's order (``d`` of them).
+    period : float
+        The cycle period [s].
+    peak_force, rms_force : ndarray, shape (d,)
+        Peak ``|Q|`` and cycle RMS of ``Q`` [N*m, N].
+    t_peak_force : ndarray, shape (d,)
+        Time of the peak in the cycle [s].
+    peak_speed : ndarray, shape (d,)
+        Peak ``|qd|`` [rad/s, m/s].
+    peak_power, mean_power : ndarray, shape (d,)
+        Peak ``|Q qd|`` and its cycle mean (signed) [W].
+    positive_work, negative_work : ndarray, shape (d,)
+        Work per cycle while driving (>= 0) and while back-driven (<= 0) [J].
     """
 
     coordinates: tuple[str, ...]
@@ -261,6 +311,15 @@ def requirements(cycle: DutyCycle) -> Requirements:
     positive work is the cycle integral of ``max(P, 0)``, negative work that of
     ``min(P, 0)`` (<= 0); RMS and means are cycle averages over the whole period.
     Integrals use the trapezoidal rule on each segment's samples.
+
+    Parameters
+    ----------
+    cycle : DutyCycle
+        The segments and the period.
+
+    Returns
+    -------
+    Requirements
     """
     Q, qd, t = cycle.Q, cycle.qd, cycle.t
     P = Q * qd

@@ -159,7 +159,7 @@ def rms_interval(A: ArrayLike, B: ArrayLike, C: ArrayLike,
 class Utilization:
     """Requirement / rating of one motor at its gear ratio, per `Limit` [-] (> 1: exceeded).
 
-    Attributes
+    Parameters
     ----------
     peak : float
         Peak motor torque over the peak torque rating [-].
@@ -177,7 +177,13 @@ class Utilization:
     voltage: float
 
     def of(self, limit: Limit | str) -> float:
-        """The utilization of ``limit`` (a `Limit` or its string) [-]."""
+        """The utilization of ``limit`` (a `Limit` or its string) [-].
+
+        Parameters
+        ----------
+        limit : Limit or str
+            ``"peak"``, ``"rms"``, ``"speed"`` or ``"voltage"``.
+        """
         return float(getattr(self, Limit(limit).value))
 
     def values(self) -> tuple[float, ...]:
@@ -196,6 +202,37 @@ class Option:
     factor of all the motor's ratings for which some allowed ratio is feasible:
     ``margin = 1 - scale`` is the motor's reserve (> 0 feasible), and an infeasible
     motor needs ``scale`` times its ratings (``ratio`` is then the ratio that does it).
+
+    Parameters
+    ----------
+    motor : str
+        The motor's catalogue name.
+    feasible : bool
+        Whether every limit holds at some allowed ratio.
+    interval : (float, float)
+        The gear ratios ``N`` [-] at which the motor meets every limit, before the
+        drive's allowed range; NaN, NaN when there are none.
+    ratio : float
+        The chosen gear ratio ``N`` [-] (or the best compromise, infeasible).
+    rms_optimal_ratio : float
+        ``N* = (A/B)^(1/4)`` [-], the ratio of the smallest RMS torque.
+    peak_torque, rms_torque : float
+        Peak and RMS motor torque at ``ratio`` [N*m].
+    peak_speed : float
+        Peak motor speed at ``ratio`` [rad/s].
+    peak_current, rms_current : float
+        Peak and RMS current [A]; NaN without electrical data.
+    reflected_inertia : float
+        ``(c N)^2 J_m`` [kg*m^2 for hinges, kg for lengths].
+    mass : float
+        The motor's mass [kg].
+    utilization : Utilization
+        Requirement / rating per limit at ``ratio`` [-].
+    scale : float
+        The smallest common factor of the ratings that makes the motor feasible
+        (dimensionless; <= 1 when feasible).
+    failing : str
+        Why an infeasible motor fails (the limits exceeded, by how much); ``""`` else.
     """
 
     motor: str
@@ -224,7 +261,7 @@ class Option:
 class DriveSelection:
     """All motors for one drive, ranked: feasible by mass then margin, then the rest.
 
-    Attributes
+    Parameters
     ----------
     coordinate : str
         The driven coordinate.
@@ -431,6 +468,21 @@ def check_drives(drives: dict[str, Transmission], coordinates: tuple[str, ...]) 
 
 def select_all(drives: dict[str, Transmission], cycle: DutyCycle,
                catalogue: Catalogue) -> list[DriveSelection]:
-    """`select` for every drive whose coordinate is in ``cycle``, in the cycle's order."""
+    """`select` for every drive whose coordinate is in ``cycle``, in the cycle's order.
+
+    Parameters
+    ----------
+    drives : dict of str to Transmission
+        The transmissions by driven coordinate (`read_drives`).
+    cycle : DutyCycle
+        The loads to size for; every drive's coordinate must be one of its coordinates.
+    catalogue : Catalogue
+        The motors to rank.
+
+    Raises
+    ------
+    TableError
+        A drive names a coordinate that the cycle does not have.
+    """
     check_drives(drives, cycle.coordinates)
     return [select(drives[c], cycle, catalogue) for c in cycle.coordinates if c in drives]

@@ -31,7 +31,7 @@ EXAMPLE_CATALOGUE = Path(str(files("exolink") / "data" / "motors_example.csv"))
 class SizingRun:
     """The input files, the duty cycle and the ranked motors of one sizing run.
 
-    Attributes
+    Parameters
     ----------
     cycle : DutyCycle
         The duty cycle the drives were sized over (its ``period`` in s).
@@ -60,6 +60,11 @@ class SizingRun:
         """Write the run's files into the existing folder ``out``, atomically, file by file.
 
         See `exolink.actuators.write_sizing`.
+
+        Parameters
+        ----------
+        out : str or path-like
+            The folder; it must exist.
         """
         from .report import write_sizing
 

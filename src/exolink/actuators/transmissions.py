@@ -63,14 +63,14 @@ KINDS = tuple(k.value for k in TransmissionKind)
 class Transmission:
     """The transmission of one drive.
 
-    Attributes
+    Parameters
     ----------
     coordinate : str
         The driven coordinate (``MODEL.md`` name).
     kind : TransmissionKind
         ``"gear"``, ``"screw"`` or ``"rack"`` (a string is turned into its member).
     efficiency, back_efficiency : float
-        Driving and back-driven efficiency, each in (0, 1].
+        Driving and back-driven efficiency, each in (0, 1] (dimensionless).
     ratio_range : (float, float)
         Allowed gear ratios ``N`` [-]; equal ends mean a fixed ratio.
     lead : float or None
@@ -269,6 +269,11 @@ def _transmission(problems: Problems, name: str, spec: Any, where: str
 
 def read_drives(path: str | os.PathLike) -> dict[str, Transmission]:
     """Read a drives file (TOML, schema in ``docs/sizing.md``): coordinate -> transmission.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The drives file: one ``[drives.<coordinate>]`` table per drive.
 
     Raises
     ------

@@ -25,6 +25,11 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     the usual mode (``0o666`` less the umask). On any failure it is removed and the
     target is left as it was.
 
+    Parameters
+    ----------
+    path : str or path-like
+        The file to write; its folder must exist.
+
     Raises
     ------
     FileWriteError
@@ -60,6 +65,19 @@ def _new_temporary(target: Path) -> Path:
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    """Write ``text`` (UTF-8) to ``path`` atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to write; its folder must exist.
+    text : str
+        The whole content of the file.
+
+    Raises
+    ------
+    FileWriteError
+        As `atomic_path`.
+    """
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")

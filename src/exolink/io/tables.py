@@ -39,6 +39,11 @@ def write_table(path: str | os.PathLike, columns: Sequence[str], data: np.ndarra
 def read_text(path: str | os.PathLike) -> str:
     """A user's text file as a string (UTF-8, a byte-order mark tolerated).
 
+    Parameters
+    ----------
+    path : str or path-like
+        The file to read.
+
     Raises
     ------
     TableError
@@ -54,6 +59,18 @@ def read_text(path: str | os.PathLike) -> str:
 
 def read_table(path: str | os.PathLike, required: Sequence[str] = ()) -> dict[str, np.ndarray]:
     """Read a numeric CSV table with a header into named float columns.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV file: one header row of column names, then rows of numbers.
+    required : sequence of str
+        Column names the table must have (``("t",)``, say).
+
+    Returns
+    -------
+    dict of str to ndarray
+        Each column by its header name, shape (rows,), in the file's units.
 
     Raises
     ------

@@ -107,7 +107,13 @@ class Chain:
         return len(self.links)
 
     def hinge(self, i: int) -> Hinge:
-        """The hinge kind at the proximal end of link ``i`` (1-based)."""
+        """The hinge kind at the proximal end of link ``i`` (1-based).
+
+        Parameters
+        ----------
+        i : int
+            The link's index, 1 to ``n_links``.
+        """
         kind = self.links[i - 1].hinge
         if kind is None:
             return Hinge.UNIVERSAL if i == 1 else Hinge.SPHERICAL
@@ -158,7 +164,15 @@ class Chain:
     def from_toml(cls, path: str | os.PathLike) -> Chain:
         """Read a model file (``docs/model-files.md``).
 
-        Raises `ModelError` listing every problem, each with the file, key path and value.
+        Parameters
+        ----------
+        path : str or path-like
+            The model file (TOML).
+
+        Raises
+        ------
+        ModelError
+            Listing every problem, each with the file, key path and value.
         """
         return cls.from_dict(files.read_document(path), source=str(path))
 
@@ -168,8 +182,19 @@ class Chain:
 
         Unlike building `Section` objects one by one, this checks every value of every
         link before anything is built, so one `ModelError` lists all problems, each
-        naming its link and field by key path (``links[1].distal.mass_kg = -1.0 kg``);
-        ``source`` (a file name, say) starts every problem.
+        naming its link and field by key path (``links[1].distal.mass_kg = -1.0 kg``).
+
+        Parameters
+        ----------
+        data : dict
+            A model document (e.g. parsed TOML): ``g_m_s2``, ``[[links]]``, ``limits``.
+        source : str
+            Starts every problem (a file name, say).
+
+        Raises
+        ------
+        ModelError
+            Listing every problem, each with its key path and value.
         """
         links, g, raw_limits = schema.parts_from_document(data, source)
         chain = cls(links, g=g)
@@ -183,11 +208,22 @@ class Chain:
         return schema.document_of(self.links, g=self.g, limits=self.limits)
 
     def to_toml(self, path: str | os.PathLike) -> None:
-        """Write this chain as a model file, atomically and losslessly."""
+        """Write this chain as a model file, atomically and losslessly.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file to write (TOML); its folder must exist.
+        """
         files.write_document(self.to_dict(), path)
 
     def with_axial_inertia(self, extra: float) -> Chain:
         """A copy with ``extra`` [kg*m^2] added to the axial inertia of every section.
+
+        Parameters
+        ----------
+        extra : float
+            The axial moment of inertia to add [kg*m^2].
 
         Raises
         ------

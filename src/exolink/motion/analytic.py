@@ -38,8 +38,9 @@ class AnalyticMotion(Trajectory):
         Coordinate name (``MODEL.md``) -> expression of ``t`` giving it [rad or m]
         (grammar: `exolink.motion.expression`). The order is the order of the arrays.
     parameters : mapping of str to (float or str), optional
-        Named constants the expressions use; a string is a constant expression, which
-        may use the parameters before it (e.g. ``"pi/2"``).
+        Named constants the expressions use, each in the unit its use gives it ([rad],
+        [m], [s], [1/s], ...); a string is a constant expression, which may use the
+        parameters before it (e.g. ``"pi/2"``).
     definitions : mapping of str to str, optional
         Named auxiliary expressions of ``t``, each may use the parameters and the
         definitions before it (e.g. the phase ``s(t)`` of the article's law).
@@ -125,6 +126,11 @@ class AnalyticMotion(Trajectory):
 
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Coordinates, velocities and accelerations at times ``t`` [s] (see `Trajectory`).
+
+        Parameters
+        ----------
+        t : array_like, shape (...)
+            Times [s].
 
         Raises
         ------

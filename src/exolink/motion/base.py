@@ -43,7 +43,18 @@ class Trajectory(ABC):
         """
 
     def times(self, samples: int) -> np.ndarray:
-        """``samples`` equally spaced times on ``[t_start, t_end]``, both ends included [s]."""
+        """``samples`` equally spaced times on ``[t_start, t_end]``, both ends included [s].
+
+        Parameters
+        ----------
+        samples : int
+            How many times, a count (>= 2).
+
+        Raises
+        ------
+        ArgumentError
+            If ``samples < 2``.
+        """
         if samples < 2:
             raise ArgumentError(f"samples = {samples!r} (must be >= 2)")
         return np.linspace(self.t_start, self.t_end, samples)

@@ -17,7 +17,7 @@ __all__ = ["CycleSamples", "gait_cycle"]
 class CycleSamples:
     """A motion sampled at percentages of its cycle.
 
-    Attributes
+    Parameters
     ----------
     percent : ndarray, shape (N,)
         Percent of the cycle [%], 0 at ``t_start``, 100 at ``t_end``.

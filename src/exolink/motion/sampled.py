@@ -114,6 +114,16 @@ class SampledMotion(Trajectory):
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Coordinates, velocities and accelerations of the fit at times ``t`` [s].
 
+        Parameters
+        ----------
+        t : array_like, shape (...)
+            Times [s].
+
+        Returns
+        -------
+        q, qd, qdd : ndarray, each of shape (..., len(coordinates))
+            [rad, m], [rad/s, m/s], [rad/s^2, m/s^2].
+
         Raises
         ------
         MotionError

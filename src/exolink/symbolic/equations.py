@@ -37,7 +37,7 @@ KINDS = ("alpha", "beta", "gamma", "xi")
 class Equations:
     """Lagrange's equations ``M(q) qdd + sum_ij Gamma_kij qd_i qd_j + g R(q) = Q``.
 
-    Attributes
+    Parameters
     ----------
     n_links : int
     coordinates : tuple of str
@@ -103,7 +103,13 @@ class Equations:
                                    for k in range(self.dof)])
 
     def velocity_terms(self, k: int) -> sp.Expr:
-        """``sum_ij Gamma_kij qd_i qd_j`` of equation ``k`` (each pair once, doubled)."""
+        """``sum_ij Gamma_kij qd_i qd_j`` of equation ``k`` (each pair once, doubled).
+
+        Parameters
+        ----------
+        k : int
+            The equation's index, 0 to ``dof - 1`` (that of coordinate ``coordinates[k]``).
+        """
         qd, n = self.qd, self.dof
         terms = []
         for i in range(n):
@@ -185,7 +191,13 @@ class Equations:
     # --- output ----------------------------------------------------------------------
 
     def to_latex(self, *, document: bool = True) -> str:
-        """The equations as LaTeX (a complete ``article`` document, or its body)."""
+        """The equations as LaTeX (a complete ``article`` document, or its body).
+
+        Parameters
+        ----------
+        document : bool
+            True: a complete ``article`` document; False: only its body.
+        """
         from .render import latex
 
         return latex(self, document=document)
@@ -203,7 +215,13 @@ class Equations:
         return json_text(self)
 
     def to_python(self, form: str = "lagrange") -> str:
-        """Source of a NumPy module computing ``Q``, ``M`` and the bias (see `numeric`)."""
+        """Source of a NumPy module computing ``Q``, ``M`` and the bias (see `numeric`).
+
+        Parameters
+        ----------
+        form : {"lagrange", "christoffel"}
+            The expressions of ``Q``, as in `numeric`.
+        """
         from .codegen import python_source
 
         return python_source(self, form)

@@ -21,6 +21,17 @@ def parameter_values(chain: Chain) -> dict[sp.Symbol, float]:
     Only for a chain of plain sections (no attachments) with every coordinate free;
     otherwise derive from the chain itself (``derive(chain)``).
 
+    Parameters
+    ----------
+    chain : Chain
+        A chain of plain sections, every coordinate free.
+
+    Returns
+    -------
+    dict of sympy.Symbol to float
+        Each section's length [m], mass [kg], inertias [kg*m^2] and centre of mass [m],
+        and ``g`` [m/s^2].
+
     Raises
     ------
     ArgumentError
