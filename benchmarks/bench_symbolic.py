@@ -2,7 +2,7 @@
 
 For n = 1..4 links with symbolic parameters, in one process: ``exolink.symbolic.derive``
 (no simplification, no cache) against ``KanesMethod.kanes_equations`` and
-``LagrangesMethod.form_lagranges_equations`` on the same chain (MODEL.md: the same
+``LagrangesMethod.form_lagranges_equations`` on the same chain (docs/conventions.md: the same
 frames, bodies and gravity), equations of motion only, nothing simplified.
 LagrangesMethod is run for n <= 2 only: it takes minutes from n = 3 on (about 11 min
 for n = 3 and more than 20 min for n = 4 measured with SymPy 1.14). Also: exolink's

@@ -195,7 +195,7 @@ def test_forward_dynamics_undoes_the_reference_inverse_dynamics(name):
 
 
 def test_forward_dynamics_flags_singular_samples():
-    thin = article_chain()  # no axial inertia: M is singular (MODEL.md)
+    thin = article_chain()  # no axial inertia: M is singular (docs/conventions.md)
     q, qd, qdd = _states(thin, (4, 2), seed=2)
     Q = ex.inverse_dynamics(thin, q=q, qd=qd, qdd=qdd, jit=False)
     qdd_out, first = compiled.forward_dynamics(thin, q, qd, Q, 1e-12)

@@ -40,7 +40,7 @@ def _step(x, power=1 / 3):
 
 
 def _one_link_closed_form(link: Link, q, qd):
-    """T and Pi of MODEL.md "Checks" (c_ij = l_ij / 2), written out independently."""
+    """T and Pi of docs/conventions.md "Checks" (c_ij = l_ij / 2), written out independently."""
     s1, s2 = link.proximal, link.distal
     l11, l12, m11, m12 = s1.length, s2.length, s1.mass, s2.mass
     a, b, xi = q[..., 0], q[..., 1], q[..., 2]
@@ -331,7 +331,7 @@ def test_points_geometry(rng):
         np.testing.assert_allclose(
             np.linalg.norm(p[f"A_{i}"] - p[f"C_{i}"], axis=-1), link.distal.length
         )
-    # Link 1's direction is e_1 = (cos b, sin b cos a, sin b sin a) (MODEL.md).
+    # Link 1's direction is e_1 = (cos b, sin b cos a, sin b sin a) (docs/conventions.md).
     a, b = q[:, 0], q[:, 1]
     e1 = np.stack([np.cos(b), np.sin(b) * np.cos(a), np.sin(b) * np.sin(a)], -1)
     np.testing.assert_allclose(

@@ -1,5 +1,5 @@
 """The exported files themselves: URDF parses (yourdfpy), its kinematics matches
-exolink's points and MODEL.md's closed form, the map, limits and the mass floors."""
+exolink's points and the closed form of docs/conventions.md, the map, limits and the mass floors."""
 
 from __future__ import annotations
 
@@ -60,7 +60,7 @@ def test_urdf_parses_and_its_kinematics_is_exolinks(chain):
 
 
 def test_urdf_link_1_direction_is_the_closed_form():
-    """MODEL.md: link 1 points along (cos b, sin b cos a, sin b sin a)."""
+    """docs/conventions.md: link 1 points along (cos b, sin b cos a, sin b sin a)."""
     yourdfpy = _yourdfpy()
     chain = article_chain()
     robot = yourdfpy.URDF.load(io.StringIO(to_urdf(chain)))

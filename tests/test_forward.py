@@ -1,5 +1,5 @@
 """forward_dynamics against inverse dynamics, Pinocchio's ABA, a hand-derived
-one-link model (MODEL.md, Checks), and its singular cases."""
+one-link model (docs/conventions.md, Checks), and its singular cases."""
 
 import math
 
@@ -57,7 +57,7 @@ def test_matches_pinocchio_aba():
 
 
 def test_one_link_closed_form():
-    """MODEL.md's one-link T and Pi, differentiated symbolically (independent of the code)."""
+    """The one-link T and Pi of docs/conventions.md, differentiated symbolically (independently)."""
     a, b, x, ad, bd, xd = sp.symbols("alpha beta xi alpha_d beta_d xi_d")
     m11 = m12 = 1.3
     l11, l12, i11, i12, g = 0.15, 0.2, 0.012, 0.02, 9.81

@@ -72,7 +72,7 @@ def test_one_link_energies_equal_model_checks():
     I11, I12, g = s["I_11"], s["I_12"], s["g"]
     al, be, xi = eqs.q
     ald, bed, xid = eqs.qd
-    # MODEL.md "Checks" (c_ij = l_ij / 2, thin rod J = 0).
+    # docs/conventions.md "Checks" (c_ij = l_ij / 2, thin rod J = 0).
     T_model = (m12 * xid**2 + (I11 + I12 + m12 * (l11**2 + l11 * l12 + 2 * xi * l11 + xi * l12
                                                   + xi**2)) * (bed**2 + ald**2 * sp.sin(be)**2)) / 2
     Pi_model = g * (m11 * l11 / 2 + m12 * (l11 + xi + l12 / 2)) * sp.sin(al) * sp.sin(be)

@@ -94,7 +94,8 @@ def test_variant_equals_full_chain_with_locked_coordinates_held(name):
     chain = build(rng, VARIANTS[name])
     full = full_of(chain)
     assert full.dof == 4 * chain.n_links - 1
-    # The free coordinates are MODEL.md's names, in chain order, minus the locked ones.
+    # The free coordinates are the names of docs/conventions.md, in chain order, minus the
+    # locked ones.
     assert chain.coordinates == tuple(c for c in full.coordinates if c not in chain.locked)
     assert chain.forces == tuple(("F_" + c[3:]) if c.startswith("xi_") else "M_" + c
                                  for c in chain.coordinates)
@@ -154,7 +155,7 @@ def test_sagittal_fixed_chain_is_the_planar_double_pendulum():
     """Two sagittal hinges, fixed links: the textbook double pendulum in absolute angles.
 
     With theta_1 = beta_1 and theta_2 = beta_1 + beta_2 - pi/2 (the link directions from
-    the world x axis in the x-z plane, derived from R_i of MODEL.md), body 1 of mass m1,
+    the world x axis in the x-z plane, derived from R_i of docs/conventions.md), body 1 of mass m1,
     first moment m1 d1 about A_0 and inertia I1 about A_0, body 2 likewise about A_1,
     and L1 the length of link 1:
 
@@ -227,7 +228,10 @@ def test_point_mass_static_torque_by_hand():
 
 
 def test_off_axis_point_mass_static_torque_by_finite_differences():
-    """Off the axis, z of the mass from R_1 = Rx(alpha - pi/2) Ry(pi/2 - beta) (MODEL.md)."""
+    """Off the axis, z of the mass from R_1 = Rx(alpha - pi/2) Ry(pi/2 - beta).
+
+    R_1 as in docs/conventions.md.
+    """
     massless = Section(0.2, 0.0, 0.0)
     m, pos, g = 2.5, np.array([0.04, -0.03, 0.07]), 9.81
     load = Attachment("proximal", m, tuple(pos))

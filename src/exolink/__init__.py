@@ -1,6 +1,6 @@
 """exolink: dynamics of exoskeletons whose links change length.
 
-Conventions (frames, angles, names, units) are those of ``MODEL.md``: angles in
+Conventions (frames, angles, names, units) are those of ``docs/conventions.md``: angles in
 radians between the links, lengths in metres, SI throughout.
 """
 

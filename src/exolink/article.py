@@ -1,6 +1,6 @@
 """The article's experiment (its section 5): the two-link leg and its walking law (9).
 
-Parameters and the law are those of ``MODEL.md``. The law is differentiated by hand
+Parameters and the law are those of ``docs/conventions.md``. The law is differentiated by hand
 below; ``tests/test_article.py`` checks the derivatives against finite differences.
 """
 
@@ -22,7 +22,7 @@ T_K = 0.36
 
 
 def article_chain(axial_inertia: float = 0.0) -> Chain:
-    """The article's shin and thigh (``MODEL.md``).
+    """The article's shin and thigh (``docs/conventions.md``).
 
     Parameters
     ----------
@@ -114,5 +114,5 @@ def _plus(constant, triple):
 
 
 def walking_law() -> WalkingLaw:
-    """The article's law (9) with its parameters (``MODEL.md``)."""
+    """The article's law (9) with its parameters (``docs/conventions.md``)."""
     return WalkingLaw()

@@ -8,7 +8,7 @@ variable ``EXOLINK_NO_JIT`` is set (not ``0``) or ``jit=False`` is passed. Both 
 the same numbers to rounding. Every algorithm is a pass over the serial list of
 joints, O(n) in links (the mass matrix, having n^2 entries, O(n^2)).
 
-Equations are those of ``MODEL.md``: ``Q = M(q) qdd + h(q, qd)`` with ``Q`` the
+Equations are those of ``docs/conventions.md``: ``Q = M(q) qdd + h(q, qd)`` with ``Q`` the
 right-hand sides of the Lagrange equations of the second kind (hinge torques [N*m]
 and lengthwise forces [N]).
 """

@@ -8,7 +8,7 @@ if it is not positive definite or its 2-norm condition number exceeds
 direction (the largest components of the eigenvector of the smallest eigenvalue).
 
 With thin links (axial inertia 0, the article's data) the mass matrix is singular at
-every configuration (``MODEL.md``, "Checks"): the error then says so and what to do.
+every configuration (``docs/conventions.md``, "Checks"): the error then says so and what to do.
 """
 
 from __future__ import annotations

@@ -34,7 +34,7 @@ def plot_forces(t: np.ndarray, Q: np.ndarray, names: Sequence[str], *, title: st
     Q : ndarray, shape (N, k)
         The forces, all in the same unit (torques [N·m] or forces [N]).
     names : sequence of str
-        Their ``MODEL.md`` names, for the legend and the axis unit.
+        Their ``docs/conventions.md`` names, for the legend and the axis unit.
     title : str
     ax : matplotlib Axes, optional
         Where to draw; a new figure when None.

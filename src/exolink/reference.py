@@ -8,7 +8,7 @@ having n^2 entries, is O(n^2)), and every pass is vectorized over the samples.
 The module is a `exolink.backend.Backend`: `inverse_dynamics`, `mass_matrix` and
 `forward_dynamics` take a `Chain` and its free coordinates, ``(..., dof)``, checked
 here; `exolink.compiled` is the other implementation of the same contract and is
-tested against this one. Equations are those of ``MODEL.md``:
+tested against this one. Equations are those of ``docs/conventions.md``:
 ``Q = M(q) qdd + h(q, qd)``.
 """
 

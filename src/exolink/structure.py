@@ -4,7 +4,7 @@ Every coordinate of the full model (``Chain.all_coordinates``) is one elementary
 joint, in the same order: a rotation about one axis of the parent frame (``x`` for
 ``alpha_i``, ``y`` for ``beta_i``, ``z`` for ``gamma_{i-1}``) or a translation along
 the link (``xi_i``). With ``R_i = Rz(gamma_{i-1}) Rx(alpha_i - pi/2) Ry(pi/2 - beta_i)``
-(``MODEL.md``) the joint angles are
+(``docs/conventions.md``) the joint angles are
 
     gamma: +gamma,   alpha: alpha - pi/2,   beta: pi/2 - beta,
 

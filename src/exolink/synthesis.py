@@ -59,7 +59,7 @@ class Controls(Tabular):
     Q : ndarray, shape (N, dof)
         Generalized forces: hinge torques [N*m] and lengthwise forces [N].
     coordinates, forces : tuple of str
-        Column names (``MODEL.md``).
+        Column names (``docs/conventions.md``).
     """
 
     t: np.ndarray
@@ -107,7 +107,7 @@ class Controls(Tabular):
         Parameters
         ----------
         path : path-like
-            A CSV with a ``t`` column [s], the coordinate columns (``MODEL.md`` names,
+            A CSV with a ``t`` column [s], the coordinate columns (``docs/conventions.md`` names,
             [rad, m]) and the force column of each ([N*m, N]); optional
             ``qd_<coordinate>`` [rad/s, m/s] and ``qdd_<coordinate>`` [rad/s^2, m/s^2]
             columns; other columns (e.g. ``T``, ``Pi``, ``E``, ``W``) are ignored.

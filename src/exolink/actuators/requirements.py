@@ -43,7 +43,7 @@ class Segment(Controls):
     t, q, qd, qdd, Q, coordinates, forces
         As in `exolink.synthesis.Controls`: times [s], strictly increasing, shape (N,);
         coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2]
-        and generalized forces [N*m, N], each shape (N, d); ``MODEL.md`` names.
+        and generalized forces [N*m, N], each shape (N, d); ``docs/conventions.md`` names.
     derivatives : str
         How ``qd`` and ``qdd`` were obtained (for the report).
     source : str

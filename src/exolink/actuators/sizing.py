@@ -36,7 +36,7 @@ class SizingRun:
     cycle : DutyCycle
         The duty cycle the drives were sized over (its ``period`` in s).
     transmissions : dict of str to Transmission
-        The drive of each sized coordinate (``MODEL.md`` names); coordinates of the
+        The drive of each sized coordinate (``docs/conventions.md`` names); coordinates of the
         cycle without one are reported as not sized.
     catalogue : Catalogue
         The motors considered.

@@ -66,7 +66,7 @@ class Transmission:
     Parameters
     ----------
     coordinate : str
-        The driven coordinate (``MODEL.md`` name).
+        The driven coordinate (``docs/conventions.md`` name).
     kind : TransmissionKind
         ``"gear"``, ``"screw"`` or ``"rack"`` (a string is turned into its member).
     efficiency, back_efficiency : float

@@ -1,6 +1,6 @@
 """The parts of a model: rigid sections, attachments and variable-length links.
 
-Conventions are those of ``MODEL.md``: link ``i`` runs from hinge ``A_{i-1}`` to
+Conventions are those of ``docs/conventions.md``: link ``i`` runs from hinge ``A_{i-1}`` to
 hinge ``A_i``; it is a rigid section ``A_{i-1}B_i`` (the *proximal* section), a
 weightless linear drive ``B_iC_i`` of length ``xi_i`` and a rigid section
 ``C_iA_i`` (the *distal* section). Every object here is immutable and validated

@@ -35,7 +35,7 @@ class AnalyticMotion(Trajectory):
     Parameters
     ----------
     expressions : mapping of str to str
-        Coordinate name (``MODEL.md``) -> expression of ``t`` giving it [rad or m]
+        Coordinate name (``docs/conventions.md``) -> expression of ``t`` giving it [rad or m]
         (grammar: `exolink.motion.expression`). The order is the order of the arrays.
     parameters : mapping of str to (float or str), optional
         Named constants the expressions use, each in the unit its use gives it ([rad],

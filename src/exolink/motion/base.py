@@ -18,7 +18,7 @@ class Trajectory(ABC):
     Attributes
     ----------
     coordinates : tuple of str
-        The coordinates it prescribes, in the order of its arrays (``MODEL.md`` names).
+        The coordinates it prescribes, in the order of its arrays (``docs/conventions.md`` names).
     t_start, t_end : float
         The interval on which it is defined [s].
     """

@@ -44,7 +44,7 @@ class SampledMotion(Trajectory):
     q : array_like, shape (N, len(coordinates))
         Coordinates at those times [rad, m].
     coordinates : sequence of str
-        Their names (``MODEL.md``).
+        Their names (``docs/conventions.md``).
     periodic : bool, optional
         The samples are one period ``t[-1] - t[0]``: the last row must repeat the first
         (to ``1e-9`` of the column's range) and the fit is periodic (C^(degree-1) across

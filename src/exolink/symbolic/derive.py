@@ -1,6 +1,6 @@
 """Lagrange's equations of the second kind for a chain, derived symbolically.
 
-From the kinematics of ``MODEL.md`` (`exolink.symbolic.kinematics`) the kinetic
+From the kinematics of ``docs/conventions.md`` (`exolink.symbolic.kinematics`) the kinetic
 energy of each rigid section, with ``v`` the velocity of its frame origin, ``omega``
 its angular velocity, ``h = m c`` its first moment and ``I_o`` its inertia about the
 origin (all in the section's frame), is
@@ -64,7 +64,10 @@ def _matvec(m, v):
 
 
 def _angle(kind: JointKind, q: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
-    """Cosine and sine of the joint angle (``MODEL.md``): alpha - pi/2, pi/2 - beta, gamma."""
+    """Cosine and sine of the joint angle: alpha - pi/2, pi/2 - beta, gamma.
+
+    The angles of ``docs/conventions.md``.
+    """
     if kind is JointKind.RX:
         return sp.sin(q), -sp.cos(q)
     if kind is JointKind.RY:

@@ -41,7 +41,7 @@ class Equations:
     ----------
     n_links : int
     coordinates : tuple of str
-        Names of the generalized coordinates (``MODEL.md``), the order of every axis.
+        Names of the generalized coordinates (``docs/conventions.md``), the order of every axis.
     q, qd, qdd : tuple of sympy.Symbol
         Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
     Q : tuple of sympy.Symbol

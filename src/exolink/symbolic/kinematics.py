@@ -1,6 +1,6 @@
 """Symbolic kinematics of a chain: body-frame Jacobians, the up vector, heights.
 
-Built directly from ``MODEL.md``: ``R_i = Rz(gamma_{i-1}) Rx(alpha_i - pi/2)
+Built directly from ``docs/conventions.md``: ``R_i = Rz(gamma_{i-1}) Rx(alpha_i - pi/2)
 Ry(pi/2 - beta_i)``, the origin of frame ``i`` at ``A_{i-1}``, the drive ``xi_i``
 moving the distal section's frame to ``C_i``. Every vector is kept in the frame of
 the body it belongs to, so that an entry only depends on the coordinates between a

@@ -1,6 +1,6 @@
 r"""The SymPy symbols of the equations: coordinates, their rates, parameters, forces.
 
-Names follow ``MODEL.md`` (``alpha_1``, ``xi_2``, ``M_beta_1``, ``F_2``). Velocities
+Names follow ``docs/conventions.md`` (``alpha_1``, ``xi_2``, ``M_beta_1``, ``F_2``). Velocities
 and accelerations are ``alphadot_1`` and ``alphaddot_1``, which SymPy prints as
 ``\dot{\alpha}_{1}`` and ``\ddot{\alpha}_{1}``. Section parameters are ``l_ij``,
 ``m_ij``, ``I_ij``, ``J_ij``, ``c_ij`` (link ``i``, section ``j = 1`` proximal, ``2``
