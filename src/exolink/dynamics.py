@@ -107,17 +107,10 @@ def bias_forces(chain: Chain, *, q: ArrayLike, qd: ArrayLike,
     Parameters
     ----------
     chain : Chain
-        The chain (its links, locked coordinates and gravity).
-    q : array_like, shape (..., dof)
-        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
-    qd : array_like, shape (..., dof)
-        Their velocities [rad/s, m/s].
-    loads : sequence of Load, optional
-        External forces and moments on the sections (`exolink.Load`); default none.
-    base : BaseMotion or None, optional
-        The prescribed motion of frame 0 (`exolink.BaseMotion`); None: fixed.
-    jit : bool or None
-        Compiled kernels or numpy (see `exolink.backend.backend`); None chooses.
+    q, qd : array_like, shape (..., dof)
+        Coordinates [rad, m] and velocities [rad/s, m/s].
+    loads, base, jit
+        As in `inverse_dynamics`.
 
     Returns
     -------
@@ -172,11 +165,10 @@ def gravity_forces(chain: Chain, *, q: ArrayLike, jit: bool | None = None) -> np
     Parameters
     ----------
     chain : Chain
-        The chain (its links, locked coordinates and gravity).
     q : array_like, shape (..., dof)
-        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
+        Coordinates [rad, m].
     jit : bool or None
-        Compiled kernels or numpy (see `exolink.backend.backend`); None chooses.
+        As in `inverse_dynamics`.
     """
     return backend(jit).inverse_dynamics(chain, q, None, None, Mode.GRAVITY)
 
@@ -205,11 +197,8 @@ def kinetic_energy(chain: Chain, *, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
     Parameters
     ----------
     chain : Chain
-        The chain (its links, locked coordinates and gravity).
-    q : array_like, shape (..., dof)
-        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
-    qd : array_like, shape (..., dof)
-        Their velocities [rad/s, m/s].
+    q, qd : array_like, shape (..., dof)
+        Coordinates [rad, m] and velocities [rad/s, m/s].
     """
     (q, qd), lead = states(chain, q=q, qd=qd)
     st = chain.structure
@@ -222,9 +211,8 @@ def potential_energy(chain: Chain, *, q: ArrayLike) -> np.ndarray:
     Parameters
     ----------
     chain : Chain
-        The chain (its links, locked coordinates and gravity).
     q : array_like, shape (..., dof)
-        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
+        Coordinates [rad, m].
     """
     (q,), lead = states(chain, q=q)
     st = chain.structure

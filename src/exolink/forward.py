@@ -151,19 +151,15 @@ def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
     Parameters
     ----------
     chain : Chain
-    q : array_like, shape (..., dof)
-        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
-    qd : array_like, shape (..., dof)
-        Their velocities [rad/s, m/s].
+    q, qd : array_like, shape (..., dof)
+        Coordinates [rad, m] and velocities [rad/s, m/s], as in `inverse_dynamics`.
     Q : array_like, shape (..., dof)
         Generalized forces in ``chain.forces`` order: hinge torques [N*m] and
         lengthwise forces [N].
-    loads : sequence of Load, optional
-        External loads on the sections (`exolink.Load`); default none.
-    base : BaseMotion or None, optional
-        The motion of frame 0 in the world (`exolink.BaseMotion`); None: fixed at the
-        origin. With loads and a base, ``h`` includes them (``docs/loads.md``) and the
-        result has the state's sample shape broadcast with theirs.
+    loads, base
+        External loads and the motion of frame 0, as in `inverse_dynamics`; ``h``
+        includes them (``docs/loads.md``) and the result has the state's sample shape
+        broadcast with theirs.
     jit : bool or None
         None: the compiled kernels when numba is installed (and ``EXOLINK_NO_JIT`` is
         unset); False: the numpy reference; True: compiled or ImportError.

@@ -144,7 +144,7 @@ class Simulation(Tabular):
         Parameters
         ----------
         t : array_like, shape (...)
-            Times [s].
+            Times [s], in the simulated span.
 
         Returns
         -------
@@ -190,11 +190,9 @@ class Simulation(Tabular):
 
         Parameters
         ----------
-        ax : sequence of 4 matplotlib Axes, optional
-            Where to draw, top to bottom: angles [rad], lengths [m], energies [J], the
-            balance residual [J]; a new figure when None.
-        title : str
-            The figure's title; default: the status and the message.
+        ax, title
+            As in `exolink.simulation_plots.plot_simulation`: four axes (angles [rad],
+            lengths [m], energies [J], the balance residual [J]) or None, a title or "".
 
         Returns
         -------

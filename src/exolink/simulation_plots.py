@@ -85,7 +85,7 @@ def plot_simulation(sim: Simulation, ax: Sequence[Axes] | None = None, *, title:
         Where to draw, top to bottom: angles [rad], lengths [m], energies [J], the
         balance residual [J]; a new figure when None.
     title : str
-        The figure's title; default: the status and the message.
+        As in `plot_energy`.
 
     Returns
     -------

@@ -140,9 +140,7 @@ def rms_interval(A: ArrayLike, B: ArrayLike, C: ArrayLike,
     Returns
     -------
     lo, hi : ndarray
-        Gear ratios [-], in the broadcast shape of the arguments: the interval
-        ``[lo, hi]`` (``hi`` may be inf); empty (``lo = inf``, ``hi = 0``) where no ratio
-        satisfies the limit.
+        Gear ratios [-], as in `below`.
     """
     A, B, C, tau = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (A, B, C, tau)))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):

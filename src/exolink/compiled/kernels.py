@@ -531,21 +531,8 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
 def crba_serial_kernel(P, q, out):
     """The mass matrix of the free coordinates, batched, into ``out``, sample by sample.
 
-    `exolink.compiled.mass_matrix` runs it for long chains, `crba.crba_kernel` otherwise.
-
-    Parameters
-    ----------
-    P : ndarray, shape (J, 17)
-        The packed structure (`packed`).
-    q : ndarray, shape (N * dof,), C-contiguous float64
-        Coordinates [rad, m] of N samples, one after the other.
-    out : ndarray, shape (N * dof * dof,), C-contiguous float64
-        Receives ``M(q)`` of each sample, row-major, symmetric [kg*m^2, kg*m, kg].
-
-    Raises
-    ------
-    ValueError
-        If ``q`` is not finite.
+    `exolink.compiled.mass_matrix` runs it for long chains, `crba.crba_kernel` otherwise;
+    the arguments ``P``, ``q``, ``out`` and the error are those of `crba.crba_kernel`.
     """
     dof = n_free(P)
     J, n = P.shape[0], q.size // dof

@@ -46,11 +46,18 @@ _LINK_KEYS = ("name", "hinge", "fixed_xi_m", "proximal", "distal", "attachments"
 _ATTACHMENT_KEYS = ("name", "section", "mass_kg", "position_m", "inertia_kg_m2")
 
 
-def _table(problems: Problems, value: object, key: str) -> dict | None:
+def _opened(problems: Problems, value: object, where: str,
+            allowed: tuple[str, ...]) -> tuple[dict, int] | None:
+    """``value`` as a table (its unknown keys reported) and the count of problems so far.
+
+    None, and a problem, if ``value`` is not a table. Unknown keys do not stop a part
+    from being built: the caller compares the count with the problems its fields add.
+    """
     if not isinstance(value, dict):
-        problems.add(key, value, "must be a table")
+        problems.add(where, value, "must be a table")
         return None
-    return value
+    problems.unknown_keys(value, allowed, where)
+    return value, len(problems.items)
 
 
 def _number(problems: Problems, table: dict, key: str, where: str, *, required: bool):
@@ -87,11 +94,10 @@ def _numbers(problems: Problems, table: dict, key: str, where: str, count: int):
 
 
 def _section(problems: Problems, value: object, where: str) -> Section | None:
-    table = _table(problems, value, where)
-    if table is None:
+    opened = _opened(problems, value, where, tuple(_SECTION_KEYS))
+    if opened is None:
         return None
-    problems.unknown_keys(table, tuple(_SECTION_KEYS), where)
-    before = len(problems.items)
+    table, before = opened
     values = {field: _number(problems, table, key, where, required=required)
               for key, (field, required) in _SECTION_KEYS.items()}
     if len(problems.items) > before:
@@ -105,11 +111,10 @@ def _section(problems: Problems, value: object, where: str) -> Section | None:
 
 
 def _attachment(problems: Problems, value: object, where: str) -> Attachment | None:
-    table = _table(problems, value, where)
-    if table is None:
+    opened = _opened(problems, value, where, _ATTACHMENT_KEYS)
+    if opened is None:
         return None
-    problems.unknown_keys(table, _ATTACHMENT_KEYS, where)
-    before = len(problems.items)
+    table, before = opened
     name = _string(problems, table, "name", where)
     section = _string(problems, table, "section", where)
     if section is None and "section" not in table:
@@ -133,11 +138,10 @@ def _attachment(problems: Problems, value: object, where: str) -> Attachment | N
 
 
 def _link(problems: Problems, value: object, where: str, index: int) -> Link | None:
-    table = _table(problems, value, where)
-    if table is None:
+    opened = _opened(problems, value, where, _LINK_KEYS)
+    if opened is None:
         return None
-    problems.unknown_keys(table, _LINK_KEYS, where)
-    before = len(problems.items)
+    table, before = opened
     name = _string(problems, table, "name", where)
     hinge = _string(problems, table, "hinge", where)
     kinds = tuple(h.value for h in Hinge)

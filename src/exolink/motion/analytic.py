@@ -130,7 +130,13 @@ class AnalyticMotion(Trajectory):
         Parameters
         ----------
         t : array_like, shape (...)
-            Times [s].
+            Times [s], inside or outside ``[t_start, t_end]`` (the expressions hold at
+            any time where they are finite).
+
+        Returns
+        -------
+        q, qd, qdd : ndarray
+            As in `Trajectory.evaluate`: the expressions and their exact derivatives.
 
         Raises
         ------

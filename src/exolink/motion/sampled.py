@@ -117,12 +117,7 @@ class SampledMotion(Trajectory):
         Parameters
         ----------
         t : array_like, shape (...)
-            Times [s].
-
-        Returns
-        -------
-        q, qd, qdd : ndarray, each of shape (..., len(coordinates))
-            [rad, m], [rad/s, m/s], [rad/s^2, m/s^2].
+            Times [s]; ``q, qd, qdd`` are returned as by `Trajectory.evaluate`.
 
         Raises
         ------
