@@ -1,6 +1,6 @@
 """The article's experiment (its section 5): the two-link leg and its walking law (9).
 
-Parameters and the law are those of ``MODEL.md``. The law is differentiated by hand
+Parameters and the law are those of ``docs/conventions.md``. The law is differentiated by hand
 below; ``tests/test_article.py`` checks the derivatives against finite differences.
 """
 
@@ -22,7 +22,7 @@ T_K = 0.36
 
 
 def article_chain(axial_inertia: float = 0.0) -> Chain:
-    """The article's shin and thigh (``MODEL.md``).
+    """The article's shin and thigh (``docs/conventions.md``).
 
     Parameters
     ----------
@@ -72,6 +72,7 @@ class WalkingLaw(Trajectory):
     )
 
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``q, qd, qdd`` of the article's law at times ``t`` [s], each shape (N, dof)."""
         t = np.asarray(t, dtype=float)
         w = 2 * math.pi / self.period
         cw, sw = np.cos(w * t), np.sin(w * t)
@@ -113,5 +114,5 @@ def _plus(constant, triple):
 
 
 def walking_law() -> WalkingLaw:
-    """The article's law (9) with its parameters (``MODEL.md``)."""
+    """The article's law (9) with its parameters (``docs/conventions.md``)."""
     return WalkingLaw()

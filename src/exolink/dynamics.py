@@ -8,7 +8,7 @@ variable ``EXOLINK_NO_JIT`` is set (not ``0``) or ``jit=False`` is passed. Both 
 the same numbers to rounding. Every algorithm is a pass over the serial list of
 joints, O(n) in links (the mass matrix, having n^2 entries, O(n^2)).
 
-Equations are those of ``MODEL.md``: ``Q = M(q) qdd + h(q, qd)`` with ``Q`` the
+Equations are those of ``docs/conventions.md``: ``Q = M(q) qdd + h(q, qd)`` with ``Q`` the
 right-hand sides of the Lagrange equations of the second kind (hinge torques [N*m]
 and lengthwise forces [N]).
 """
@@ -102,7 +102,20 @@ def bias_forces(chain: Chain, *, q: ArrayLike, qd: ArrayLike,
 
     With ``loads`` and a moving ``base`` (as in `inverse_dynamics`), ``h`` includes the
     base's motion and minus the loads' generalized forces, so that
-    ``forward_dynamics`` is ``M^-1 (Q - h)``. ``jit`` as in `inverse_dynamics`.
+    ``forward_dynamics`` is ``M^-1 (Q - h)``.
+
+    Parameters
+    ----------
+    chain : Chain
+    q, qd : array_like, shape (..., dof)
+        Coordinates [rad, m] and velocities [rad/s, m/s].
+    loads, base, jit
+        As in `inverse_dynamics`.
+
+    Returns
+    -------
+    ndarray, shape (..., dof)
+        ``h`` in ``chain.forces`` order [N*m, N].
     """
     if loads or base is not None:
         return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS, loads=loads,
@@ -149,7 +162,13 @@ def base_reaction(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
 def gravity_forces(chain: Chain, *, q: ArrayLike, jit: bool | None = None) -> np.ndarray:
     """Generalized gravity forces ``dPi/dq``, shape (..., dof) [N*m, N].
 
-    ``jit`` as in `inverse_dynamics`.
+    Parameters
+    ----------
+    chain : Chain
+    q : array_like, shape (..., dof)
+        Coordinates [rad, m].
+    jit : bool or None
+        As in `inverse_dynamics`.
     """
     return backend(jit).inverse_dynamics(chain, q, None, None, Mode.GRAVITY)
 
@@ -158,20 +177,43 @@ def mass_matrix(chain: Chain, *, q: ArrayLike, jit: bool | None = None) -> np.nd
     """The mass (inertia) matrix ``M(q)``, shape (..., dof, dof), symmetric.
 
     Units follow the coordinates: kg*m^2 between angles, kg between lengths,
-    kg*m between an angle and a length. ``jit`` as in `inverse_dynamics`.
+    kg*m between an angle and a length.
+
+    Parameters
+    ----------
+    chain : Chain
+        The chain (its links, locked coordinates and gravity).
+    q : array_like, shape (..., dof)
+        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
+    jit : bool or None
+        Compiled kernels or numpy (see `exolink.backend.backend`); None chooses.
     """
     return backend(jit).mass_matrix(chain, q)
 
 
 def kinetic_energy(chain: Chain, *, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
-    """Kinetic energy ``T`` [J], shape (...), from the velocities of the sections."""
+    """Kinetic energy ``T`` [J], shape (...), from the velocities of the sections.
+
+    Parameters
+    ----------
+    chain : Chain
+    q, qd : array_like, shape (..., dof)
+        Coordinates [rad, m] and velocities [rad/s, m/s].
+    """
     (q, qd), lead = states(chain, q=q, qd=qd)
     st = chain.structure
     return kinetic(st, st.full(q), st.full(qd, velocity=True)).reshape(lead)
 
 
 def potential_energy(chain: Chain, *, q: ArrayLike) -> np.ndarray:
-    """Gravitational potential energy ``Pi`` [J] (zero at the height of ``A_0``), shape (...)."""
+    """Gravitational potential energy ``Pi`` [J] (zero at the height of ``A_0``), shape (...).
+
+    Parameters
+    ----------
+    chain : Chain
+    q : array_like, shape (..., dof)
+        Coordinates [rad, m].
+    """
     (q,), lead = states(chain, q=q)
     st = chain.structure
     return potential(st, st.full(q), chain.g).reshape(lead)

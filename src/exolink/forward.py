@@ -8,7 +8,7 @@ if it is not positive definite or its 2-norm condition number exceeds
 direction (the largest components of the eigenvector of the smallest eigenvalue).
 
 With thin links (axial inertia 0, the article's data) the mass matrix is singular at
-every configuration (``MODEL.md``, "Checks"): the error then says so and what to do.
+every configuration (``docs/conventions.md``, "Checks"): the error then says so and what to do.
 """
 
 from __future__ import annotations
@@ -71,8 +71,9 @@ def thin_links(chain: Chain) -> list[int]:
 
 
 def gimbal_sines(chain: Chain, q: np.ndarray) -> list[tuple[int, float]]:
-    """``(i, sin alpha_i)`` for every spherical hinge ``A_{i-1}`` (i >= 2) with a free
-    ``alpha_i``, at one state ``q`` of shape (dof,).
+    """``(i, sin alpha_i)`` for every spherical hinge ``A_{i-1}`` (i >= 2) with a free angle.
+
+    At one state ``q`` of shape (dof,); ``alpha_i`` must be free.
     """
     out = []
     for i in range(2, chain.n_links + 1):
@@ -150,19 +151,15 @@ def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
     Parameters
     ----------
     chain : Chain
-    q : array_like, shape (..., dof)
-        Generalized coordinates [rad, m], in ``chain.coordinates`` order.
-    qd : array_like, shape (..., dof)
-        Their velocities [rad/s, m/s].
+    q, qd : array_like, shape (..., dof)
+        Coordinates [rad, m] and velocities [rad/s, m/s], as in `inverse_dynamics`.
     Q : array_like, shape (..., dof)
         Generalized forces in ``chain.forces`` order: hinge torques [N*m] and
         lengthwise forces [N].
-    loads : sequence of Load, optional
-        External loads on the sections (`exolink.Load`); default none.
-    base : BaseMotion or None, optional
-        The motion of frame 0 in the world (`exolink.BaseMotion`); None: fixed at the
-        origin. With loads and a base, ``h`` includes them (``docs/loads.md``) and the
-        result has the state's sample shape broadcast with theirs.
+    loads, base
+        External loads and the motion of frame 0, as in `inverse_dynamics`; ``h``
+        includes them (``docs/loads.md``) and the result has the state's sample shape
+        broadcast with theirs.
     jit : bool or None
         None: the compiled kernels when numba is installed (and ``EXOLINK_NO_JIT`` is
         unset); False: the numpy reference; True: compiled or ImportError.
@@ -189,8 +186,11 @@ def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
 
 
 def _with_loads(chain, q, qd, Q, loads, base, jit) -> np.ndarray:
-    """`forward_dynamics` with loads or a moving base; a singular sample is diagnosed
-    as without them (the mass matrix does not depend on them)."""
+    """`forward_dynamics` with loads or a moving base.
+
+    A singular sample is diagnosed as without them (the mass matrix does not depend on
+    them).
+    """
     kernels = backend(jit)
     qdd, first = kernels.forward_dynamics(chain, q, qd, Q, _RTOL, loads=loads, base=base)
     if first < 0:

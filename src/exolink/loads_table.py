@@ -146,8 +146,10 @@ class LoadsTable:
                             f"cover {what} [{float(t_start)!r}, {float(t_end)!r}] s")
 
     def check_chain(self, chain: Chain) -> None:
-        """Raise `LoadError` naming the file, the load, the column and the value of every
-        load on a link that ``chain`` does not have."""
+        """Raise `LoadError` for every load on a link that ``chain`` does not have.
+
+        Each problem names the file, the load, the column and the value.
+        """
         problems = [f"{self.source}: load {load.name!r}: column {load.name}.link = "
                     f"{load.link} (the chain has {chain.n_links} "
                     f"link{'s' if chain.n_links > 1 else ''})"

@@ -54,8 +54,11 @@ def _base_arrays(base: BaseMotion | None, lead: tuple[int, ...]) -> tuple[np.nda
 
 
 def _world_motion(chain: Chain, q: ArrayLike, qd: ArrayLike, base: BaseMotion | None):
-    """Per joint frame, in the world: rotation (N, J, 3, 3), origin (N, J, 3) [m],
-    angular velocity (N, J, 3) [rad/s] and origin velocity (N, J, 3) [m/s]; the lead."""
+    """The world pose and velocity of every joint frame, and the leading axes.
+
+    Rotation (N, J, 3, 3), origin (N, J, 3) [m], angular velocity (N, J, 3) [rad/s] and
+    origin velocity (N, J, 3) [m/s].
+    """
     (q, qd), lead = states(chain, q=q, qd=qd)
     st = chain.structure
     qf, qdf = st.full(q), st.full(qd, velocity=True)

@@ -1,5 +1,7 @@
-"""The same leg from the other end: a chain modelled from ``A_0`` turned to be modelled
-from ``A_n`` (e.g. from the ankle up to the hip, turned into from the hip down).
+"""The same leg from the other end: a chain modelled from ``A_n`` instead of ``A_0``.
+
+For example a leg modelled from the ankle up to the hip, turned into one modelled from
+the hip down.
 
 Link ``k`` of the reversed chain is link ``i = n + 1 - k`` of the original, run from
 ``A_i`` to ``A_{i-1}``: its proximal section is the original's distal one and the other
@@ -147,8 +149,10 @@ def _hinge_rotation(gamma, alpha, beta) -> np.ndarray:
 
 
 def _rate_matrix(gamma, alpha) -> np.ndarray:
-    """Columns: the relative angular velocity per unit ``gamma', alpha', beta'`` rate, in
-    the parent frame, (N, 3, 3) (``d/d beta`` turns about ``-y``)."""
+    """The relative angular velocity per unit hinge rate, (N, 3, 3), parent frame.
+
+    Columns: per unit ``gamma', alpha', beta'`` rate (``d/d beta`` turns about ``-y``).
+    """
     n = np.shape(gamma)
     ez = np.broadcast_to([0.0, 0.0, 1.0], n + (3,))
     rz = _rz(gamma)
@@ -280,8 +284,11 @@ class ReversedMotion:
 
 
 def _frame_motion(chain: Chain, qf: np.ndarray, qdf: np.ndarray, qddf: np.ndarray):
-    """Per joint frame, in its own axes: angular velocity, angular acceleration, origin
-    velocity and acceleration (no gravity), each (N, J, 3); a fixed base."""
+    """The motion of every joint frame in its own axes, for a fixed base.
+
+    Angular velocity, angular acceleration, origin velocity and acceleration (no gravity),
+    each (N, J, 3).
+    """
     st = chain.structure
     n = qf.shape[0]
     c, s = joint_angles(st, qf)

@@ -78,7 +78,7 @@ class Status(StrEnum):
 class Simulation(Tabular):
     """A simulated motion; time is the leading axis of every array.
 
-    Attributes
+    Parameters
     ----------
     chain : Chain
     t : ndarray, shape (N,)
@@ -101,6 +101,9 @@ class Simulation(Tabular):
         The event that stopped the run.
     nfev : int
         Evaluations of the right-hand side.
+    dense : OdeSolution or None
+        The integrator's dense output over the run (`state` evaluates it); None when the
+        run took no step.
     """
 
     chain: Chain
@@ -146,7 +149,7 @@ class Simulation(Tabular):
         Parameters
         ----------
         t : array_like, shape (...)
-            Times [s].
+            Times [s], in the simulated span.
 
         Returns
         -------
@@ -192,11 +195,9 @@ class Simulation(Tabular):
 
         Parameters
         ----------
-        ax : sequence of 4 matplotlib Axes, optional
-            Where to draw, top to bottom: angles [rad], lengths [m], energies [J], the
-            balance residual [J]; a new figure when None.
-        title : str
-            The figure's title; default: the status and the message.
+        ax, title
+            As in `exolink.simulation_plots.plot_simulation`: four axes (angles [rad],
+            lengths [m], energies [J], the balance residual [J]) or None, a title or "".
 
         Returns
         -------
@@ -352,8 +353,11 @@ class _Surroundings:
 
     def _power(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
                base: BaseMotion | None) -> float:
-        """``Q . qd + P_loads + P_base`` from the motion: the inverse dynamics and the
-        base reaction of the chain without its loads (see `_Surroundings.forward`)."""
+        """``Q . qd + P_loads + P_base`` [W] from the motion.
+
+        From the inverse dynamics and the base reaction of the chain without its loads
+        (see `_Surroundings.forward`).
+        """
         Qn = inverse_dynamics(self.chain, q=q, qd=qd, qdd=qdd, base=base, jit=False)
         power = float(Qn @ qd)
         if base is not None:
@@ -543,8 +547,8 @@ def simulate(chain: Chain, t_span: tuple[float, float], *, q0: ArrayLike, qd0: A
         A `solve_ivp` method: ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``,
         ``"Radau"``, ``"BDF"``, ``"LSODA"``.
     rtol, atol : float
-        Relative and absolute tolerances of the integrator (``atol`` in the units of
-        each state component: rad, m, rad/s, m/s, J).
+        Relative (dimensionless) and absolute tolerances of the integrator (``atol`` in
+        the units of each state component: [rad, m, rad/s, m/s, J]).
     stroke : float or mapping or None
         Largest length of the drive sections [m] (one value, or per ``xi_i``); the run
         stops when one reaches it.

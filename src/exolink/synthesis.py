@@ -69,7 +69,7 @@ class Controls(Tabular):
     Q : ndarray, shape (N, dof)
         Generalized forces: hinge torques [N*m] and lengthwise forces [N].
     coordinates, forces : tuple of str
-        Column names (``MODEL.md``).
+        Column names (``docs/conventions.md``).
     reaction : ndarray, shape (N, 6), or None
         The base reaction (`exolink.base_reaction`): the force [N] and the moment about
         ``A_0`` [N*m] that the base exerts on link 1, world frame; columns
@@ -93,15 +93,19 @@ class Controls(Tabular):
         return ("t", *self.coordinates, *self.forces, *extra)
 
     def table(self) -> np.ndarray:
-        """``t``, ``q`` and ``Q`` side by side, shape (N, 1 + 2 dof), then the base
-        reaction's 6 columns if there is one."""
+        """``t``, ``q`` and ``Q`` side by side, shape (N, 1 + 2 dof).
+
+        Then the base reaction's 6 columns if there is one.
+        """
         if self.reaction is not None:
             return np.column_stack([self.t, self.q, self.Q, self.reaction])
         return np.column_stack([self.t, self.q, self.Q])
 
     def reaction_summary(self) -> dict[str, ForceSummary]:
-        """Per base reaction column (`exolink.names.REACTION_COLUMNS`): its peak ``|value|``,
-        time and RMS, as `summary` does for the forces [N, N*m]; empty without a reaction.
+        """Per base reaction column: its peak ``|value|``, time and RMS [N, N*m].
+
+        The columns are `exolink.names.REACTION_COLUMNS`, summarized as `summary` does the
+        forces; empty without a reaction.
 
         Returns
         -------
@@ -130,7 +134,7 @@ class Controls(Tabular):
         Parameters
         ----------
         path : path-like
-            A CSV with a ``t`` column [s], the coordinate columns (``MODEL.md`` names,
+            A CSV with a ``t`` column [s], the coordinate columns (``docs/conventions.md`` names,
             [rad, m]) and the force column of each ([N*m, N]); optional
             ``qd_<coordinate>`` [rad/s, m/s] and ``qdd_<coordinate>`` [rad/s^2, m/s^2]
             columns; other columns (e.g. ``T``, ``Pi``, ``E``, ``W``) are ignored.

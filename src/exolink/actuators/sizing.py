@@ -31,12 +31,12 @@ EXAMPLE_CATALOGUE = Path(str(files("exolink") / "data" / "motors_example.csv"))
 class SizingRun:
     """The input files, the duty cycle and the ranked motors of one sizing run.
 
-    Attributes
+    Parameters
     ----------
     cycle : DutyCycle
         The duty cycle the drives were sized over (its ``period`` in s).
     transmissions : dict of str to Transmission
-        The drive of each sized coordinate (``MODEL.md`` names); coordinates of the
+        The drive of each sized coordinate (``docs/conventions.md`` names); coordinates of the
         cycle without one are reported as not sized.
     catalogue : Catalogue
         The motors considered.
@@ -57,8 +57,14 @@ class SizingRun:
     top: int
 
     def write(self, out: str | os.PathLike) -> None:
-        """Write the run's files into the existing folder ``out`` (atomically, file by
-        file): see `exolink.actuators.write_sizing`.
+        """Write the run's files into the existing folder ``out``, atomically, file by file.
+
+        See `exolink.actuators.write_sizing`.
+
+        Parameters
+        ----------
+        out : str or path-like
+            The folder; it must exist.
         """
         from .report import write_sizing
 

@@ -1,6 +1,9 @@
-"""Compiled kernels: the angles pass, inverse dynamics (with loads and a moving base:
-`rnea_loads_kernel`), mass matrix, and forward dynamics by the mass matrix and a
-Cholesky solve (see `exolink.compiled`)."""
+"""Compiled kernels: angles, inverse dynamics, mass matrix and forward dynamics.
+
+The angles pass, inverse dynamics (with loads and a moving base: `rnea_loads_kernel`),
+the mass matrix, and forward dynamics by the mass matrix and a Cholesky solve (see
+`exolink.compiled`).
+"""
 
 from __future__ import annotations
 
@@ -36,10 +39,13 @@ _contract = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath={"c
 
 @_inline
 def _rotate_motion(kind, c, s, u, ua, w0, w1, w2, e0, e1, e2, a0, a1, a2):
-    """The angular velocity ``w``, angular acceleration ``e`` and origin acceleration
-    ``a`` carried through a rotation joint of kind ``kind`` (cosine ``c``, sine ``s``)
-    with rate ``u`` [rad/s] and acceleration ``ua`` [rad/s^2] (signed): the nine values
-    in the child frame."""
+    """Carry ``w``, ``e`` and ``a`` through a rotation joint into its child frame.
+
+    The angular velocity ``w`` [rad/s], angular acceleration ``e`` [rad/s^2] and origin
+    acceleration ``a`` [m/s^2] through a joint of kind ``kind`` (cosine ``c``, sine ``s``)
+    with rate ``u`` [rad/s] and acceleration ``ua`` [rad/s^2] (signed): the nine values in
+    the child frame.
+    """
     if kind == RX:  # about x: mixes y, z
         a1, a2 = c * a1 + s * a2, c * a2 - s * a1
         w1, w2 = c * w1 + s * w2, c * w2 - s * w1
@@ -69,8 +75,11 @@ def _rotate_motion(kind, c, s, u, ua, w0, w1, w2, e0, e1, e2, a0, a1, a2):
 
 @_inline
 def _body_wrench(P, j, W, w0, w1, w2, e0, e1, e2, a0, a1, a2):
-    """``W[j, 3:9]``: the force ``m a + e x h + w x (w x h)`` [N] and the moment about the
-    frame origin ``I e + w x (I w) + h x a`` [N*m] that joint ``j``'s body needs."""
+    """Write into ``W[j, 3:9]`` the wrench that joint ``j``'s body needs.
+
+    The force ``m a + e x h + w x (w x h)`` [N] and the moment about the frame origin
+    ``I e + w x (I w) + h x a`` [N*m].
+    """
     m = P[j, MASS]
     h0, h1, h2 = P[j, H0], P[j, H0 + 1], P[j, H0 + 2]
     ixx, iyy, izz = P[j, I0], P[j, I0 + 1], P[j, I0 + 2]
@@ -91,9 +100,12 @@ def _body_wrench(P, j, W, w0, w1, w2, e0, e1, e2, a0, a1, a2):
 
 @_inline
 def _inward_pass(P, W, out, obase):
-    """The inward pass of inverse dynamics over the body wrenches ``W[:, 3:9]``: each free
-    joint's generalized force into ``out[obase + slot]`` [N*m, N]; returns the force [N]
-    and the moment about ``A_0`` [N*m], frame 0, that the base exerts on link 1."""
+    """The inward pass of inverse dynamics over the body wrenches ``W[:, 3:9]``.
+
+    Each free joint's generalized force goes into ``out[obase + slot]`` [N*m, N]; returns
+    the force [N] and the moment about ``A_0`` [N*m], frame 0, that the base exerts on
+    link 1.
+    """
     J = P.shape[0]
     f0 = f1 = f2 = 0.0
     n0 = n1 = n2 = 0.0
@@ -217,9 +229,10 @@ def rnea_kernel(P, q, qd, qdd, g, mode, out):
 @_inline
 def _rnea_loads_sample(P, q, qd, qdd, base, mode, g, B, bbase, cos, sin, cbase, W, out, obase,
                  LJ, L, lbase, react, rbase):
-    """`_rnea_sample` with a moving base, loads and the base reaction; returns 0.0, or
-    NaN if an input is not finite. With loads, the world pose of the frame is carried
-    along the joints.
+    """`_rnea_sample` with a moving base, loads and the base reaction.
+
+    Returns 0.0, or NaN if an input is not finite. With loads, the world pose of the
+    frame is carried along the joints.
 
     ``cos[cbase + j], sin[cbase + j]``: joint ``j``'s angle (`angles`). ``B``: the
     base's motion in the world (`exolink.loads.Prepared.base`: rotation world <- base,
@@ -481,22 +494,10 @@ def _crba_sample(P, q, base, cos, sin, cbase, C, K, M, mbase, dof):
 
 @_jit
 def crba_serial_kernel(P, q, out):
-    """The mass matrix of the free coordinates, batched, into ``out``, sample by sample
-    (`exolink.compiled.mass_matrix` runs it for long chains, `crba.crba_kernel` otherwise).
+    """The mass matrix of the free coordinates, batched, into ``out``, sample by sample.
 
-    Parameters
-    ----------
-    P : ndarray, shape (J, 17)
-        The packed structure (`packed`).
-    q : ndarray, shape (N * dof,), C-contiguous float64
-        Coordinates [rad, m] of N samples, one after the other.
-    out : ndarray, shape (N * dof * dof,), C-contiguous float64
-        Receives ``M(q)`` of each sample, row-major, symmetric [kg*m^2, kg*m, kg].
-
-    Raises
-    ------
-    ValueError
-        If ``q`` is not finite.
+    `exolink.compiled.mass_matrix` runs it for long chains, `crba.crba_kernel` otherwise;
+    the arguments ``P``, ``q``, ``out`` and the error are those of `crba.crba_kernel`.
     """
     dof = n_free(P)
     J, n = P.shape[0], q.size // dof

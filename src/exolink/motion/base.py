@@ -22,7 +22,7 @@ class Trajectory(ABC):
     Attributes
     ----------
     coordinates : tuple of str
-        The coordinates it prescribes, in the order of its arrays (``MODEL.md`` names).
+        The coordinates it prescribes, in the order of its arrays (``docs/conventions.md`` names).
     t_start, t_end : float
         The interval on which it is defined [s].
     base_channels : tuple of str
@@ -90,7 +90,18 @@ class Trajectory(ABC):
         return base_motion(self.base_channels, self.base_values(t))
 
     def times(self, samples: int) -> np.ndarray:
-        """``samples`` equally spaced times on ``[t_start, t_end]``, both ends included [s]."""
+        """``samples`` equally spaced times on ``[t_start, t_end]``, both ends included [s].
+
+        Parameters
+        ----------
+        samples : int
+            How many times, a count (>= 2).
+
+        Raises
+        ------
+        ArgumentError
+            If ``samples < 2``.
+        """
         if samples < 2:
             raise ArgumentError(f"samples = {samples!r} (must be >= 2)")
         return np.linspace(self.t_start, self.t_end, samples)

@@ -45,7 +45,7 @@ class SampledMotion(Trajectory):
     q : array_like, shape (N, len(coordinates))
         Coordinates at those times [rad, m].
     coordinates : sequence of str
-        Their names (``MODEL.md``); base channels (``base_x_m``, ...,
+        Their names (``docs/conventions.md``); base channels (``base_x_m``, ...,
         `exolink.names.BASE_CHANNELS`, in m and rad) may be among them: they are
         fitted alike and give `base`, and `coordinates` leaves them out.
     periodic : bool, optional
@@ -123,6 +123,11 @@ class SampledMotion(Trajectory):
 
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Coordinates, velocities and accelerations of the fit at times ``t`` [s].
+
+        Parameters
+        ----------
+        t : array_like, shape (...)
+            Times [s]; ``q, qd, qdd`` are returned as by `Trajectory.evaluate`.
 
         Raises
         ------

@@ -37,11 +37,11 @@ KINDS = ("alpha", "beta", "gamma", "xi")
 class Equations:
     """Lagrange's equations ``M(q) qdd + sum_ij Gamma_kij qd_i qd_j + g R(q) = Q``.
 
-    Attributes
+    Parameters
     ----------
     n_links : int
     coordinates : tuple of str
-        Names of the generalized coordinates (``MODEL.md``), the order of every axis.
+        Names of the generalized coordinates (``docs/conventions.md``), the order of every axis.
     q, qd, qdd : tuple of sympy.Symbol
         Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
     Q : tuple of sympy.Symbol
@@ -87,6 +87,7 @@ class Equations:
 
     @property
     def dof(self) -> int:
+        """The number of free coordinates (a count)."""
         return len(self.coordinates)
 
     def __repr__(self) -> str:
@@ -102,7 +103,13 @@ class Equations:
                                    for k in range(self.dof)])
 
     def velocity_terms(self, k: int) -> sp.Expr:
-        """``sum_ij Gamma_kij qd_i qd_j`` of equation ``k`` (each pair once, doubled)."""
+        """``sum_ij Gamma_kij qd_i qd_j`` of equation ``k`` (each pair once, doubled).
+
+        Parameters
+        ----------
+        k : int
+            The equation's index, 0 to ``dof - 1`` (that of coordinate ``coordinates[k]``).
+        """
         qd, n = self.qd, self.dof
         terms = []
         for i in range(n):
@@ -120,7 +127,8 @@ class Equations:
 
     @cached_property
     def lagrange_lhs(self) -> sp.ImmutableMatrix:
-        """The same left-hand sides straight from the energies, shape (dof, 1):
+        """The same left-hand sides straight from the energies, shape (dof, 1).
+
         ``d/dt dT/dqd_k - dT/dq_k + dPi/dq_k``.
 
         The gradients of ``T`` and ``Pi`` are taken by reverse accumulation and the
@@ -183,7 +191,13 @@ class Equations:
     # --- output ----------------------------------------------------------------------
 
     def to_latex(self, *, document: bool = True) -> str:
-        """The equations as LaTeX (a complete ``article`` document, or its body)."""
+        """The equations as LaTeX (a complete ``article`` document, or its body).
+
+        Parameters
+        ----------
+        document : bool
+            True: a complete ``article`` document; False: only its body.
+        """
         from .render import latex
 
         return latex(self, document=document)
@@ -201,7 +215,13 @@ class Equations:
         return json_text(self)
 
     def to_python(self, form: str = "lagrange") -> str:
-        """Source of a NumPy module computing ``Q``, ``M`` and the bias (see `numeric`)."""
+        """Source of a NumPy module computing ``Q``, ``M`` and the bias (see `numeric`).
+
+        Parameters
+        ----------
+        form : {"lagrange", "christoffel"}
+            The expressions of ``Q``, as in `numeric`.
+        """
         from .codegen import python_source
 
         return python_source(self, form)

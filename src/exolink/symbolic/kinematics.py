@@ -1,6 +1,6 @@
 """Symbolic kinematics of a chain: body-frame Jacobians, the up vector, heights.
 
-Built directly from ``MODEL.md``: ``R_i = Rz(gamma_{i-1}) Rx(alpha_i - pi/2)
+Built directly from ``docs/conventions.md``: ``R_i = Rz(gamma_{i-1}) Rx(alpha_i - pi/2)
 Ry(pi/2 - beta_i)``, the origin of frame ``i`` at ``A_{i-1}``, the drive ``xi_i``
 moving the distal section's frame to ``C_i``. Every vector is kept in the frame of
 the body it belongs to, so that an entry only depends on the coordinates between a
@@ -30,10 +30,12 @@ ZERO: Vec = (sp.S.Zero, sp.S.Zero, sp.S.Zero)
 
 @dataclass(frozen=True)
 class Joint:
-    """One elementary joint: its `JointKind`, its coordinate value ``q``
-    (a symbol, or a held number), ``index`` among the free coordinates (None: locked),
-    ``shift`` along the parent ``z`` before it [m] and, for rotations, the cosine and
-    sine of the joint angle ``offset + sign*q`` as expressions of ``q``, and ``sign``.
+    """One elementary joint of the symbolic kinematics.
+
+    Its `JointKind`, its coordinate value ``q`` (a symbol, or a held number), ``index``
+    among the free coordinates (None: locked), ``shift`` along the parent ``z`` before
+    it [m] and, for rotations, the cosine and sine of the joint angle ``offset + sign*q``
+    as expressions of ``q``, and ``sign``.
     """
 
     kind: JointKind
