@@ -21,6 +21,7 @@ import inspect
 import re
 import warnings
 from collections.abc import Callable, Iterator
+from typing import Any
 
 import pytest
 
@@ -81,14 +82,34 @@ def _parameters(obj: Callable) -> list[inspect.Parameter]:
     return params
 
 
+def _numpydoc(obj: Callable) -> Any:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # numpydoc warns of sections it does not know
+        return numpydoc.NumpyDocString(inspect.getdoc(obj) or "")
+
+
+def _overridden(obj: Callable) -> Callable | None:
+    """The base-class method that the method ``obj`` overrides, if any."""
+    owner_name, _, name = obj.__qualname__.rpartition(".")
+    owner = getattr(importlib.import_module(obj.__module__), owner_name, None)
+    if not inspect.isclass(owner):
+        return None
+    for base in owner.__mro__[1:]:
+        if name in vars(base):
+            return getattr(base, name)
+    return None
+
+
 def docstring_problems(obj: Callable) -> list[str]:
     """What the docstring of ``obj`` lacks: undocumented parameters, numbers without units."""
     params = _parameters(obj)
     if not params:
         return []
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # numpydoc warns of sections it does not know
-        doc = numpydoc.NumpyDocString(inspect.getdoc(obj) or "")
+    doc = _numpydoc(obj)
+    if not doc["Parameters"]:  # an override is documented by the method it overrides
+        base = _overridden(obj)
+        if base is not None:
+            doc = _numpydoc(base)
     documented: dict[str, tuple[str, str]] = {}
     for entry in [*doc["Parameters"], *doc["Other Parameters"]]:
         for name in entry.name.split(","):
@@ -175,3 +196,34 @@ def test_the_walk_reaches_the_main_api() -> None:
     for expected in ("exolink.dynamics.inverse_dynamics", "exolink.model.chain.Chain",
                      "exolink.model.chain.Chain.from_toml", "exolink.kinematics.points"):
         assert expected in names
+
+
+class _Documented:
+    def move(self, distance: float) -> None:
+        """Move.
+
+        Parameters
+        ----------
+        distance : float
+            How far [m].
+        """
+
+
+class _Override(_Documented):
+    def move(self, distance: float) -> None:
+        """`_Documented.move`, faster."""
+
+
+class _Bare:
+    def move(self, distance: float) -> None:
+        """Move, undocumented."""
+
+
+class _BareOverride(_Bare):
+    def move(self, distance: float) -> None:
+        """`_Bare.move`, faster."""
+
+
+def test_an_override_is_documented_by_the_method_it_overrides() -> None:
+    assert docstring_problems(_Override.move) == []
+    assert docstring_problems(_BareOverride.move) == ["parameter 'distance' is not documented"]

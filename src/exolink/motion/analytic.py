@@ -155,44 +155,18 @@ class AnalyticMotion(Trajectory):
         return expr
 
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Coordinates, velocities and accelerations at times ``t`` [s] (see `Trajectory`).
+        """`Trajectory.evaluate`: the expressions and their exact derivatives.
 
-        Parameters
-        ----------
-        t : array_like, shape (...)
-            Times [s], inside or outside ``[t_start, t_end]`` (the expressions hold at
-            any time where they are finite).
-
-        Returns
-        -------
-        q, qd, qdd : ndarray
-            As in `Trajectory.evaluate`: the expressions and their exact derivatives.
-
-        Raises
-        ------
-        MotionError
-            If an expression is not finite at some time (e.g. ``log`` of a negative).
+        At any time, inside or outside ``[t_start, t_end]``, where they are finite; a
+        `MotionError` where an expression is not (e.g. ``log`` of a negative).
         """
         q, qd, qdd = self._values(t, self._functions, self.coordinates, self.texts)
         return q, qd, qdd
 
     def base_values(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The base channels and their exact derivatives at times ``t`` [s].
+        """`Trajectory.base_values`: the expressions and their exact derivatives.
 
-        Parameters
-        ----------
-        t : array_like, shape (...)
-            Times [s].
-
-        Returns
-        -------
-        x, xd, xdd : ndarray, each of shape (..., len(base_channels))
-            [m, rad], [m/s, rad/s], [m/s^2, rad/s^2].
-
-        Raises
-        ------
-        MotionError
-            If an expression is not finite at some time.
+        A `MotionError` where an expression is not finite.
         """
         return self._values(t, self._base_functions, self.base_channels, self.base_texts)
 

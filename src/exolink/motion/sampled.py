@@ -122,37 +122,16 @@ class SampledMotion(Trajectory):
         self._base_splines = [fits[columns.index(c)] for c in self.base_channels]
 
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Coordinates, velocities and accelerations of the fit at times ``t`` [s].
+        """`Trajectory.evaluate`: the fit and its spline derivatives.
 
-        Parameters
-        ----------
-        t : array_like, shape (...)
-            Times [s]; ``q, qd, qdd`` are returned as by `Trajectory.evaluate`.
-
-        Raises
-        ------
-        MotionError
-            For a non-periodic motion, at times outside ``[t_start, t_end]``.
+        A `MotionError` for a non-periodic motion at times outside ``[t_start, t_end]``.
         """
         return self._fit(self._splines, t)
 
     def base_values(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The base channels' fit and its spline derivatives at times ``t`` [s].
+        """`Trajectory.base_values`: the fit and its spline derivatives.
 
-        Parameters
-        ----------
-        t : array_like, shape (...)
-            Times [s].
-
-        Returns
-        -------
-        x, xd, xdd : ndarray, each of shape (..., len(base_channels))
-            [m, rad], [m/s, rad/s], [m/s^2, rad/s^2].
-
-        Raises
-        ------
-        MotionError
-            For a non-periodic motion, at times outside ``[t_start, t_end]``.
+        A `MotionError` for a non-periodic motion at times outside ``[t_start, t_end]``.
         """
         return self._fit(self._base_splines, t)
 
