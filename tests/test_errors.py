@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
 import pytest
 
 import exolink
@@ -131,3 +134,20 @@ def test_cli_reports_exolink_errors_in_one_line(tmp_path, capsys):
                  "--out", str(tmp_path / "chain.urdf")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("exolink: error: ") and str(model) in err
+
+
+def test_synthesize_keeps_the_traceback_of_a_bug(monkeypatch, tmp_path):
+    """A failure that is not exolink's own error is a bug: no one-line usage error."""
+    import exolink.synthesis
+    from exolink.cli import main
+
+    root = Path(__file__).resolve().parents[1] / "examples"
+
+    def broken(*args, **kwargs):
+        return np.zeros(3) + np.zeros(4)
+
+    monkeypatch.setattr(exolink.synthesis, "synthesize", broken)
+    with pytest.raises(ValueError, match="broadcast"):
+        main(["synthesize", "--model", str(root / "article.toml"), "--motion",
+              str(root / "article_motion.toml"), "--out", str(tmp_path / "out")])
+    assert not (tmp_path / "out").exists()

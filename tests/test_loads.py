@@ -422,3 +422,10 @@ def test_first_hinge_torque_is_the_reaction_moment_about_the_base_x_axis(jit):
     k = chain.coordinates.index("alpha_1")
     np.testing.assert_allclose(Q[:, k], np.einsum("ni,ni->n", x0, react[:, 3:]),
                                rtol=1e-12, atol=1e-10 * np.abs(react).max())
+
+
+@pytest.mark.parametrize("field", ["force", "moment"])
+def test_a_missing_force_or_moment_is_refused_when_made(field):
+    kwargs = {"force": (1.0, 0.0, 0.0), "moment": (0.0, 0.0, 0.0), field: None}
+    with pytest.raises(ex.LoadError, match=f"{field} = None"):
+        ex.Load(1, 1, point=(0.0, 0.0, 0.1), **kwargs)

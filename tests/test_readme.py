@@ -46,6 +46,7 @@ def test_readme_commands_are_the_ci_commands():
     install, *checks, run = _steps(tests)
     assert install[:2] == ["pip", "install"] and run[:3] == ["python", "-m", "pytest"]
     assert ["python", "-m", "mypy", "src/exolink"] in checks
+    assert ["python", "-m", "ruff", "check", "src", "tests"] in checks
     assert ci == [["python", "-m", "pip", "install", "--quiet", *install[2:]], *checks, run]
 
     install, command = _steps(paper)

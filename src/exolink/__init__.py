@@ -65,3 +65,12 @@ __all__ = [
     "potential_energy",
     "simulate",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """``exolink.drives``, the deprecated name of `exolink.inputs`, imported on first use."""
+    if name == "drives":
+        import importlib
+
+        return importlib.import_module(".drives", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

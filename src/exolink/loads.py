@@ -134,6 +134,9 @@ class Load:
                           ("moment", "N*m")):
             value = getattr(self, key)
             if value is None:
+                if key in ("force", "moment"):
+                    problems.append(f"{owner}: {key} = None (must be 3 finite numbers [{unit}], "
+                                    "or an array of them per sample)")
                 continue
             if key == "moment" and np.ndim(value) == 0 and np.isscalar(value) \
                     and value == 0:

@@ -604,7 +604,7 @@ def simulate(chain: Chain, t_span: tuple[float, float], *, q0: ArrayLike, qd0: A
         warnings.warn("simulate(drives=...) is deprecated; use inputs=...", DeprecationWarning,
                       stacklevel=2)
         if inputs is not None:
-            raise ValueError("give inputs= only (drives= is its deprecated name)")
+            raise ArgumentError("give inputs= only (drives= is its deprecated name)")
         inputs = cast("InputSpec", drives)
     if method not in METHODS:
         raise ArgumentError(f"method = {method!r} (must be one of {', '.join(METHODS)})")

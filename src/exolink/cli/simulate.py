@@ -131,11 +131,14 @@ def _base(args: argparse.Namespace, chain: Chain) -> Callable[[float], BaseMotio
     if not args.motion:
         raise UsageError(f"--model {args.model}: [base] kind = {chain.base.value!r} takes the "
                          "base from the motion's base_ channels: give --motion FILE")
-    from ..motion import load_motion
+    from ..motion import SampledMotion, load_motion
     from ..synthesis import motion_base
 
     law = load_motion(args.motion)
-    motion_base(chain, law, 0.0)  # checks that the motion has base channels
+    motion_base(chain, law, law.t_start)  # checks that the motion has base channels
+    if isinstance(law, SampledMotion) and not law.periodic and args.t_end > law.t_end:
+        raise UsageError(f"--motion {args.motion}: its base channels end at {law.t_end!r} s, "
+                         f"before --t-end {args.t_end!r} s")
 
     def base(t: float) -> BaseMotion:
         found = law.base(t)

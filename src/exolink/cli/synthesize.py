@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..errors import ExolinkError
 from .common import Subparsers, UsageError, add_axial_inertia, at_least, output_dir, print_table
 from .model_source import load_chain
 
@@ -51,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         loads.check_span(motion.t_start, motion.t_end, what=f"the motion {args.motion}")
     try:  # every check before the output folder is touched: bad input writes nothing
         controls = synthesize(chain, motion, motion.times(args.samples), loads=loads)
-    except ValueError as exc:
+    except ExolinkError as exc:
         raise UsageError(f"--model {args.model} with --motion {args.motion}: {exc}") from None
     out = output_dir(args.out)
     title = f"{Path(args.model).stem}, {Path(args.motion).stem}"

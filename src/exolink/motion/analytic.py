@@ -101,10 +101,11 @@ class AnalyticMotion(Trajectory):
         self.base_channels = tuple(base)
         base_q = []
         for name in self.base_channels:
-            key = f"base.{name.removeprefix('base_')}"
+            key = f"base.{name.removeprefix('base_')}" if isinstance(name, str) else "base"
             if not isinstance(name, str) or not is_base_channel(name):
-                problems.append(f"{key}: not a base channel (x_m, y_m, z_m; rx_rad, ry_rad, "
-                                "rz_rad; roll_rad, pitch_rad, yaw_rad)")
+                problems.append(f"{key}: {short_repr(name)} is not a base channel (x_m, y_m, "
+                                "z_m; rx_rad, ry_rad, rz_rad; roll_rad, pitch_rad, yaw_rad; "
+                                "prefixed base_ in Python)")
                 continue
             try:
                 base_q.append(parse_expression(base[name], names))
