@@ -14,7 +14,7 @@ import exolink as ex
 from exolink.article import walking_law
 from exolink.cli import main
 from exolink.names import REACTION_COLUMNS
-from exolink.synthesis import Controls
+from exolink.synthesis import Controls, synthesize
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 ARTICLE = ["--model", str(EXAMPLES / "article.toml"),
@@ -209,3 +209,60 @@ def test_simulate_hangs_the_leg_from_the_motions_base(tmp_path, capsys):
              "--inputs", "track", "--t-end", "0.05", "--out", str(tmp_path / "no")]
     assert main(fixed) == 2  # a motion base without a motion
     assert "give --motion" in capsys.readouterr().err
+
+
+def _overflowing(tmp_path: Path, source: str, old: str, new: str) -> Path:
+    text = (EXAMPLES / source).read_text()
+    assert old in text
+    path = tmp_path / "overflow.toml"
+    path.write_text(text.replace(old, new))
+    return path
+
+
+OVERFLOWS = [
+    ("hung_leg.toml", "hung_leg_motion.toml", 'roll_rad = "pi"', 'roll_rad = "1e300*t"'),
+    ("article.toml", "article_motion.toml", 'gamma_1 = "j3*cos(w*t)"', 'gamma_1 = "1e200*t"'),
+]
+
+
+@pytest.mark.parametrize(("model", "source", "old", "new"), OVERFLOWS)
+def test_an_overflowing_motion_is_refused_by_the_library(tmp_path, model, source, old, new):
+    from exolink.motion.files import load_motion
+
+    chain = ex.Chain.from_toml(EXAMPLES / model)
+    motion = load_motion(_overflowing(tmp_path, source, old, new))
+    with pytest.raises(ex.MotionError, match=r"^M_alpha_1 = nan N\*m at t = 0\.0 s is not "
+                                             r"finite"):
+        synthesize(chain, motion, motion.times(9))
+
+
+def test_a_non_finite_reaction_alone_is_named(monkeypatch):
+    """Forces finite, a reaction column not: that column and its time are named."""
+    from exolink import synthesis
+
+    chain = ex.Chain.from_toml(EXAMPLES / "article.toml")
+    real = synthesis.base_reaction
+
+    def reaction(*args, **kwargs):
+        out = real(*args, **kwargs).copy()
+        out[3, 4] = np.inf
+        return out
+
+    monkeypatch.setattr(synthesis, "base_reaction", reaction)
+    t = np.array([0.0, 0.1, 0.2, 0.25, 0.3, 0.36])
+    with pytest.raises(ex.MotionError, match=r"^reaction_My_Nm = inf N\*m at t = 0\.25 s"):
+        synthesize(chain, walking_law(), t, loads=[ex.Load(1, 1, point=(0, 0, 0.1),
+                                                             force=(1.0, 0.0, 0.0))])
+
+
+@pytest.mark.parametrize(("model", "source", "old", "new"), OVERFLOWS)
+def test_an_overflowing_motion_is_one_line_exit_2_nothing_written(tmp_path, capsys, model,
+                                                                   source, old, new):
+    out = tmp_path / "out"
+    motion = _overflowing(tmp_path, source, old, new)
+    assert main(["synthesize", "--model", str(EXAMPLES / model), "--motion", str(motion),
+                 "--out", str(out), "--samples", "9"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert "M_alpha_1 = nan N*m at t = 0.0 s is not finite" in err
+    assert not out.exists()

@@ -23,6 +23,7 @@ from .names import (
     force_name,
     is_coordinate,
     is_length,
+    unit_of,
     velocity_name,
 )
 
@@ -226,7 +227,9 @@ def synthesize(chain: Chain, trajectory: Trajectory, t: ArrayLike, *,
     MotionError
         If the trajectory does not prescribe the chain's coordinates, makes a drive
         section shorter than 0, or has no base channels for a chain whose base is
-        ``"motion"`` (or has them for a fixed one).
+        ``"motion"`` (or has them for a fixed one); or if a generalized force or the
+        base reaction is not finite (a motion or a base that overflows: the first
+        such force or reaction column and its time are named).
     LoadError
         A load the chain cannot take (`exolink.loads`), or a loads table that does not
         cover ``t``.
@@ -248,14 +251,38 @@ def synthesize(chain: Chain, trajectory: Trajectory, t: ArrayLike, *,
         loads = loads(t)
     if not loads and base is None:
         Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+        _check_finite(t, Q, chain.forces)
         return Controls(
             t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=chain.coordinates, forces=chain.forces
         )
     loads = list(loads or ())
     Q = inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads, base=base)
     reaction = base_reaction(chain, q=q, qd=qd, qdd=qdd, loads=loads, base=base)
+    _check_finite(t, Q, chain.forces, reaction)
     return Controls(t=t, q=q, qd=qd, qdd=qdd, Q=Q, coordinates=chain.coordinates,
                     forces=chain.forces, reaction=reaction)
+
+
+def _check_finite(t: np.ndarray, Q: np.ndarray, forces: Sequence[str],
+                  reaction: np.ndarray | None = None) -> None:
+    """Raise `MotionError` at the first sample whose forces or reaction are not finite.
+
+    A motion or a base that overflows (``1e200*t`` under a sine, a rate squared past
+    the float range) gives NaN or inf forces; they are refused here, before anything is
+    written. The message names the first column (forces in chain order, then the
+    reaction's) that is not finite at the earliest such sample, its value and time.
+    """
+    values = Q if reaction is None else np.concatenate([Q, reaction], axis=1)
+    bad = ~np.isfinite(values)
+    if not np.any(bad):
+        return
+    k, j = (int(i) for i in np.argwhere(bad)[0])  # row-major: earliest sample first
+    names = [*forces, *REACTION_COLUMNS]
+    name = names[j]
+    unit = unit_of(name, ascii=True) if j < len(forces) else (
+        "N" if name.endswith("_N") else "N*m")
+    raise MotionError(f"{name} = {float(values[k, j])!r} {unit} at t = {float(t[k])!r} s is "
+                      "not finite (the motion or its base overflows the float range)")
 
 
 def motion_base(chain: Chain, trajectory: Trajectory, t: ArrayLike) -> BaseMotion | None:
