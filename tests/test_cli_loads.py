@@ -121,6 +121,9 @@ GOOD = (EXAMPLES / "article_loads.csv").read_text()
     (lambda p: _bad(p, "l.csv", GOOD.replace("0.1,-5.209445", "0.1,nan")),
      ["l.csv", "'strap.Fx_N'", "'nan'"]),
     (lambda p: p / "missing.csv", ["--loads", "no such file"]),
+    (lambda p: _bad(p, "l.csv", GOOD.replace("strap.section,", "strap.section,strap.attachment,")
+                    .replace(",2,2,", ",2,2,1,")),
+     ["l.csv", "load 'strap'", "strap.attachment = 1", "link 2 has 0 attachments"]),
 ])
 def test_bad_loads_are_one_line_exit_2_and_the_old_set_stays(tmp_path, capsys, make, words):
     out = tmp_path / "out"

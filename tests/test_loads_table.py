@@ -154,3 +154,67 @@ def test_a_time_span_that_does_not_cover_is_refused(tmp_path):
 def test_the_constructor_checks_shapes():
     with pytest.raises(TableError):
         LoadsTable([0.0, 0.0], [])
+
+
+ON_ATTACHMENT = ("t,p.link,p.attachment,p.px_m,p.py_m,p.pz_m,p.Fx_N,p.Fy_N,p.Fz_N,"
+                 "p.Mx_Nm,p.My_Nm,p.Mz_Nm\n"
+                 "0,1,1,0.01,0,-0.02,5,0,-20,0,0.5,0\n"
+                 "1,1,1,0.03,0,0.02,15,0,-40,0,1.5,0\n")
+
+
+def test_a_load_on_an_attachment_is_that_of_load_at_attachment(tmp_path):
+    """``<name>.attachment``: the section is the attachment's, the point its centre of
+    mass plus the file's offset; the same numbers as `Load.at_attachment`."""
+    chain = examples.attachments()
+    path = tmp_path / "l.csv"
+    path.write_text(ON_ATTACHMENT + "2,1,1,0.03,0,0.02,15,0,-40,0,1.5,0\n")
+    t = np.array([0.0, 0.25, 1.0, 1.5])
+    (got,) = read_loads(path).for_chain(chain)(t)
+    offset = np.column_stack([0.01 + 0.02 * np.minimum(t, 1), 0 * t,
+                              -0.02 + 0.04 * np.minimum(t, 1)])
+    force = np.column_stack([5 + 10 * np.minimum(t, 1), 0 * t, -20 - 20 * np.minimum(t, 1)])
+    moment = np.column_stack([0 * t, 0.5 + np.minimum(t, 1), 0 * t])
+    want = ex.Load.at_attachment(chain, 1, 1, force=force, moment=moment, offset=(0, 0, 0))
+    assert (got.link, got.section, got.world_point) == (1, want.section, None) == (1, 2, None)
+    np.testing.assert_allclose(got.point, want.point + offset, rtol=0, atol=1e-15)
+    q = np.tile(np.linspace(1.2, 0.05, chain.dof), (4, 1))
+    qd = np.full_like(q, 0.3)
+    hand = ex.Load(1, 2, point=want.point + offset, force=force, moment=moment)
+    np.testing.assert_array_equal(ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qd, loads=[got]),
+                                  ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qd, loads=[hand]))
+    # no point columns: at the centre of mass; a section column that agrees is accepted
+    path.write_text("t,p.link,p.section,p.attachment,p.Fx_N,p.Fy_N,p.Fz_N\n"
+                    "0,2,1,1,0,0,-10\n1,2,1,1,0,0,-10\n")
+    (got,) = read_loads(path).for_chain(chain)(0.5)
+    np.testing.assert_array_equal(got.point, chain.links[1].attachments[0].position)
+    assert got.section == 1
+    # the table as read needs its chain before it gives loads
+    with pytest.raises(LoadError, match="for_chain"):
+        read_loads(path)(0.5)
+
+
+@pytest.mark.parametrize(("text", "at_read", "words"), [
+    (ON_ATTACHMENT.replace(",1,1,0.0", ",1,2,0.0"), False,
+     ["p.attachment = 2", "link 1 has 1 attachment"]),
+    (ON_ATTACHMENT.replace(",1,1,0.0", ",2,3,0.0"), False,
+     ["p.attachment = 3", "link 2 has 1 attachment"]),
+    (ON_ATTACHMENT.replace("p.link,", "p.link,p.section,").replace(",1,1,0.0", ",1,1,1,0.0"),
+     False, ["p.section = 1", "attachment 1 of link 1 is on section 2"]),
+    (ON_ATTACHMENT.replace(",1,1,0.0", ",1,0,0.0"), True,
+     ["p.attachment = 0.0", "an integer >= 1"]),
+    (ON_ATTACHMENT.replace("p.px_m,p.py_m,p.pz_m", "p.wx_m,p.wy_m,p.wz_m"), True,
+     ["p.wx_m", "with p.attachment"]),
+])
+def test_a_bad_attachment_is_one_line_naming_file_load_column_and_value(tmp_path, text,
+                                                                        at_read, words):
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    with pytest.raises(LoadError) as info:
+        read_loads(path).for_chain(examples.attachments())
+    message = str(info.value)
+    assert "\n" not in message and str(path) in message and "load 'p'" in message
+    for word in words:
+        assert word in message, (word, message)
+    if not at_read:
+        with pytest.raises(LoadError):
+            read_loads(path).check_chain(examples.attachments())

@@ -4,6 +4,9 @@ The file has a ``t`` column [s] and, per load ``<name>``, the columns
 
 - ``<name>.link`` and ``<name>.section``: the link (from 1) and its rigid section (1
   proximal, 2 distal), the same integer on every row;
+- optionally ``<name>.attachment``: the attachment of that link (from 1) the load acts
+  on; then ``<name>.section`` may be omitted (the attachment's section) and the point
+  columns are an offset from the attachment's centre of mass (default 0);
 - the point of application, exactly one of ``<name>.px_m, <name>.py_m, <name>.pz_m``
   (in the link's frame, from the section's proximal end) and ``<name>.wx_m,
   <name>.wy_m, <name>.wz_m`` (in the world frame, e.g. a centre of pressure);
@@ -22,7 +25,7 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,6 +44,8 @@ __all__ = ["FIELDS", "LoadsTable", "TableLoad", "read_loads"]
 FIELDS = {
     "link": "the link, from 1 (an integer, the same on every row)",
     "section": "1 proximal or 2 distal (an integer, the same on every row)",
+    "attachment": "the attachment of the link, from 1 (an integer, the same on every "
+                  "row; optional)",
     "px_m": "point, link frame [m]", "py_m": "point, link frame [m]",
     "pz_m": "point, link frame [m]",
     "wx_m": "world point [m]", "wy_m": "world point [m]", "wz_m": "world point [m]",
@@ -66,25 +71,31 @@ class TableLoad:
         The load's name (the prefix of its columns).
     link : int
         The link, from 1.
-    section : int
-        1 (proximal) or 2 (distal).
+    section : int or None
+        1 (proximal) or 2 (distal); None for a load on an attachment whose file gives
+        no section (the attachment's, `LoadsTable.for_chain`).
     where : str
         ``"point"`` (link frame) or ``"world_point"`` (world frame).
     point : ndarray, shape (N, 3)
-        The point of application at the table's times [m].
+        The point of application at the table's times [m]; for a load on an attachment
+        (before `LoadsTable.for_chain`), the offset from its centre of mass, link
+        frame [m].
     force : ndarray, shape (N, 3)
         World frame [N].
     moment : ndarray, shape (N, 3)
         World frame [N*m] (zeros where the file has no moment columns).
+    attachment : int or None
+        The attachment of the link, from 1, that the load acts on; None: the section.
     """
 
     name: str
     link: int
-    section: int
+    section: int | None
     where: str
     point: np.ndarray
     force: np.ndarray
     moment: np.ndarray
+    attachment: int | None = None
 
 
 class LoadsTable:
@@ -146,16 +157,74 @@ class LoadsTable:
                             f"cover {what} [{float(t_start)!r}, {float(t_end)!r}] s")
 
     def check_chain(self, chain: Chain) -> None:
-        """Raise `LoadError` for every load on a link that ``chain`` does not have.
+        """Raise `LoadError` for every load on a link or attachment ``chain`` lacks.
 
-        Each problem names the file, the load, the column and the value.
+        Each problem names the file, the load, the column and the value: a link the
+        chain does not have, an attachment the link does not have, or a section that is
+        not the attachment's.
+
+        Parameters
+        ----------
+        chain : Chain
+            The chain the loads act on.
         """
-        problems = [f"{self.source}: load {load.name!r}: column {load.name}.link = "
-                    f"{load.link} (the chain has {chain.n_links} "
-                    f"link{'s' if chain.n_links > 1 else ''})"
-                    for load in self.loads if load.link > chain.n_links]
+        problems = []
+        for load in self.loads:
+            if load.link > chain.n_links:
+                problems.append(f"{self.source}: load {load.name!r}: column {load.name}.link "
+                                f"= {load.link} (the chain has {chain.n_links} "
+                                f"link{'s' if chain.n_links > 1 else ''})")
+                continue
+            if load.attachment is None:
+                continue
+            held = chain.links[load.link - 1].attachments
+            if load.attachment > len(held):
+                has = f"{len(held)} attachment{'s' if len(held) != 1 else ''}"
+                problems.append(f"{self.source}: load {load.name!r}: column "
+                                f"{load.name}.attachment = {load.attachment} (link "
+                                f"{load.link} has {has})")
+                continue
+            own = 1 if held[load.attachment - 1].section == "proximal" else 2
+            if load.section is not None and load.section != own:
+                problems.append(f"{self.source}: load {load.name!r}: column "
+                                f"{load.name}.section = {load.section} (attachment "
+                                f"{load.attachment} of link {load.link} is on section {own}; "
+                                "omit the column or give that)")
         if problems:
             raise LoadError(problems)
+
+    def for_chain(self, chain: Chain) -> LoadsTable:
+        """The table checked against ``chain``, its loads on attachments made plain.
+
+        A load on an attachment becomes the load on the attachment's section at its
+        centre of mass plus the file's offset (as `exolink.Load.at_attachment`); the
+        other loads are as they are.
+
+        Parameters
+        ----------
+        chain : Chain
+            The chain the loads act on.
+
+        Returns
+        -------
+        LoadsTable
+            A table without attachment loads, callable without the chain.
+
+        Raises
+        ------
+        LoadError
+            As `check_chain`.
+        """
+        self.check_chain(chain)
+        loads = []
+        for load in self.loads:
+            if load.attachment is not None:
+                a = chain.links[load.link - 1].attachments[load.attachment - 1]
+                load = replace(load, section=1 if a.section == "proximal" else 2,
+                               point=load.point + np.asarray(a.position, dtype=float),
+                               attachment=None)
+            loads.append(load)
+        return LoadsTable(self.t, loads, source=self.source)
 
     def __call__(self, t: ArrayLike) -> list[Load]:
         """The loads at times ``t`` [s], shape ``(...)``: arrays ``t.shape + (3,)``.
@@ -174,6 +243,10 @@ class LoadsTable:
         tt = np.clip(t, self.t[0], self.t[-1]).reshape(-1)
         out = []
         for load in self.loads:
+            if load.attachment is not None or load.section is None:
+                raise LoadError(f"{self.source}: load {load.name!r} is on attachment "
+                                f"{load.attachment} of link {load.link}: give the table its "
+                                "chain first (LoadsTable.for_chain)")
             arrays = {key: np.stack([np.interp(tt, self.t, getattr(load, key)[:, k])
                                      for k in range(3)], axis=-1).reshape(t.shape + (3,))
                       for key in ("point", "force", "moment")}
@@ -205,7 +278,7 @@ def read_loads(path: str | os.PathLike) -> LoadsTable:
         Naming the file, the load, the column and the value: an unknown column, a
         missing or incomplete group of columns, both or neither of the point and the
         world point, a link or section that is not a valid integer or changes between
-        rows.
+        rows; a world point on an attachment.
     """
     source = str(path)
     cols = read_table(path, required=("t",))
@@ -259,18 +332,18 @@ def _integer(source: str, name: str, field: str, values: np.ndarray, allowed: st
 def _load(source: str, name: str, fields: dict[str, np.ndarray],
           problems: list[str]) -> TableLoad | None:
     before = len(problems)
-    link = section = None
+    on_attachment = "attachment" in fields
+    got: dict[str, int | None] = {}
     for field, allowed, ok in (("link", "an integer >= 1", lambda v: v >= 1),
-                               ("section", "1, proximal, or 2, distal", lambda v: v in (1, 2))):
+                               ("section", "1, proximal, or 2, distal", lambda v: v in (1, 2)),
+                               ("attachment", "an integer >= 1", lambda v: v >= 1)):
         if field not in fields:
-            problems.append(f"{source}: load {name!r}: column {name}.{field} is missing "
-                            f"({FIELDS[field]})")
+            if field == "link" or (field == "section" and not on_attachment):
+                problems.append(f"{source}: load {name!r}: column {name}.{field} is missing "
+                                f"({FIELDS[field]})")
             continue
-        value = _integer(source, name, field, fields[field], allowed, ok, problems)
-        if field == "link":
-            link = value
-        else:
-            section = value
+        got[field] = _integer(source, name, field, fields[field], allowed, ok, problems)
+    link, section, attachment = (got.get(k) for k in ("link", "section", "attachment"))
     groups: dict[str, np.ndarray] = {}
     for group, keys in _GROUPS.items():
         present = [k for k in keys if k in fields]
@@ -287,16 +360,22 @@ def _load(source: str, name: str, fields: dict[str, np.ndarray],
                         f"{name}.Fz_N are missing (the force, world frame [N])")
     has_point = any(k in fields for k in _GROUPS["point"])
     has_world = any(k in fields for k in _GROUPS["world_point"])
-    if has_point == has_world:
+    if on_attachment:
+        if has_world:
+            problems.append(f"{source}: load {name!r}: columns {name}.wx_m, {name}.wy_m, "
+                            f"{name}.wz_m with {name}.attachment (a load on an attachment "
+                            f"takes an offset {name}.px_m, {name}.py_m, {name}.pz_m from its "
+                            "centre of mass, or none)")
+    elif has_point == has_world:
         given = "both" if has_point else "neither"
         problems.append(f"{source}: load {name!r}: {given} of the point ({name}.px_m, "
                         f"{name}.py_m, {name}.pz_m) and the world point ({name}.wx_m, "
                         f"{name}.wy_m, {name}.wz_m) given (exactly one must be)")
     if len(problems) > before:
         return None
-    assert link is not None and section is not None  # no problem was added
-    where = "point" if has_point else "world_point"
+    assert link is not None and (section is not None or on_attachment)  # no problem added
+    where = "point" if has_point or on_attachment else "world_point"
     n = len(fields["link"])
     return TableLoad(name=name, link=link, section=section, where=where,
-                     point=groups[where], force=groups["force"],
-                     moment=groups.get("moment", np.zeros((n, 3))))
+                     point=groups.get(where, np.zeros((n, 3))), force=groups["force"],
+                     moment=groups.get("moment", np.zeros((n, 3))), attachment=attachment)

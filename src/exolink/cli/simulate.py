@@ -118,8 +118,7 @@ def _loads(args: argparse.Namespace, chain: Chain, t0: float) -> LoadsTable:
 
     if not Path(args.loads).is_file():
         raise UsageError(f"--loads {args.loads!r}: no such file")
-    table = read_loads(args.loads)
-    table.check_chain(chain)
+    table = read_loads(args.loads).for_chain(chain)
     table.check_span(t0, args.t_end, what="the run")
     return table
 

@@ -47,8 +47,7 @@ def run(args: argparse.Namespace) -> int:
     if args.loads is not None:
         from ..loads_table import read_loads
 
-        loads = read_loads(args.loads)
-        loads.check_chain(chain)
+        loads = read_loads(args.loads).for_chain(chain)
         loads.check_span(motion.t_start, motion.t_end, what=f"the motion {args.motion}")
     try:  # every check before the output folder is touched: bad input writes nothing
         controls = synthesize(chain, motion, motion.times(args.samples), loads=loads)
