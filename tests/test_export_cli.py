@@ -144,3 +144,23 @@ def test_python_m_exolink_validate_runs(tmp_path):
     assert done.returncode == 0, done.stderr
     assert "agrees with" in done.stdout and done.stderr == ""
     assert np.isfinite(float(done.stdout.splitlines()[4].split()[1]))
+
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.mark.parametrize("fmt, name", [("urdf", "leg.urdf"), ("mjcf", "leg.xml")])
+def test_export_of_a_moving_base_notes_the_fixed_root(tmp_path, capsys, fmt, name):
+    """A model whose base moves exports its chain from a fixed root: one note on stderr,
+    not an error; a fixed model has none."""
+    out = tmp_path / name
+    assert main(["export", "--format", fmt, "--model", str(EXAMPLES / "hung_leg.toml"),
+                 "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert "note:" in err and "root is fixed at the base" in err
+    assert "the base's motion is not part of it" in err
+    assert out.is_file()
+    assert main(["export", "--format", fmt, "--model", str(EXAMPLES / "article.toml"),
+                 "--out", str(tmp_path / ("fixed_" + name))]) == 0
+    assert capsys.readouterr().err == ""
