@@ -24,7 +24,7 @@ import numpy as np
 from .checks import finite_number
 from .errors import ArgumentError
 from .model import Hinge
-from .names import is_length
+from .names import coordinate, is_length, link_of
 
 if TYPE_CHECKING:
     from .model import Chain
@@ -97,7 +97,7 @@ class Event:
 
     def describe(self, t: float, q: np.ndarray) -> str:
         """The stop message at time ``t`` [s] and state ``q``."""
-        i = self.coordinate.split("_")[1]
+        i = link_of(self.coordinate)
         match self.kind:
             case EventKind.CLOSED:
                 return (f"{self.coordinate} reached 0 at t = {t:.9g} s: the variable section "
@@ -107,9 +107,9 @@ class Event:
                         f"t = {t:.9g} s")
             case EventKind.GIMBAL_LOCK:
                 return (f"{self.coordinate} = {q[self.index]:.9g} rad at t = {t:.9g} s: hinge "
-                        f"A_{int(i) - 1} reached gimbal lock (|sin {self.coordinate}| = "
-                        f"{self.limit:g}); gamma_{int(i) - 1} and beta_{i} turn about one "
-                        "axis there")
+                        f"A_{i - 1} reached gimbal lock (|sin {self.coordinate}| = "
+                        f"{self.limit:g}); {coordinate('gamma', i)} and "
+                        f"{coordinate('beta', i)} turn about one axis there")
 
 
 def chain_events(chain: Chain, stroke: float | Mapping[str, float] | None = None,
@@ -144,7 +144,7 @@ def chain_events(chain: Chain, stroke: float | Mapping[str, float] | None = None
         events.append(Event(EventKind.STROKE, name, coords.index(name), float(value)))
     events += [Event(EventKind.CLOSED, c, coords.index(c), 0.0) for c in free_xi]
     for i in range(2, chain.n_links + 1):
-        name = f"alpha_{i}"
+        name = coordinate("alpha", i)
         if chain.hinge(i) == Hinge.SPHERICAL and name in coords:
             k = coords.index(name)
             side = 1.0 if q0 is None or math.sin(q0[k]) >= 0 else -1.0

@@ -24,6 +24,7 @@ from .backend import Mode, backend
 from .checks import states
 from .errors import SingularConfigurationError
 from .model import Chain, Hinge
+from .names import coordinate
 
 if TYPE_CHECKING:
     from .loads import BaseMotion, Load
@@ -77,7 +78,7 @@ def gimbal_sines(chain: Chain, q: np.ndarray) -> list[tuple[int, float]]:
     """
     out = []
     for i in range(2, chain.n_links + 1):
-        name = f"alpha_{i}"
+        name = coordinate("alpha", i)
         if chain.hinge(i) == Hinge.SPHERICAL and name in chain.coordinates:
             out.append((i, float(np.sin(q[chain.coordinates.index(name)]))))
     return out
@@ -109,7 +110,7 @@ def _diagnose(chain: Chain, q: np.ndarray, M: np.ndarray, bad: int,
             "r (Section(axial_inertia=J) or Chain.with_axial_inertia(J))"
         )
     else:
-        locked = [f"hinge A_{i - 1} is in gimbal lock (sin alpha_{i} = {s:.2g})"
+        locked = [f"hinge A_{i - 1} is in gimbal lock (sin {coordinate('alpha', i)} = {s:.2g})"
                   for i, s in gimbal_sines(chain, q[bad]) if abs(s) < 1e-2]
         if "beta_1" in chain.coordinates and "alpha_1" in chain.coordinates:
             s1 = float(np.sin(q[bad][chain.coordinates.index("beta_1")]))

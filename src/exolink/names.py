@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import re
 
+from .errors import ArgumentError
+
 __all__ = [
     "BASE_CHANNELS",
     "BASE_ORIENTATIONS",
@@ -21,6 +23,7 @@ __all__ = [
     "REACTION_COLUMNS",
     "acceleration_name",
     "all_coordinates",
+    "coordinate",
     "force_name",
     "is_coordinate",
     "is_length",
@@ -28,6 +31,7 @@ __all__ = [
     "is_torque",
     "is_base_channel",
     "kind_of",
+    "link_of",
     "tex_label",
     "unit_of",
     "velocity_name",
@@ -68,10 +72,76 @@ def all_coordinates(n_links: int) -> tuple[str, ...]:
     """
     names: list[str] = []
     for i in range(1, n_links + 1):
-        if i > 1:
-            names.append(f"gamma_{i - 1}")
-        names += [f"alpha_{i}", f"beta_{i}", f"xi_{i}"]
+        kinds = ("gamma", "alpha", "beta", "xi") if i > 1 else ("alpha", "beta", "xi")
+        names += [coordinate(kind, i) for kind in kinds]
     return tuple(names)
+
+
+def coordinate(kind: str, link: int) -> str:
+    """The coordinate of kind ``kind`` that belongs to link ``link`` (1-based).
+
+    ``alpha_i``, ``beta_i`` and ``xi_i`` for link ``i``; ``gamma_{i-1}``, the turn of
+    the spherical hinge ``A_{i-1}`` at the link's proximal end, for link ``i >= 2``.
+    The inverse of `link_of` (with `kind_of`).
+
+    Parameters
+    ----------
+    kind : {"alpha", "beta", "gamma", "xi"}
+        The kind of coordinate (`COORDINATE_KINDS`).
+    link : int
+        The link, from 1 (from 2 for ``"gamma"``).
+
+    Returns
+    -------
+    str
+        The coordinate's name.
+
+    Raises
+    ------
+    ArgumentError
+        An unknown kind, or a link below 1 (below 2 for ``"gamma"``).
+
+    >>> coordinate("alpha", 2), coordinate("xi", 1), coordinate("gamma", 2)
+    ('alpha_2', 'xi_1', 'gamma_1')
+    """
+    lowest = 2 if kind == "gamma" else 1
+    if kind not in COORDINATE_KINDS or isinstance(link, bool) or not isinstance(link, int) \
+            or link < lowest:
+        raise ArgumentError(f"coordinate({kind!r}, {link!r}): the kind must be one of "
+                            f"{', '.join(COORDINATE_KINDS)} and the link an integer >= "
+                            f"{lowest}")
+    return f"{kind}_{link - 1 if kind == 'gamma' else link}"
+
+
+def link_of(coordinate: str) -> int:
+    """The link (1-based) a coordinate belongs to; the inverse of `coordinate`.
+
+    ``alpha_i``, ``beta_i``, ``xi_i`` belong to link ``i``; ``gamma_{i-1}`` (hinge
+    ``A_{i-1}``) to link ``i``.
+
+    Parameters
+    ----------
+    coordinate : str
+        A coordinate name (``alpha_1``, ``gamma_2``, ...).
+
+    Returns
+    -------
+    int
+        The link, from 1.
+
+    Raises
+    ------
+    ArgumentError
+        If ``coordinate`` is not a coordinate name.
+
+    >>> link_of("alpha_3"), link_of("xi_1"), link_of("gamma_1")
+    (3, 1, 2)
+    """
+    if not is_coordinate(coordinate):
+        raise ArgumentError(f"{coordinate!r} is not a coordinate name (alpha_i, beta_i, "
+                            "gamma_i, xi_i with i >= 1)")
+    kind, index = coordinate.split("_")
+    return int(index) + 1 if kind == "gamma" else int(index)
 
 
 def is_coordinate(name: str) -> bool:

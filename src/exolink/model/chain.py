@@ -15,7 +15,7 @@ from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 from ..checks import finite_number
-from ..names import all_coordinates, force_name
+from ..names import all_coordinates, coordinate, force_name
 from . import files, schema
 from .parts import BaseKind, Hinge, Link, ModelError, Section, normalized_limits, section_problems
 
@@ -142,11 +142,11 @@ class Chain:
         for i, link in enumerate(self.links, start=1):
             kind = self.hinge(i)
             if i > 1 and kind != Hinge.SPHERICAL:
-                held[f"gamma_{i - 1}"] = 0.0
+                held[coordinate("gamma", i)] = 0.0
             if kind == Hinge.SAGITTAL:
-                held[f"alpha_{i}"] = math.pi / 2
+                held[coordinate("alpha", i)] = math.pi / 2
             if link.fixed_xi is not None:
-                held[f"xi_{i}"] = float(link.fixed_xi)
+                held[coordinate("xi", i)] = float(link.fixed_xi)
         return held
 
     @cached_property
