@@ -72,6 +72,20 @@ def _lead(arr: np.ndarray, width: int) -> tuple[int, ...]:
     return arr.shape[:arr.ndim - width]
 
 
+def _check_broadcast(owner: str, arrays: dict[str, np.ndarray], problems: list[str],
+                     matrices: tuple[str, ...] = ()) -> None:
+    """Add a problem to ``problems`` if the sample shapes of ``arrays`` do not broadcast.
+
+    The sample shape is all but the last axis of a vector, all but the last two of the
+    arrays named in ``matrices``.
+    """
+    try:
+        np.broadcast_shapes(*(_lead(a, 2 if k in matrices else 1) for k, a in arrays.items()))
+    except ValueError:
+        shapes = ", ".join(f"{k} {a.shape}" for k, a in arrays.items())
+        problems.append(f"{owner}: sample shapes do not broadcast: {shapes}")
+
+
 @dataclass(frozen=True, eq=False)
 class Load:
     """A force and a free moment on one rigid section of one link.
@@ -146,11 +160,7 @@ class Load:
                 object.__setattr__(self, key, arr)
                 arrays[key] = arr
         if len(arrays) > 1:
-            try:
-                np.broadcast_shapes(*(_lead(a, 1) for a in arrays.values()))
-            except ValueError:
-                shapes = ", ".join(f"{k} {a.shape}" for k, a in arrays.items())
-                problems.append(f"{owner}: sample shapes do not broadcast: {shapes}")
+            _check_broadcast(owner, arrays, problems)
         if problems:
             raise LoadError(problems)
 
@@ -274,12 +284,7 @@ class BaseMotion:
                     f"= {float(err[k]):.3g}, det = {float(det[k]):.6g}; must be orthonormal "
                     f"within {ORTHONORMAL_TOLERANCE:g} with det > 0)")
         if len(arrays) == 6:
-            try:
-                np.broadcast_shapes(*(_lead(a, 2 if k == "rotation" else 1)
-                                      for k, a in arrays.items()))
-            except ValueError:
-                shapes = ", ".join(f"{k} {a.shape}" for k, a in arrays.items())
-                problems.append(f"base: sample shapes do not broadcast: {shapes}")
+            _check_broadcast("base", arrays, problems, matrices=("rotation",))
         if problems:
             raise LoadError(problems)
 

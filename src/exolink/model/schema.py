@@ -9,7 +9,7 @@ losslessly. This module builds parts (`Section`, `Attachment`, `Link`), never a 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from typing import Any, cast
 
 from ..checks import Problems, finite_number
@@ -85,6 +85,17 @@ def _string(problems: Problems, table: dict, key: str, where: str):
     return value
 
 
+def _choice(problems: Problems, table: dict, key: str, where: str, choices: Collection[str],
+            text: str, *, required: bool = False):
+    """``table[key]``, a string that must be one of ``choices`` (``text`` names them)."""
+    value = _string(problems, table, key, where)
+    if value is None and required and key not in table:
+        problems.add_text(f"{where}.{key}", f" is missing ({text})")
+    elif value is not None and value not in choices:
+        problems.add(f"{where}.{key}", value, f"must be {text}")
+    return value
+
+
 def _numbers(problems: Problems, table: dict, key: str, where: str, count: int):
     if key not in table:
         return None
@@ -119,11 +130,7 @@ def _attachment(problems: Problems, value: object, where: str) -> Attachment | N
         return None
     table, before = opened
     name = _string(problems, table, "name", where)
-    section = _string(problems, table, "section", where)
-    if section is None and "section" not in table:
-        problems.add_text(f"{where}.section", f" is missing ({_PARTS_TEXT})")
-    elif section is not None and section not in _PARTS:
-        problems.add(f"{where}.section", section, f"must be {_PARTS_TEXT}")
+    section = _choice(problems, table, "section", where, _PARTS, _PARTS_TEXT, required=True)
     mass = _number(problems, table, "mass_kg", where, required=True)
     position = _numbers(problems, table, "position_m", where, 3)
     inertia = _numbers(problems, table, "inertia_kg_m2", where, 6)
@@ -146,11 +153,9 @@ def _link(problems: Problems, value: object, where: str, index: int) -> Link | N
         return None
     table, before = opened
     name = _string(problems, table, "name", where)
-    hinge = _string(problems, table, "hinge", where)
     kinds = tuple(h.value for h in Hinge)
-    if hinge is not None and hinge not in kinds:
-        problems.add(f"{where}.hinge", hinge, f"must be one of {', '.join(kinds)}")
-    elif hinge == Hinge.SPHERICAL and index == 0:
+    hinge = _choice(problems, table, "hinge", where, kinds, f"one of {', '.join(kinds)}")
+    if hinge == Hinge.SPHERICAL and index == 0:
         problems.add(f"{where}.hinge", hinge,
                      "the support hinge A_0 has no gamma_0; use 'universal' or 'sagittal'")
     fixed_xi = _number(problems, table, "fixed_xi_m", where, required=False)
