@@ -113,7 +113,7 @@ def points(chain: Chain, *, q: ArrayLike) -> dict[str, np.ndarray]:
     ----------
     chain : Chain
     q : array_like, shape (..., dof)
-        Generalized coordinates [rad, m].
+        Generalized coordinates [rad, m], as in `frame_poses`.
 
     Returns
     -------

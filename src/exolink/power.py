@@ -129,10 +129,8 @@ def load_power(chain: Chain, *, q: ArrayLike, qd: ArrayLike, loads: Sequence[Loa
     Parameters
     ----------
     chain : Chain
-    q : array_like, shape (..., dof)
-        Coordinates [rad, m].
-    qd : array_like, shape (..., dof)
-        Velocities [rad/s, m/s].
+    q, qd : array_like, shape (..., dof)
+        Coordinates [rad, m] and velocities [rad/s, m/s], as in `world_energies`.
     loads : sequence of Load or None
         The loads, each of the state's sample shape or one sample.
     base : BaseMotion or None

@@ -80,7 +80,7 @@ def plot_simulation(sim: Simulation, ax: Sequence[Axes] | None = None, *, title:
     Parameters
     ----------
     sim : Simulation
-        The run to draw.
+        As in `plot_energy`.
     ax : sequence of 4 matplotlib Axes, optional
         Where to draw, top to bottom: angles [rad], lengths [m], energies [J], the
         balance residual [J]; a new figure when None.
