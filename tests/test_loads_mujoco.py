@@ -16,7 +16,7 @@ import pytest
 import exolink as ex
 from exolink import examples
 from exolink.export import export_map, to_mjcf
-from exolink.export.crosscheck import mujoco_model, random_states
+from exolink.export.crosscheck import random_states, rigid_mujoco_model
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -25,13 +25,7 @@ TOL = 1e-9
 
 def engine(chain):
     cmap = export_map(chain, "mjcf")
-    model = mujoco_model(to_mjcf(chain))
-    model.opt.gravity[:] = cmap["gravity"]
-    off = mujoco.mjtDisableBit
-    for flag in ("mjDSBL_CONSTRAINT", "mjDSBL_CONTACT", "mjDSBL_SPRING", "mjDSBL_DAMPER",
-                 "mjDSBL_PASSIVE", "mjDSBL_FRICTIONLOSS", "mjDSBL_LIMIT"):
-        if hasattr(off, flag):
-            model.opt.disableflags |= int(getattr(off, flag))
+    model = rigid_mujoco_model(to_mjcf(chain), cmap["gravity"])
     entries = cmap["coordinates"]
     assert [e["coordinate"] for e in entries] == list(chain.coordinates)
     offset = np.array([e["offset"] for e in entries])

@@ -24,7 +24,7 @@ import math
 import os
 import tempfile
 import warnings
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -39,7 +39,8 @@ if TYPE_CHECKING:
     from ..model import Chain
 
 __all__ = ["TOLERANCE", "CrossCheck", "EngineCheck", "available_engines", "check_exports",
-           "cross_check", "engine_dynamics", "exports", "mujoco_model", "random_states"]
+           "cross_check", "engine_dynamics", "exports", "mujoco_model", "random_states",
+           "rigid_mujoco_model"]
 
 #: Agreement required, relative to each state's largest |Q| (and largest |M_jk|).
 TOLERANCE = 1e-9
@@ -282,20 +283,32 @@ def mujoco_model(text: str):
         return mujoco.MjModel.from_xml_string(text)
 
 
-def _mujoco(fmt: ExportFormat, text: str, cmap: dict):
+def rigid_mujoco_model(text: str, gravity: Sequence[float]):
+    """`mujoco_model` for pure rigid-body dynamics under ``gravity`` [m/s^2].
+
+    Every other effect is switched off: constraints, contacts, springs, dampers,
+    friction and limits.
+    """
     import mujoco
 
     model = mujoco_model(text)
-    names = [model.joint(j).name for j in range(model.njnt)]
-    expected = [e["joint"] for e in cmap["coordinates"]]
-    if names != expected or model.nv != model.nq or model.nv != len(expected):
-        raise ValueError(f"mujoco/{fmt}: joints {names} do not match the map's {expected}")
-    model.opt.gravity[:] = cmap["gravity"]
+    model.opt.gravity[:] = gravity
     off = mujoco.mjtDisableBit
     for flag in ("mjDSBL_CONSTRAINT", "mjDSBL_CONTACT", "mjDSBL_SPRING", "mjDSBL_DAMPER",
                  "mjDSBL_PASSIVE", "mjDSBL_FRICTIONLOSS", "mjDSBL_LIMIT"):
         if hasattr(off, flag):
             model.opt.disableflags |= int(getattr(off, flag))
+    return model
+
+
+def _mujoco(fmt: ExportFormat, text: str, cmap: dict):
+    import mujoco
+
+    model = rigid_mujoco_model(text, cmap["gravity"])
+    names = [model.joint(j).name for j in range(model.njnt)]
+    expected = [e["joint"] for e in cmap["coordinates"]]
+    if names != expected or model.nv != model.nq or model.nv != len(expected):
+        raise ValueError(f"mujoco/{fmt}: joints {names} do not match the map's {expected}")
     for field in ("dof_armature", "dof_damping", "dof_frictionloss", "jnt_stiffness"):
         if np.any(getattr(model, field)):
             raise ValueError(f"mujoco/{fmt}: {field} is not zero: the file is not a pure "
