@@ -265,12 +265,13 @@ class _Surroundings:
                             for b in getattr(s, "breaks", ()))
         kernels = backend()
         self.compiled = kernels is not reference
-        self._tables: dict[tuple, tuple[np.ndarray, bool]] = {}
+        self._tables: dict[tuple, np.ndarray] = {}
         if self.compiled:
-            from .compiled import packed
+            from .compiled import _NO_LOADS, _NO_VALUES, packed
 
             self._P = packed(chain.structure)
             self._fixed = fixed_base()
+            self._no_loads, self._no_values = _NO_LOADS, _NO_VALUES
         self.moving = self.base_of is not None or base is not None
 
     def at(self, t: float, q: np.ndarray, qd: np.ndarray) -> tuple[tuple[Load, ...],
@@ -307,11 +308,11 @@ class _Surroundings:
             if prep.lead != ():
                 raise LoadError([f"loads and base at t = {t!r} s must be one sample each "
                                  f"(shape (3,)), not of sample shape {prep.lead}"])
-            self._tables[key] = (prep.joints, True)
+            self._tables[key] = prep.joints
             joints, vals = prep.joints, prep.values
         else:
-            joints = table[0]
-            vals = np.concatenate(values) if values else _NO_VALUES
+            joints = table
+            vals = np.concatenate(values) if values else self._no_values
         if base is None:
             b = self._fixed
         else:
@@ -339,13 +340,14 @@ class _Surroundings:
         q, qd = np.array(q), np.array(qd)
         b, joints, vals = self._kernel_args(t, loads, base)
         h = np.empty(dof)
-        rnea_loads_kernel(P, q, qd, q, g, BIAS, b, joints, vals, h, _NO_VALUES)
+        rnea_loads_kernel(P, q, qd, q, g, BIAS, b, joints, vals, h, self._no_values)
         qdd = np.empty(dof)
         first = forward_kernel(P, q, np.zeros(dof), Q - h, 0.0, _RTOL, qdd)
         if first >= 0:  # diagnosed (and raised) by the public path
             forward_dynamics(chain, q=q, qd=qd, Q=Q, loads=loads, base=base)
         Qn, react = np.empty(dof), np.empty(6)
-        rnea_loads_kernel(P, q, qd, qdd, g, FULL, b, _NO_LOADS, _NO_VALUES, Qn, react)
+        rnea_loads_kernel(P, q, qd, qdd, g, FULL, b, self._no_loads, self._no_values, Qn,
+                          react)
         power = float(Qn @ qd)
         if base is not None:
             power += float(react[:3] @ base.velocity + react[3:] @ base.angular_velocity)
@@ -374,13 +376,10 @@ class _Surroundings:
             return world_energies(self.chain, q=q, qd=qd, base=self.constant_base)
         T, Pi = np.empty(len(t)), np.empty(len(t))
         for k, (tk, a, b) in enumerate(zip(t, q, qd, strict=True)):
-            base = self.constant_base if self.base_of is None else self.base_of(float(tk))
+            base = self.base_of(float(tk))
             T[k], Pi[k] = (float(x) for x in world_energies(self.chain, q=a, qd=b, base=base))
         return T, Pi
 
-
-_NO_LOADS = np.zeros((0, 8), dtype=np.int64)
-_NO_VALUES = np.zeros(0)
 
 
 class _Stop(Exception):

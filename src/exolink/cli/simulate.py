@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from ..loads import BaseMotion
     from ..loads_table import LoadsTable
     from ..model import Chain
+    from ..motion import Trajectory
 
 HELP = "simulate a chain from an initial state under given inputs (the Cauchy problem)"
 
@@ -72,7 +73,7 @@ def _inputs_kind(args) -> str:
 
 
 def _setup(args):
-    """The chain, the inputs and the initial state the arguments describe."""
+    """The chain, the inputs, the initial state and the motion the arguments describe."""
     from ..article import walking_law
     from ..inputs import ControlsInput, TrackingController
     from ..simulation import initial_state
@@ -98,18 +99,18 @@ def _setup(args):
         if not args.t_end > t0:
             raise UsageError(f"--t-end {args.t_end!r} s: must be after the motion's start {t0!r} s")
     if kind == "none":
-        return chain, None, q0, qd0, t0
+        return chain, None, q0, qd0, t0, law
     if kind == "track":
-        return chain, TrackingController(law, kp=args.kp, kd=args.kd), q0, qd0, t0
+        return chain, TrackingController(law, kp=args.kp, kd=args.kd), q0, qd0, t0, law
     if not Path(kind).is_file():
         raise UsageError(f"--inputs {kind!r}: not 'none', 'track' or an existing CSV file")
     table = ControlsInput(chain, kind, degree=args.spline_degree)
     if law is not None:
-        return chain, table, q0, qd0, t0
+        return chain, table, q0, qd0, t0, law
     t0, q0, qd0 = initial_state(chain, table)  # the table's first row, where the run starts
     if not args.t_end > t0:
         raise UsageError(f"--t-end {args.t_end!r} s: must be after the table's first time {t0!r} s")
-    return chain, table, q0, qd0, t0
+    return chain, table, q0, qd0, t0, law
 
 
 def _loads(args: argparse.Namespace, chain: Chain, t0: float) -> LoadsTable:
@@ -123,17 +124,17 @@ def _loads(args: argparse.Namespace, chain: Chain, t0: float) -> LoadsTable:
     return table
 
 
-def _base(args: argparse.Namespace, chain: Chain) -> Callable[[float], BaseMotion] | None:
+def _base(args: argparse.Namespace, chain: Chain,
+          law: Trajectory | None) -> Callable[[float], BaseMotion] | None:
     """The base the model's ``[base]`` asks for: None (fixed) or the motion's, in time."""
     if chain.base == "fixed":
         return None
-    if not args.motion:
+    if not args.motion or law is None:
         raise UsageError(f"--model {args.model}: [base] kind = {chain.base.value!r} takes the "
                          "base from the motion's base_ channels: give --motion FILE")
-    from ..motion import SampledMotion, load_motion
+    from ..motion import SampledMotion
     from ..synthesis import motion_base
 
-    law = load_motion(args.motion)
     motion_base(chain, law, law.t_start)  # checks that the motion has base channels
     if isinstance(law, SampledMotion) and not law.periodic and args.t_end > law.t_end:
         raise UsageError(f"--motion {args.motion}: its base channels end at {law.t_end!r} s, "
@@ -154,8 +155,8 @@ def run(args: argparse.Namespace) -> int:
     from ..simulation import simulate
     from ..simulation_plots import plot_energy
 
-    chain, inputs, q0, qd0, t0 = _setup(args)
-    base = _base(args, chain)
+    chain, inputs, q0, qd0, t0, law = _setup(args)
+    base = _base(args, chain, law)
     loads = None if args.loads is None else _loads(args, chain, t0)
     try:
         sim = simulate(chain, (t0, args.t_end), q0=q0, qd0=qd0, inputs=inputs,
