@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import exolink as ex
-from exolink import Chain, Link, examples
+from exolink import Chain, Link, examples, lean
 
 pytest.importorskip("numba")
 compiled = pytest.importorskip("exolink.compiled")
@@ -135,7 +135,109 @@ def test_a_dead_chains_entry_goes_with_it():
     q, qd, qdd = (a[0] for a in _states(chain, 1))
     ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=True)
     key, alive = id(chain), weakref.ref(chain)
-    assert key in compiled._STATES
+    assert key in lean.STATES and key in compiled._CHAINS
     del chain
     gc.collect()
-    assert alive() is None and key not in compiled._STATES
+    assert alive() is None and key not in lean.STATES and key not in compiled._CHAINS
+
+
+def _spied(monkeypatch, chain) -> list:
+    """Replace ``chain``'s lean entry by one whose kernel records each call's ``q``."""
+    q, qd, qdd = (a[0] for a in _states(chain, 1))
+    ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)  # makes the entry
+    structure, g, kernel, data, scratch, dof = lean.STATES[id(chain)]
+    calls: list = []
+
+    def spy(data, scratch, q, qd, qdd, out):
+        calls.append(q)
+        return kernel(data, scratch, q, qd, qdd, out)
+
+    monkeypatch.setitem(lean.STATES, id(chain), (structure, g, spy, data, scratch, dof))
+    return calls
+
+
+def test_the_public_function_calls_the_entry_for_single_states_only(monkeypatch):
+    monkeypatch.delenv("EXOLINK_NO_JIT", raising=False)
+    chain = examples.article(0.003)
+    calls = _spied(monkeypatch, chain)
+    q, qd, qdd = _states(chain, 3)
+    batch = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    assert calls == []  # a batch is not handed to the single-state kernel
+    for jit in (None, True):
+        one = ex.inverse_dynamics(chain, q=q[1], qd=qd[1], qdd=qdd[1], jit=jit)
+        assert len(calls) == 1 and np.array_equal(calls.pop(), q[1])
+        assert np.array_equal(one, batch[1])
+    ex.inverse_dynamics(chain, q=q[1], qd=qd[1], qdd=qdd[1], jit=False)
+    assert calls == []
+    for kwargs in ({"threads": 2}, {"loads": []}):  # the back end's path: the same kernel
+        one = ex.inverse_dynamics(chain, q=q[1], qd=qd[1], qdd=qdd[1], **kwargs)
+        assert np.array_equal(one, batch[1])
+    ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, threads=2)
+    assert len(calls) == 2
+
+
+def test_exolink_no_jit_is_read_on_every_single_state(monkeypatch):
+    chain = examples.article(0.003)
+    calls = _spied(monkeypatch, chain)
+    q, qd, qdd = (a[0] for a in _states(chain, 1))
+    monkeypatch.setenv("EXOLINK_NO_JIT", "1")
+    numpy = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    assert calls == []
+    monkeypatch.setenv("EXOLINK_NO_JIT", "0")
+    compiled_ = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    assert len(calls) == 1
+    assert np.abs(numpy - compiled_).max() <= 1e-12 * np.abs(numpy).max()
+
+
+@pytest.mark.parametrize("change", ["g", "structure"])
+def test_a_chain_changed_behind_its_frozen_dataclass_gets_no_stale_kernel(change):
+    chain = examples.article(0.003)
+    q, qd, qdd = (a[0] for a in _states(chain, 1))
+    f = ex.inverse_dynamics_function(chain)  # bound now: keeps the chain as it was
+    before = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd)
+    assert np.array_equal(ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd), before)  # cached
+    if change == "g":  # g changed: forces of another gravity (the reference's numbers)
+        object.__setattr__(chain, "g", 3.7)
+    else:  # the structure made again from other links
+        other = examples.article(0.005)
+        object.__setattr__(chain, "links", other.links)
+        del chain.__dict__["structure"]  # a cached_property: made again on next use
+    expected = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=False)
+    assert np.abs(expected - before).max() > 1e-3
+    for call in (lambda: ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd),
+                 lambda: ex.inverse_dynamics(chain, q=q[None], qd=qd[None], qdd=qdd[None])[0],
+                 lambda: ex.mass_matrix(chain, q=q) @ qdd + ex.bias_forces(chain, q=q, qd=qd)):
+        assert np.abs(call() - expected).max() <= 1e-10 * np.abs(expected).max()
+    assert np.array_equal(f(q, qd, qdd), before)
+
+
+def test_single_states_from_many_threads_get_their_own_numbers():
+    """The kernel's one scratch array per chain serves calls from any thread (GIL held)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    chains = [examples.article(0.003), examples.long(3, 0.001)]
+    work = [(c, *_states(c, 200, seed=k)) for k, c in enumerate(chains)]
+    expected = [ex.inverse_dynamics(c, q=q, qd=qd, qdd=qdd, jit=False) for c, q, qd, qdd in work]
+    prepared = [ex.inverse_dynamics_function(c) for c in chains]
+
+    def run(k):
+        (c, q, qd, qdd), f = work[k % 2], prepared[k % 2]
+        call = f if k % 4 >= 2 else (lambda a, b, d: ex.inverse_dynamics(c, q=a, qd=b, qdd=d))
+        return np.array([call(q[i], qd[i], qdd[i]) for i in range(len(q))])
+
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(run, range(16)))
+    for k, got in enumerate(results):
+        want = expected[k % 2]
+        assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+
+
+def test_one_state_of_bias_and_gravity_forces_and_their_batches():
+    chain = CHAINS["article"]
+    q, qd, _ = _states(chain, 4)
+    for kw in ({"q": q, "qd": qd}, {"q": q}):
+        fn = ex.bias_forces if "qd" in kw else ex.gravity_forces
+        batch = fn(chain, **kw)
+        one = [fn(chain, **{k: v[i] for k, v in kw.items()}) for i in range(len(q))]
+        assert np.array_equal(np.array(one), batch)
+        assert np.array_equal(fn(chain, **kw), batch)  # a batch after single states

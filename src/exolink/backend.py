@@ -41,9 +41,14 @@ NO_NUMBA = ("exolink: numba cannot be imported ({why}), so the numpy kernels run
 
 # ``os.environ.get`` encodes the key on every call (0.6 us, a third of a single state's
 # inverse dynamics); the mapping behind it is read directly where it exists (CPython).
-_ENVIRON = getattr(os.environ, "_data", None)
-_NO_JIT_KEY = os.environ.encodekey("EXOLINK_NO_JIT") if _ENVIRON is not None else None
-_OFF = {b"", b"0", "", "0", None}
+_DATA = getattr(os.environ, "_data", None)
+#: The mapping that holds ``EXOLINK_NO_JIT`` and its key in it: ``ENVIRON.get(NO_JIT_KEY)
+#: in NO_JIT_OFF`` is the test that the compiled kernels are the default, in ~40 ns
+#: (`exolink.dynamics` makes it inline for one state).
+ENVIRON, NO_JIT_KEY = ((os.environ, "EXOLINK_NO_JIT") if _DATA is None  # not CPython
+                       else (_DATA, os.environ.encodekey("EXOLINK_NO_JIT")))
+#: The values of ``EXOLINK_NO_JIT`` that leave the compiled kernels on (None: unset).
+NO_JIT_OFF = frozenset({b"", b"0", "", "0", None})
 
 
 class Backend(Protocol):
@@ -141,13 +146,6 @@ def _default() -> Backend:
 _DEFAULT: Backend | None = None  # what `_default` found
 
 
-def _no_jit() -> bool:
-    """Whether ``EXOLINK_NO_JIT`` asks for the numpy kernels (set and not ``0``)."""
-    if _ENVIRON is None:  # pragma: no cover - not CPython
-        return os.environ.get("EXOLINK_NO_JIT", "") not in _OFF
-    return _ENVIRON.get(_NO_JIT_KEY) not in _OFF
-
-
 def backend(jit: bool | None = None) -> Backend:
     """The kernels to run: `exolink.compiled` (numba) or `exolink.reference` (numpy).
 
@@ -163,9 +161,9 @@ def backend(jit: bool | None = None) -> Backend:
         ``jit=True`` without numba.
     """
     if jit is None:  # the environment read inline: a single state's call pays for it
-        if _ENVIRON is not None and _ENVIRON.get(_NO_JIT_KEY) in _OFF:
+        if ENVIRON.get(NO_JIT_KEY) in NO_JIT_OFF:
             return _DEFAULT or _default()
-        return reference if _no_jit() else _default()
+        return reference
     if not jit:
         return reference
     compiled = _compiled()

@@ -21,8 +21,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .backend import Mode, backend
+from .backend import ENVIRON, NO_JIT_KEY, NO_JIT_OFF, Mode, backend
 from .checks import require_type, states
+from .lean import STATES
 from .model import Chain
 from .reference import kinetic, potential
 
@@ -31,6 +32,7 @@ if TYPE_CHECKING:
 
 #: The default of ``threads``: tested by identity (``True == 1`` must reach the check).
 _ONE = 1
+_EMPTY = np.empty  # the lean path's output array (a global, not an attribute of np)
 
 __all__ = [
     "base_reaction",
@@ -102,7 +104,20 @@ def inverse_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
     array([  0.    ,   0.    , 101.8768,   0.    ,   0.    ,   0.    ,
             43.8016])
     """
-    if loads is None and base is None and threads is _ONE:  # one state takes this path
+    # One state of a chain seen before, on the compiled kernels: its `exolink.lean`
+    # entry (still made from this chain's structure and g) called here, without another
+    # frame; anything the kernel refuses (other types or sizes, a bad entry) goes on.
+    entry = STATES.get(id(chain))
+    if (entry is not None and loads is None and base is None and threads is _ONE
+            and (jit is None and ENVIRON.get(NO_JIT_KEY) in NO_JIT_OFF or jit is True)
+            and entry[0] is chain.structure and entry[1] == chain.g):
+        out = _EMPTY(entry[5])
+        try:  # a batch is not tried (numba's dispatcher takes ~120 us to refuse it)
+            if q.ndim == 1 and not entry[2](entry[3], entry[4], q, qd, qdd, out):  # type: ignore[union-attr]
+                return out
+        except (TypeError, AttributeError):  # refused by the dispatcher; a list
+            pass
+    if loads is None and base is None and threads is _ONE:
         return backend(jit).inverse_dynamics(chain, q, qd, qdd)
     if loads or base is not None:
         return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL, loads=loads,

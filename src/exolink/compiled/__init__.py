@@ -41,6 +41,7 @@ import numpy as np
 from numba import types as nb_types
 from numpy.typing import ArrayLike
 
+from .. import lean
 from ..checks import finite_result, require_type, states, thread_count
 from ..loads import broadcast_states, fixed_base, prepare
 from ..model import Chain
@@ -52,7 +53,7 @@ from .crba import LANES_BELOW_DOF, crba_kernel
 from .kernels import crba_serial_kernel, forward_kernel, rnea_kernel, rnea_loads_kernel
 from .packing import BIAS, BLOCK, FULL, GRAVITY, NOT_FINITE, OK, packed
 from .rnea import rnea_lanes_kernel, rnea_lanes_loads_kernel
-from .single import rhs_kernel, rhs_scratch, rnea_state_kernel, with_gravity
+from .single import rhs_kernel, rhs_scratch, rnea_state_kernel, state_scratch, with_gravity
 
 if TYPE_CHECKING:
     from ..loads import BaseMotion, Load
@@ -114,9 +115,10 @@ def _forward_kernel(dof: int, samples: int):
 # `exolink.checks.states` and is flattened.
 
 _F64 = np.dtype(np.float64)
-_FULL = Mode.FULL
 _ND = np.ndarray
-_CHAINS: dict[int, tuple[np.ndarray, int, float]] = {}  # id(chain) -> (P, dof, g)
+_FULL = Mode.FULL
+# id(chain) -> (chain.structure, (P, dof, g)): the structure it was packed from
+_CHAINS: dict[int, tuple[object, tuple[np.ndarray, int, float]]] = {}
 # The kernels' "no loads", "no reaction" and fixed base (`rnea_lanes_kernel`, and
 # `rnea_loads_kernel` in a simulation's step). Its arrays are writeable but for the
 # base's, which are read-only as the fields of a BaseMotion are: one compiled signature
@@ -139,7 +141,8 @@ _SIGNATURES = {
     crba_serial_kernel: (_PACKED, _FLAT, _FLAT),
     forward_kernel: (_PACKED, _FLAT, _FLAT, _FLAT, nb_types.float64, nb_types.float64, _FLAT),
     aba_kernel: (_PACKED, _FLAT, _FLAT, _FLAT, nb_types.float64, nb_types.float64, _FLAT),
-    rnea_state_kernel: (nb_types.Array(nb_types.float64, 2, "C"), _FLAT, _FLAT, _FLAT, _FLAT),
+    rnea_state_kernel: (nb_types.Array(nb_types.float64, 2, "C"), _FLAT, _FLAT, _FLAT, _FLAT,
+                        _FLAT),
     rhs_kernel: (_PACKED, _FLAT, _FLAT, nb_types.float64, _FLAT, _FLAT),
     aba_lanes_kernel: (_PACKED, _FLAT, _FLAT, _FLAT, nb_types.float64, nb_types.float64, _FLAT),
 }
@@ -191,13 +194,13 @@ def _not_compiled(*args):
 
 
 _rnea_one = _not_compiled  # `rnea_kernel` once pinned: the lean path of one state
-_rnea_state = _not_compiled  # `rnea_state_kernel` once pinned: one state of `FULL`
-# id(chain) -> (its packed chain with gravity, dof): the arguments of `rnea_state_kernel`
-_STATES: dict[int, tuple[np.ndarray, int]] = {}
 
 
 def _args(chain: Chain) -> tuple[np.ndarray, int, float]:
     """The packed structure, the number of free coordinates and g, kept per chain.
+
+    A kept entry is used only while the chain has the structure and g it was packed
+    from (a chain changed behind its frozen dataclass is packed again).
 
     Raises
     ------
@@ -205,34 +208,36 @@ def _args(chain: Chain) -> tuple[np.ndarray, int, float]:
         If ``chain`` is not a `Chain` (checked once per chain: a hit in the cache is
         a chain that is alive, since its entry goes when it does).
     """
-    require_type(chain, Chain, "chain", "an exolink Chain")
     key = id(chain)
     hit = _CHAINS.get(key)
+    if hit is not None and hit[0] is chain.structure and hit[1][2] == chain.g:
+        return hit[1]
+    require_type(chain, Chain, "chain", "an exolink Chain")
     if hit is None:
-        hit = _CHAINS[key] = (packed(chain.structure), chain.dof, float(chain.g))
         weakref.finalize(chain, _CHAINS.pop, key, None)  # before the id can be reused
-    return hit
+    args = (packed(chain.structure), chain.dof, float(chain.g))
+    _CHAINS[key] = (chain.structure, args)
+    return args
 
 
-def _state_args(chain: Chain) -> tuple[np.ndarray, int]:
-    """`rnea_state_kernel`'s packed chain with gravity (`with_gravity`) and dof, per chain.
+def _state_args(chain: Chain) -> lean.Entry:
+    """The lean path's entry of ``chain`` (`exolink.lean`): `rnea_state_kernel`, pinned.
 
-    Pins the kernel (its first call compiles it, or loads it from the disk cache).
+    Its arguments are the packed chain with gravity (`with_gravity`, writeable) and the
+    kernel's scratch (`state_scratch`); made on the chain's first single state (the kernel's
+    first call compiles it, or loads it from the disk cache), again if the chain changed.
 
     Raises
     ------
     ArgumentTypeError
         If ``chain`` is not a `Chain`.
     """
-    global _rnea_state
-    P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
-    key = id(chain)
-    hit = _STATES.get(key)
-    if hit is None:
-        hit = _STATES[key] = (with_gravity(P, g, writeable=True), dof)
-        weakref.finalize(chain, _STATES.pop, key, None)
-    _rnea_state = _pinned(rnea_state_kernel)
-    return hit
+    entry = lean.STATES.get(id(chain))
+    if lean.valid(entry, chain):
+        return entry
+    P, dof, g = _args(chain)
+    Pg = with_gravity(P, g, writeable=True)
+    return lean.register(chain, _pinned(rnea_state_kernel), Pg, state_scratch(Pg), dof)
 
 
 def _flat(chain: Chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
@@ -334,27 +339,26 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
     global _rnea_one
-    if mode is _FULL and loads is None and base is None:  # one state of a chain seen before
-        hit = _STATES.get(id(chain))
-        if hit is not None:
-            out = np.empty(hit[1])
-            try:  # the kernel checks the sizes; numba's dispatcher refuses other types
-                if not _rnea_state(hit[0], q, qd, qdd, out):  # OK
-                    return out
-            except TypeError:
-                pass
+    if mode is _FULL and loads is None and base is None and type(q) is _ND and q.ndim == 1:
+        _, _, kernel, Pg, S, dof = _state_args(chain)  # one state: the lean path's kernel
+        out = np.empty(dof)
+        try:  # the kernel checks the sizes; numba's dispatcher refuses other types
+            if not kernel(Pg, S, q, qd, qdd, out):  # OK
+                return out
+        except TypeError:
+            pass
     if loads or base is not None:
         return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False)
-    P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
+    P, dof, g = _args(chain)
     code = int(mode)  # the kernel's one signature takes a plain int
     if code:
         qdd = q
         if code == GRAVITY:
             qd = q
-    if code:  # one state of the bias or gravity forces (FULL's first goes to `_STATES`)
+    if code and type(q) is _ND and q.ndim == 1:  # one state of the bias or gravity forces
         out = np.empty(dof)
-        try:  # one state: the kernel checks the sizes and refuses other types
-            if not _rnea_one(P, q, qd, qdd, g, code, out):  # OK
+        try:  # the kernel checks the sizes; numba's dispatcher refuses other types (slowly:
+            if not _rnea_one(P, q, qd, qdd, g, code, out):  # ~120 us, hence the test above)
                 return out
         except TypeError:
             pass
@@ -364,9 +368,9 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
     qd = arrays[1] if code < GRAVITY else q
     qdd = arrays[2] if code == FULL else q
     out = np.empty(lead + (dof,))
-    if q.size == dof and code == FULL:  # one state (first seen, or converted)
-        status = [(0, _pinned(rnea_state_kernel)(_state_args(chain)[0], q, qd, qdd,
-                                                 out.reshape(-1)))]
+    if q.size == dof and code == FULL:  # one state (`exolink.dynamics` takes later ones)
+        _, _, kernel, Pg, S, _ = _state_args(chain)
+        status = [(0, kernel(Pg, S, q, qd, qdd, out.reshape(-1)))]
     elif q.size == dof:  # one state of the bias or gravity forces: the per-sample kernel
         _rnea_one = _pinned(rnea_kernel)
         status = [(0, rnea_kernel(P, q, qd, qdd, g, code, out.reshape(-1)))]
@@ -386,15 +390,15 @@ def state_function(chain: Chain) -> Callable[[ArrayLike, ArrayLike, ArrayLike], 
     (other types, batches, a bad entry) to `inverse_dynamics`, which checks and names.
     Every call returns a new array.
     """
-    Pg, dof = _state_args(chain)
-    kernel, empty = _rnea_state, np.empty
+    _, _, kernel, Pg, S, dof = _state_args(chain)
+    empty = np.empty
 
     def inverse_dynamics_of(q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> np.ndarray:
         out = empty(dof)
-        try:
-            if not kernel(Pg, q, qd, qdd, out):  # OK
+        try:  # a batch is not tried (numba's dispatcher takes ~120 us to refuse it)
+            if q.ndim == 1 and not kernel(Pg, S, q, qd, qdd, out):  # type: ignore[union-attr]
                 return out
-        except TypeError:
+        except (TypeError, AttributeError):  # refused by the dispatcher; a list
             pass
         return inverse_dynamics(chain, q, qd, qdd)
 
@@ -407,7 +411,7 @@ def simulation_rhs(chain: Chain):
     A simulation's right-hand side without loads (`exolink.simulation`) calls it with
     its own buffers: ``kernel(Pg, y, Q, rtol, scratch, out)``.
     """
-    P, _, g = _CHAINS.get(id(chain)) or _args(chain)
+    P, _, g = _args(chain)
     Pg = with_gravity(P, g)
     return _pinned(rhs_kernel), Pg, rhs_scratch(Pg)
 
@@ -420,7 +424,7 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
     The states and loads are checked, broadcast together, then go to
     `rnea_lanes_loads_kernel`.
     """
-    P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
+    P, dof, g = _args(chain)
     named = _named(mode, q, qd, qdd)
     arrays, lead = _flat(chain, dof, named)
     prep = prepare(chain, lead, loads, base)
@@ -462,7 +466,7 @@ def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1) -> np.ndarray:
     Samples in SIMD lanes (`crba_kernel`) below `LANES_BELOW_DOF` coordinates, one by one
     (`crba_serial_kernel`) from there on; ``threads`` worker threads share a batch.
     """
-    P, dof, _ = _CHAINS.get(id(chain)) or _args(chain)
+    P, dof, _ = _args(chain)
     (flat,), lead = _flat(chain, dof, {"q": q})
     out = np.empty(lead + (dof, dof))
     kernel = _pinned(crba_kernel if dof < LANES_BELOW_DOF else crba_serial_kernel)
@@ -511,7 +515,7 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         A state argument of the wrong shape or not finite, or accelerations that
         overflow (named).
     """
-    P, dof, g = _CHAINS.get(id(chain)) or _args(chain)
+    P, dof, g = _args(chain)
     if loads or base is not None:
         # qdd = M^-1 (Q - h) with h from Newton-Euler with the loads and the base; the
         # kernel then solves with qd = 0 and g = 0, where its own bias forces are 0.

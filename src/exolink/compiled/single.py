@@ -8,7 +8,8 @@ passes of `exolink.compiled.kernels` (`_rnea_sample`, `_crba_sample`, `_cholesky
 unchanged, so their numbers are those of the batched kernels bit for bit.
 
 - `rnea_state_kernel`: ``Q = M(q) qdd + h(q, qd)`` of one state, the lean path of
-  `exolink.inverse_dynamics` and of `exolink.inverse_dynamics_function`.
+  `exolink.inverse_dynamics` (`exolink.lean`) and of `exolink.inverse_dynamics_function`;
+  it holds the GIL and its scratch comes in (no allocation, no reference counting).
 - `rhs_kernel`: the derivative of a simulation's state ``y = (q, qd, W)`` under
   generalized forces ``Q``, written into a buffer with its scratch passed in: a call
   allocates nothing.
@@ -16,16 +17,25 @@ unchanged, so their numbers are those of the batched kernels bit for bit.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from .common import angles, forward_status, n_free, result_status
 from .kernels import _cholesky_solve, _crba_sample, _rnea_sample
 from .packing import BIAS, FULL, SIZES, SLOT, WIDTH, _jit
 
-__all__ = ["GRAVITY_COLUMN", "rhs_kernel", "rhs_scratch", "rnea_state_kernel", "with_gravity"]
+__all__ = ["GRAVITY_COLUMN", "rhs_kernel", "rhs_scratch", "rnea_state_kernel", "state_scratch",
+           "with_gravity"]
 
 #: The column of `with_gravity`'s array that holds g [m/s^2] (in every row).
 GRAVITY_COLUMN = WIDTH
+
+# One state keeps the GIL, and runs without numba's reference counting (``_nrt=False``:
+# nothing is allocated, the scratch comes in): releasing the GIL and taking it back cost
+# ~0.05 us, the counted arrays (a record per argument, atomic counts around the calls
+# of compiled helpers, the scratch allocation) ~0.22 us of a 0.64 us call (measured).
+_unmanaged = numba.njit(cache=True, error_model="numpy", nogil=False,  # type: ignore[call-overload]
+                        _nrt=False)  # a flag numba's own tests use, not in its type stubs
 
 
 def with_gravity(P: np.ndarray, g: float, *, writeable: bool = False) -> np.ndarray:
@@ -44,14 +54,25 @@ def with_gravity(P: np.ndarray, g: float, *, writeable: bool = False) -> np.ndar
     return Pg
 
 
-@_jit
-def rnea_state_kernel(Pg, q, qd, qdd, out):
+def state_scratch(Pg: np.ndarray) -> np.ndarray:
+    """The scratch array of `rnea_state_kernel` for the chain ``Pg``, (12 J,) float64."""
+    return np.empty(12 * Pg.shape[0])
+
+
+@_unmanaged
+def rnea_state_kernel(Pg, S, q, qd, qdd, out):
     """Inverse dynamics of one state into ``out``: ``M(q) qdd + h(q, qd)``.
+
+    It holds the GIL, so that one scratch array ``S`` per chain serves every call: no
+    two calls can run at once (the kernel calls no Python code), and every entry of
+    ``S`` is written before it is read.
 
     Parameters
     ----------
     Pg : ndarray, shape (J, 18)
         The packed chain with gravity (`with_gravity`, writeable).
+    S : ndarray, shape (12 J,), C-contiguous float64
+        Scratch (`state_scratch`), overwritten: angles, cosines, sines, body wrenches.
     q, qd, qdd : ndarray, shape (dof,), C-contiguous float64
         Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
     out : ndarray, shape (dof,), C-contiguous float64
@@ -61,14 +82,13 @@ def rnea_state_kernel(Pg, q, qd, qdd, out):
     -------
     int
         `OK`, `NOT_FINITE` (an input), `OVERFLOW` (a result) or `SIZES` (an array
-        not of ``dof`` entries; nothing is read), as `rnea_kernel`.
+        not of ``dof`` entries, or ``S`` not of 12 J; nothing is read), as `rnea_kernel`.
     """
-    dof = n_free(Pg)
-    if out.size != dof or q.size != dof or qd.size != dof or qdd.size != dof:
+    dof, J = n_free(Pg), Pg.shape[0]
+    if (out.size != dof or q.size != dof or qd.size != dof or qdd.size != dof
+            or S.size != 12 * J):
         return SIZES
-    J = Pg.shape[0]
-    T = np.empty(12 * J)  # angles, cosines, sines, body wrenches (J, 9)
-    theta, cos, sin, W = T[:J], T[J:2 * J], T[2 * J:3 * J], T[3 * J:].reshape((J, 9))
+    theta, cos, sin, W = S[:J], S[J:2 * J], S[2 * J:3 * J], S[3 * J:].reshape((J, 9))
     bad = angles(Pg, q, 0, 1, dof, theta, cos, sin)
     bad += _rnea_sample(Pg, q, qd, qdd, 0, FULL, Pg[0, GRAVITY_COLUMN], cos, sin, 0, W, out, 0)
     return result_status(bad, out)
