@@ -15,10 +15,11 @@ explains it when it falls short, measured in the same run:
 - ``utilisation``: CPU time over wall time times the threads (about 1 when every thread
   had a core to itself; on a machine busy with other jobs, the share the threads got),
   and ``one_thread_utilisation`` that of the call on one thread;
-- per chunk (the library's own chunking, `exolink.compiled._in_threads`, with the
-  kernel timed inside each worker): its samples, its thread's CPU time and its wall
-  interval; ``balance`` the smallest chunk CPU time over the largest, ``overlap`` the
-  time the chunks ran together over the whole (0 if the kernels held the GIL).
+- per thread (the library's own chunking, `exolink.compiled.threads`, with the kernel
+  timed inside each thread, chunk by chunk): its samples and chunks, its CPU time and
+  the wall time from its first chunk's start to its last one's end; ``balance`` the
+  smallest thread CPU time over the largest, ``overlap`` the time the threads ran
+  together over the whole (0 if the kernels held the GIL).
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ def _timed(fn) -> tuple[float, float]:
 
 
 def _chunks(threads: int, kernel, P, arrays, out, width, *scalars, tail=()) -> list[dict]:
-    """The library's chunking with ``kernel`` timed inside each worker thread."""
+    """The library's chunking with ``kernel`` timed inside each thread, chunk by chunk."""
     from exolink.compiled import _in_threads
 
     records: list[dict] = []
@@ -69,7 +70,7 @@ def _chunks(threads: int, kernel, P, arrays, out, width, *scalars, tail=()) -> l
         c, e = time.thread_time() - c, time.perf_counter()
         with lock:
             records.append({"samples": args[0].size // per_sample, "cpu_s": c, "start": w,
-                            "end": e})
+                            "end": e, "thread": threading.get_ident()})
         return code
 
     _in_threads(threads, timed_kernel, P, arrays, out, width, *scalars, tail=tail)
@@ -77,11 +78,21 @@ def _chunks(threads: int, kernel, P, arrays, out, width, *scalars, tail=()) -> l
 
 
 def _chunk_figures(records: list[dict]) -> dict:
-    cpu = [r["cpu_s"] for r in records]
-    start, end = min(r["start"] for r in records), max(r["end"] for r in records)
-    together = max(0.0, min(r["end"] for r in records) - max(r["start"] for r in records))
-    return {"chunks": [{"samples": r["samples"], "cpu_s": r["cpu_s"],
-                        "wall_s": r["end"] - r["start"]} for r in records],
+    """Per thread: its samples, CPU time and first start to last end; and across them."""
+    per: dict[int, dict] = {}
+    for r in records:
+        t = per.setdefault(r["thread"], {"samples": 0, "chunks": 0, "cpu_s": 0.0,
+                                         "start": r["start"], "end": r["end"]})
+        t["samples"] += r["samples"]
+        t["chunks"] += 1
+        t["cpu_s"] += r["cpu_s"]
+        t["start"], t["end"] = min(t["start"], r["start"]), max(t["end"], r["end"])
+    threads = list(per.values())
+    cpu = [t["cpu_s"] for t in threads]
+    start, end = min(t["start"] for t in threads), max(t["end"] for t in threads)
+    together = max(0.0, min(t["end"] for t in threads) - max(t["start"] for t in threads))
+    return {"threads": [{"samples": t["samples"], "chunks": t["chunks"], "cpu_s": t["cpu_s"],
+                         "wall_s": t["end"] - t["start"]} for t in threads],
             "balance": min(cpu) / max(cpu) if max(cpu) > 0 else 1.0,
             "overlap": together / (end - start) if end > start else 0.0}
 
@@ -107,7 +118,7 @@ def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
                             np.empty(samples * dof * dof), dof * dof)),
         "forward_dynamics": (
             functools.partial(ex.forward_dynamics, chain, q=q, qd=qd, Q=qdd),
-            lambda: _chunks(threads, _pinned(compiled.forward_kernel), P, flat,
+            lambda: _chunks(threads, compiled._forward_kernel(dof, samples), P, flat,
                             np.empty(samples * dof), dof, g, RTOL)),
     }
     out: dict = {"samples": samples, "threads": threads, "chain": "article", "dof": dof}
@@ -146,8 +157,10 @@ def report(r: dict) -> None:
         print(f"  {name:17s} 1 thread {f['one_thread_us']:7.4f}  {r['threads']} threads "
               f"{f['threads_us']:7.4f}  speed-up {f['speedup']:.2f}  CPU ratio "
               f"{f['cpu_ratio']:.2f}  utilisation {f['one_thread_utilisation']:.2f} -> "
-              f"{f['utilisation']:.2f}  chunks "
-              f"{'/'.join(str(c['samples']) for c in f['chunks'])} balance {f['balance']:.2f} "
+              f"{f['utilisation']:.2f}  samples per thread "
+              f"{'/'.join(str(t['samples']) for t in f['threads'])} in "
+              f"{'/'.join(str(t['chunks']) for t in f['threads'])} chunks, balance "
+              f"{f['balance']:.2f} "
               f"overlap {f['overlap']:.2f}  identical {f['identical']}")
 
 

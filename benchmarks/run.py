@@ -19,6 +19,7 @@ import json
 import os
 import platform
 import sys
+import time
 import timeit
 from pathlib import Path
 
@@ -43,11 +44,12 @@ LINKS = (1, 2, 4, 8, 16, 32, 64)
 RTOL = 1e-12  # the singularity threshold of the forward kernel
 
 
-def race(fns: dict, number: int, repeat: int, per: int = 1) -> dict:
+def race(fns: dict, number: int, repeat: int, per: int = 1, timer=time.perf_counter) -> dict:
     """Minimum over ``repeat`` rounds of the time of one call of each function [us],
     divided by ``per`` (samples per call). The functions take turns within each round,
-    so that load from other processes hits every one alike."""
-    timers = {k: timeit.Timer(f) for k, f in fns.items()}
+    so that load from other processes hits every one alike; ``timer`` the clock (wall
+    time, or ``time.thread_time`` for the calling thread's CPU time)."""
+    timers = {k: timeit.Timer(f, timer=timer) for k, f in fns.items()}
     times = {k: [] for k in fns}
     for _ in range(repeat):
         for k, t in timers.items():
@@ -313,28 +315,51 @@ def main(argv=None) -> int:
                          f"   ratio {ratio(f['exolink_us'], f['aba_loop_us'])}")
             print(line)
 
-    # 4. One state per call (a controller).
+    # 4. One state per call (a controller): wall time and the thread's CPU time (less
+    # disturbed by other processes on a shared machine), the callers taking turns.
     q1, qd1, qdd1 = (a[0].copy() for a in states(chain, 1))
     number = 2000 if args.quick else 20000
     prepared = ex.inverse_dynamics_function(chain)
     if not np.array_equal(prepared(q1, qd1, qdd1),
                           ex.inverse_dynamics(chain, q=q1[None], qd=qd1[None], qdd=qdd1[None])[0]):
         raise SystemExit("one state: exolink's lean path and its batched path disagree")
+    regular = article_chain(3e-3)  # forward dynamics needs a regular mass matrix
     fns = {"exolink_us": lambda: ex.inverse_dynamics(chain, q=q1, qd=qd1, qdd=qdd1),
-           "prepared_us": lambda: prepared(q1, qd1, qdd1)}
+           "prepared_us": lambda: prepared(q1, qd1, qdd1),
+           "mass_matrix_us": lambda: ex.mass_matrix(chain, q=q1),
+           "forward_dynamics_us": lambda: ex.forward_dynamics(regular, q=q1, qd=qd1, Q=qdd1)}
     if pin:
         p = Pin(pin, chain, q1[None], qd1[None], qdd1[None])
         m, d, (x, v, a) = p.model, p.data, p.rows[0]
-        fns["rnea_us"] = lambda: pin.rnea(m, d, x, v, a)
+        pr = Pin(pin, regular, q1[None], qd1[None], qdd1[None])
+        mr, dr, (xr, vr, _) = pr.model, pr.data, pr.rows[0]
+        tr = np.ascontiguousarray(qdd1 * pr.sign)
+        upper = np.triu(pin.crba(m, d, x))  # Pinocchio fills the upper triangle
+        check("one state, crba", ex.mass_matrix(chain, q=q1),
+              (upper + np.triu(upper, 1).T) * np.outer(p.sign, p.sign))
+        check("one state, aba", ex.forward_dynamics(regular, q=q1, qd=qd1, Q=qdd1),
+              pin.aba(mr, dr, xr, vr, tr) * pr.sign)
+        fns.update({"rnea_us": lambda: pin.rnea(m, d, x, v, a),
+                    "crba_us": lambda: pin.crba(m, d, x),
+                    "aba_us": lambda: pin.aba(mr, dr, xr, vr, tr)})
     single = race(fns, number, 3 * repeat)
+    single_cpu = race(fns, number, 3 * repeat, timer=time.thread_time)
     results["single_state_inverse_dynamics"] = single
-    print("\none state per call, inverse dynamics, article chain [us per call]")
-    print(f"  exolink.inverse_dynamics   {single['exolink_us']:8.3f}"
-          + (f"   ratio {ratio(single['exolink_us'], single['rnea_us'])}" if pin else ""))
-    print(f"  inverse_dynamics_function  {single['prepared_us']:8.3f}"
-          + (f"   ratio {ratio(single['prepared_us'], single['rnea_us'])}" if pin else ""))
+    results["single_state_cpu"] = single_cpu
+    print("\none state per call, article chain [us per call: wall, CPU]; ratio to Pinocchio's")
+    rows = (("exolink.inverse_dynamics", "exolink_us", "rnea_us"),
+            ("inverse_dynamics_function", "prepared_us", "rnea_us"),
+            ("exolink.mass_matrix", "mass_matrix_us", "crba_us"),
+            ("exolink.forward_dynamics", "forward_dynamics_us", "aba_us"))
+    for label, ours, theirs in rows:
+        line = f"  {label:27s}{single[ours]:8.3f} {single_cpu[ours]:8.3f}"
+        if pin:
+            line += (f"   ratio {ratio(single[ours], single[theirs])}, CPU "
+                     f"{ratio(single_cpu[ours], single_cpu[theirs])}")
+        print(line)
     if pin:
-        print(f"  pin.rnea                   {single['rnea_us']:8.3f}")
+        for label, key in (("pin.rnea", "rnea_us"), ("pin.crba", "crba_us"), ("pin.aba", "aba_us")):
+            print(f"  {label:27s}{single[key]:8.3f} {single_cpu[key]:8.3f}")
 
     # 4b. Threads: the same batch on 1 and 2 worker threads (identical numbers), with the
     # CPU use and the balance of the chunks (bench_threads.py).

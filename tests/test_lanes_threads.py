@@ -8,6 +8,8 @@ inputs, and check that threads give the numbers of one thread exactly.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -98,6 +100,47 @@ def test_threads_give_the_numbers_of_one_thread(threads):
     one = ex.forward_dynamics(regular, q=q, qd=qd, Q=Q)
     assert np.array_equal(ex.forward_dynamics(regular, q=q, qd=qd, Q=Q, threads=threads), one)
     _close(one, qdd, 1e-6)  # through M's conditioning (up to ~1e6 here)
+
+
+@pytest.mark.parametrize("threads", [2, 3, 8])
+@pytest.mark.parametrize("n", [1, BLOCK, BLOCK + 1, 3 * BLOCK, 100_000, 100_003])
+def test_the_chunks_are_whole_blocks_that_shrink_and_cover_the_batch(n, threads):
+    from exolink.compiled.threads import plan
+
+    chunks = plan(n, threads)
+    assert chunks[0][0] == 0 and chunks[-1][1] == n
+    assert all(a[1] == b[0] for a, b in zip(chunks[:-1], chunks[1:], strict=True))  # no gap
+    assert all(first % BLOCK == 0 and stop > first for first, stop in chunks)
+    assert all((stop - first) % BLOCK == 0 for first, stop in chunks[:-1])
+    sizes = [stop - first for first, stop in chunks[:-1]]
+    assert sizes == sorted(sizes, reverse=True)  # guided: smaller as the batch is used up
+    if n > BLOCK:
+        assert len(chunks) > 1 and chunks[0][1] - chunks[0][0] <= -(-n // (2 * threads)) + BLOCK
+    # each chunk leaves 1 - 1/(2 threads) of the rest, down to 2 threads blocks of one
+    shrink = -math.log(1 - 1 / (2 * threads))
+    assert len(chunks) <= max(0.0, math.log(n / (2 * threads * BLOCK))) / shrink + 2 * threads + 1
+    assert plan(n, 1) == [(0, n)]
+
+
+def test_the_calling_thread_and_the_workers_share_the_chunks():
+    import threading
+    import time
+
+    from exolink.compiled.threads import in_threads, plan
+
+    seen: list = []
+
+    def call(first, stop):
+        time.sleep(0.002)  # releases the GIL, as the kernels do
+        seen.append((first, stop, threading.get_ident()))
+        return first % 7
+
+    results = in_threads(2, call, 20 * BLOCK + 5)
+    chunks = plan(20 * BLOCK + 5, 2)
+    assert sorted((f, s) for f, s, _ in seen) == chunks  # each chunk once
+    assert results == [(f, f % 7) for f, _ in chunks]
+    assert {t for _, _, t in seen} >= {threading.get_ident()}
+    assert len({t for _, _, t in seen}) == 2
 
 
 def test_threads_find_the_first_singular_sample_and_bad_entries():

@@ -25,13 +25,13 @@ joint-kind and mode constants, the decorators), `common` (the angles pass, a joi
 state and the composite-rigid-body step, shared by the kernels), `kernels`
 (Newton-Euler, composite rigid body per sample, Cholesky forward dynamics), `crba`
 (the batched mass matrix, samples in SIMD lanes), `aba` (articulated-body forward
-dynamics). ``docs/performance.md`` has the figures.
+dynamics), `single` (one state per call), `threads` (worker threads sharing a batch).
+``docs/performance.md`` has the figures.
 """
 
 from __future__ import annotations
 
 import contextlib
-import functools
 import gc
 import weakref
 from collections.abc import Callable, Iterator, Sequence
@@ -54,6 +54,7 @@ from .kernels import crba_serial_kernel, forward_kernel, rnea_kernel, rnea_loads
 from .packing import BIAS, BLOCK, FULL, GRAVITY, NOT_FINITE, OK, packed
 from .rnea import rnea_lanes_kernel, rnea_lanes_loads_kernel
 from .single import rhs_kernel, rhs_scratch, rnea_state_kernel, state_scratch, with_gravity
+from .threads import in_threads
 
 if TYPE_CHECKING:
     from ..loads import BaseMotion, Load
@@ -281,27 +282,25 @@ def _named(mode: int, q, qd, qdd) -> dict:
 
 def _in_threads(threads: int, kernel, P: np.ndarray, arrays: list[np.ndarray], out: np.ndarray,
                 width: int, *scalars, tail: tuple = ()) -> list[tuple[int, int]]:
-    """``kernel(P, *arrays, *scalars, out, *tail)`` on ``threads`` chunks of the samples.
+    """``kernel(P, *arrays, *scalars, out, *tail)`` on chunks of the samples, in threads.
 
     ``arrays`` hold ``dof`` entries per sample (``P``'s free joints), ``out`` ``width``;
-    ``scalars`` and ``tail`` are the same for every chunk.
-    Each chunk is a whole number of `BLOCK` samples (the last one the rest), so every
-    sample is computed as in one call (the kernels release the GIL). Returns each
-    chunk's first sample and the kernel's result on it.
+    ``scalars`` and ``tail`` are the same for every chunk. The chunks are whole numbers
+    of `BLOCK` samples (`exolink.compiled.threads`), so every sample is computed as in
+    one call. Returns each chunk's first sample and the kernel's result on it.
     """
     if type(threads) is not int or threads != 1:
         threads = thread_count(threads)
     n = out.size // width
-    dof = arrays[0].size // n if n else 0
-    step = -(-n // threads) if threads > 1 else n
-    step = -(-step // BLOCK) * BLOCK
-    if threads <= 1 or n <= step:
+    if threads == 1:
         return [(0, kernel(P, *arrays, *scalars, out, *tail))]
-    pool = _pool(threads)
-    jobs = [(b, pool.submit(kernel, P, *(a[b * dof:(b + step) * dof] for a in arrays),
-                            *scalars, out[b * width:(b + step) * width], *tail))
-            for b in range(0, n, step)]
-    return [(b, job.result()) for b, job in jobs]
+    dof = arrays[0].size // n if n else 0
+
+    def chunk(first: int, stop: int) -> int:
+        return kernel(P, *(a[first * dof:stop * dof] for a in arrays), *scalars,
+                      out[first * width:stop * width], *tail)
+
+    return in_threads(threads, chunk, n)
 
 
 def _status(results: list[tuple[int, int]]) -> int:
@@ -316,14 +315,6 @@ def _first(results: list[tuple[int, int]]) -> int:
     if worst < -1:
         return -1 - NOT_FINITE if -1 - NOT_FINITE in {c for _, c in results} else worst
     return min((b + code for b, code in results if code >= 0), default=-1)
-
-
-@functools.cache
-def _pool(threads: int):
-    """A pool of ``threads`` worker threads, made on first use and kept."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    return ThreadPoolExecutor(max_workers=threads, thread_name_prefix="exolink")
 
 
 def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
