@@ -241,3 +241,24 @@ def test_one_state_of_bias_and_gravity_forces_and_their_batches():
         one = [fn(chain, **{k: v[i] for k, v in kw.items()}) for i in range(len(q))]
         assert np.array_equal(np.array(one), batch)
         assert np.array_equal(fn(chain, **kw), batch)  # a batch after single states
+
+
+def test_one_state_of_the_mass_matrix_is_the_batchs_and_is_checked():
+    chain = CHAINS["8 links"]
+    q = _states(chain, 3)[0]
+    batch = ex.mass_matrix(chain, q=q)
+    for k in range(3):
+        assert np.array_equal(ex.mass_matrix(chain, q=q[k]), batch[k])
+    assert np.array_equal(ex.mass_matrix(chain, q=q[0].tolist()), batch[0])
+    assert np.array_equal(ex.mass_matrix(chain, q=q[0].astype(np.float32)),
+                          ex.mass_matrix(chain, q=q[0].astype(np.float32)[None])[0])
+    nan = q[0].copy()
+    nan[2] = np.nan
+    for bad, error, message in ((q[0][:-1], ex.ArgumentError, "q"),
+                                (nan, ex.ArgumentError, r"q is not finite at index \(2,\)"),
+                                (q[0].astype(complex), ex.ArgumentTypeError, "q")):
+        with pytest.raises(error, match=message):
+            ex.mass_matrix(chain, q=bad)
+    for threads in (0, True):
+        with pytest.raises((ex.ArgumentError, TypeError), match="threads"):
+            ex.mass_matrix(chain, q=q[0], threads=threads)

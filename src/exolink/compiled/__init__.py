@@ -118,6 +118,7 @@ def _forward_kernel(dof: int, samples: int):
 _F64 = np.dtype(np.float64)
 _ND = np.ndarray
 _FULL = Mode.FULL
+_ONE = 1  # the default of ``threads``, tested by identity (``True == 1`` must be checked)
 # id(chain) -> (chain.structure, (P, dof, g)): the structure it was packed from
 _CHAINS: dict[int, tuple[object, tuple[np.ndarray, int, float]]] = {}
 # The kernels' "no loads", "no reaction" and fixed base (`rnea_lanes_kernel`, and
@@ -458,9 +459,16 @@ def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1) -> np.ndarray:
     (`crba_serial_kernel`) from there on; ``threads`` worker threads share a batch.
     """
     P, dof, _ = _args(chain)
+    kernel = _pinned(crba_kernel if dof < LANES_BELOW_DOF else crba_serial_kernel)
+    if type(q) is _ND and q.ndim == 1 and q.size == dof and threads is _ONE:  # one state
+        out = np.empty((dof, dof))
+        try:  # the batch's kernel, straight (numba's dispatcher refuses other types)
+            if not kernel(P, q, out.reshape(-1)):  # OK
+                return out
+        except TypeError:
+            pass
     (flat,), lead = _flat(chain, dof, {"q": q})
     out = np.empty(lead + (dof, dof))
-    kernel = _pinned(crba_kernel if dof < LANES_BELOW_DOF else crba_serial_kernel)
     _report(chain, {"q": q}, _status(_in_threads(threads, kernel, P, [flat], out.reshape(-1),
                                                  dof * dof)), out, "M")
     return out
