@@ -262,3 +262,24 @@ def test_one_state_of_the_mass_matrix_is_the_batchs_and_is_checked():
     for threads in (0, True):
         with pytest.raises((ex.ArgumentError, TypeError), match="threads"):
             ex.mass_matrix(chain, q=q[0], threads=threads)
+
+
+def test_one_state_of_forward_dynamics_is_checked_and_diagnosed():
+    regular, thin = examples.article(0.003), examples.article()
+    q, qd, qdd = _states(regular, 3)
+    Q = ex.inverse_dynamics(regular, q=q, qd=qd, qdd=qdd)
+    for k in range(3):
+        one = ex.forward_dynamics(regular, q=q[k], qd=qd[k], Q=Q[k])
+        assert one.shape == (regular.dof,)
+        assert np.array_equal(ex.forward_dynamics(regular, q=q[k].tolist(), qd=qd[k], Q=Q[k]),
+                              one)
+        assert np.abs(one - qdd[k]).max() <= 1e-6 * np.abs(qdd[k]).max()
+    nan = qd[0].copy()
+    nan[1] = np.inf
+    for args, error, message in (((q[0][:-1], qd[0], Q[0]), ex.ArgumentError, "q"),
+                                 ((q[0], nan, Q[0]), ex.ArgumentError,
+                                  r"qd is not finite at index \(1,\)")):
+        with pytest.raises(error, match=message):
+            ex.forward_dynamics(regular, q=args[0], qd=args[1], Q=args[2])
+    with pytest.raises(ex.SingularConfigurationError, match="null direction .* axial inertia"):
+        ex.forward_dynamics(thin, q=q[0], qd=qd[0], Q=Q[0])  # thin links: M singular

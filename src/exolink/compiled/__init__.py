@@ -515,6 +515,14 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         overflow (named).
     """
     P, dof, g = _args(chain)
+    if loads is None and base is None and threads is _ONE and type(q) is _ND and q.ndim == 1:
+        out = np.empty(dof)  # one state: the per-sample kernel, which checks the sizes
+        try:  # numba's dispatcher refuses other types
+            first = _forward_kernel(dof, 1)(P, q, qd, Q, g, rtol, out)
+            if first >= -1:  # solved, or singular (NaN)
+                return out, first
+        except TypeError:
+            pass
     if loads or base is not None:
         # qdd = M^-1 (Q - h) with h from Newton-Euler with the loads and the base; the
         # kernel then solves with qd = 0 and g = 0, where its own bias forces are 0.
