@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+import pathlib
 
 import pytest
 
@@ -169,3 +170,26 @@ def test_limits_are_checked_and_kept_in_chain_order():
         Chain([Link(s, s)], limits={"gamma_1": (0.0, 1.0)})
     with pytest.raises(ValueError, match=r"beta_1 = \(2\.0, 1\.0\) \(must be finite with lower"):
         Chain([Link(s, s)], limits={"beta_1": (2.0, 1.0)})
+
+
+@pytest.mark.parametrize("bounds", [("1", "2"), (True, 2.0), (0.0,), (0.0, 1.0, 2.0), None])
+def test_limits_that_are_not_two_numbers_are_refused(bounds):
+    s = Section(0.1, 1.0, 0.01)
+    with pytest.raises(ModelError, match=r"beta_1 = .* \(must be a pair of numbers lower, upper\)"):
+        Chain([Link(s, s)], limits={"beta_1": bounds})
+
+
+def test_limits_take_numpy_numbers():
+    import numpy as np
+
+    s = Section(0.1, 1.0, 0.01)
+    chain = Chain([Link(s, s)], limits={"beta_1": (np.int64(1), np.float32(2.0))})
+    assert chain.limits == (("beta_1", 1.0, 2.0),)
+
+
+def test_string_limits_in_a_model_file_are_one_line(tmp_path):
+    text = (pathlib.Path(__file__).parents[1] / "examples" / "article.toml").read_text()
+    path = tmp_path / "leg.toml"
+    path.write_text(text + '\n[limits]\nbeta_1 = ["1.0", "2.0"]\n')
+    with pytest.raises(ModelError, match=r"beta_1 = \['1\.0', '2\.0'\] \(must be a pair"):
+        Chain.from_toml(path)

@@ -11,6 +11,7 @@ when it is built; all problems of one call are reported together in one
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -312,6 +313,11 @@ class Link:
             raise ModelError([f"{label}: {p}" for p in problems])
 
 
+def _real(value: object) -> bool:
+    """Whether ``value`` is a real number (numpy's included), not a bool or a string."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
 def normalized_limits(coordinates: Sequence[str], limits) -> tuple[tuple, list[str]]:
     """Joint limits as ``(name, lower, upper)`` triples in chain order, and the problems.
 
@@ -332,10 +338,14 @@ def normalized_limits(coordinates: Sequence[str], limits) -> tuple[tuple, list[s
                             f"({', '.join(coordinates)})")
             continue
         try:
-            lo, hi = (float(b) for b in bounds)
-        except (TypeError, ValueError):
-            problems.append(f"{name} = {plain_repr(bounds)} (must be a pair lower, upper)")
+            pair = tuple(bounds)
+        except TypeError:
+            pair = ()
+        if len(pair) != 2 or not all(_real(b) for b in pair):
+            problems.append(f"{name} = {plain_repr(bounds)} (must be a pair of numbers lower, "
+                            "upper)")
             continue
+        lo, hi = float(pair[0]), float(pair[1])
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             problems.append(f"{name} = {plain_repr(bounds)} (must be finite with lower < upper)")
             continue
