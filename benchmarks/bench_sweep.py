@@ -59,14 +59,9 @@ def main():
     from dask.distributed import Client
 
     from exolink.sweep import read_spec
+    from exolink.sweep.dataset import read_dataset
     from exolink.sweep.evaluate import evaluate_designs
-    from exolink.sweep.run import (
-        _write_report,
-        compute_sweep,
-        load_results,
-        local_cluster,
-        warm_up,
-    )
+    from exolink.sweep.run import compute_sweep, local_cluster, warm_up, write_report_set
 
     n = args.designs
     with tempfile.TemporaryDirectory() as tmp:
@@ -85,7 +80,7 @@ def main():
             compute_sweep(spec, Path(tmp) / "out", client, progress=False)
             dask = n / (time.perf_counter() - t0)
         t0 = time.perf_counter()
-        _write_report(spec, load_results(Path(tmp) / "out"), Path(tmp) / "out" / "report")
+        write_report_set(read_dataset(Path(tmp) / "out", spec))
         report = time.perf_counter() - t0
     load = os.getloadavg()
     print(f"machine load (1, 5, 15 min): {load[0]:.1f} {load[1]:.1f} {load[2]:.1f} "
@@ -93,7 +88,7 @@ def main():
     print(f"single process: {single:.0f} designs/s ({single_cpu:.0f} per CPU second)")
     print(f"{args.workers}-worker LocalCluster: {dask:.0f} designs/s "
           f"({dask / args.workers:.0f} per worker), {dask / single:.2f}x the single process")
-    print(f"report of {n} designs (load, rank, plots): {report:.1f} s")
+    print(f"report of {n} designs (load, check, rank, plots): {report:.1f} s")
 
 
 if __name__ == "__main__":

@@ -32,8 +32,10 @@ def register(sub: Subparsers) -> None:
     """Add ``exolink report`` and its options to the subcommands ``sub``."""
     p = sub.add_parser("report", help=HELP, description=HELP + ". Its sections are those "
                        "whose files are in the folder: controls.csv and summary.json "
-                       "(paper, synthesize), states.csv (simulate), sizing files (size).")
-    p.add_argument("folder", metavar="DIR", help="the output folder of a run")
+                       "(paper, synthesize), states.csv (simulate), sizing files (size). "
+                       "For the folder of exolink sweep (results/part-*.parquet) it "
+                       "rewrites DIR/report/ with report.html from the dataset.")
+    p.add_argument("folder", metavar="DIR", help="the output folder of a run or a sweep")
     source = p.add_mutually_exclusive_group()
     source.add_argument("--article", action="store_true",
                         help="the results are of the article's leg (adds the 3-D leg, the "
@@ -166,6 +168,10 @@ def run(args: argparse.Namespace) -> int:
     folder = Path(args.folder)
     if not folder.is_dir():
         raise UsageError(f"{folder}: no such folder")
+    from ..sweep.dataset import is_sweep_folder
+
+    if is_sweep_folder(folder):
+        return _sweep_report(args, folder)
     # the report joins the folder's set: the set is rewritten with it (extended_folder),
     # and the report is made from the very files of that set
     case = _case(args, folder)
@@ -182,6 +188,27 @@ def run(args: argparse.Namespace) -> int:
     if chain is not None and t is not None and q is not None:
         lines += write_animation_file(args, chain=chain, t=t, q=q, case=case, motion=motion)
     print(f"exolink report: {folder}", *lines, sep="\n")
+    return 0
+
+
+def _sweep_report(args: argparse.Namespace, folder: Path) -> int:
+    """``exolink report DIR`` of a sweep: DIR/report/ rewritten from the checked dataset."""
+    from ..sweep.dataset import read_dataset
+    from ..sweep.run import write_report_set
+
+    given = [flag for flag, value in (("--article", args.article), ("--model", args.model),
+                                      ("--motion", args.motion), ("--animate", args.animate),
+                                      ("--axial-inertia", args.axial_inertia))
+             if value]
+    if given:
+        raise UsageError(f"{given[0]}: {folder} is a sweep's folder (results/); its report "
+                         "takes no model, motion or animation")
+    start = time.perf_counter()
+    report = write_report_set(read_dataset(folder), page=True)
+    page = report / "report.html"
+    print(f"exolink report: {folder} (a sweep)",
+          f"  report: {page} ({page.stat().st_size / 1e6:.2f} MB, "
+          f"{time.perf_counter() - start:.2f} s)", sep="\n")
     return 0
 
 

@@ -24,6 +24,9 @@ def register(sub: Subparsers) -> None:
                    help="designs per task (default: about 4 tasks per worker)")
     p.add_argument("--top", type=at_least(1), default=10, metavar="K",
                    help="designs in the printed ranking (default 10)")
+    p.add_argument("--report", action="store_true",
+                   help="also write DIR/report/report.html: the ranking, an interactive "
+                        "Pareto front and parallel coordinates (needs the 'report' extra)")
     p.set_defaults(func=run)
 
 
@@ -34,23 +37,28 @@ def run(args: argparse.Namespace) -> int:
     from ..io.atomic import writable_target
     from ..sweep import read_spec
     from ..sweep.ranking import ranked
-    from ..sweep.run import run_sweep
+    from ..sweep.run import REPORT, run_sweep
+    from .report import check_report_options
 
     if args.scheduler is not None and args.workers is not None:
         raise UsageError("--workers is for the local cluster; with --scheduler the cluster "
                          "has its own workers")
     if args.out == "":
         raise UsageError("--out '': an empty folder name")
+    check_report_options(args)
     writable_target(args.out, folder=True)
     spec = read_spec(args.spec)
     frame = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers,
-                      batch=args.batch)
+                      batch=args.batch, report=args.report)
     table = ranked(spec, frame)
     print(f"exolink sweep: {len(spec.designs)} designs x {len(spec.motions)} motions, "
           f"{len(table)} feasible -> {Path(args.out)}")
     shown = [p.path for p in spec.parameters] + list(dict.fromkeys([spec.rank, *spec.pareto]))
     print_table(["rank", *shown], [[str(i + 1), *(_cell(row[c]) for c in shown)]
                                    for i, row in table.head(args.top).iterrows()])
+    if args.report:
+        page = Path(args.out) / REPORT / "report.html"
+        print(f"  report: {page} ({page.stat().st_size / 1e6:.2f} MB)")
     return 0
 
 

@@ -39,7 +39,8 @@ if TYPE_CHECKING:
     from ..motion import Trajectory
     from .results import Results
 
-__all__ = ["Case", "check_report", "plotly_js", "report_html"]
+__all__ = ["Case", "check_report", "escape", "html_table", "number", "page_html",
+           "plotly_js", "report_html"]
 
 #: The most frames of the animated leg (a longer motion is sampled evenly, ends kept).
 MAX_FRAMES = 600
@@ -103,17 +104,20 @@ def plotly_js() -> str:
         raise ArgumentError('the report needs plotly: pip install "exolink[report]"') from None
 
 
-def _e(text: object) -> str:
+def escape(text: object) -> str:
+    """``text`` as HTML text (``&``, ``<``, ``>`` and quotes escaped)."""
     return html.escape(str(text), quote=True)
 
 
-def _num(x: float, digits: int = 4) -> str:
+def number(x: float, digits: int = 4) -> str:
+    """A number to ``digits`` significant digits for a table cell; ``–`` if not finite."""
     return "–" if not math.isfinite(x) else f"{x:.{digits}g}"
 
 
-def _table(header: Sequence[str], rows: Sequence[Sequence[object]], cls: str = "") -> str:
-    head = "".join(f"<th>{_e(h)}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{_e(c)}</td>" for c in row) + "</tr>" for row in rows)
+def html_table(header: Sequence[str], rows: Sequence[Sequence[object]], cls: str = "") -> str:
+    """An HTML table of ``header`` and ``rows`` (cells escaped), of CSS class ``cls``."""
+    head = "".join(f"<th>{escape(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{escape(c)}</td>" for c in row) + "</tr>" for row in rows)
     return f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
 
 
@@ -122,18 +126,18 @@ def _model_table(chain: Chain) -> str:
     for i, link in enumerate(chain.links, start=1):
         for part, s in (("proximal", link.proximal), ("distal", link.distal)):
             rows.append([f"{i} {link.name or ''}".strip(), part, chain.hinge(i).value
-                         if part == "proximal" else "", _num(s.length), _num(s.mass),
-                         _num(s.inertia), _num(s.axial_inertia),
-                         _num(s.com if s.com is not None else s.length / 2),
-                         "variable" if link.fixed_xi is None else _num(link.fixed_xi)])
-    return _table(["link", "section", "hinge", "length [m]", "mass [kg]", "I [kg·m²]",
+                         if part == "proximal" else "", number(s.length), number(s.mass),
+                         number(s.inertia), number(s.axial_inertia),
+                         number(s.com if s.com is not None else s.length / 2),
+                         "variable" if link.fixed_xi is None else number(link.fixed_xi)])
+    return html_table(["link", "section", "hinge", "length [m]", "mass [kg]", "I [kg·m²]",
                    "J [kg·m²]", "centre of mass [m]", "ξ [m]"], rows)
 
 
 def _case_section(case: Case, chain: Chain | None) -> str:
     rows = [["model", case.model], ["motion", case.motion], ["exolink", __version__]]
     rows += [[k, v] for k, v in case.options.items()]
-    parts = [f"<h2>Case</h2>{_table(['item', 'value'], rows, 'case')}"]
+    parts = [f"<h2>Case</h2>{html_table(['item', 'value'], rows, 'case')}"]
     if chain is not None:
         parts.append(f"<h3>Model ({chain.n_links} links, {chain.dof} coordinates)</h3>"
                      + _model_table(chain))
@@ -142,15 +146,15 @@ def _case_section(case: Case, chain: Chain | None) -> str:
 
 def _summary_table(summary: Mapping[str, Any]) -> str:
     units = summary.get("units", {})
-    rows = [[text_label(name), units.get(name, ""), _num(s["peak"]), f"{s['t_peak']:.4f}",
-             _num(s["rms"])] for name, s in summary.get("forces", {}).items()]
-    out = _table(["force", "unit", "peak |Q|", "t at peak [s]", "RMS"], rows)
+    rows = [[text_label(name), units.get(name, ""), number(s["peak"]), f"{s['t_peak']:.4f}",
+             number(s["rms"])] for name, s in summary.get("forces", {}).items()]
+    out = html_table(["force", "unit", "peak |Q|", "t at peak [s]", "RMS"], rows)
     reaction = summary.get("base_reaction")
     if reaction:
-        rows = [[c, reaction["units"].get(c, ""), _num(s["peak"]), f"{s['t_peak']:.4f}",
-                 _num(s["rms"])] for c, s in reaction["columns"].items()]
+        rows = [[c, reaction["units"].get(c, ""), number(s["peak"]), f"{s['t_peak']:.4f}",
+                 number(s["rms"])] for c, s in reaction["columns"].items()]
         out += ("<h3>Base reaction on link 1 (world frame, moment about A₀)</h3>"
-                + _table(["column", "unit", "peak", "t at peak [s]", "RMS"], rows))
+                + html_table(["column", "unit", "peak", "t at peak [s]", "RMS"], rows))
     return out
 
 
@@ -248,15 +252,15 @@ def _breakdown_section(page: _Page, results: Results, chain: Chain,
     page.sections.append(
         "<h2>Gravity, velocity, inertia and loads</h2>"
         + page.figure("breakdown", F.breakdown_figure(x, parts))
-        + f"<p class=\"note\">q̇, q̈: {_e(how)}. The loads' part is what Q leaves of gravity "
+        + f"<p class=\"note\">q̇, q̈: {escape(how)}. The loads' part is what Q leaves of gravity "
           f"+ velocity + inertia (<code>exolink.breakdown</code>): the external loads'"
-          f"{_e(moving)}, else rounding; its largest magnitude is {worst:.3g} (N·m or N).</p>")
+          f"{escape(moving)}, else rounding; its largest magnitude is {worst:.3g} (N·m or N).</p>")
 
 
 def _parts_at_peaks(summary: Mapping[str, Any]) -> str:
     """The breakdown's sentence per force (``summary.json``'s ``breakdown``), as a list."""
     forces = summary.get("breakdown", {}).get("forces", {})
-    items = "".join(f"<li>{_e(entry['text'])}</li>" for entry in forces.values())
+    items = "".join(f"<li>{escape(entry['text'])}</li>" for entry in forces.values())
     return f"<h3>The parts at each force's peak</h3><ul>{items}</ul>" if items else ""
 
 
@@ -290,15 +294,16 @@ def _gait_section(page: _Page, results: Results, x: F.Abscissa) -> None:
         bands = {label[c]: _band(n["band"]) for c, n in normative.items()
                  if c in label and "band" in n}
         body = entry.get("body_mass_kg")
-        title = f"Per kg of body mass ({_num(body)} kg)" if body else "Per kg of body mass"
+        title = f"Per kg of body mass ({number(body)} kg)" if body else "Per kg of body mass"
         parts.append(page.figure("per-kg", F.gait_figure(
             x, [(label[c], gait[c], units.get(c, "")) for c in per_kg], title, bands=bands)))
     if normative:
-        rows = [[c, _num(_or_nan(n.get("correlation")), 3), _num(_or_nan(n.get("peak_ratio")), 3),
-                 _num(_or_nan(n.get("rms_difference")), 3), units.get(c, ""),
-                 _num(_or_nan(n.get("within_band_percent")), 3), n.get("source", "")]
+        rows = [[c, number(_or_nan(n.get("correlation")), 3),
+                 number(_or_nan(n.get("peak_ratio")), 3),
+                 number(_or_nan(n.get("rms_difference")), 3), units.get(c, ""),
+                 number(_or_nan(n.get("within_band_percent")), 3), n.get("source", "")]
                 for c, n in normative.items()]
-        parts.append("<h3>Against the normative bands</h3>" + _table(
+        parts.append("<h3>Against the normative bands</h3>" + html_table(
             ["column", "correlation r", "peak ratio", "RMS difference", "unit",
              "within mean ± SD [% of the cycle]", "band file"], rows))
     page.sections.append("".join(parts))
@@ -359,7 +364,7 @@ def _simulation_sections(page: _Page, results: Results) -> None:
         page.warnings.append(f"simulation {status}: {message}")
     page.sections.append(
         "<h2>Simulation</h2>"
-        + f"<p>Status: <b>{_e(status)}</b>. {_e(message)}</p>"
+        + f"<p>Status: <b>{escape(status)}</b>. {escape(message)}</p>"
         + page.figure("sim-coordinates", F.coordinates_figure(t, q, coordinates))
         + page.figure("sim-energy", F.energy_figure(states))
         + f"<p class=\"note\">Energy balance: largest |E − E(0) − W| = {residual:.3g} J "
@@ -373,28 +378,28 @@ def _sizing_sections(page: _Page, results: Results) -> None:
     assert sizing is not None
     req = sizing["requirements.csv"]
     rows = [[text_label(r["drive"]), f"{r['force_unit']}, {r['speed_unit']}"]
-            + [_num(float(r[c]) if r[c] else math.nan) for c in (
+            + [number(float(r[c]) if r[c] else math.nan) for c in (
                 "peak_abs_force", "rms_force", "peak_abs_speed", "peak_abs_power_W",
                 "mean_power_W", "positive_work_J", "negative_work_J")]
             for r in req]
     parts = ["<h2>Drive sizing</h2><h3>Requirements (load side)</h3>",
-             _table(["drive", "units", "peak |Q|", "RMS Q", "peak |speed|", "peak |power| [W]",
+             html_table(["drive", "units", "peak |Q|", "RMS Q", "peak |speed|", "peak |power| [W]",
                      "mean power [W]", "work + [J]", "work − [J]"], rows)]
     picked = []
     for r in sizing["selection.csv"]:
         if r["feasible"] == "1" and r["rank"] in ("1", "2", "3"):
             picked.append([text_label(r["drive"]), r["rank"], r["motor"],
-                           _num(float(r["mass_kg"])), _num(float(r["ratio"])),
-                           _num(float(r["motor_peak_torque_Nm"])),
-                           _num(float(r["motor_rms_torque_Nm"])),
-                           _num(float(r["motor_peak_speed_rad_s"])),
+                           number(float(r["mass_kg"])), number(float(r["ratio"])),
+                           number(float(r["motor_peak_torque_Nm"])),
+                           number(float(r["motor_rms_torque_Nm"])),
+                           number(float(r["motor_peak_speed_rad_s"])),
                            f"{float(r['margin']):.1%}"])
     drives = sorted({r["drive"] for r in sizing["selection.csv"]})
     unsized = [d for d in drives if not any(p[0] == text_label(d) for p in picked)]
     for d in unsized:
         page.warnings.append(f"sizing: no feasible motor for {d} (see selection.csv)")
     parts += ["<h3>Best feasible motors (up to 3 per drive)</h3>",
-              _table(["drive", "rank", "motor", "mass [kg]", "ratio N", "peak τ_m [N·m]",
+              html_table(["drive", "rank", "motor", "mass [kg]", "ratio N", "peak τ_m [N·m]",
                       "RMS τ_m [N·m]", "peak ω_m [rad/s]", "margin"], picked)]
     points = sizing["operating_points.csv"]
     t = np.array([float(r["t"]) for r in points])
@@ -470,19 +475,47 @@ def report_html(results: Results, *, chain: Chain | None = None,
         _sizing_sections(page, results)
     if case.article:
         page.sections.append(_errata())
-    notes = "".join(f"<li>{_e(w)}</li>" for w in page.warnings) or "<li>none</li>"
+    notes = "".join(f"<li>{escape(w)}</li>" for w in page.warnings) or "<li>none</li>"
     page.sections.insert(1, f'<h2>Warnings</h2><ul class="warnings">{notes}</ul>')
-    data = json.dumps({"figures": page.figures, "leg": page.leg}, separators=(",", ":"),
-                      allow_nan=False).replace("</", "<\\/")
-    player = (files("exolink") / "data" / "report.js").read_text(encoding="utf-8")
+    return page_html(case.title, page.sections, {"figures": page.figures, "leg": page.leg},
+                     "report.js")
+
+
+def page_html(title: str, sections: Sequence[str], data: Mapping[str, Any],
+              script: str) -> str:
+    """A whole self-contained page: the style, Plotly, the sections, the data, a script.
+
+    Parameters
+    ----------
+    title : str
+        The page's title and heading.
+    sections : sequence of str
+        The HTML of each section, in order.
+    data : mapping
+        Embedded as JSON in ``<script id="exolink-data">`` (no NaN: None instead).
+    script : str
+        The file of ``exolink/data`` that draws the page from its data.
+
+    Returns
+    -------
+    str
+        The page, every script, style and datum inline.
+
+    Raises
+    ------
+    ArgumentError
+        When ``plotly`` is not installed.
+    """
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    player = (files("exolink") / "data" / script).read_text(encoding="utf-8")
     return "\n".join([
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>{_e(case.title)} — exolink report</title>",
+        f"<title>{escape(title)} — exolink report</title>",
         f"<style>{_CSS}</style>", f"<script>{plotly_js()}</script>", "</head><body>",
-        f"<header><h1>{_e(case.title)}</h1><p>exolink {__version__} report · SI units "
+        f"<header><h1>{escape(title)}</h1><p>exolink {__version__} report · SI units "
         "throughout</p></header><main>",
-        *[f"<section>{s}</section>" for s in page.sections],
-        "</main>", f'<script type="application/json" id="exolink-data">{data}</script>',
+        *[f"<section>{s}</section>" for s in sections],
+        "</main>", f'<script type="application/json" id="exolink-data">{text}</script>',
         f"<script>{player}</script>", "</body></html>", ""])
 
 
@@ -499,5 +532,7 @@ td:first-child,th:first-child{text-align:left}table.case td{text-align:left}
 .duo .leg{flex:1 1 440px;min-width:360px}.duo .side{flex:1 1 560px;min-width:420px}
 .note{color:#555;font-size:13px}
 .controls{display:flex;gap:12px;align-items:center}#leg-slider{flex:1}
-ul.warnings li{color:#8a4b00}
+ul.warnings li{color:#8a4b00}p.warning{color:#8a4b00}
+pre.spec{background:#f4f4f4;border:1px solid #ddd;padding:8px;font-size:12px;overflow:auto;
+max-height:420px}select{font-size:13px}
 """

@@ -125,8 +125,8 @@ def read_results(folder: str | os.PathLike) -> Results:
     has_states = (folder / "states.csv").is_file()
     if not (pair["controls.csv"] or has_states or sizing_folder is not None):
         raise TableError(f"{folder}: no results to report: controls.csv (exolink paper, "
-                         "synthesize), states.csv (simulate) or requirements.csv (size) "
-                         "is missing")
+                         "synthesize), states.csv (simulate), requirements.csv (size) or "
+                         "results/part-*.parquet (sweep) is missing")
     simulation_file = folder / "simulation.json"
     controls = Controls.read_csv(folder / "controls.csv") if pair["controls.csv"] else None
     gait = None

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .ranking import ranked
-from .spec import CATALOGUE, SweepSpec
+from .spec import CATALOGUE, DesignSpace, SweepSpec
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -43,12 +43,13 @@ def pareto_front(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.array(front, dtype=int)
 
 
-def plot_pareto(spec: SweepSpec, frame: pd.DataFrame, path: str | os.PathLike) -> None:
+def plot_pareto(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
+                path: str | os.PathLike) -> None:
     """The feasible designs in the plane of ``spec.pareto``, the front marked (PNG).
 
     Parameters
     ----------
-    spec : SweepSpec
+    spec : SweepSpec or DesignSpace
     frame : pandas.DataFrame
         The sweep's rows.
     path : str or path-like
@@ -75,7 +76,8 @@ def plot_pareto(spec: SweepSpec, frame: pd.DataFrame, path: str | os.PathLike) -
     plt.close(fig)
 
 
-def plot_parallel(spec: SweepSpec, frame: pd.DataFrame, path: str | os.PathLike) -> None:
+def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
+                  path: str | os.PathLike) -> None:
     """Parallel coordinates: every parameter and objective of the feasible designs (PNG).
 
     Each axis is scaled to [0, 1] between its smallest and largest value (printed at
@@ -85,7 +87,7 @@ def plot_parallel(spec: SweepSpec, frame: pd.DataFrame, path: str | os.PathLike)
 
     Parameters
     ----------
-    spec : SweepSpec
+    spec : SweepSpec or DesignSpace
     frame : pandas.DataFrame
         The sweep's rows.
     path : str or path-like

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..errors import ArgumentError
-from .spec import SweepSpec
+from .spec import DesignSpace, SweepSpec
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -13,7 +13,7 @@ if TYPE_CHECKING:
 __all__ = ["ranked"]
 
 
-def ranked(spec: SweepSpec, frame: pd.DataFrame) -> pd.DataFrame:
+def ranked(spec: SweepSpec | DesignSpace, frame: pd.DataFrame) -> pd.DataFrame:
     """The feasible designs, best first by the first objective (worst motion per design).
 
     A design is feasible when it is on every motion; its objective is the largest over
@@ -21,7 +21,7 @@ def ranked(spec: SweepSpec, frame: pd.DataFrame) -> pd.DataFrame:
 
     Parameters
     ----------
-    spec : SweepSpec
+    spec : SweepSpec or DesignSpace
     frame : pandas.DataFrame
         Rows of `evaluate_designs` (one per design and motion).
 

@@ -10,9 +10,10 @@ batch as one Parquet file of the dataset, atomically (a part is complete or abse
 The worker encodes the part; this process only writes its bytes. Only this process
 writes: a worker killed mid-sweep loses its tasks, which Dask runs again elsewhere, and
 each batch is written once. A rerun computes only the designs whose keys are missing.
-At the end the report (``DIR/report/``: ``ranked.csv``, ``pareto.png``,
-``parallel.png``, ``summary.json``) is written as one set
-(`exolink.io.atomic.atomic_folder`).
+At the end the dataset is read back and checked (`exolink.sweep.dataset.read_dataset`)
+and the report (``DIR/report/``: ``ranked.csv``, ``pareto.png``, ``parallel.png``,
+``summary.json``, with ``report=True`` also ``report.html``) is written from it as one
+set (`exolink.io.atomic.atomic_folder`).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from typing import TYPE_CHECKING
 from .._version import __version__
 from ..errors import ArgumentError
 from ..io.atomic import atomic_folder, atomic_path
+from .dataset import RESULTS, SweepDataset, read_dataset
 from .evaluate import evaluate_designs
 from .ranking import ranked
 from .spec import SweepSpec
@@ -36,11 +38,11 @@ if TYPE_CHECKING:
     import pandas as pd
     from dask.distributed import Client, LocalCluster
 
-__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "RESULTS", "compute_sweep", "load_results",
-           "local_cluster", "run_sweep", "warm_up"]
+__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "REPORT", "RESULTS", "compute_sweep",
+           "load_results", "local_cluster", "run_sweep", "warm_up", "write_report_set"]
 
-#: The dataset's folder inside the output folder.
-RESULTS = "results"
+#: The report set's folder inside the output folder.
+REPORT = "report"
 #: Batches per worker when the batch size is not given: enough to balance the load and
 #: to lose little when a worker dies, few enough to keep Dask's overhead small.
 BATCHES_PER_WORKER = 4
@@ -184,7 +186,7 @@ def local_cluster(workers: int) -> LocalCluster:
 
 def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None = None,
               workers: int | None = None, batch: int | None = None,
-              progress: bool = True) -> pd.DataFrame:
+              progress: bool = True, report: bool = False) -> pd.DataFrame:
     """Run ``spec``'s missing designs on Dask into ``out``; the whole dataset.
 
     Parameters
@@ -203,6 +205,8 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
     progress : bool
         Show a progress bar (designs done, rate, time left) on standard error and print
         the dashboard's address.
+    report : bool
+        Also write ``report/report.html`` (`exolink.report.sweep_page`; needs plotly).
 
     Returns
     -------
@@ -220,16 +224,31 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
         client.close()
         if cluster is not None:
             cluster.close()
-    frame = load_results(out)
-    _write_report(spec, frame, Path(out) / "report")
-    return frame
+    dataset = read_dataset(out, spec)
+    write_report_set(dataset, page=report)
+    return dataset.frame
 
 
-def _write_report(spec: SweepSpec, frame: pd.DataFrame, folder: Path) -> None:
-    """``ranked.csv``, ``pareto.png``, ``parallel.png`` and ``summary.json``, as one set."""
+def write_report_set(dataset: SweepDataset, *, page: bool = False) -> Path:
+    """``ranked.csv``, ``pareto.png``, ``parallel.png``, ``summary.json`` as one set.
+
+    Parameters
+    ----------
+    dataset : SweepDataset
+        The checked dataset (`read_dataset`).
+    page : bool
+        Also ``report.html`` (`exolink.report.sweep_page.sweep_report_html`) in the set.
+
+    Returns
+    -------
+    Path
+        The set's folder, ``dataset.folder / REPORT``.
+    """
     from .plots import plot_parallel, plot_pareto
 
+    spec, frame = dataset.space, dataset.frame
     table = ranked(spec, frame)
+    folder = dataset.folder / REPORT
     with atomic_folder(folder) as tmp:
         table.to_csv(tmp / "ranked.csv", index=False)
         plot_pareto(spec, frame, tmp / "pareto.png")
@@ -241,3 +260,9 @@ def _write_report(spec: SweepSpec, frame: pd.DataFrame, folder: Path) -> None:
                    "best": table.head(10).to_dict(orient="records")}
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n",
                                           encoding="utf-8")
+        if page:
+            from ..report import REPORT_NAME
+            from ..report.sweep_page import sweep_report_html
+
+            (tmp / REPORT_NAME).write_text(sweep_report_html(dataset), encoding="utf-8")
+    return folder

@@ -44,9 +44,9 @@ from ..io.tables import read_text
 if TYPE_CHECKING:
     from ..loads import BaseMotion, Load
 
-__all__ = ["CATALOGUE", "METHODS", "SPEED_FACTOR", "TEMPLATE_KEYS", "Parameter",
-           "SampledMotion", "SweepSpec", "apply_path", "design_documents", "model_fields",
-           "read_spec", "template_document"]
+__all__ = ["CATALOGUE", "METHODS", "SPEED_FACTOR", "TEMPLATE_KEYS", "DesignSpace",
+           "Parameter", "SampledMotion", "SweepSpec", "apply_path", "design_documents",
+           "design_key", "model_fields", "read_design_space", "read_spec", "template_document"]
 
 #: Sampling methods: a full grid, or ``count`` points drawn uniformly at random, by Latin
 #: hypercube or by a scrambled Sobol sequence (`scipy.stats.qmc`), each from ``seed``.
@@ -132,6 +132,39 @@ class Parameter:
             return self.low + u * (self.high - self.low)
         idx = np.minimum((u * len(self.values)).astype(int), len(self.values) - 1)
         return np.asarray(self.values)[idx]
+
+
+@dataclass(frozen=True, eq=False)
+class DesignSpace:
+    """A spec's designs and how they are judged: what its text says without its files.
+
+    `read_design_space` makes it; `SweepSpec.space` is that of a read spec. The report
+    of a sweep's dataset is built from it (the spec's text is in the dataset).
+
+    Parameters
+    ----------
+    source : str
+        Where the spec's text comes from (a file, or a dataset's part), for messages.
+    text : str
+        The spec's TOML text.
+    parameters : tuple of Parameter
+    designs : tuple of dict
+        Every design: parameter path -> value, in sampling order.
+    rank : str
+        The first objective (a results column, minimized).
+    pareto : tuple of str
+        The two objectives of the Pareto plot (minimized).
+    limits : dict of str to float
+        Constraints: results column -> largest allowed value.
+    """
+
+    source: str
+    text: str
+    parameters: tuple[Parameter, ...]
+    designs: tuple[dict[str, Any], ...]
+    rank: str
+    pareto: tuple[str, str]
+    limits: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -233,6 +266,13 @@ class SweepSpec:
     reserve: float = RESERVE
 
     @property
+    def space(self) -> DesignSpace:
+        """The spec's designs and objectives (`DesignSpace`)."""
+        return DesignSpace(source=self.source, text=self.text, parameters=self.parameters,
+                           designs=self.designs, rank=self.rank, pareto=self.pareto,
+                           limits=self.limits)
+
+    @property
     def template(self) -> bool:
         """Whether the base model is a leg template."""
         return "template" in self.model
@@ -244,8 +284,21 @@ class SweepSpec:
 
     def design_key(self, design: dict[str, Any]) -> str:
         """The key of ``design`` (16 hex digits): its values and the spec's fingerprint."""
-        text = json.dumps([self.fingerprint, sorted(design.items())])
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        return design_key(self.fingerprint, design)
+
+
+def design_key(fingerprint: str, design: dict[str, Any]) -> str:
+    """The key of ``design`` in a sweep of spec ``fingerprint`` (16 hex digits).
+
+    Parameters
+    ----------
+    fingerprint : str
+        `SweepSpec.fingerprint` (a dataset's ``exolink.fingerprint``).
+    design : dict
+        Parameter path -> value.
+    """
+    text = json.dumps([fingerprint, sorted(design.items())])
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 class SpecError(ArgumentError):
@@ -547,6 +600,65 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
         raise _fail(source, f"sizing.reserve = {short_repr(reserve)} must be a number in "
                             "[0, 1)")
     motions, motion_text = _motions(source, base, doc, period)
+    space = read_design_space(source, text, doc)
+    for i, p in enumerate(space.parameters):
+        _check_path(source, p, model, drives, i)
+    seen = [p.path for p in space.parameters]
+    moving = [m.name for m in motions if not m.plain]
+    if SPEED_FACTOR in seen and moving:
+        raise _fail(source, f"parameters: {SPEED_FACTOR} with motion {moving[0]!r}, which has "
+                            "a moving base or loads: not swept yet (their timing would change)")
+    objectives = _table(source, doc, "objectives", required=False)
+    reaction = bool(objectives.get("reaction", False))
+    catalogues: dict[str, Catalogue] = {}
+    for i, p in enumerate(space.parameters):
+        for name in p.values if p.path == CATALOGUE else ():
+            catalogues[name], csv_text = _catalogue(source, base, name,
+                                                    f"parameters[{i}].values ({CATALOGUE})")
+            catalogue_text += f"\n{name}:{csv_text}"
+    base_text = json.dumps([model_text, drives, catalogue_text, motion_text, period, reaction,
+                            stride] + ([] if reserve == RESERVE else [reserve]))
+    spec = SweepSpec(source=source, text=text, model=model, drives=drives,
+                     catalogue=catalogue, motions=motions, parameters=space.parameters,
+                     designs=space.designs, rank=space.rank, pareto=space.pareto,
+                     reaction=reaction, limits=space.limits,
+                     fingerprint=hashlib.sha256(base_text.encode()).hexdigest(),
+                     catalogues=catalogues, stride=None if stride is None else float(stride),
+                     reserve=float(reserve))
+    return spec
+
+
+def read_design_space(source: str, text: str, doc: dict[str, Any] | None = None) -> DesignSpace:
+    """The designs of a spec and how they are judged, from its text alone (no file read).
+
+    `read_spec` calls it; a sweep's dataset carries the spec's text in its metadata, so
+    that its report can be rebuilt from the dataset (`exolink.sweep.dataset`).
+
+    Parameters
+    ----------
+    source : str
+        Where the text comes from, for messages (the spec file, or a dataset's part).
+    text : str
+        The spec's TOML text.
+    doc : dict, optional
+        ``text`` already parsed.
+
+    Returns
+    -------
+    DesignSpace
+
+    Raises
+    ------
+    SpecError
+        One line naming ``source``, the key and the value: not TOML, an unknown sampling
+        method or key, an empty range or list, a key path given twice, objectives or
+        constraints of the wrong kind.
+    """
+    if doc is None:
+        try:
+            doc = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise _fail(source, f"not valid TOML ({exc})") from None
     sampling = _table(source, doc, "sampling", required=False)
     _known(source, sampling, "[sampling]", ("method", "count", "seed"))
     method = sampling.get("method", "grid")
@@ -565,13 +677,7 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
         raise _fail(source, "no [[parameters]] (each: path = \"links[0].proximal.length_m\", "
                             "values = [...] or range = [low, high])")
     parameters = tuple(_parameter(source, e, i, method) for i, e in enumerate(entries))
-    for i, p in enumerate(parameters):
-        _check_path(source, p, model, drives, i)
     seen = [p.path for p in parameters]
-    moving = [m.name for m in motions if not m.plain]
-    if SPEED_FACTOR in seen and moving:
-        raise _fail(source, f"parameters: {SPEED_FACTOR} with motion {moving[0]!r}, which has "
-                            "a moving base or loads: not swept yet (their timing would change)")
     if len(set(seen)) != len(seen):
         raise _fail(source, "parameters: a key path is given twice")
     objectives = _table(source, doc, "objectives", required=False)
@@ -587,24 +693,10 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     if not isinstance(limits, dict) or not all(finite_number(v) for v in limits.values()):
         raise _fail(source, f"constraints.max = {short_repr(limits)} must map columns to "
                             "numbers")
-    reaction = bool(objectives.get("reaction", False))
-    catalogues: dict[str, Catalogue] = {}
-    for i, p in enumerate(parameters):
-        for name in p.values if p.path == CATALOGUE else ():
-            catalogues[name], text = _catalogue(source, base, name,
-                                                f"parameters[{i}].values ({CATALOGUE})")
-            catalogue_text += f"\n{name}:{text}"
-    base_text = json.dumps([model_text, drives, catalogue_text, motion_text, period, reaction,
-                            stride] + ([] if reserve == RESERVE else [reserve]))
-    spec = SweepSpec(source=source, text=text, model=model, drives=drives,
-                     catalogue=catalogue, motions=motions, parameters=parameters,
-                     designs=_designs(parameters, method, count, seed), rank=rank,
-                     pareto=(pareto[0], pareto[1]), reaction=reaction,
-                     limits={k: float(v) for k, v in limits.items()},
-                     fingerprint=hashlib.sha256(base_text.encode()).hexdigest(),
-                     catalogues=catalogues, stride=None if stride is None else float(stride),
-                     reserve=float(reserve))
-    return spec
+    return DesignSpace(source=source, text=text, parameters=parameters,
+                       designs=_designs(parameters, method, count, seed), rank=rank,
+                       pareto=(pareto[0], pareto[1]),
+                       limits={k: float(v) for k, v in limits.items()})
 
 
 def design_documents(spec: SweepSpec, design: dict[str, float],

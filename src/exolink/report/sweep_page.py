@@ -1,0 +1,292 @@
+"""The report page of a design sweep: its case, ranking, Pareto front and parallel axes.
+
+`sweep_report_html` makes one self-contained page (`exolink.report.page.page_html`:
+inline Plotly, no request) of a checked sweep dataset (`exolink.sweep.dataset`): the
+case (the spec's text, versions, counts, motions), the ranked table of the best feasible
+designs, an interactive Pareto front (two menus choose the objectives among the
+objective columns; the front is computed in the page, ``data/sweep.js``), a parallel
+coordinates plot of parameters and objectives with brushing, coloured by the rank
+objective, why designs are not feasible, and the invalid designs grouped by reason.
+
+Every design is judged by its worst motion: an objective is the largest over the
+motions (undefined, null in the page, when it is on any motion), a design feasible
+when it is on every motion (as `exolink.sweep.ranking.ranked`).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .._version import __version__
+from ..names import is_length
+from .figures import values
+from .page import escape, html_table, number, page_html
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from ..sweep.dataset import SweepDataset
+
+__all__ = ["MAX_CLOUD", "OBJECTIVE_DIGITS", "TOP", "column_label", "design_table",
+           "objective_columns", "sweep_report_html"]
+
+#: Designs in the ranked table of the page (``ranked.csv`` holds them all).
+TOP = 20
+#: The most designs that are not feasible drawn in the Pareto plot's grey cloud (evenly
+#: spaced in design order): every feasible design is drawn, so the front is exact.
+MAX_CLOUD = 10000
+#: Significant digits of the objectives in the page (a front tie closer than this is one).
+OBJECTIVE_DIGITS = 8
+
+#: Units of the fields of a drives table (``docs/sizing.md``) a key path may name.
+_DRIVE_UNITS = {"lead": "m/turn", "diameter": "m", "root_diameter": "m", "length": "m",
+                "radius": "m", "mass": "kg", "inertia": "kg·m²", "backlash": "rad",
+                "dynamic_load": "N", "ratio": "–", "ratio_range": "–", "efficiency": "–",
+                "back_efficiency": "–", "friction": "–"}
+#: Units by a column's or field's suffix, longest first.
+_SUFFIX_UNITS = (("_kg_m2", "kg·m²"), ("_m_s2", "m/s²"), ("_Nmkg", "N·m/kg"),
+                 ("_Nkg", "N/kg"), ("_rad_s", "rad/s"), ("_Nm", "N·m"), ("_kg", "kg"),
+                 ("_deg", "°"), ("_rad", "rad"), ("_J", "J"), ("_W", "W"), ("_N", "N"),
+                 ("_m", "m"), ("_s", "s"))
+_DIMENSIONLESS = ("motion.speed_factor", "exo.drive_fraction")
+
+
+def column_label(name: str) -> str:
+    """A parameter's key path or a results column with its unit, for headers and axes.
+
+    Examples
+    --------
+    >>> column_label("links[0].proximal.length_m"), column_label("peak_M_beta_2_Nm")
+    ('links[0].proximal.length_m [m]', 'peak_M_beta_2_Nm [N·m]')
+    >>> column_label("drives.xi_1.lead"), column_label("sizing.catalogue")
+    ('drives.xi_1.lead [m/turn]', 'sizing.catalogue (name)')
+    """
+    if name == "sizing.catalogue":
+        return f"{name} (name)"
+    if name in _DIMENSIONLESS:
+        return f"{name} [–]"
+    drive = re.fullmatch(r"drives\.(\w+)\.(\w+)", name)
+    if drive is not None:
+        field = drive[2]
+        if field == "coulomb":
+            return f"{name} [{'N' if is_length(drive[1]) else 'N·m'}]"
+        if field in _DRIVE_UNITS:
+            return f"{name} [{_DRIVE_UNITS[field]}]"
+    for suffix, unit in _SUFFIX_UNITS:
+        if name.endswith(suffix):
+            return f"{name} [{unit}]"
+    return f"{name} [unit: docs/sweeps.md]"
+
+
+def objective_columns(frame: pd.DataFrame, parameters: Sequence[str]) -> list[str]:
+    """The per-design numeric results of ``frame``: not parameters, not per-drive columns.
+
+    The Pareto plot's menus offer them: the forces' peaks and RMS, the totals (masses,
+    energy, power, work) and the base reaction's peaks. Per-drive columns (motor mass,
+    ratio, positive work of one drive) are left out.
+    """
+    import pandas as pd
+
+    drives = [c[len("feasible_"):] for c in frame.columns if c.startswith("feasible_")]
+    per_drive = {name for c in drives for name in (f"motor_mass_{c}_kg", f"ratio_{c}",
+                                                   f"positive_work_{c}_J")}
+    return [c for c in frame.columns if c not in parameters and c not in per_drive
+            and pd.api.types.is_float_dtype(frame[c])]
+
+
+def design_table(frame: pd.DataFrame, parameters: Sequence[str],
+                 objectives: Sequence[str]) -> pd.DataFrame:
+    """One row per design: key, parameters, ``valid``, ``feasible``, worst objectives.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The dataset's rows (one per design and motion).
+    parameters, objectives : sequence of str
+        The columns kept.
+
+    Returns
+    -------
+    pandas.DataFrame
+        In the order of the designs' first rows: ``design_key``, the parameters,
+        ``valid`` and ``feasible`` (on every motion), ``reason`` (the first non-empty),
+        each objective the largest over the motions (NaN when NaN on any motion).
+    """
+    motions = frame["motion"].nunique()
+    grouped = frame.groupby("design_key", sort=False)
+    table = frame.drop_duplicates("design_key").set_index("design_key")[list(parameters)]
+    worst = grouped[list(objectives)].max(min_count=motions)
+    flags = grouped[["valid", "feasible"]].all()
+    reasons = frame[frame["reason"] != ""].drop_duplicates("design_key").set_index(
+        "design_key")["reason"]
+    table = table.join(flags).join(worst)
+    table["reason"] = reasons.reindex(table.index).fillna("")
+    return table.reset_index()
+
+
+def _case(dataset: SweepDataset, designs: pd.DataFrame, feasible: int) -> str:
+    space = dataset.space
+    motions = list(dict.fromkeys(dataset.frame["motion"]))
+    invalid = int((~designs["valid"]).sum())
+    rows: list[list[object]] = [["spec", space.source], ["exolink (this report)", __version__],
+            ["exolink (the dataset's parts)", ", ".join(dataset.versions)],
+            ["designs in the spec", len(space.designs)],
+            ["designs in the dataset", len(designs)],
+            ["rows (design × motion)", len(dataset.frame)],
+            ["invalid designs", invalid], ["feasible designs (every motion)", feasible],
+            ["motions", f"{len(motions)}: {', '.join(motions)}"],
+            ["rank (minimized)", column_label(space.rank)],
+            ["Pareto objectives (minimized)", ", ".join(map(column_label, space.pareto))],
+            ["constraints", ", ".join(f"{column_label(c)} ≤ {v:g}"
+                                      for c, v in space.limits.items()) or "none"]]
+    missing = len(space.designs) - len(designs)
+    note = (f'<p class="warning">The dataset lacks {missing} of the spec\'s designs (an '
+            "interrupted sweep: rerun it to compute them).</p>" if missing else "")
+    return ("<h2>Case</h2>" + html_table(["item", "value"], rows, "case") + note
+            + f"<h3>The spec</h3><pre class=\"spec\">{escape(space.text)}</pre>")
+
+
+def _ranked(dataset: SweepDataset, table: pd.DataFrame, objectives: list[str]) -> str:
+    params = [p.path for p in dataset.space.parameters]
+    top = table.head(TOP)
+    header = ["rank", "design", *map(column_label, params), *map(column_label, objectives)]
+    rows = [[str(i + 1), row["design_key"],
+             *(row[c] if isinstance(row[c], str) else number(float(row[c])) for c in params),
+             *(number(float(row[c])) for c in objectives)]
+            for i, (_, row) in enumerate(top.iterrows())]
+    shown = f"the {len(top)} best" if len(table) > len(top) else "all"
+    return (f"<h2>Ranked feasible designs</h2><p>{len(table)} feasible designs, {shown} "
+            f"by {escape(column_label(dataset.space.rank))} (worst motion per design; "
+            "every design in <code>ranked.csv</code>).</p>"
+            + html_table(header, rows, "ranked"))
+
+
+def _not_feasible(designs: pd.DataFrame, frame: pd.DataFrame,
+                  limits: dict[str, float]) -> str:
+    """Per drive and per constraint, the valid designs it makes infeasible."""
+    valid = designs["valid"].to_numpy()
+    drives = [c for c in frame.columns if c.startswith("feasible_")]
+    grouped = frame.groupby("design_key", sort=False)
+    rows = []
+    if drives:
+        ok = grouped[drives].all().reindex(designs["design_key"]).to_numpy()
+        for k, c in enumerate(drives):
+            rows.append([f"drive {c[len('feasible_'):]}: no feasible motor",
+                         int((valid & ~ok[:, k]).sum())])
+    for column, limit in limits.items():
+        worst = grouped[column].max().reindex(designs["design_key"]).to_numpy(float)
+        rows.append([f"{column_label(column)} > {limit:g}",
+                     int((valid & (worst > limit)).sum())])
+    count = int((valid & ~designs["feasible"].to_numpy()).sum())
+    return ("<h2>Why designs are not feasible</h2>"
+            f"<p>{count} valid designs are not feasible; a design may fail several "
+            "ways (on any motion).</p>" + html_table(["cause", "designs"], rows))
+
+
+def _invalid(designs: pd.DataFrame) -> tuple[str, list[list[Any]]]:
+    """The invalid designs grouped by reason: the HTML and the rows (reason, count, key)."""
+    bad = designs[~designs["valid"]]
+    groups: list[list[Any]] = []
+    for reason, members in bad.groupby("reason", sort=False):
+        groups.append([str(reason), len(members), str(members["design_key"].iloc[0])])
+    groups.sort(key=lambda g: -int(g[1]))
+    text = (f"<h2>Invalid designs</h2><p>{len(bad)} designs could not be evaluated "
+            "(their reason recorded in the dataset's <code>reason</code> column).</p>")
+    if groups:
+        text += html_table(["reason", "designs", "for example"], groups, "reasons")
+    return text, groups
+
+
+def _cloud(designs: pd.DataFrame) -> np.ndarray:
+    """The designs drawn: every feasible one, at most `MAX_CLOUD` of the other valid ones."""
+    valid = designs["valid"].to_numpy()
+    feasible = designs["feasible"].to_numpy()
+    others = np.flatnonzero(valid & ~feasible)
+    if len(others) > MAX_CLOUD:
+        others = others[np.linspace(0, len(others) - 1, MAX_CLOUD).round().astype(int)]
+    return np.sort(np.concatenate([np.flatnonzero(feasible), others]))
+
+
+def sweep_report_html(dataset: SweepDataset) -> str:
+    """The report page of a sweep's checked dataset (module docstring), as one HTML text.
+
+    Parameters
+    ----------
+    dataset : SweepDataset
+        From `exolink.sweep.dataset.read_dataset`.
+
+    Returns
+    -------
+    str
+        The page, every script, style and datum inline.
+
+    Raises
+    ------
+    ArgumentError
+        When ``plotly`` is not installed, or the spec's objectives are not results
+        columns.
+    """
+    from ..sweep.ranking import ranked
+
+    space, frame = dataset.space, dataset.frame
+    params = [p.path for p in space.parameters]
+    spec_objectives = list(dict.fromkeys([space.rank, *space.pareto]))
+    table = ranked(space, frame)
+    columns = objective_columns(frame, params)
+    designs = design_table(frame, params, columns)
+    menu = [c for c in columns if c in spec_objectives or designs[c].notna().any()]
+    drawn = designs.iloc[_cloud(designs)]
+    choices = {p.path: list(p.values) for p in space.parameters
+               if any(isinstance(v, str) for v in p.values)}
+    invalid_html, invalid_rows = _invalid(designs)
+    data = {
+        "counts": {"designs": len(space.designs), "computed": len(designs),
+                   "rows": len(frame), "invalid": int((~designs["valid"]).sum()),
+                   "feasible": len(table), "drawn": len(drawn),
+                   "not_feasible": int((designs["valid"] & ~designs["feasible"]).sum())},
+        "keys": drawn["design_key"].tolist(),
+        "feasible": drawn["feasible"].tolist(),
+        "parameters": [{"name": p, "label": column_label(p), "choices": choices.get(p),
+                        "values": drawn[p].tolist() if p in choices
+                        else values(drawn[p].to_numpy(float))} for p in params],
+        "objectives": [{"name": c, "label": column_label(c),
+                        "values": values(drawn[c].to_numpy(float), OBJECTIVE_DIGITS)}
+                       for c in menu],
+        "rank": space.rank, "pareto": list(space.pareto),
+        "parallel": params + spec_objectives,
+        "ranked": {"columns": ["design_key", *params, *spec_objectives],
+                   "rows": [[row["design_key"], *(row[c] if c in choices
+                                                  else float(row[c]) for c in params),
+                             *(float(row[c]) for c in spec_objectives)]
+                            for _, row in table.head(TOP).iterrows()]},
+        "invalid": invalid_rows,
+    }
+    cloud = data["counts"]["not_feasible"]
+    sample = (f"{MAX_CLOUD} of the {cloud} valid designs that are not feasible, evenly "
+              "spaced in design order" if cloud > MAX_CLOUD
+              else f"the {cloud} valid designs that are not feasible")
+    sections = [
+        _case(dataset, designs, len(table)),
+        _ranked(dataset, table, spec_objectives),
+        "<h2>Pareto front</h2>"
+        '<div class="controls"><label>x <select id="pareto-x"></select></label>'
+        '<label>y <select id="pareto-y"></select></label>'
+        '<span id="pareto-count"></span></div><div class="plot" id="pareto"></div>'
+        f'<p class="note">Both objectives minimized, each the worst over the motions. '
+        f"Coloured: the {len(table)} feasible designs; grey: {sample} (where both "
+        "objectives are defined: a design without a motor for a drive has no motor mass "
+        "or energy); red: the front of the feasible designs, recomputed for the chosen "
+        "pair. Hover for a design's key and parameters.</p>",
+        "<h2>Parameters and objectives</h2><div class=\"plot\" id=\"parallel\"></div>"
+        '<p class="note">The feasible designs, coloured by '
+        f"{escape(column_label(space.rank))}. Drag along an axis to keep a range (brush); "
+        'click outside it to clear. <span id="parallel-count"></span></p>',
+        _not_feasible(designs, frame, space.limits),
+        invalid_html,
+    ]
+    title = f"Sweep {dataset.folder.resolve().name}"
+    return page_html(title, sections, {"figures": {}, "leg": None, "sweep": data}, "sweep.js")
