@@ -116,12 +116,15 @@
           var c = d.constraintrange;
           if (!c || !c.length) { return true; }
           var ranges = Array.isArray(c[0]) ? c : [c];
-          return ranges.some(function (r) { return d.values[m] >= r[0] && d.values[m] <= r[1]; });
+          return ranges.some(function (r) {
+            return d.values[m] >= r[0] && d.values[m] <= r[1];
+          });
         });
         if (inside) { kept += 1; }
       });
       api.brushed = kept;
-      count.textContent = kept + " of " + members.length + " feasible designs within the brushed ranges.";
+      count.textContent = kept + " of " + members.length +
+        " feasible designs within the brushed ranges.";
     }
     return Plotly.newPlot("parallel", [trace], layout, config).then(function (gd) {
       brushed();

@@ -1,0 +1,89 @@
+"""A small sweep with its report, and the page's embedded data, for the sweep report tests.
+
+The spec has two motions (the article's walk sampled twice), a catalogue choice, designs
+that are invalid (a shin too long for its inertia), infeasible (no motor for a drive) and
+over a constraint, so that every section of the page has something to show.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from exolink.cli import main
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+SPEC = """
+[model]
+file = "{model}"
+[[motions]]
+file = "{motion}"
+samples = 121
+name = "walk"
+[[motions]]
+file = "{motion}"
+samples = 61
+name = "walk61"
+[sampling]
+method = "grid"
+[[parameters]]
+path = "links[0].proximal.length_m"
+values = [0.10, 0.12, 0.15, 0.18]
+[[parameters]]
+path = "drives.xi_1.lead"
+values = [0.002, 0.004]
+[[parameters]]
+path = "motion.speed_factor"
+values = [0.5, 0.65, 0.8]
+[[parameters]]
+path = "sizing.catalogue"
+values = ["example", "datasheets"]
+[objectives]
+rank = "motor_mass_kg"
+pareto = ["peak_F_1_N", "positive_work_J"]
+[constraints]
+max = {{ peak_electrical_power_W = 700.0 }}
+"""
+
+
+def run_small_sweep(folder: Path) -> tuple[Path, Path]:
+    """The spec file and the ``--out`` folder of the small sweep, run with ``--report``."""
+    spec = folder / "spec.toml"
+    spec.write_text(SPEC.format(model=EXAMPLES / "article.toml",
+                                motion=EXAMPLES / "article_motion.toml"))
+    out = folder / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--report"]) == 0
+    return spec, out
+
+
+def page_data(page: Path) -> dict:
+    """The JSON embedded in a report page."""
+    text = page.read_text(encoding="utf-8")
+    start = text.index('<script type="application/json" id="exolink-data">')
+    start = text.index(">", start) + 1
+    return json.loads(text[start:text.index("</script>", start)].replace("<\\/", "</"))
+
+
+def worst_by_design(frame, column: str) -> dict[str, float]:
+    """Per design key, the largest value of ``column`` over its motions (NaN if any is)."""
+    out: dict[str, float] = {}
+    for key, value in zip(frame["design_key"], frame[column], strict=True):
+        value = float(value)
+        before = out.get(key, -math.inf)
+        out[key] = math.nan if math.isnan(value) or math.isnan(before) else max(before, value)
+    return out
+
+
+def front_by_dominance(points: list[tuple[float, float]]) -> set[tuple[float, float]]:
+    """The points no other point dominates (both minimized), by pairwise comparison."""
+    a = np.array(points, dtype=float)
+    kept = set()
+    for x, y in a:
+        dominated = ((a[:, 0] <= x) & (a[:, 1] <= y) & ((a[:, 0] < x) | (a[:, 1] < y))).any()
+        if not dominated:
+            kept.add((float(x), float(y)))
+    return kept

@@ -1,0 +1,244 @@
+"""The sweep's HTML report: its numbers are the dataset's; a folder that is not a sweep's,
+or a tampered dataset, is refused with one line, exit 2, nothing written."""
+
+import math
+import shutil
+
+import pytest
+
+pytest.importorskip("dask.distributed")
+pytest.importorskip("pyarrow")
+pytest.importorskip("plotly")
+
+import pyarrow as pa  # noqa: E402
+import pyarrow.parquet as pq  # noqa: E402
+
+from exolink.cli import main  # noqa: E402
+from exolink.report.sweep_page import column_label  # noqa: E402
+from exolink.sweep import read_spec  # noqa: E402
+from exolink.sweep.ranking import ranked  # noqa: E402
+from exolink.sweep.run import RESULTS, load_results  # noqa: E402
+
+from ._sweep_report_helpers import page_data, run_small_sweep, worst_by_design  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    return run_small_sweep(tmp_path_factory.mktemp("sweep"))
+
+
+def _same(a, b):
+    if a is None or b is None or (isinstance(b, float) and math.isnan(b)):
+        return (a is None) == (b is None or math.isnan(b))
+    return a == pytest.approx(b, rel=1e-7, abs=0)
+
+
+def test_the_page_holds_the_datasets_numbers(sweep):
+    spec_path, out = sweep
+    spec, frame = read_spec(spec_path), load_results(out)
+    page = out / "report" / "report.html"
+    data = page_data(page)["sweep"]
+    keys = list(dict.fromkeys(frame["design_key"]))
+    valid = {k: bool(frame["valid"][frame["design_key"] == k].all()) for k in keys}
+    feasible = {k: bool(frame["feasible"][frame["design_key"] == k].all()) for k in keys}
+    table = ranked(spec, frame)
+    assert data["counts"] == {
+        "designs": len(spec.designs), "computed": len(keys), "rows": len(frame),
+        "invalid": sum(not v for v in valid.values()), "feasible": len(table),
+        "drawn": sum(valid.values()),
+        "not_feasible": sum(valid[k] and not feasible[k] for k in keys)}
+    assert 0 < data["counts"]["invalid"] and 0 < data["counts"]["not_feasible"]
+    assert len(table) == sum(feasible.values()) > 2
+    # every valid design is drawn (a small sweep), with its parameters and worst objectives
+    assert sorted(data["keys"]) == sorted(k for k in keys if valid[k])
+    assert data["feasible"] == [feasible[k] for k in data["keys"]]
+    first = frame.drop_duplicates("design_key").set_index("design_key")
+    for p in data["parameters"]:
+        assert [first[p["name"]][k] for k in data["keys"]] == pytest.approx(p["values"]) \
+            if p["choices"] is None else [first[p["name"]][k] for k in data["keys"]]
+    names = [o["name"] for o in data["objectives"]]
+    assert {"motor_mass_kg", "energy_per_cycle_J", "peak_F_1_N", "rms_M_beta_2_Nm",
+            "positive_work_J", "peak_electrical_power_W"} <= set(names)
+    assert "motor_mass_xi_1_kg" not in names and "energy_per_km_J" not in names  # per drive, NaN
+    for o in data["objectives"]:
+        worst = worst_by_design(frame, o["name"])
+        for k, v in zip(data["keys"], o["values"], strict=True):
+            assert _same(v, worst[k]), (o["name"], k)
+    # the ranked table: ranked() of the dataset, in its order
+    shown = data["ranked"]
+    assert shown["columns"] == ["design_key", *(p.path for p in spec.parameters),
+                                "motor_mass_kg", "peak_F_1_N", "positive_work_J"]
+    assert len(shown["rows"]) == min(20, len(table))
+    for row, (_, want) in zip(shown["rows"], table.iterrows(), strict=False):
+        assert row == [want[c] for c in shown["columns"]]
+    # the invalid designs by reason
+    reasons = {}
+    for k in keys:
+        if not valid[k]:
+            r = next(r for r in frame["reason"][frame["design_key"] == k] if r)
+            reasons[r] = reasons.get(r, 0) + 1
+    assert {r: n for r, n, _ in data["invalid"]} == reasons
+    text = page.read_text(encoding="utf-8")
+    for header in ("motor_mass_kg [kg]", "links[0].proximal.length_m [m]",
+                   "drives.xi_1.lead [m/turn]", "motion.speed_factor [–]", "peak_F_1_N [N]"):
+        assert f"<th>{header}</th>" in text
+    assert f"<td>{table['design_key'][0]}</td>" in text
+    assert "peak_electrical_power_W [W] &gt; 700" in text
+    # the report is one file of the set, beside the PNGs; the spec's own text is the metadata
+    listed = (out / "report" / ".exolink-set").read_text()
+    for name in ("ranked.csv", "pareto.png", "parallel.png", "summary.json", "report.html"):
+        assert name in listed and (out / "report" / name).is_file()
+    part = sorted((out / RESULTS).glob("part-*.parquet"))[0]
+    assert pq.read_schema(part).metadata[b"exolink.spec"].decode() == spec_path.read_text()
+
+
+def test_exolink_report_rebuilds_the_set_from_the_dataset(sweep, tmp_path, capsys):
+    _, out = sweep
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    shutil.rmtree(copy / "report")
+    assert main(["report", str(copy)]) == 0
+    assert "a sweep" in capsys.readouterr().out
+    new, old = copy / "report", out / "report"
+    assert page_data(new / "report.html") == page_data(old / "report.html")
+    assert (new / "ranked.csv").read_text() == (old / "ranked.csv").read_text()
+
+
+def test_column_labels_carry_units():
+    assert column_label("links[1].distal.inertia_kg_m2") == "links[1].distal.inertia_kg_m2 [kg·m²]"
+    assert column_label("drives.beta_1.ratio") == "drives.beta_1.ratio [–]"
+    assert column_label("drives.xi_2.coulomb") == "drives.xi_2.coulomb [N]"
+    assert column_label("drives.beta_2.coulomb") == "drives.beta_2.coulomb [N·m]"
+    assert column_label("peak_reaction_Mx_Nm") == "peak_reaction_Mx_Nm [N·m]"
+    assert column_label("energy_per_km_J") == "energy_per_km_J [J]"
+    assert column_label("body_mass_kg") == "body_mass_kg [kg]"
+    assert column_label("g_m_s2") == "g_m_s2 [m/s²]"
+
+
+def _rewrite(part, frame_edit=None, meta_edit=None):
+    """Rewrite a part with its rows or metadata changed (a tampered dataset)."""
+    table = pq.read_table(part)
+    meta = dict(table.schema.metadata)
+    frame = table.to_pandas()
+    if frame_edit is not None:
+        frame = frame_edit(frame)
+    if meta_edit is not None:
+        meta = meta_edit(meta)
+    pq.write_table(pa.Table.from_pandas(frame, preserve_index=False)
+                   .replace_schema_metadata(meta), part)
+
+
+def _valid_part(folder):
+    return next(p for p in sorted((folder / RESULTS).glob("part-*.parquet"))
+                if pq.read_table(p, columns=["valid"]).column(0).to_pylist()[0])
+
+
+def _spec_text(meta, old, new):
+    return {**meta, b"exolink.spec": meta[b"exolink.spec"].replace(old, new)}
+
+
+def _not_parquet(folder):
+    (folder / RESULTS / "part-zzzz.parquet").write_text("design_key,motion\n")
+
+
+def _parameter_changed(folder):
+    def edit(frame):
+        frame.loc[0, "drives.xi_1.lead"] = 0.003
+        return frame
+    _rewrite(_valid_part(folder), frame_edit=edit)
+
+
+def _spec_changed_everywhere(folder):
+    for part in (folder / RESULTS).glob("part-*.parquet"):
+        _rewrite(part, meta_edit=lambda m: _spec_text(m, b"0.15, 0.18]", b"0.15, 0.19]"))
+
+
+def _spec_changed_in_the_last_part(folder):
+    last = sorted((folder / RESULTS).glob("part-*.parquet"))[-1]
+    _rewrite(last, meta_edit=lambda m: _spec_text(m, b"name = \"walk\"", b"name = \"run\""))
+
+
+def _part_twice(folder):
+    part = _valid_part(folder)
+    shutil.copy(part, folder / RESULTS / "part-ffffffffffffffff.parquet")
+
+
+def _metadata_stripped(folder):
+    _rewrite(_valid_part(folder), meta_edit=lambda m: {k: v for k, v in m.items()
+                                                       if k != b"exolink.spec"})
+
+
+def _flags_as_integers(folder):
+    def edit(frame):
+        frame["feasible"] = frame["feasible"].astype(int)
+        return frame
+    _rewrite(_valid_part(folder), frame_edit=edit)
+
+
+def _a_motion_dropped(folder):
+    def edit(frame):
+        key = frame["design_key"].iloc[0]
+        return frame[~((frame["design_key"] == key) & (frame["motion"] == "walk61"))]
+    _rewrite(_valid_part(folder), frame_edit=edit)
+
+
+def _feasible_but_invalid(folder):
+    def edit(frame):
+        frame.loc[frame.index[frame["feasible"]][0], "valid"] = False
+        return frame
+    _rewrite(_valid_part(folder), frame_edit=edit)
+
+
+def _a_key_replaced(folder):
+    def edit(frame):
+        frame.loc[0, "design_key"] = "0123456789abcdef"
+        return frame
+    _rewrite(_valid_part(folder), frame_edit=edit)
+
+
+def _nothing(folder):
+    shutil.rmtree(folder / RESULTS)
+    shutil.rmtree(folder / "report")
+    (folder / RESULTS).mkdir()
+
+
+def _snapshot(folder):
+    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in folder.rglob("*")}
+
+
+@pytest.mark.parametrize(("tamper", "message"), [
+    (_nothing, "results/part-*.parquet (sweep) is missing"),
+    (_not_parquet, "part-zzzz.parquet: not a Parquet part of exolink sweep"),
+    (_parameter_changed, "drives.xi_1.lead = 0.003, its spec's design has"),
+    (_spec_changed_everywhere, "is not a design of the sweep spec in its metadata"),
+    (_spec_changed_in_the_last_part, "its exolink.spec is not that of"),
+    (_part_twice, "is in the dataset twice"),
+    (_metadata_stripped, "no exolink.spec in its metadata"),
+    (_flags_as_integers, "column 'feasible' is int64, not boolean"),
+    (_a_motion_dropped, "lacks motion 'walk61'"),
+    (_feasible_but_invalid, "feasible but not valid"),
+    (_a_key_replaced, "design_key '0123456789abcdef' is not a design"),
+])
+def test_a_tampered_dataset_is_one_line_exit_2_nothing_written(sweep, tmp_path, capsys,
+                                                               tamper, message):
+    _, out = sweep
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    tamper(copy)
+    before = _snapshot(copy)
+    assert main(["report", str(copy)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+    assert _snapshot(copy) == before
+
+
+def test_a_sweeps_report_takes_no_model_or_animation(sweep, capsys):
+    _, out = sweep
+    before = _snapshot(out)
+    assert main(["report", str(out), "--article"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--article" in err[0] and "sweep" in err[0]
+    assert _snapshot(out) == before
