@@ -7,6 +7,7 @@ over a constraint, so that every section of the page has something to show.
 
 from __future__ import annotations
 
+import base64
 import json
 import math
 from pathlib import Path
@@ -66,6 +67,16 @@ def page_data(page: Path) -> dict:
     start = text.index('<script type="application/json" id="exolink-data">')
     start = text.index(">", start) + 1
     return json.loads(text[start:text.index("</script>", start)].replace("<\\/", "</"))
+
+
+def unpacked(text: str) -> np.ndarray:
+    """A column of the page's data (little-endian float32, base64) as float64."""
+    return np.frombuffer(base64.b64decode(text), dtype="<f4").astype(float)
+
+
+def as_shown(value: float) -> float:
+    """A number as the page holds it (float32)."""
+    return float(np.float32(value))
 
 
 def worst_by_design(frame, column: str) -> dict[str, float]:

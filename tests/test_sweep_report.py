@@ -19,7 +19,13 @@ from exolink.sweep import read_spec  # noqa: E402
 from exolink.sweep.ranking import ranked  # noqa: E402
 from exolink.sweep.run import RESULTS, load_results  # noqa: E402
 
-from ._sweep_report_helpers import page_data, run_small_sweep, worst_by_design  # noqa: E402
+from ._sweep_report_helpers import (  # noqa: E402
+    as_shown,
+    page_data,
+    run_small_sweep,
+    unpacked,
+    worst_by_design,
+)
 
 pytestmark = pytest.mark.slow
 
@@ -29,10 +35,9 @@ def sweep(tmp_path_factory):
     return run_small_sweep(tmp_path_factory.mktemp("sweep"))
 
 
-def _same(a, b):
-    if a is None or b is None or (isinstance(b, float) and math.isnan(b)):
-        return (a is None) == (b is None or math.isnan(b))
-    return a == pytest.approx(b, rel=1e-7, abs=0)
+def _same(shown, value):
+    """The page's number is the dataset's, as float32 (NaN where undefined)."""
+    return math.isnan(shown) if math.isnan(value) else shown == as_shown(value)
 
 
 def test_the_page_holds_the_datasets_numbers(sweep):
@@ -56,15 +61,20 @@ def test_the_page_holds_the_datasets_numbers(sweep):
     assert data["feasible"] == [feasible[k] for k in data["keys"]]
     first = frame.drop_duplicates("design_key").set_index("design_key")
     for p in data["parameters"]:
-        assert [first[p["name"]][k] for k in data["keys"]] == pytest.approx(p["values"]) \
-            if p["choices"] is None else [first[p["name"]][k] for k in data["keys"]]
+        shown = unpacked(p["values"])
+        if p["choices"] is None:
+            assert all(_same(v, first[p["name"]][k]) for k, v in zip(data["keys"], shown,
+                                                                     strict=True))
+        else:
+            assert [p["choices"][int(v)] for v in shown] == [first[p["name"]][k]
+                                                             for k in data["keys"]]
     names = [o["name"] for o in data["objectives"]]
     assert {"motor_mass_kg", "energy_per_cycle_J", "peak_F_1_N", "rms_M_beta_2_Nm",
             "positive_work_J", "peak_electrical_power_W"} <= set(names)
     assert "motor_mass_xi_1_kg" not in names and "energy_per_km_J" not in names  # per drive, NaN
     for o in data["objectives"]:
         worst = worst_by_design(frame, o["name"])
-        for k, v in zip(data["keys"], o["values"], strict=True):
+        for k, v in zip(data["keys"], unpacked(o["values"]), strict=True):
             assert _same(v, worst[k]), (o["name"], k)
     # the ranked table: ranked() of the dataset, in its order
     shown = data["ranked"]

@@ -12,6 +12,7 @@ pytest.importorskip("plotly")
 from exolink.sweep.run import load_results  # noqa: E402
 
 from ._sweep_report_helpers import (  # noqa: E402
+    as_shown,
     front_by_dominance,
     run_small_sweep,
     worst_by_design,
@@ -21,21 +22,18 @@ from .browser import chromium_page  # noqa: E402
 pytestmark = pytest.mark.slow
 
 
-def _g(v):
-    return float(f"{v:.8g}")
-
-
 def _expected_front(frame, a, b):
     """The front of the feasible designs' worst objectives, computed here from the dataset."""
     x, y = worst_by_design(frame, a), worst_by_design(frame, b)
     feasible = {k for k in x if frame["feasible"][frame["design_key"] == k].all()}
-    return {(_g(px), _g(py)) for px, py in front_by_dominance([(x[k], y[k]) for k in feasible])}
+    front = front_by_dominance([(x[k], y[k]) for k in feasible])
+    return {(as_shown(px), as_shown(py)) for px, py in front}
 
 
 def _shown_front(page):
     trace = page.evaluate("(() => { const t = document.getElementById('pareto').data[2];"
                           " return [t.x, t.y]; })()")
-    return {(_g(px), _g(py)) for px, py in zip(*trace, strict=True)}
+    return {(as_shown(px), as_shown(py)) for px, py in zip(*trace, strict=True)}
 
 
 def _choose(page, x, y):
@@ -76,10 +74,9 @@ def test_the_sweep_report_draws_its_front_and_fetches_nothing(tmp_path):
             _choose(page, a, b)
             assert page.evaluate("window.exolinkSweep.pair") == [a, b]
             assert _shown_front(page) == _expected_front(frame, a, b), (a, b)
-            key, px, py = (lambda f: (f[2], f[0], f[1]))(
-                page.evaluate("window.exolinkSweep.front")[0])
-            assert (_g(worst_by_design(frame, a)[key]), _g(worst_by_design(frame, b)[key])) \
-                == (px, py)
+            px, py, key = page.evaluate("window.exolinkSweep.front")[0]
+            assert as_shown(worst_by_design(frame, a)[key]) == px
+            assert as_shown(worst_by_design(frame, b)[key]) == py
         # brushing the first axis keeps the feasible designs within its range
         page.evaluate("Plotly.restyle('parallel', {'dimensions[0].constraintrange': "
                       "[[0.11, 0.16]]})")

@@ -7,8 +7,17 @@
   var font = {family: "DejaVu Sans, Arial, sans-serif", size: 13};
   var api = {ready: false, front: [], pair: S.pareto.slice(), brushed: null};
   window.exolinkSweep = api;
+  function unpack(text) {  // a column: little-endian float32, base64 (NaN: undefined)
+    var raw = atob(text), bytes = new Uint8Array(raw.length);
+    for (var k = 0; k < raw.length; k++) { bytes[k] = raw.charCodeAt(k); }
+    return Array.from(new Float32Array(bytes.buffer));
+  }
+  S.parameters.forEach(function (p) {
+    p.values = unpack(p.values);
+    if (p.choices) { p.values = p.values.map(function (k) { return p.choices[k]; }); }
+  });
   var objectives = {};
-  S.objectives.forEach(function (o) { objectives[o.name] = o; });
+  S.objectives.forEach(function (o) { o.values = unpack(o.values); objectives[o.name] = o; });
   var n = S.keys.length;
 
   function fmt(v) { return typeof v === "number" ? String(+v.toPrecision(6)) : String(v); }
@@ -40,7 +49,7 @@
     var a = objectives[api.pair[0]], b = objectives[api.pair[1]];
     var x = a.values, y = b.values, grey = [], feasible = [];
     for (var i = 0; i < n; i++) {
-      if (x[i] === null || y[i] === null) { continue; }
+      if (isNaN(x[i]) || isNaN(y[i])) { continue; }
       (S.feasible[i] ? feasible : grey).push(i);
     }
     var front = paretoFront(x, y, feasible);
@@ -94,10 +103,7 @@
         dim.ticktext = p.choices;
         dim.range = [0, Math.max(1, p.choices.length - 1)];
       } else {
-        dim.values = members.map(function (i) {
-          var v = column.values[i];
-          return v === null ? NaN : v;
-        });
+        dim.values = members.map(function (i) { return column.values[i]; });
       }
       return dim;
     });

@@ -15,6 +15,7 @@ when it is on every motion (as `exolink.sweep.ranking.ranked`).
 
 from __future__ import annotations
 
+import base64
 import re
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
@@ -23,7 +24,6 @@ import numpy as np
 
 from .._version import __version__
 from ..names import is_length
-from .figures import values
 from .page import escape, html_table, number, page_html
 
 if TYPE_CHECKING:
@@ -31,16 +31,14 @@ if TYPE_CHECKING:
 
     from ..sweep.dataset import SweepDataset
 
-__all__ = ["MAX_CLOUD", "OBJECTIVE_DIGITS", "TOP", "column_label", "design_table",
-           "objective_columns", "sweep_report_html"]
+__all__ = ["MAX_CLOUD", "TOP", "column_label", "design_table", "objective_columns",
+           "packed", "sweep_report_html"]
 
 #: Designs in the ranked table of the page (``ranked.csv`` holds them all).
 TOP = 20
 #: The most designs that are not feasible drawn in the Pareto plot's grey cloud (evenly
 #: spaced in design order): every feasible design is drawn, so the front is exact.
 MAX_CLOUD = 10000
-#: Significant digits of the objectives in the page (a front tie closer than this is one).
-OBJECTIVE_DIGITS = 8
 
 #: Units of the fields of a drives table (``docs/sizing.md``) a key path may name.
 _DRIVE_UNITS = {"lead": "m/turn", "diameter": "m", "root_diameter": "m", "length": "m",
@@ -53,6 +51,20 @@ _SUFFIX_UNITS = (("_kg_m2", "kg·m²"), ("_m_s2", "m/s²"), ("_Nmkg", "N·m/kg")
                  ("_deg", "°"), ("_rad", "rad"), ("_J", "J"), ("_W", "W"), ("_N", "N"),
                  ("_m", "m"), ("_s", "s"))
 _DIMENSIONLESS = ("motion.speed_factor", "exo.drive_fraction")
+
+
+def packed(a: np.ndarray) -> str:
+    """A column of numbers for the page: little-endian float32, base64 (NaN kept).
+
+    Float32 keeps 7 significant digits at 5.3 characters a value, half the text of
+    decimal numbers to that precision (``data/sweep.js`` decodes it).
+
+    Parameters
+    ----------
+    a : ndarray, shape (K,)
+        The values, in their column's unit.
+    """
+    return base64.b64encode(np.asarray(a, dtype="<f4").tobytes()).decode("ascii")
 
 
 def column_label(name: str) -> str:
@@ -251,11 +263,10 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         "keys": drawn["design_key"].tolist(),
         "feasible": drawn["feasible"].tolist(),
         "parameters": [{"name": p, "label": column_label(p), "choices": choices.get(p),
-                        "values": drawn[p].tolist() if p in choices
-                        else values(drawn[p].to_numpy(float))} for p in params],
+                        "values": packed(drawn[p].map(choices[p].index) if p in choices
+                                         else drawn[p].to_numpy(float))} for p in params],
         "objectives": [{"name": c, "label": column_label(c),
-                        "values": values(drawn[c].to_numpy(float), OBJECTIVE_DIGITS)}
-                       for c in menu],
+                        "values": packed(drawn[c].to_numpy(float))} for c in menu],
         "rank": space.rank, "pareto": list(space.pareto),
         "parallel": params + spec_objectives,
         "ranked": {"columns": ["design_key", *params, *spec_objectives],
