@@ -66,6 +66,7 @@ pareto = ["motor_mass_kg", "energy_per_cycle_J"]
 """
 
 from exolink.report.page import plotly_js  # noqa: E402
+from exolink.report.sweep_page import sweep_report_html  # noqa: E402
 from exolink.sweep import read_spec  # noqa: E402
 from exolink.sweep.dataset import read_dataset  # noqa: E402
 from exolink.sweep.run import run_sweep, write_report_set  # noqa: E402
@@ -118,7 +119,8 @@ def main() -> None:
         check_s = best(lambda: read_dataset(out), args.repeat)
         dataset = read_dataset(out)
         base_s = best(lambda: write_report_set(dataset), args.repeat)
-        page_s = best(lambda: write_report_set(dataset, page=True), args.repeat)
+        page_s = best(lambda: sweep_report_html(dataset), args.repeat)
+        write_report_set(dataset, page=True)
         page = out / "report" / "report.html"
         text = page.read_text(encoding="utf-8")
         start = text.index('id="exolink-data">')
@@ -130,7 +132,7 @@ def main() -> None:
     print(f"{args.designs} designs ({feasible} feasible), one motion of 361 samples")
     print(f"read and check the dataset: {check_s:.2f} s")
     print(f"report set without the page (ranked.csv, 2 PNGs, summary.json): {base_s:.2f} s")
-    print(f"report set with report.html: {page_s:.2f} s ({page_s / base_s:.2f}x)")
+    print(f"report.html's text: {page_s:.2f} s ({page_s / base_s:.2f}x the set without it)")
     print(f"report.html: {total / 1e6:.2f} MB (plotly.min.js {library / 1e6:.2f} MB, data "
           f"{data / 1e6:.2f} MB, the rest {(total - library - data) / 1e6:.2f} MB)")
     if load_s is None:

@@ -63,7 +63,11 @@ def run_small_sweep(folder: Path) -> tuple[Path, Path]:
 
 def page_data(page: Path) -> dict:
     """The JSON embedded in a report page."""
-    text = page.read_text(encoding="utf-8")
+    return page_data_of(page.read_text(encoding="utf-8"))
+
+
+def page_data_of(text: str) -> dict:
+    """The JSON embedded in a report page's text."""
     start = text.index('<script type="application/json" id="exolink-data">')
     start = text.index(">", start) + 1
     return json.loads(text[start:text.index("</script>", start)].replace("<\\/", "</"))

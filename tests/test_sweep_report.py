@@ -22,6 +22,7 @@ from exolink.sweep.run import RESULTS, load_results  # noqa: E402
 from ._sweep_report_helpers import (  # noqa: E402
     as_shown,
     page_data,
+    page_data_of,
     run_small_sweep,
     unpacked,
     worst_by_design,
@@ -59,6 +60,7 @@ def test_the_page_holds_the_datasets_numbers(sweep):
     # every valid design is drawn (a small sweep), with its parameters and worst objectives
     assert sorted(data["keys"]) == sorted(k for k in keys if valid[k])
     assert data["feasible"] == [feasible[k] for k in data["keys"]]
+    assert data["lines"] == [j for j, k in enumerate(data["keys"]) if feasible[k]]
     first = frame.drop_duplicates("design_key").set_index("design_key")
     for p in data["parameters"]:
         shown = unpacked(p["values"])
@@ -114,6 +116,28 @@ def test_exolink_report_rebuilds_the_set_from_the_dataset(sweep, tmp_path, capsy
     new, old = copy / "report", out / "report"
     assert page_data(new / "report.html") == page_data(old / "report.html")
     assert (new / "ranked.csv").read_text() == (old / "ranked.csv").read_text()
+
+
+def test_a_large_sweep_draws_a_sample_of_its_cloud_and_lines(sweep, monkeypatch):
+    """Over `MAX_CLOUD` other designs and `MAX_LINES` feasible ones, the page draws
+    evenly spaced samples: every feasible design in the Pareto plot (the front exact), the
+    best and the worst of the ranking among the lines."""
+    from exolink.report import sweep_page
+    from exolink.sweep.dataset import read_dataset
+
+    _, out = sweep
+    dataset = read_dataset(out)
+    table = ranked(dataset.space, dataset.frame)
+    monkeypatch.setattr(sweep_page, "MAX_CLOUD", 2)
+    monkeypatch.setattr(sweep_page, "MAX_LINES", 3)
+    html = sweep_page.sweep_report_html(dataset)
+    data = page_data_of(html)["sweep"]
+    assert sum(data["feasible"]) == len(table) and len(data["keys"]) == len(table) + 2
+    lines = [data["keys"][j] for j in data["lines"]]
+    assert len(lines) == 3 and {table["design_key"].iloc[0],
+                                table["design_key"].iloc[-1]} <= set(lines)
+    assert f"3 of the {len(table)} feasible designs" in html
+    assert f"2 of the {data['counts']['not_feasible']} valid designs" in html
 
 
 def test_column_labels_carry_units():

@@ -90,8 +90,7 @@
   }
 
   function drawParallel() {
-    var members = [];
-    for (var i = 0; i < n; i++) { if (S.feasible[i]) { members.push(i); } }
+    var members = S.lines;  // the feasible designs drawn (all, or a sample of the ranking)
     var params = {};
     S.parameters.forEach(function (p) { params[p.name] = p; });
     var dimensions = S.parallel.map(function (name) {
@@ -130,7 +129,7 @@
       });
       api.brushed = kept;
       count.textContent = kept + " of " + members.length +
-        " feasible designs within the brushed ranges.";
+        " drawn designs within the brushed ranges.";
     }
     return Plotly.newPlot("parallel", [trace], layout, config).then(function (gd) {
       brushed();

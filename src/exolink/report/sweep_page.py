@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 
     from ..sweep.dataset import SweepDataset
 
-__all__ = ["MAX_CLOUD", "TOP", "column_label", "design_table", "objective_columns",
+__all__ = ["MAX_CLOUD", "MAX_LINES", "TOP", "column_label", "design_table", "objective_columns",
            "packed", "sweep_report_html"]
 
 #: Designs in the ranked table of the page (``ranked.csv`` holds them all).
@@ -39,6 +39,10 @@ TOP = 20
 #: The most designs that are not feasible drawn in the Pareto plot's grey cloud (evenly
 #: spaced in design order): every feasible design is drawn, so the front is exact.
 MAX_CLOUD = 10000
+#: The most feasible designs drawn as lines of the parallel coordinates (evenly spaced in
+#: the ranking, the best and the worst kept): WebGL lines cost about 1.4 s per thousand
+#: in a headless Chromium without a GPU on a loaded machine.
+MAX_LINES = 5000
 
 #: Units of the fields of a drives table (``docs/sizing.md``) a key path may name.
 _DRIVE_UNITS = {"lead": "m/turn", "diameter": "m", "root_diameter": "m", "length": "m",
@@ -223,6 +227,20 @@ def _cloud(designs: pd.DataFrame) -> np.ndarray:
     return np.sort(np.concatenate([np.flatnonzero(feasible), others]))
 
 
+def _lines(table: pd.DataFrame, keys: list[str]) -> list[int]:
+    """The designs drawn in the parallel coordinates: positions in ``keys``.
+
+    Every feasible design (``table``, ranked), or `MAX_LINES` of them evenly spaced in
+    the ranking, the best and the worst among them.
+    """
+    ranking = table["design_key"].tolist()
+    if len(ranking) > MAX_LINES:
+        ranking = [ranking[j] for j in np.linspace(0, len(ranking) - 1, MAX_LINES)
+                   .round().astype(int)]
+    where = {k: j for j, k in enumerate(keys)}
+    return sorted(where[k] for k in ranking)
+
+
 def sweep_report_html(dataset: SweepDataset) -> str:
     """The report page of a sweep's checked dataset (module docstring), as one HTML text.
 
@@ -261,6 +279,7 @@ def sweep_report_html(dataset: SweepDataset) -> str:
                    "feasible": len(table), "drawn": len(drawn),
                    "not_feasible": int((designs["valid"] & ~designs["feasible"]).sum())},
         "keys": drawn["design_key"].tolist(),
+        "lines": _lines(table, drawn["design_key"].tolist()),
         "feasible": drawn["feasible"].tolist(),
         "parameters": [{"name": p, "label": column_label(p), "choices": choices.get(p),
                         "values": packed(drawn[p].map(choices[p].index) if p in choices
@@ -276,6 +295,9 @@ def sweep_report_html(dataset: SweepDataset) -> str:
                             for _, row in table.head(TOP).iterrows()]},
         "invalid": invalid_rows,
     }
+    lines = (f"{MAX_LINES} of the {len(table)} feasible designs, evenly spaced in the "
+             "ranking (the best and the worst kept)" if len(table) > MAX_LINES
+             else f"The {len(table)} feasible designs")
     cloud = data["counts"]["not_feasible"]
     sample = (f"{MAX_CLOUD} of the {cloud} valid designs that are not feasible, evenly "
               "spaced in design order" if cloud > MAX_CLOUD
@@ -293,7 +315,7 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         "or energy); red: the front of the feasible designs, recomputed for the chosen "
         "pair. Hover for a design's key and parameters.</p>",
         "<h2>Parameters and objectives</h2><div class=\"plot\" id=\"parallel\"></div>"
-        '<p class="note">The feasible designs, coloured by '
+        f'<p class="note">{lines}, coloured by '
         f"{escape(column_label(space.rank))}. Drag along an axis to keep a range (brush); "
         'click outside it to clear. <span id="parallel-count"></span></p>',
         _not_feasible(designs, frame, space.limits),
