@@ -107,11 +107,11 @@
       return dim;
     });
     var rank = objectives[S.rank].values;
-    var trace = {type: "parcoords", dimensions: dimensions,
+    var trace = {type: "parcoords", dimensions: dimensions, labelangle: -12,
                  line: {color: members.map(function (i) { return rank[i]; }),
                         colorscale: "Viridis", showscale: true,
                         colorbar: {title: {text: objectives[S.rank].label}}}};
-    var layout = {font: font, height: 460, margin: {l: 90, r: 90, t: 70, b: 30}};
+    var layout = {font: font, height: 480, margin: {l: 90, r: 90, t: 100, b: 30}};
     var count = document.getElementById("parallel-count");
     function brushed() {  // the feasible designs within every brushed range
       var dims = document.getElementById("parallel").data[0].dimensions;

@@ -523,7 +523,8 @@ _CSS = """
 body{font-family:"DejaVu Sans",Arial,sans-serif;margin:0;color:#222;background:#fafafa}
 header{background:#1f4e79;color:#fff;padding:12px 24px}header h1{margin:0;font-size:22px}
 header p{margin:4px 0 0;opacity:.85}main{max-width:1500px;margin:0 auto;padding:8px 24px}
-section{background:#fff;border:1px solid #ddd;border-radius:6px;margin:14px 0;padding:6px 16px}
+section{background:#fff;border:1px solid #ddd;border-radius:6px;margin:14px 0;padding:6px 16px;
+overflow-x:auto}
 h2{font-size:18px;color:#1f4e79}h3{font-size:15px}
 table{border-collapse:collapse;margin:6px 0 12px;font-size:13px}
 td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}
