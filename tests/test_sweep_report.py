@@ -14,6 +14,7 @@ import pyarrow as pa  # noqa: E402
 import pyarrow.parquet as pq  # noqa: E402
 
 from exolink.cli import main  # noqa: E402
+from exolink.errors import TableError  # noqa: E402
 from exolink.report.sweep_page import column_label  # noqa: E402
 from exolink.sweep import read_spec  # noqa: E402
 from exolink.sweep.ranking import ranked  # noqa: E402
@@ -248,7 +249,7 @@ def _snapshot(folder):
     (_not_parquet, "part-zzzz.parquet: not a Parquet part of exolink sweep"),
     (_parameter_changed, "drives.xi_1.lead = 0.003, its spec's design has"),
     (_spec_changed_everywhere, "is not a design of the sweep spec in its metadata"),
-    (_spec_changed_in_the_last_part, "its exolink.spec is not that of"),
+    (_spec_changed_in_the_last_part, "parts of 2 spec texts (a sweep resumed with an edited"),
     (_part_twice, "is in the dataset twice"),
     (_metadata_stripped, "no exolink.spec in its metadata"),
     (_flags_as_integers, "column 'feasible' is int64, not boolean"),
@@ -267,6 +268,42 @@ def test_a_tampered_dataset_is_one_line_exit_2_nothing_written(sweep, tmp_path, 
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0], err
     assert _snapshot(copy) == before
+
+
+@pytest.mark.parametrize(("old", "new", "note"), [
+    ("0.15, 0.18]", "0.15, 0.18, 0.20]", "The dataset lacks 12 of the spec's designs"),
+    ("0.15, 0.18]", "0.15]", "12 designs of the dataset are not of this spec"),
+])
+def test_a_spec_with_another_grid_reports_the_dataset(sweep, tmp_path, old, new, note):
+    """A sweep resumed with other parameter values (the same base, fingerprint): the
+    dataset checks against the spec given, and the page says what differs."""
+    from exolink.report.sweep_page import sweep_report_html
+    from exolink.sweep.dataset import read_dataset
+
+    spec_path, out = sweep
+    edited = tmp_path / "edited.toml"
+    edited.write_text(spec_path.read_text().replace(old, new))
+    spec = read_spec(edited)
+    assert spec.fingerprint == read_spec(spec_path).fingerprint
+    dataset = read_dataset(out, spec)
+    assert dataset.space.text == edited.read_text()
+    assert note in sweep_report_html(dataset)
+
+
+def test_a_part_whose_spec_text_is_a_catalogue(sweep, tmp_path):
+    """An earlier exolink stored a catalogue's text as ``exolink.spec`` (a spec with a
+    ``sizing.catalogue`` parameter): such a dataset reports with its spec, not without."""
+    from exolink.sweep.dataset import read_dataset
+
+    spec_path, out = sweep
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    for part in (copy / RESULTS).glob("part-*.parquet"):
+        _rewrite(part, meta_edit=lambda m: {**m, b"exolink.spec": b"name,mass_kg\nm,1\n"})
+    spec = read_spec(spec_path)
+    assert len(read_dataset(copy, spec).frame) == len(load_results(out))
+    with pytest.raises(TableError, match="not valid TOML"):
+        read_dataset(copy)
 
 
 def test_a_sweeps_report_takes_no_model_or_animation(sweep, capsys):

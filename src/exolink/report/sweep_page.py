@@ -24,6 +24,7 @@ import numpy as np
 
 from .._version import __version__
 from ..names import is_length
+from ..sweep.spec import design_key
 from .page import escape, html_table, number, page_html
 
 if TYPE_CHECKING:
@@ -147,10 +148,13 @@ def design_table(frame: pd.DataFrame, parameters: Sequence[str],
 def _case(dataset: SweepDataset, designs: pd.DataFrame, feasible: int) -> str:
     space = dataset.space
     motions = list(dict.fromkeys(dataset.frame["motion"]))
+    keys = {design_key(dataset.fingerprint, d) for d in space.designs}
+    computed = int(designs["design_key"].isin(keys).sum())
     invalid = int((~designs["valid"]).sum())
     rows: list[list[object]] = [["spec", space.source], ["exolink (this report)", __version__],
             ["exolink (the dataset's parts)", ", ".join(dataset.versions)],
             ["designs in the spec", len(space.designs)],
+            ["of them in the dataset", computed],
             ["designs in the dataset", len(designs)],
             ["rows (design × motion)", len(dataset.frame)],
             ["invalid designs", invalid], ["feasible designs (every motion)", feasible],
@@ -159,9 +163,12 @@ def _case(dataset: SweepDataset, designs: pd.DataFrame, feasible: int) -> str:
             ["Pareto objectives (minimized)", ", ".join(map(column_label, space.pareto))],
             ["constraints", ", ".join(f"{column_label(c)} ≤ {v:g}"
                                       for c, v in space.limits.items()) or "none"]]
-    missing = len(space.designs) - len(designs)
+    missing, extra = len(space.designs) - computed, len(designs) - computed
     note = (f'<p class="warning">The dataset lacks {missing} of the spec\'s designs (an '
             "interrupted sweep: rerun it to compute them).</p>" if missing else "")
+    note += (f'<p class="warning">{extra} designs of the dataset are not of this spec '
+             "(a sweep resumed with other parameter values); they are shown and ranked "
+             "with the others.</p>" if extra else "")
     return ("<h2>Case</h2>" + html_table(["item", "value"], rows, "case") + note
             + f"<h3>The spec</h3><pre class=\"spec\">{escape(space.text)}</pre>")
 

@@ -128,25 +128,32 @@ def _check_columns(part: Path, frame: pd.DataFrame, space: DesignSpace) -> None:
         raise TableError(f"{part}: design {key}: feasible but not valid")
 
 
-def _check_designs(part: Path, frame: pd.DataFrame, space: DesignSpace,
-                   designs: dict[str, dict]) -> None:
-    """Every row's key a design of the spec, its parameter columns that design's values."""
+def _check_designs(part: Path, frame: pd.DataFrame, designs: dict[str, dict]) -> None:
+    """Every row's key a known design, its parameter columns that design's values."""
     keys = frame["design_key"].tolist()
     unknown = [k for k in keys if k not in designs]
     if unknown:
         raise TableError(f"{part}: design_key {unknown[0]!r} is not a design of the sweep "
                          "spec in its metadata")
-    for p in space.parameters:
-        expected = [designs[k][p.path] for k in keys]
-        got = frame[p.path].tolist()
-        for k, want, have in zip(keys, expected, got, strict=True):
+    paths = {path for k in set(keys) for path in designs[k]}
+    missing = sorted(paths - set(frame.columns))
+    if missing:
+        raise TableError(f"{part}: no column {missing[0]!r} (a parameter of the spec)")
+    columns = {path: frame[path].tolist() for path in paths}
+    for j, k in enumerate(keys):
+        for path, want in designs[k].items():
+            have = columns[path][j]
             if want != have:
-                raise TableError(f"{part}: design {k}: {p.path} = {short_repr(have)}, its "
+                raise TableError(f"{part}: design {k}: {path} = {short_repr(have)}, its "
                                  f"spec's design has {short_repr(want)}")
 
 
 def read_dataset(out: str | os.PathLike, spec: SweepSpec | None = None) -> SweepDataset:
     """Read and check the dataset of a sweep's output folder (module docstring).
+
+    A sweep resumed with an edited spec (other parameter values, the same base: the same
+    fingerprint) has parts of several spec texts: each part's rows are checked against
+    the designs of its own text (and of ``spec``).
 
     Parameters
     ----------
@@ -154,8 +161,9 @@ def read_dataset(out: str | os.PathLike, spec: SweepSpec | None = None) -> Sweep
         The ``--out`` folder of ``exolink sweep``.
     spec : SweepSpec, optional
         The spec the sweep ran (`exolink.sweep.run.run_sweep`): every part must be of its
-        fingerprint, and its designs and objectives are those checked against (its
-        ``source`` names it); default the spec text of the parts' metadata.
+        fingerprint, and its designs and objectives are those of the report (its
+        ``source`` names it); default the spec text of the parts' metadata, which must
+        then be one text.
 
     Returns
     -------
@@ -165,9 +173,10 @@ def read_dataset(out: str | os.PathLike, spec: SweepSpec | None = None) -> Sweep
     ------
     TableError
         One line naming the part, the column or metadata key and the value: no parts, a
-        file that is not a Parquet part of exolink sweep, parts of two specs, a spec text
-        that does not read, a row that is not a design of the spec or not its values, a
-        design twice along a motion or not along every motion, a column of the wrong kind.
+        file that is not a Parquet part of exolink sweep, parts of two fingerprints, a
+        spec text that does not read, parts of several spec texts without ``spec``, a
+        row that is not a design of the spec or not its values, a design twice along a
+        motion or not along every motion, a column of the wrong kind.
     """
     import pandas as pd
 
@@ -177,34 +186,49 @@ def read_dataset(out: str | os.PathLike, spec: SweepSpec | None = None) -> Sweep
         raise TableError(f"{folder}: not a sweep's folder (no {RESULTS}/part-*.parquet, "
                          "which exolink sweep writes)")
     frames, versions = [], []
-    first: dict[str, str] = {}
-    space: DesignSpace | None = None
-    designs: dict[str, dict] = {}
+    fingerprint = spec.fingerprint if spec is not None else None
+    known: dict[str, dict] = ({} if spec is None
+                              else {spec.design_key(d): d for d in spec.designs})
+    texts: dict[str, DesignSpace | None] = {}
     for part in parts:
         meta, frame = _read_part(part)
-        if space is None and spec is not None:
-            first, space = meta, spec.space
-            designs = {spec.design_key(d): d for d in space.designs}
-        elif space is None:
-            first = meta
+        if fingerprint is None:
+            fingerprint = meta["exolink.fingerprint"]
+        if meta["exolink.fingerprint"] != fingerprint:
+            raise TableError(f"{part}: its exolink.fingerprint is not that of "
+                             f"{spec.source if spec is not None else parts[0].name} (parts "
+                             "of two sweeps)")
+        text = meta["exolink.spec"]
+        if text not in texts:
             try:
-                space = read_design_space(f"{part} (metadata exolink.spec)",
-                                          meta["exolink.spec"])
+                texts[text] = read_design_space(f"{part} (metadata exolink.spec)", text)
             except SpecError as exc:
-                raise TableError(str(exc)) from None
-            designs = {design_key(meta["exolink.fingerprint"], d): d for d in space.designs}
-        if spec is not None and meta["exolink.fingerprint"] != spec.fingerprint:
-            raise TableError(f"{part}: a result of another sweep spec than {spec.source} "
-                             "(its exolink.fingerprint differs)")
-        for key in ("exolink.fingerprint",) + (("exolink.spec",) if spec is None else ()):
-            if meta[key] != first[key]:
-                raise TableError(f"{part}: its {key} is not that of {parts[0].name} (parts "
-                                 "of two sweeps)")
-        _check_columns(part, frame, space)
-        _check_designs(part, frame, space, designs)
+                if spec is None:
+                    raise TableError(str(exc)) from None
+                # an earlier exolink stored there the text of the last catalogue of a
+                # sizing.catalogue parameter: the rows are checked against the spec given
+                texts[text] = None
+            own = texts[text]
+            if own is not None:
+                known.update({design_key(fingerprint, d): d for d in own.designs})
+        own = texts[text]
+        if own is None:
+            assert spec is not None
+            own = spec.space
+        _check_columns(part, frame, own)
+        _check_designs(part, frame, known)
         frames.append(frame)
         versions.append(meta["exolink.version"])
-    assert space is not None
+    space: DesignSpace | None
+    if spec is not None:
+        space = spec.space
+    elif len(texts) == 1:
+        space = next(iter(texts.values()))
+    else:
+        raise TableError(f"{folder / RESULTS}: parts of {len(texts)} spec texts (a sweep "
+                         "resumed with an edited spec): report it with exolink sweep SPEC "
+                         f"--out {folder} --report")
+    assert space is not None and fingerprint is not None
     frame = pd.concat(frames, ignore_index=True)
     owner = np.repeat([p.name for p in parts], [len(f) for f in frames])
     twice = frame.duplicated(["design_key", "motion"]).to_numpy()
@@ -220,5 +244,5 @@ def read_dataset(out: str | os.PathLike, spec: SweepSpec | None = None) -> Sweep
         lacking = sorted(motions - set(frame["motion"][frame["design_key"] == key]))
         raise TableError(f"{folder / RESULTS}: design {key} lacks motion {lacking[0]!r} "
                          "(every design is along every motion)")
-    return SweepDataset(folder=folder, space=space, fingerprint=first["exolink.fingerprint"],
+    return SweepDataset(folder=folder, space=space, fingerprint=fingerprint,
                         versions=tuple(dict.fromkeys(versions)), frame=frame)
