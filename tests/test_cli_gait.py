@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from exolink.article import walking_law
-from exolink.cli import gait_source, main
+from exolink.cli import main
+from exolink.gait import source as gait_source
 from exolink.io.storage import write_storage
 from exolink.names import is_length
 
@@ -118,7 +119,7 @@ def test_c3d_motion_and_plates_through_synthesize(tmp_path, monkeypatch, capsys)
     out = tmp_path / "out"
     args = ["synthesize", *MODEL, "--motion", str(trial), "--side", "left", "--cycle", "1",
             "--loads", str(trial), "--foot-link", "2", "--samples", "41", "--out", str(out)]
-    monkeypatch.setattr(gait_source, "_adapter", _adapter)
+    monkeypatch.setattr(gait_source, "leg_adapter", _adapter)
     assert main(args) == 0
     got = np.genfromtxt(out / "controls.csv", delimiter=",", names=True)
     assert got["t"][0] == pytest.approx(0.2) and got["t"][-1] == pytest.approx(1.2)
@@ -138,7 +139,7 @@ def test_c3d_motion_and_plates_through_synthesize(tmp_path, monkeypatch, capsys)
 
 def test_c3d_clinical_angles_need_the_adapter(tmp_path, monkeypatch, capsys):
     trial = _trial(tmp_path / "trial.c3d")
-    monkeypatch.setattr(gait_source, "_adapter", lambda chain, side: None)
+    monkeypatch.setattr(gait_source, "leg_adapter", lambda chain, side: None)
     out = tmp_path / "out"
     assert main(["synthesize", *MODEL, "--motion", str(trial), "--side", "left",
                  "--out", str(out)]) == 2
@@ -164,7 +165,7 @@ def test_c3d_clinical_angles_need_the_adapter(tmp_path, monkeypatch, capsys):
 ])
 def test_gait_bad_input_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys, make, extra,
                                                    expected):
-    monkeypatch.setattr(gait_source, "_adapter", _adapter)
+    monkeypatch.setattr(gait_source, "leg_adapter", _adapter)
     if make.startswith("c3d"):
         kw = {}
         if make == "c3d-labels":

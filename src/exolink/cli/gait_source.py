@@ -1,28 +1,28 @@
 """Gait-lab files on the command line: ``--motion trial.c3d|walk.mot``, ``--loads trial.c3d``.
 
 The options (`add_gait_arguments`) matter only for a gait file (``.c3d``, ``.mot``,
-``.sto``); with another motion file they are refused. ``docs/gait.md`` has the rules.
+``.sto``); with another motion file they are refused. They become an
+`exolink.gait.source.GaitOptions` (`gait_options`), which the library's readers take
+(`exolink.gait.source`: the same functions and checks as a sweep's ``[[motions]]``).
+``docs/gait.md`` has the rules.
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..model.parts import BaseKind
-from .common import UsageError, at_least, non_negative, number
+from .common import at_least, non_negative, number
 
 if TYPE_CHECKING:
-    from ..gait.motion import AngleAdapter, GaitMotion
-    from ..loads_table import LoadsTable
-    from ..model import Chain
+    from ..gait.source import GaitOptions
 
-__all__ = ["GAIT_SUFFIXES", "add_gait_arguments", "gait_loads", "gait_motion_of", "is_gait_file"]
+__all__ = ["FLAGS", "add_gait_arguments", "gait_options"]
 
-#: The suffixes of gait-lab files.
-GAIT_SUFFIXES = (".c3d", ".mot", ".sto")
-_OPTIONS = ("side", "cycle", "lowpass", "filter_order", "crop", "foot_link", "loads_lowpass")
+#: The command line's flag of each gait option (`exolink.gait.source.OPTIONS`) and file.
+FLAGS = {"motion": "--motion", "loads": "--loads", "side": "--side", "cycle": "--cycle",
+         "lowpass_hz": "--lowpass", "filter_order": "--filter-order", "crop": "--crop",
+         "foot_link": "--foot-link", "loads_lowpass_hz": "--loads-lowpass"}
 
 
 def add_gait_arguments(parser: argparse.ArgumentParser) -> None:
@@ -49,82 +49,12 @@ def add_gait_arguments(parser: argparse.ArgumentParser) -> None:
                    help="low-pass a .mot loads file's columns too [Hz] (default: none)")
 
 
-def is_gait_file(path: str | None) -> bool:
-    """Whether ``path`` names a gait-lab file (by its suffix)."""
-    return path is not None and Path(path).suffix.lower() in GAIT_SUFFIXES
+def gait_options(args: argparse.Namespace) -> GaitOptions:
+    """The gait options of the command line, named in messages by their flags."""
+    from ..gait.source import GaitOptions
 
-
-def check_gait_arguments(args: argparse.Namespace) -> None:
-    """Refuse gait options without a gait file, and a C3D without ``--side``."""
-    if not (is_gait_file(args.motion) or is_gait_file(args.loads)):
-        given = [f"--{k.replace('_', '-')}" for k in _OPTIONS if getattr(args, k) is not None]
-        if given:
-            raise UsageError(f"{given[0]} is for gait-lab files (.c3d, .mot, .sto); --motion "
-                             f"{args.motion} is not one")
-    for flag, name in (("--motion", args.motion), ("--loads", args.loads)):
-        if name is not None and Path(name).suffix.lower() == ".c3d" and args.side is None:
-            raise UsageError(f"{flag} {name}: a C3D trial needs --side left or --side right")
-
-
-def _adapter(chain: Chain, side: str | None) -> AngleAdapter | None:
-    """The clinical-angle adapter of a leg template (`exolink.gait.clinical.angle_adapter`).
-
-    None for a chain that is not a leg template: then a gait file's columns must be the
-    chain's coordinates, and clinical angles are refused by the reader.
-    """
-    from ..errors import ArgumentError
-    from ..gait.clinical import angle_adapter, layout_of
-
-    try:
-        layout_of(chain)
-    except ArgumentError:
-        return None
-    return angle_adapter(chain, side or "left")
-
-
-def gait_motion_of(args: argparse.Namespace, chain: Chain) -> GaitMotion:
-    """The motion of ``--motion`` (a gait file), conditioned as the options say."""
-    from ..gait.motion import DEFAULT_CONDITIONING, Conditioning, c3d_motion
-    from ..gait.opensim import storage_motion
-
-    cutoff = DEFAULT_CONDITIONING.cutoff_hz if args.lowpass is None else args.lowpass
-    conditioning = Conditioning(cutoff_hz=cutoff or None,
-                                order=args.filter_order or DEFAULT_CONDITIONING.order,
-                                window=tuple(args.crop) if args.crop else None)
-    adapter = _adapter(chain, args.side)
-    if Path(args.motion).suffix.lower() == ".c3d":
-        cycle = 1 if args.cycle is None else args.cycle
-        return c3d_motion(args.motion, side=args.side, cycle=cycle or None, adapter=adapter,
-                          conditioning=conditioning, hip_centre=chain.base is BaseKind.MOTION)
-    if args.cycle is not None:
-        raise UsageError(f"--cycle: --motion {args.motion} has no gait events (crop it with "
-                         "--crop T0 T1)")
-    return storage_motion(args.motion, side=args.side, adapter=adapter,
-                          conditioning=conditioning)
-
-
-def gait_loads(args: argparse.Namespace, chain: Chain) -> LoadsTable:
-    """The loads of ``--loads`` (a gait file) on the foot's link (``docs/gait.md``)."""
-    link = args.foot_link
-    if link is None:
-        if chain.base is not BaseKind.MOTION:
-            raise UsageError(f"--loads {args.loads}: the model's base is fixed (a leg rooted "
-                             "at the ankle): the stance foot is the base and its ground "
-                             "reaction enters through A_0; give --foot-link I to put it on "
-                             "link I anyway")
-        link = chain.n_links
-    if link > chain.n_links:
-        raise UsageError(f"--foot-link {link}: the chain has {chain.n_links} link(s)")
-    if Path(args.loads).suffix.lower() == ".c3d":
-        from ..gait.c3d import read_c3d
-        from ..gait.events import read_events
-        from ..gait.forceplates import read_force_plates
-        from ..gait.ground import side_loads
-
-        trial = read_c3d(args.loads)
-        return side_loads(read_force_plates(trial), read_events(trial), args.side, link=link,
-                          source=trial.source)
-    from ..gait.opensim import storage_loads
-
-    return storage_loads(args.loads, link=link, cutoff_hz=args.loads_lowpass or None,
-                         order=args.filter_order or 2)
+    return GaitOptions(side=args.side, cycle=args.cycle, lowpass_hz=args.lowpass,
+                       filter_order=args.filter_order,
+                       crop=tuple(args.crop) if args.crop else None,
+                       foot_link=args.foot_link, loads_lowpass_hz=args.loads_lowpass,
+                       labels=FLAGS)

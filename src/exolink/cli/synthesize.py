@@ -20,13 +20,7 @@ from .common import (
     print_table,
     size_into,
 )
-from .gait_source import (
-    add_gait_arguments,
-    check_gait_arguments,
-    gait_loads,
-    gait_motion_of,
-    is_gait_file,
-)
+from .gait_source import add_gait_arguments, gait_options
 from .model_source import load_chain
 from .report import (
     add_report_options,
@@ -88,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``exolink synthesize`` with the parsed ``args``; the exit status."""
     from ..breakdown import force_breakdown
     from ..gait.outputs import check_body_mass, write_gait_outputs
+    from ..gait.source import check_gait_files
     from ..synthesis import motion_base
     from ..synthesis_files import summary_rows, write_synthesis
 
@@ -103,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--drives is for --size")
     if args.body_mass is not None:
         check_body_mass(args.body_mass, "--body-mass")
-    check_gait_arguments(args)
+    check_gait_files(args.motion, args.loads, gait_options(args))
     bands = _bands(args)
     chain = load_chain(args)
     controls, motion, notes, loads, percent = _controls(args, chain)
@@ -182,6 +177,7 @@ def _controls(args: argparse.Namespace, chain: Chain
     ``--gait-cycle``), else None.
     """
     from ..gait.end_effects import end_effect_warnings
+    from ..gait.source import is_gait_file, read_gait_loads, read_gait_motion
     from ..motion.files import load_motion
     from ..motion.sampled import SampledMotion
     from ..synthesis import synthesize
@@ -191,14 +187,14 @@ def _controls(args: argparse.Namespace, chain: Chain
         cycle = None
         motion: Trajectory
         if is_gait_file(args.motion):
-            gait = gait_motion_of(args, chain)
+            gait = read_gait_motion(args.motion, chain, gait_options(args))
             motion, cycle = gait.motion, gait.cycle
         else:
             motion = load_motion(args.motion)
         loads = None
         if args.loads is not None:
             if is_gait_file(args.loads):
-                loads = gait_loads(args, chain)
+                loads = read_gait_loads(args.loads, chain, gait_options(args))
             else:
                 from ..loads_table import read_loads
 

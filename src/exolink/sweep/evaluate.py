@@ -71,8 +71,9 @@ def _inverse_dynamics(designs: list[BuiltDesign], motion: SampledMotion,
     """Q of every design along ``motion`` at its speed, (D, S, dof) [N*m or N].
 
     A motion with a moving base or loads goes through `exolink.dynamics.inverse_dynamics`
-    with the design's chain (built whole: about a millisecond per design); a plain one
-    straight to the kernel with the design's packing.
+    with the design's chain (built whole: about a millisecond per design) and its loads
+    (`SampledMotion.loads_on`: a load on an attachment at the design's attachment); a
+    plain one straight to the kernel with the design's packing.
     """
     from ..compiled import FULL, rnea_kernel
 
@@ -80,9 +81,9 @@ def _inverse_dynamics(designs: list[BuiltDesign], motion: SampledMotion,
         from ..dynamics import inverse_dynamics
 
         q, qd, qdd = (x[:, order] for x in (motion.q, motion.qd, motion.qdd))
-        loads = list(motion.loads or ())
-        return np.stack([inverse_dynamics(d.chain, q=q, qd=qd, qdd=qdd, loads=loads,
-                                          base=motion.base) for d in designs])
+        return np.stack([inverse_dynamics(d.chain, q=q, qd=qd, qdd=qdd,
+                                          loads=motion.loads_on(d.chain), base=motion.base)
+                         for d in designs])
     q = np.ascontiguousarray(motion.q[:, order]).reshape(-1)
     scaled: dict[float, tuple[np.ndarray, np.ndarray]] = {}
     Q = np.empty((len(designs),) + motion.q.shape)
@@ -101,9 +102,9 @@ def _reactions(designs: list[BuiltDesign], motion: SampledMotion,
     from ..dynamics import base_reaction
 
     q, qd, qdd = (x[:, order] for x in (motion.q, motion.qd, motion.qdd))
-    loads = list(motion.loads or ())
     return np.stack([base_reaction(d.chain, q=q, qd=qd * d.speed, qdd=qdd * d.speed ** 2,
-                                   loads=loads, base=motion.base) for d in designs])
+                                   loads=motion.loads_on(d.chain), base=motion.base)
+                     for d in designs])
 
 
 def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesign],

@@ -29,7 +29,7 @@ import json
 import os
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -39,12 +39,15 @@ from ..actuators import CATALOGUES, EXAMPLE_DRIVES, Catalogue, read_catalogue
 from ..actuators.selection import RESERVE
 from ..checks import finite_number, short_repr
 from ..errors import ArgumentError, ExolinkError
-from ..io.tables import read_text
+from ..gait.source import OPTIONS
+from ..io.tables import read_bytes, read_text
 
 if TYPE_CHECKING:
     from ..loads import BaseMotion, Load
+    from ..loads_table import LoadsTable
+    from ..model import Chain
 
-__all__ = ["CATALOGUE", "METHODS", "SPEED_FACTOR", "TEMPLATE_KEYS", "Parameter",
+__all__ = ["CATALOGUE", "METHODS", "MOTION_KEYS", "SPEED_FACTOR", "TEMPLATE_KEYS", "Parameter",
            "SampledMotion", "SweepSpec", "apply_path", "design_documents", "model_fields",
            "read_spec", "template_document"]
 
@@ -57,6 +60,10 @@ SPEED_FACTOR = "motion.speed_factor"
 CATALOGUE = "sizing.catalogue"
 #: The template's own keys (besides ``exo.<key>``, `exolink.gait.templates.ExoParts`).
 TEMPLATE_KEYS = ("body_mass_kg", "height_m")
+#: The keys of a ``[[motions]]`` entry: the file, its samples, its name, its loads, and
+#: the gait options of a gait file (`exolink.gait.source.OPTIONS`; ``cycle`` may be a
+#: list: one motion per cycle).
+MOTION_KEYS = ("file", "samples", "name", "loads", *OPTIONS)
 _EXO_KEYS = ("link_mass_kg", "hinge_drive_mass_kg", "linear_drive_mass_kg", "drive_fraction")
 _STEP = re.compile(r"(?P<key>[A-Za-z_][A-Za-z0-9_]*)(?P<index>(\[\d+\])*)$")
 
@@ -152,9 +159,12 @@ class SampledMotion:
         The duty cycle's period [s] at speed factor 1 (the motion's span, or
         ``[sizing] period_s``).
     base : BaseMotion or None
-        The motion of frame 0 at the samples (the motion's ``base_`` channels).
-    loads : tuple of Load or None
-        External loads at the samples (``loads = "file"``, ``docs/loads.md``).
+        The motion of frame 0 at the samples (the motion's ``base_`` channels, for a
+        model whose base moves).
+    loads : LoadsTable or None
+        External loads (``loads = "file"``, ``docs/loads.md``, or a gait file's ground
+        reaction), checked against the base model and covering the samples; a load on
+        an attachment is placed by each design (`loads_on`).
     """
 
     name: str
@@ -165,12 +175,32 @@ class SampledMotion:
     qdd: np.ndarray
     period: float
     base: BaseMotion | None = None
-    loads: tuple[Load, ...] | None = None
+    loads: LoadsTable | None = None
 
     @property
     def plain(self) -> bool:
         """Whether the base is fixed and no external load acts."""
-        return self.base is None and not self.loads
+        return self.base is None and (self.loads is None or not self.loads.loads)
+
+    def loads_on(self, chain: Chain) -> list[Load]:
+        """The loads at the samples on a design's ``chain``.
+
+        A load on an attachment acts at that design's attachment (its position may be a
+        parameter, or follow the body's size for a template), so it is placed here, per
+        design (`exolink.loads_table.LoadsTable.for_chain`); the others are the same
+        for every design.
+
+        Parameters
+        ----------
+        chain : Chain
+            The design's chain (the base model's structure).
+
+        Returns
+        -------
+        list of Load
+            Arrays of shape (S, 3), world frame [N, N*m], points [m].
+        """
+        return [] if self.loads is None else self.loads.for_chain(chain)(self.t)
 
 
 @dataclass(frozen=True, eq=False)
@@ -312,6 +342,13 @@ def _model(source: str, base: Path, doc: dict) -> tuple[dict, str]:
     return model, json.dumps(model, sort_keys=True)
 
 
+def _base_chain(model: dict[str, Any]) -> Chain:
+    """The base model's chain (a template's at its base values): the designs' structure."""
+    from ..model import Chain
+
+    return Chain.from_dict(template_document(model, {}) if "template" in model else model)
+
+
 def template_document(model: dict[str, Any], values: dict[str, float]) -> dict[str, Any]:
     """The model document of a template base with the template ``values`` of a design.
 
@@ -337,10 +374,15 @@ def template_document(model: dict[str, Any], values: dict[str, float]) -> dict[s
                      sex=model["sex"], planar=model["planar"], exo=ExoParts(**exo)).to_dict()
 
 
-def _motions(source: str, base: Path, doc: dict, period: float | None
+def _motions(source: str, base: Path, doc: dict, period: float | None, chain: Chain
              ) -> tuple[tuple[SampledMotion, ...], str]:
-    from ..motion.files import load_motion
+    """The ``[[motions]]``, each sampled once for the base model's ``chain``.
 
+    A gait file's clinical angles map to the same coordinates for every design
+    (`exolink.gait.source`: the adapter depends on the chain's structure, which designs
+    share), so the motion is mapped once, here; ``cycle = [1, 2, 3]`` (a gait set) makes
+    one motion per cycle, named ``<name>.cycle<k>``.
+    """
     entries = doc.get("motions")
     if not isinstance(entries, list) or not entries:
         raise _fail(source, "no [[motions]] (each: file = \"motion.toml\", samples = 361)")
@@ -350,46 +392,84 @@ def _motions(source: str, base: Path, doc: dict, period: float | None
         where = f"motions[{i}]"
         if not isinstance(entry, dict):
             raise _fail(source, f"{where} must be a table")
-        _known(source, entry, where, ("file", "samples", "name", "loads"))
+        _known(source, entry, where, MOTION_KEYS)
         path = _file(source, base, entry.get("file"), f"{where}.file")
         samples = entry.get("samples", 361)
         if not isinstance(samples, int) or isinstance(samples, bool) or samples < 4:
             raise _fail(source, f"{where}.samples = {short_repr(samples)} must be an "
                                 "integer >= 4")
-        trajectory = load_motion(path)
-        t = trajectory.times(samples)
-        q, qd, qdd = trajectory.evaluate(t)
-        span = float(t[-1] - t[0])
-        if period is not None and period < span * (1 - 1e-12):
-            raise _fail(source, f"sizing.period_s = {period!r} is shorter than {where}'s "
-                                f"span ({span!r} s)")
+        loads_path = (_file(source, base, entry["loads"], f"{where}.loads")
+                      if "loads" in entry else None)
         name = entry.get("name", path.stem)
-        if not isinstance(name, str) or name in [m.name for m in out]:
-            raise _fail(source, f"{where}.name = {short_repr(name)} must be a new name")
-        loads, loads_text = None, ""
-        if "loads" in entry:
-            loads_path = _file(source, base, entry["loads"], f"{where}.loads")
-            loads, loads_text = _sampled_loads(source, loads_path, t, f"{where}.loads"), \
-                read_text(loads_path)
-        out.append(SampledMotion(name=name, t=t, coordinates=trajectory.coordinates, q=q,
-                                 qd=qd, qdd=qdd, period=period or span,
-                                 base=trajectory.base(t), loads=loads))
-        texts.append(f"{name}:{samples}:{read_text(path)}:{loads_text}")
+        given = entry.get("cycle")
+        gait_set = isinstance(given, list)
+        cycles: list[object] = given if isinstance(given, list) else [given]
+        if not cycles:
+            raise _fail(source, f"{where}.cycle = [] must name at least one cycle")
+        for cycle in cycles:
+            label = f"{name}.cycle{cycle}" if gait_set else name
+            if not isinstance(name, str) or label in [m.name for m in out]:
+                raise _fail(source, f"{where}.name = {short_repr(name)} must be a new name")
+            try:
+                motion = _sampled_motion(entry, where, label, path, loads_path, samples,
+                                         cycle, chain)
+            except ExolinkError as exc:
+                raise _fail(source, f"{where}: {str(exc).splitlines()[0]}") from None
+            span = float(motion.t[-1] - motion.t[0])
+            if period is not None and period < span * (1 - 1e-12):
+                raise _fail(source, f"sizing.period_s = {period!r} is shorter than {where}'s "
+                                    f"span ({span!r} s)")
+            out.append(replace(motion, period=period or span))
+            gait = {k: entry[k] for k in OPTIONS if k in entry}
+            texts.append(f"{label}:{samples}:{_content(path)}:"
+                         f"{_content(loads_path) if loads_path else ''}"
+                         + (f":{json.dumps(gait, sort_keys=True)}" if gait else ""))
     return tuple(out), "\n".join(texts)
 
 
-def _sampled_loads(source: str, path: Path, t: np.ndarray, where: str) -> tuple[Load, ...]:
-    """The loads of a loads table (``docs/loads.md``) at the motion's times ``t``."""
+def _sampled_motion(entry: dict, where: str, name: str, path: Path, loads_path: Path | None,
+                    samples: int, cycle: object, chain: Chain) -> SampledMotion:
+    """One motion of ``[[motions]]`` (a motion file or a gait file) at its samples."""
+    from ..gait.source import (
+        GaitOptions,
+        check_gait_files,
+        is_gait_file,
+        read_gait_loads,
+        read_gait_motion,
+    )
     from ..loads_table import read_loads
+    from ..motion.files import load_motion
+    from ..synthesis import motion_base
 
-    table = read_loads(path)
-    if any(load.attachment is not None for load in table.loads):
-        raise _fail(source, f"{where} = {path.name!r}: loads on attachments are not swept yet "
-                            "(give their link and section)")
-    try:
-        return tuple(table(t))
-    except ExolinkError as exc:
-        raise _fail(source, f"{where}: {str(exc).splitlines()[0]}") from None
+    given = {k: entry[k] for k in OPTIONS if k in entry}
+    if "cycle" in entry:
+        given["cycle"] = cycle
+    if "crop" in given and isinstance(given["crop"], list):
+        given["crop"] = tuple(given["crop"])
+    labels = {k: f"{where}.{k}" for k in OPTIONS}
+    options = GaitOptions(**given, labels={**labels, "motion": f"{where}.file",
+                                           "loads": f"{where}.loads"})
+    check_gait_files(path, loads_path, options)
+    trajectory = (read_gait_motion(path, chain, options).motion if is_gait_file(path)
+                  else load_motion(path))
+    t = trajectory.times(samples)
+    q, qd, qdd = trajectory.evaluate(t)
+    table = None
+    if loads_path is not None:
+        table = (read_gait_loads(loads_path, chain, options) if is_gait_file(loads_path)
+                 else read_loads(loads_path))
+        table.check_chain(chain)
+        table.check_span(float(t[0]), float(t[-1]), what=f"{where} ({name})")
+    return SampledMotion(name=name, t=t, coordinates=trajectory.coordinates, q=q, qd=qd,
+                         qdd=qdd, period=float(t[-1] - t[0]),
+                         base=motion_base(chain, trajectory, t), loads=table)
+
+
+def _content(path: Path) -> str:
+    """What a motion's or loads' file adds to the fingerprint: its text, or a C3D's hash."""
+    if path.suffix.lower() == ".c3d":
+        return hashlib.sha256(read_bytes(path)).hexdigest()
+    return read_text(path)
 
 
 def _parameter(source: str, entry: object, i: int, method: str) -> Parameter:
@@ -546,7 +626,7 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     if not finite_number(reserve, minimum=0) or not reserve < 1:
         raise _fail(source, f"sizing.reserve = {short_repr(reserve)} must be a number in "
                             "[0, 1)")
-    motions, motion_text = _motions(source, base, doc, period)
+    motions, motion_text = _motions(source, base, doc, period, _base_chain(model))
     sampling = _table(source, doc, "sampling", required=False)
     _known(source, sampling, "[sampling]", ("method", "count", "seed"))
     method = sampling.get("method", "grid")
