@@ -113,7 +113,11 @@ class GaitOptions:
     def setting(self, key: str, value: object) -> str:
         """``--side left`` or ``side = 'left'``: option ``key`` set to ``value``."""
         label = self.label(key)
-        return f"{label} {value}" if label.startswith("--") else f"{label} = {short_repr(value)}"
+        if label.startswith("--"):
+            return f"{label} {value}"
+        shown = (repr(os.fspath(value)) if isinstance(value, (str, os.PathLike))
+                 else short_repr(value))
+        return f"{label} = {shown}"
 
     def given(self) -> tuple[str, ...]:
         """The keys of the options that are set."""
