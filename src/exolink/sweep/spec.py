@@ -7,6 +7,12 @@ sampling asks for, and a key per design (`design_key`: a hash of the spec's base
 content and the design's parameter values), so that a rerun can skip the designs it
 already has.
 
+A ``[[motions]]`` entry names a motion file (``docs/motion-files.md``) or a gait-lab file
+with the options of ``exolink synthesize`` as keys (`MOTION_KEYS`; read by
+`exolink.gait.source`, once for the base model's chain: the clinical-angle adapter
+depends on the chain's structure only), and optionally a loads file, kept whole so that
+loads on attachments are placed per design (`SampledMotion.loads_on`).
+
 Key paths name a field of one of the documents a design is made of:
 
 - ``links[0].proximal.length_m``, ``g_m_s2``, ...: the model document
@@ -200,7 +206,20 @@ class SampledMotion:
         list of Load
             Arrays of shape (S, 3), world frame [N, N*m], points [m].
         """
-        return [] if self.loads is None else self.loads.for_chain(chain)(self.t)
+        shared = self._shared_loads
+        if shared is not None:
+            return shared
+        assert self.loads is not None
+        return self.loads.for_chain(chain)(self.t)
+
+    @functools.cached_property
+    def _shared_loads(self) -> list[Load] | None:
+        """The loads at the samples if none is on an attachment (then every design's)."""
+        if self.loads is None:
+            return []
+        if any(load.attachment is not None for load in self.loads.loads):
+            return None
+        return self.loads(self.t)
 
 
 @dataclass(frozen=True, eq=False)
