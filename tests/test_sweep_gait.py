@@ -349,3 +349,41 @@ def test_a_gait_set_is_one_motion_per_cycle(tmp_path):
     other = read_spec(_gait_spec(tmp_path, GAIT_SPEC.replace("lowpass_hz = 10.0",
                                                              "lowpass_hz = 8.0", 1)))
     assert other.fingerprint != spec.fingerprint
+
+
+def test_the_spec_travels_to_workers_as_plain_data(tmp_path):
+    """Dask pickles the spec: its gait motions and loads tables give the same rows."""
+    import pickle
+
+    spec = read_spec(_gait_spec(tmp_path))
+    designs = spec.designs[:2]
+    before = evaluate_designs(spec, designs)
+    after = evaluate_designs(pickle.loads(pickle.dumps(spec)), designs)
+    assert before.equals(after)
+
+
+def test_a_readers_warning_is_printed_as_one_line(tmp_path, monkeypatch, capsys):
+    """What a reader finds suspect (radians under inDegrees=yes) is printed by exolink sweep
+    as ``exolink: warning: ...``, as exolink synthesize prints it."""
+    from exolink.article import walking_law
+    from exolink.errors import ExolinkError
+    from exolink.io.storage import write_storage
+    from exolink.sweep import run as sweep_run
+
+    law = walking_law()
+    t = np.arange(-72, 145) / 200
+    write_storage(tmp_path / "walk.mot", t, law.evaluate(t)[0], law.coordinates,
+                  in_degrees=True)
+    path = tmp_path / "spec.toml"
+    path.write_text(f'[model]\nfile = "{EXAMPLES / "article.toml"}"\n[[motions]]\n'
+                    'file = "walk.mot"\ncrop = [0.0, 0.36]\nlowpass_hz = 20.0\nsamples = 37\n'
+                    '[[parameters]]\npath = "g_m_s2"\nvalues = [9.81]\n')
+
+    def stop(*args, **kwargs):
+        raise ExolinkError("stopped before the cluster")
+
+    monkeypatch.setattr(sweep_run, "run_sweep", stop)
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert any(line.startswith("exolink: warning: ") and "look like radians" in line
+               for line in err.splitlines())

@@ -12,15 +12,15 @@ from typing import TYPE_CHECKING
 
 from ..actuators.thermal import AMBIENT_C, WALK_S
 from ..checks import short_repr, text_float, text_int
-from ..errors import ExolinkError
+from ..errors import ExolinkError, ExolinkWarning
 
 if TYPE_CHECKING:
     from ..actuators import SizingRun
     from ..synthesis import Controls
 
 __all__ = ["Subparsers", "UsageError", "add_axial_inertia", "at_least", "deprecated",
-           "non_negative", "output_dir", "output_file", "positive", "print_sizing", "print_table",
-           "size_into"]
+           "exolink_warnings", "non_negative", "output_dir", "output_file", "positive",
+           "print_sizing", "print_table", "size_into"]
 
 #: What ``parser.add_subparsers()`` returns: every subcommand's ``register`` adds to it.
 Subparsers = argparse._SubParsersAction
@@ -28,6 +28,24 @@ Subparsers = argparse._SubParsersAction
 
 class UsageError(ExolinkError):
     """Bad command-line input: reported in one line, exit code 2 (as every `ExolinkError`)."""
+
+
+@contextlib.contextmanager
+def exolink_warnings(notes: list[str]) -> Iterator[None]:
+    """Collect the `ExolinkWarning` messages of the block into ``notes``, one line each.
+
+    What the readers find only suspect; other warnings are issued again as they came.
+    """
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ExolinkWarning)
+        yield
+    for w in caught:
+        if issubclass(w.category, ExolinkWarning):
+            notes.append(str(w.message))
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
 
 #: The most samples (or states) a command-line count may ask for: beyond it the arrays

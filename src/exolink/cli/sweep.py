@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
-from .common import Subparsers, UsageError, at_least, print_table
+from .common import Subparsers, UsageError, at_least, exolink_warnings, print_table
 
 HELP = "sweep designs from a spec file on Dask: synthesize, size and rank them"
 
@@ -42,7 +43,11 @@ def run(args: argparse.Namespace) -> int:
     if args.out == "":
         raise UsageError("--out '': an empty folder name")
     writable_target(args.out, folder=True)
-    spec = read_spec(args.spec)
+    notes: list[str] = []
+    with exolink_warnings(notes):
+        spec = read_spec(args.spec)
+    for note in notes:
+        print(f"exolink: warning: {note}", file=sys.stderr)
     frame = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers,
                       batch=args.batch)
     table = ranked(spec, frame)

@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import ExolinkError, ExolinkWarning
+from ..errors import ExolinkError
 from .common import (
     Subparsers,
     UsageError,
     add_axial_inertia,
     at_least,
+    exolink_warnings,
     number,
     output_dir,
     print_sizing,
@@ -182,8 +182,8 @@ def _controls(args: argparse.Namespace, chain: Chain
     from ..motion.sampled import SampledMotion
     from ..synthesis import synthesize
 
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ExolinkWarning)
+    notes: list[str] = []
+    with exolink_warnings(notes):
         cycle = None
         motion: Trajectory
         if is_gait_file(args.motion):
@@ -200,12 +200,6 @@ def _controls(args: argparse.Namespace, chain: Chain
 
                 loads = read_loads(args.loads).for_chain(chain)
             loads.check_span(motion.t_start, motion.t_end, what=f"the motion {args.motion}")
-    notes = []
-    for w in caught:
-        if issubclass(w.category, ExolinkWarning):
-            notes.append(str(w.message))
-        else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     t = motion.times(args.samples)
     try:
         controls = synthesize(chain, motion, t, loads=loads)
