@@ -193,6 +193,8 @@ HUNG = 'template = "hung"\nbody_mass_kg = 75.0\nheight_m = 1.75\nplanar = true'
     (HUNG, "walker.c3d", 'side = "right"\ncycle = 4', "motions[0]: {gait}/walker.c3d: cycle 4 "
                                                       "asked for; the file has 3 Right cycle(s)"),
     (HUNG, "walker.c3d", 'side = "right"\ncycle = [2, 5]', "cycle 5 asked for"),
+    (HUNG, "walker.c3d", 'side = "right"\ncycle = [2, 2]', "motions[0].cycle = [2, 2] must "
+                                                          "name distinct cycles, at least one"),
     (HUNG, "walker.mot", "crop = [3.0, 4.0]", "motions[0]: {gait}/walker.mot: crop window "
                                               "[3.0, 4.0] s is outside the samples [0.0, 3.3] s"),
     (HUNG, "walker.mot", "cycle = 1", "motions[0]: motions[0].cycle: motions[0].file = "

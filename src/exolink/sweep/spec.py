@@ -423,8 +423,9 @@ def _motions(source: str, base: Path, doc: dict, period: float | None, chain: Ch
         given = entry.get("cycle")
         gait_set = isinstance(given, list)
         cycles: list[object] = given if isinstance(given, list) else [given]
-        if not cycles:
-            raise _fail(source, f"{where}.cycle = [] must name at least one cycle")
+        if not cycles or len(set(map(repr, cycles))) != len(cycles):
+            raise _fail(source, f"{where}.cycle = {short_repr(given)} must name distinct "
+                                "cycles, at least one")
         for cycle in cycles:
             label = f"{name}.cycle{cycle}" if gait_set else name
             if not isinstance(name, str) or label in [m.name for m in out]:
