@@ -389,3 +389,22 @@ def test_a_readers_warning_is_printed_as_one_line(tmp_path, monkeypatch, capsys)
     err = capsys.readouterr().err
     assert any(line.startswith("exolink: warning: ") and "look like radians" in line
                for line in err.splitlines())
+
+
+@pytest.mark.parametrize(("model", "motion", "message"), [
+    ("article.toml", "hung_leg_motion.toml", "the motion has base channels"),
+    ("hung_leg.toml", "article_motion.toml", "the model's base is 'motion' but the motion has "
+                                             "no base_ channels"),
+])
+def test_a_base_the_model_does_not_take_is_refused(tmp_path, capsys, model, motion, message):
+    """As exolink synthesize refuses it (`exolink.synthesis.motion_base`): a fixed model
+    does not silently take a motion's base channels, nor a moving one go without them."""
+    path = tmp_path / "spec.toml"
+    path.write_text(f'[model]\nfile = "{EXAMPLES / model}"\n[[motions]]\n'
+                    f'file = "{EXAMPLES / motion}"\nsamples = 21\n'
+                    '[[parameters]]\npath = "g_m_s2"\nvalues = [9.81]\n')
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and f"{path}: motions[0]: {message}" in err
+    assert not out.exists()
