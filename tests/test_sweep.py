@@ -374,20 +374,6 @@ def test_speed_factor_with_a_moving_base_is_refused(tmp_path, capsys):
     assert "moving base or loads: not swept yet" in capsys.readouterr().err
 
 
-def test_a_holding_drive_is_refused(tmp_path, capsys):
-    """A sweep does not size holding drives (exolink size does): refused, not mis-sized."""
-    drives = (Path(EXAMPLE_DRIVES).read_text()
-              .replace('lead = 0.002              # m per turn',
-                       'lead = 0.002\nhold = true\nadjust_speed = 0.01\nbrake_torque = 5.0', 1))
-    (tmp_path / "drives.toml").write_text(drives)
-    path = _spec(tmp_path)
-    path.write_text(path.read_text().replace("[[motions]]", '[sizing]\ndrives = "drives.toml"\n'
-                                                            "[[motions]]", 1))
-    assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
-    err = capsys.readouterr().err.strip()
-    assert "drives.xi_1 holds" in err and "\n" not in err and not (tmp_path / "out").exists()
-
-
 def test_the_local_cluster_leaves_glibcs_trim_threshold_alone():
     """Dask's nannies set MALLOC_TRIM_THRESHOLD_=65536 in their workers by default, which
     cost a design 1.5x the CPU (docs/sweeps.md); `local_cluster`'s workers do not get it."""

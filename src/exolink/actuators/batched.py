@@ -11,6 +11,12 @@ lightest first (stopping at the first feasible one) and samples (stopping as soo
 the peak-torque or voltage interval is empty). No per-design Python, no (D, S, M)
 temporaries, no bisection (the margin of `select` is not computed). Among motors of
 equal mass the first in the catalogue wins (`select` breaks that tie by margin).
+
+A hold drive (``hold = true``) is sized as `select_all` sizes it
+(`lightest_holding_motors`): for its adjustment, its brake's holding of the gait's
+largest load a least ratio of every row (the chosen ratio of an adjustment is the
+largest feasible one, so the bound decides as `select`'s check at the chosen ratio
+does), that load also in a screw's buckling check.
 """
 
 from __future__ import annotations
@@ -25,12 +31,15 @@ from numpy.typing import ArrayLike
 
 from ..errors import ArgumentError
 from .catalogue import Catalogue
+from .holding import adjustments, holding_reserve, min_holding_ratio
 from .ratio_limits import cut_below
+from .requirements import trapezoid_weights
 from .selection import _RTOL, RESERVE, peak_rise, rms_interval, thermal_interval
 from .thermal import Walk, winding_rises
+from .totals import electrical_power
 from .transmissions import Transmission
 
-__all__ = ["LightestMotors", "lightest_motors"]
+__all__ = ["HeldMotors", "LightestMotors", "lightest_holding_motors", "lightest_motors"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,7 +89,8 @@ def lightest_motors(Q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, weights: ArrayL
                     period: float, catalogue: Catalogue,
                     transmissions: Transmission | Sequence[Transmission],
                     reserve: float = RESERVE, t: ArrayLike | None = None,
-                    speed: ArrayLike = 1.0, walk: Walk | None = None) -> LightestMotors:
+                    speed: ArrayLike = 1.0, walk: Walk | None = None,
+                    held_load: ArrayLike | None = None) -> LightestMotors:
     """The lightest feasible motor of one drive for each of D designs.
 
     Parameters
@@ -113,6 +123,11 @@ def lightest_motors(Q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, weights: ArrayL
         winding's response does, so designs of different speeds are separate groups.
     walk : Walk, optional
         How long the cycle is repeated, and in what ambient (default `Walk()`).
+    held_load : array_like, shape (D,) or scalar, optional
+        For hold drives (``hold`` set; ``Q`` ... then describe their adjustments,
+        `lightest_holding_motors`): the largest load each design holds [N*m or N]. A
+        brake must hold it with the safety factor at the chosen ratio, and it counts in
+        a screw's peak force (`Transmission.parts_fit`), as in `select`.
 
     Returns
     -------
@@ -145,12 +160,21 @@ def lightest_motors(Q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, weights: ArrayL
         np.asarray(t, dtype=float), period,
         np.broadcast_to(np.asarray(speed, dtype=float), (D,))[design], walk,
         catalogue.max_winding_temperature - walk.ambient)
-    rows = _Rows(Q, qd, qdd, w, catalogue, flat, 1.0 - reserve, heat)
+    held = (np.zeros(len(flat)) if held_load is None
+            else np.broadcast_to(np.asarray(held_load, dtype=float), (D,))[design])
     groups: dict[int, list[int]] = {}
     for r, tr in enumerate(flat):
         groups.setdefault(id(tr), []).append(r)
+    # a brake holds from a least ratio on; the chosen ratio of an adjustment (no
+    # acceleration: N* infinite) is the largest feasible one, so this bound decides
+    # feasibility exactly as `select`'s check at the chosen ratio
+    floor = np.zeros(len(flat))
     for idx in groups.values():
-        fits = flat[idx[0]].parts_fit(Q[idx], qd[idx], weights, period)
+        if held_load is not None and flat[idx[0]].hold is not None:
+            floor[idx] = min_holding_ratio(flat[idx[0]], held[idx])
+    rows = _Rows(Q, qd, qdd, w, catalogue, flat, 1.0 - reserve, heat, floor)
+    for idx in groups.values():
+        fits = flat[idx[0]].parts_fit(Q[idx], qd[idx], weights, period, held[idx])
         rows.motor[np.array(idx)[~fits]] = -1
     mass = np.array([tr.mass for tr in flat])
     total = np.where(rows.motor >= 0, catalogue.mass[np.maximum(rows.motor, 0)] + mass, np.inf)
@@ -167,6 +191,108 @@ def lightest_motors(Q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, weights: ArrayL
     return replace(got, part=part[first], transmission_mass=mass[first])
 
 
+@dataclass(frozen=True, eq=False)
+class HeldMotors:
+    """The lightest feasible motor of one hold drive per design; arrays of shape (D,).
+
+    Parameters
+    ----------
+    motors : LightestMotors
+        The motors, sized for the adjustment (their ``torque`` and ``speed`` at the
+        adjustment's samples).
+    held_load : ndarray
+        The largest load held over the gait [N*m or N].
+    reserve : ndarray
+        The holding's reserve at the chosen ratio [-] (`exolink.actuators.holding
+        .holding_reserve`: a brake's, or the self-locking screw's); NaN where no motor
+        is feasible.
+    adjustment_energy : ndarray
+        The electrical energy one adjustment draws from the supply, ``max(P, 0)``
+        integrated [J] (`exolink.actuators.totals`); NaN where no motor is feasible.
+    peak_power : ndarray
+        The adjustment's largest electrical power [W]; NaN where no motor is feasible.
+    adjustments_per_hour : ndarray
+        How often the drive is adjusted while walking [1/h].
+    """
+
+    motors: LightestMotors
+    held_load: np.ndarray
+    reserve: np.ndarray
+    adjustment_energy: np.ndarray
+    peak_power: np.ndarray
+    adjustments_per_hour: np.ndarray
+
+    def energy_per_cycle(self, period: ArrayLike) -> np.ndarray:
+        """The adjustments' share of the energy of a cycle of ``period`` seconds [J], (D,).
+
+        ``adjustment_energy * adjustments_per_hour * period / 3600``, as
+        `exolink.actuators.totals.design_totals`.
+        """
+        return self.adjustment_energy * self.adjustments_per_hour * np.asarray(period) / 3600
+
+
+def lightest_holding_motors(Q: ArrayLike, catalogue: Catalogue,
+                            transmissions: Transmission | Sequence[Transmission],
+                            reserve: float = RESERVE, walk: Walk | None = None) -> HeldMotors:
+    """The lightest feasible motor of one hold drive for each of D designs, as `select_all`.
+
+    A hold drive is sized for its adjustment (`exolink.actuators.holding.adjustments`:
+    ``adjust_time`` seconds at ``adjust_speed`` against ``adjust_load``, default the
+    largest load held over the gait) and must hold the gait's largest load: a brake at
+    the chosen ratio with its safety factor (a motor whose brake does not hold is
+    infeasible and the next one is tried), or a self-locking screw (checked when the
+    drives are read); that load counts in a screw's buckling check too. The winding
+    temperature (thermal data) is that of the adjustment repeated over the walk, as
+    `select` has it.
+
+    Parameters
+    ----------
+    Q : array_like, shape (D, S)
+        The drive's generalized force over the gait's samples of each design [N*m or N];
+        only its largest magnitude matters.
+    catalogue : Catalogue
+        The M motors.
+    transmissions : Transmission or sequence of D Transmission
+        The drive's transmission (``hold`` set), one for all designs or one per design.
+    reserve : float
+        As in `lightest_motors` [-].
+    walk : Walk, optional
+        As in `lightest_motors` (default `Walk()`).
+
+    Returns
+    -------
+    HeldMotors
+    """
+    held = np.abs(np.atleast_2d(np.asarray(Q, dtype=float))).max(axis=1)          # (D,)
+    D = held.size
+    trs = ([transmissions] * D if isinstance(transmissions, Transmission)
+           else list(transmissions))
+    adj = adjustments(trs, held)
+    # every adjustment on the unit time scale, each played at speed 1 / adjust_time
+    got = lightest_motors(adj.Q, adj.qd, 0.0, trapezoid_weights(adj.fraction), 1.0,
+                          catalogue, trs, reserve, t=adj.fraction, speed=1 / adj.time,
+                          walk=walk, held_load=held)
+    pick, ok = np.maximum(got.motor, 0), got.feasible
+    power = electrical_power(got.torque, got.speed, catalogue.resistance[pick][:, None],
+                             catalogue.torque_constant[pick][:, None])       # (D, S) [W]
+    weights = trapezoid_weights(adj.fraction)[None, :] * adj.time[:, None]   # (D, S) [s]
+    nan = np.full(D, np.nan)
+    holding = nan.copy()
+    groups: dict[int, list[int]] = {}  # the designs of each chosen transmission
+    chosen = [(tr.candidates or (tr,))[j] for tr, j in zip(trs, got.part, strict=True)]
+    for d, tr in enumerate(chosen):
+        groups.setdefault(id(tr), []).append(d)
+    for idx in groups.values():
+        holding[idx] = holding_reserve(chosen[idx[0]], held[idx], got.ratio[idx])
+    holding[~ok] = np.nan
+    return HeldMotors(
+        motors=got, held_load=held, reserve=holding,
+        adjustment_energy=np.where(ok, (weights * np.maximum(power, 0.0)).sum(axis=1), nan),
+        peak_power=np.where(ok, power.max(axis=1), nan),
+        adjustments_per_hour=np.array([tr.hold.adjustments_per_hour if tr.hold else np.nan
+                                       for tr in trs]))
+
+
 class _Rows:
     """The lightest motor of every row (a design with one transmission), before its parts.
 
@@ -176,7 +302,7 @@ class _Rows:
 
     def __init__(self, Q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, w: np.ndarray,
                  catalogue: Catalogue, trs: list[Transmission], derate: float,
-                 heat: _Heat | None = None):
+                 heat: _Heat | None = None, floor: np.ndarray | None = None):
         self.catalogue, self.w = catalogue, w
         a = np.empty(Q.shape)                                                # (R, S)
         groups: dict[int, list[int]] = {}
@@ -186,6 +312,8 @@ class _Rows:
             a[idx] = trs[idx[0]].load_factor(Q[idx], qd[idx])
         c = np.array([tr.unit_ratio for tr in trs])[:, None]                 # (R, 1)
         allowed = np.array([tr.ratio_range for tr in trs], dtype=float)      # (R, 2)
+        if floor is not None:  # a hold drive's brake: the least ratio at which it holds
+            allowed[:, 0] = np.maximum(allowed[:, 0], floor)
         inertia = (catalogue.rotor_inertia[None, :]
                    + np.array([tr.inertia for tr in trs])[:, None])          # (R, M)
         cqdd = np.ascontiguousarray(c * qdd)

@@ -21,16 +21,20 @@ Both reserves are compared with the drive's ``safety_factor``.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..names import force_name
 from .requirements import DutyCycle, Segment, duty_cycle
 from .screws import lead_angle
 from .transmissions import Transmission
 
-__all__ = ["HoldingCheck", "adjustment_cycle", "check_holding", "sizing_cycle"]
+__all__ = ["Adjustments", "HoldingCheck", "adjustment_cycle", "adjustments", "check_holding",
+           "holding_reserve", "min_holding_ratio", "sizing_cycle"]
 
 _SAMPLES = 5
 
@@ -51,17 +55,115 @@ def adjustment_cycle(tr: Transmission, held_load: float) -> DutyCycle:
     DutyCycle
         ``adjust_time`` seconds at ``adjust_speed`` against the load (driving), once.
     """
-    assert tr.hold is not None, "a hold drive"
-    h = tr.hold
-    load = h.adjust_load if h.adjust_load is not None else abs(held_load)
-    t = np.linspace(0.0, h.adjust_time, _SAMPLES)
-    ones = np.ones((_SAMPLES, 1))
-    segment = Segment(t=t, q=h.adjust_speed * t[:, None], qd=h.adjust_speed * ones,
-                      qdd=0 * ones, Q=load * ones, coordinates=(tr.coordinate,),
+    a = adjustments([tr], [held_load])
+    t = a.time[0] * a.fraction
+    qd = a.qd.T
+    segment = Segment(t=t, q=qd * t[:, None], qd=qd, qdd=0 * qd, Q=a.Q.T,
+                      coordinates=(tr.coordinate,),
                       forces=(force_name(tr.coordinate),),
                       derivatives="exact (a constant-speed adjustment)",
                       source=f"adjustment of {tr.coordinate}")
     return duty_cycle([segment])
+
+
+class Adjustments(NamedTuple):
+    """The adjustments of D hold drives (one per design), as arrays for a batched sizing.
+
+    Each is `adjustment_cycle`'s: ``time`` seconds at a constant speed against a constant
+    load, its samples at the fractions ``fraction`` of ``time``.
+    """
+
+    fraction: np.ndarray
+    """The samples' times over the adjustment's duration [-], shape (S,), from 0 to 1."""
+    time: np.ndarray
+    """Each adjustment's duration ``adjust_time`` [s], shape (D,)."""
+    Q: np.ndarray
+    """The load [N*m or N] at the samples, shape (D, S)."""
+    qd: np.ndarray
+    """The speed ``adjust_speed`` [rad/s or m/s] at the samples, shape (D, S)."""
+
+
+def adjustments(transmissions: Sequence[Transmission], held_load: ArrayLike) -> Adjustments:
+    """The adjustments of hold drives, one per design: `adjustment_cycle` as arrays.
+
+    Parameters
+    ----------
+    transmissions : sequence of D Transmission
+        Drives with ``hold`` set.
+    held_load : array_like, shape (D,)
+        The largest load each holds [N*m or N], the adjustment's load unless
+        ``hold.adjust_load`` is given.
+
+    Returns
+    -------
+    Adjustments
+    """
+    holds = [tr.hold for tr in transmissions]
+    assert all(h is not None for h in holds), "hold drives"
+    given = np.array([np.nan if h is None or h.adjust_load is None else h.adjust_load
+                      for h in holds])
+    held = np.abs(np.broadcast_to(np.asarray(held_load, dtype=float), given.shape))
+    load = np.where(np.isnan(given), held, given)  # as `adjustment_cycle`
+    speed = np.array([np.nan if h is None else h.adjust_speed for h in holds])
+    ones = np.ones(_SAMPLES)
+    return Adjustments(fraction=np.linspace(0.0, 1.0, _SAMPLES),
+                       time=np.array([np.nan if h is None else h.adjust_time for h in holds]),
+                       Q=load[:, None] * ones, qd=speed[:, None] * ones)
+
+
+def min_holding_ratio(tr: Transmission, held_load: ArrayLike) -> np.ndarray:
+    """The least gear ratio at which a hold drive holds ``held_load`` [-].
+
+    With a brake, ``safety_factor |Q| / (T_b c)``: its reserve ``T_b c N / |Q|``
+    (`holding_reserve`) grows with ``N``; a self-locking screw holds at every ratio (0).
+
+    Parameters
+    ----------
+    tr : Transmission
+        A drive with ``hold`` set.
+    held_load : array_like
+        The largest load held [N*m or N].
+
+    Returns
+    -------
+    ndarray
+        In the shape of ``held_load`` [-].
+    """
+    assert tr.hold is not None, "a hold drive"
+    load = np.abs(np.asarray(held_load, dtype=float))
+    if tr.hold.brake_torque is None:
+        return np.zeros_like(load)
+    return tr.hold.safety_factor * load / (tr.hold.brake_torque * tr.unit_ratio)
+
+
+def holding_reserve(tr: Transmission, held_load: ArrayLike, ratio: ArrayLike) -> np.ndarray:
+    """A hold drive's holding capacity over the held load at gear ratio ``ratio`` [-].
+
+    The brake's ``T_b c N / |Q|`` (infinite for no load), or the self-locking screw's
+    ``tan(phi) / tan(lam)`` (`Transmission.locking_reserve`) at any ratio.
+
+    Parameters
+    ----------
+    tr : Transmission
+        A drive with ``hold`` set.
+    held_load : array_like
+        The largest load held [N*m or N].
+    ratio : array_like
+        Gear ratios ``N`` [-], broadcast against ``held_load``.
+
+    Returns
+    -------
+    ndarray
+        In the broadcast shape [-].
+    """
+    assert tr.hold is not None, "a hold drive"
+    load, ratio = np.broadcast_arrays(np.abs(np.asarray(held_load, dtype=float)),
+                                      np.asarray(ratio, dtype=float))
+    if tr.hold.brake_torque is None:
+        return np.full(load.shape, tr.locking_reserve)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(load == 0, np.inf,
+                        tr.hold.brake_torque * tr.unit_ratio * ratio / load)
 
 
 def sizing_cycle(tr: Transmission, cycle: DutyCycle) -> DutyCycle:
@@ -130,14 +232,14 @@ def check_holding(tr: Transmission, held_load: float, ratio: float) -> HoldingCh
     h, load = tr.hold, abs(held_load)
     if h.brake_torque is not None:
         shaft = load / (tr.unit_ratio * ratio)
-        reserve = math.inf if shaft == 0 else h.brake_torque / shaft
+        reserve = float(holding_reserve(tr, load, ratio))
         return HoldingCheck(load, "brake", reserve, h.safety_factor,
                             f"brake {h.brake_torque:.4g} N·m against {shaft:.4g} N·m on the "
                             f"motor shaft (reserve {reserve:.3g}, required "
                             f"{h.safety_factor:g})")
     assert tr.screw is not None and tr.screw.friction is not None and tr.lead is not None
     lam = lead_angle(tr.lead, tr.screw.diameter)
-    reserve = tr.locking_reserve
+    reserve = float(holding_reserve(tr, load, ratio))
     return HoldingCheck(load, "self-locking screw", reserve, h.safety_factor,
                         f"lead angle {math.degrees(lam):.3g}° < friction angle "
                         f"{math.degrees(math.atan(tr.screw.friction)):.3g}° (reserve "

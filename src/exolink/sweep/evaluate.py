@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..actuators.batched import lightest_motors
+from ..actuators.batched import lightest_holding_motors, lightest_motors
 from ..actuators.requirements import trapezoid_weights
 from ..actuators.totals import electrical_power
 from ..checks import match_coordinates
@@ -130,6 +130,7 @@ def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesi
             columns[f"peak_{name}"] = np.abs(R[:, :, k]).max(axis=1)
     motor_mass, transmission_mass = np.zeros(D), np.zeros(D)
     work, bus = np.zeros(D), np.zeros(Q.shape[:2])
+    adjusting, adjust_peaks = np.zeros(D), np.zeros(D)  # the hold drives' adjustments
     feasible = finite.copy()
     cat = catalogue
     Q = np.where(finite[:, None, None], Q, 0.0)
@@ -142,19 +143,29 @@ def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesi
         qdd = motion.qdd[None, :, order[k]] * (speeds ** 2)[:, None]
         drive_work = (w * np.maximum(Qk * qd, 0.0)).sum(axis=1)
         work += drive_work
-        # Cycle means do not depend on the speed factor (weights and period scale
-        # alike): the motion's own weights and period serve every design; the winding's
-        # response (thermal data) runs in each design's real time.
-        got = lightest_motors(Qk, qd, qdd, weights, motion.period, cat, trs, spec.reserve,
-                              t=motion.t - motion.t[0], speed=speeds)
-        ok = got.feasible & finite
+        if trs[0].hold is not None:  # ``hold`` is not a number: alike in every design
+            held = lightest_holding_motors(Qk, cat, trs, spec.reserve, spec.walk)
+            got, ok = held.motors, held.motors.feasible & finite
+            adjusting += np.where(ok, held.energy_per_cycle(period), np.nan)
+            adjust_peaks += np.where(ok, held.peak_power, np.nan)
+            columns[force_column("held", designs[0].forces[k])] = held.held_load
+            columns[f"hold_reserve_{c}"] = held.reserve
+            columns[f"adjustment_energy_{c}_J"] = held.adjustment_energy
+        else:
+            # Cycle means do not depend on the speed factor (weights and period scale
+            # alike): the motion's own weights and period serve every design; the
+            # winding's response (thermal data) runs in each design's real time.
+            got = lightest_motors(Qk, qd, qdd, weights, motion.period, cat, trs,
+                                  spec.reserve, t=motion.t - motion.t[0], speed=speeds,
+                                  walk=spec.walk)
+            ok = got.feasible & finite
+            pick = np.maximum(got.motor, 0)
+            bus += np.where(ok[:, None], electrical_power(
+                got.torque, got.speed, cat.resistance[pick][:, None],
+                cat.torque_constant[pick][:, None]), np.nan)
         feasible &= ok
         motor_mass += np.where(ok, got.mass, np.nan)
         transmission_mass += got.transmission_mass
-        pick = np.maximum(got.motor, 0)
-        bus += np.where(ok[:, None], electrical_power(
-            got.torque, got.speed, cat.resistance[pick][:, None],
-            cat.torque_constant[pick][:, None]), np.nan)
         columns[f"motor_{c}"] = [cat.names[m] if m >= 0 else "" for m in got.motor]
         columns[f"motor_mass_{c}_kg"] = got.mass
         columns[f"ratio_{c}"] = got.ratio
@@ -162,14 +173,16 @@ def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesi
                                 zip(trs, got.part, ok, strict=True)]
         columns[f"feasible_{c}"] = ok
         columns[f"positive_work_{c}_J"] = drive_work
-    energy = (w * np.maximum(bus, 0.0)).sum(axis=1)  # NaN unless every drive has a motor
+    # NaN unless every drive has a motor; a hold drive's adjustments at their rate, and
+    # their peak added to the gait's (an adjustment may come at any moment)
+    energy = (w * np.maximum(bus, 0.0)).sum(axis=1) + adjusting
     columns["motor_mass_kg"] = motor_mass
     columns["transmission_mass_kg"] = transmission_mass
     columns["drive_mass_kg"] = motor_mass + transmission_mass
     columns["energy_per_cycle_J"] = energy
     columns["energy_per_km_J"] = (energy * 1000 / spec.stride if spec.stride is not None
                                   else np.full(D, np.nan))
-    columns["peak_electrical_power_W"] = bus.max(axis=1)
+    columns["peak_electrical_power_W"] = bus.max(axis=1) + adjust_peaks
     columns["positive_work_J"] = work
     for name, limit in spec.limits.items():
         feasible &= np.asarray(columns[name], dtype=float) <= limit

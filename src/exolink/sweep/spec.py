@@ -37,6 +37,7 @@ import numpy as np
 
 from ..actuators import CATALOGUES, EXAMPLE_DRIVES, Catalogue, read_catalogue
 from ..actuators.selection import RESERVE
+from ..actuators.thermal import AMBIENT_C, WALK_S, Walk
 from ..checks import finite_number, short_repr
 from ..errors import ArgumentError, ExolinkError
 from ..io.tables import read_text
@@ -198,6 +199,10 @@ class SweepSpec:
     reserve : float
         The fraction of every motor rating kept in reserve (``[sizing] reserve``, default
         `exolink.actuators.selection.RESERVE`), as in ``exolink size --reserve``.
+    walk : Walk
+        The walk of the winding-temperature limit of motors with thermal data
+        (``[sizing] walk_s`` [s] and ``ambient_C`` [°C], default `Walk()`: one hour at
+        25 °C), as ``exolink size --walk`` and ``--ambient``.
     motions : tuple of SampledMotion
     parameters : tuple of Parameter
     designs : tuple of dict
@@ -231,6 +236,7 @@ class SweepSpec:
     catalogues: dict[str, Catalogue] = field(default_factory=dict)
     stride: float | None = None
     reserve: float = RESERVE
+    walk: Walk = field(default_factory=Walk)
 
     @property
     def template(self) -> bool:
@@ -468,6 +474,18 @@ def _catalogue(source: str, base: Path, value: object, where: str) -> tuple[Cata
     return read_catalogue(path), read_text(path)
 
 
+def _walk(source: str, sizing: dict) -> Walk:
+    """The walk of the winding-temperature limit: ``walk_s`` [s], ``ambient_C`` [degC]."""
+    duration, ambient = sizing.get("walk_s", WALK_S), sizing.get("ambient_C", AMBIENT_C)
+    if not finite_number(duration, minimum=0, strict=True):
+        raise _fail(source, f"sizing.walk_s = {short_repr(duration)} must be a number > 0 "
+                            "(the walk's duration [s], as exolink size --walk)")
+    if not finite_number(ambient):
+        raise _fail(source, f"sizing.ambient_C = {short_repr(ambient)} must be a finite "
+                            "number (the ambient temperature [°C], as exolink size --ambient)")
+    return Walk(float(duration), float(ambient))
+
+
 def _designs(parameters: tuple[Parameter, ...], method: str, count: int | None,
              seed: int) -> tuple[dict[str, Any], ...]:
     paths = [p.path for p in parameters]
@@ -525,15 +543,11 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     model, model_text = _model(source, base, doc)
     sizing = _table(source, doc, "sizing", required=False)
     _known(source, sizing, "[sizing]", ("drives", "catalogue", "period_s", "stride_m",
-                                             "reserve"))
+                                             "reserve", "walk_s", "ambient_C"))
     drives_path = (_file(source, base, sizing["drives"], "sizing.drives")
                    if "drives" in sizing else EXAMPLE_DRIVES)
     drives = tomllib.loads(read_text(drives_path))
-    held = [c for c, tr in drives_from_document(drives, str(drives_path)).items()
-            if tr.hold is not None]  # checked here, once
-    if held:
-        raise _fail(source, f"sizing.drives: drives.{held[0]} holds (a hold table): holding "
-                            "drives are not sized by a sweep yet (exolink size sizes them)")
+    drives_from_document(drives, str(drives_path))  # checked at the door
     catalogue, catalogue_text = _catalogue(source, base, sizing.get("catalogue", "example"),
                                            "sizing.catalogue")
     period = sizing.get("period_s")
@@ -546,6 +560,7 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     if not finite_number(reserve, minimum=0) or not reserve < 1:
         raise _fail(source, f"sizing.reserve = {short_repr(reserve)} must be a number in "
                             "[0, 1)")
+    walk = _walk(source, sizing)
     motions, motion_text = _motions(source, base, doc, period)
     sampling = _table(source, doc, "sampling", required=False)
     _known(source, sampling, "[sampling]", ("method", "count", "seed"))
@@ -595,7 +610,8 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
                                                 f"parameters[{i}].values ({CATALOGUE})")
             catalogue_text += f"\n{name}:{text}"
     base_text = json.dumps([model_text, drives, catalogue_text, motion_text, period, reaction,
-                            stride] + ([] if reserve == RESERVE else [reserve]))
+                            stride] + ([] if reserve == RESERVE else [reserve])
+                           + ([] if walk == Walk() else [walk.duration, walk.ambient]))
     spec = SweepSpec(source=source, text=text, model=model, drives=drives,
                      catalogue=catalogue, motions=motions, parameters=parameters,
                      designs=_designs(parameters, method, count, seed), rank=rank,
@@ -603,7 +619,7 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
                      limits={k: float(v) for k, v in limits.items()},
                      fingerprint=hashlib.sha256(base_text.encode()).hexdigest(),
                      catalogues=catalogues, stride=None if stride is None else float(stride),
-                     reserve=float(reserve))
+                     reserve=float(reserve), walk=walk)
     return spec
 
 
