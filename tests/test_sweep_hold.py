@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from exolink.actuators import (
+    CATALOGUES,
     design_totals,
     duty_cycle,
     read_catalogue,
@@ -24,6 +25,7 @@ from exolink.actuators import (
 from exolink.actuators.batched import lightest_holding_motors
 from exolink.actuators.holding import check_holding
 from exolink.actuators.requirements import Segment
+from exolink.actuators.thermal import Walk
 from exolink.names import force_name
 
 from ._sizing_helpers import article_design
@@ -269,3 +271,40 @@ def test_a_design_whose_screw_no_longer_locks_is_invalid_with_its_reason(files):
     assert "drives.xi_2: hold = true with no brake_torque, and the screw is not self-locking" \
         in frame["reason"][1]
     assert frame["motor_xi_2"][0] == "SLOW-30" and frame["hold_reserve_xi_2"][0] > 1.5
+
+
+# ILLUSTRATIVE: a winding and housing that heat within seconds (tau_w 0.5 s, tau_m 5 s)
+QUICK = "QUICK-20,0.2,0.6,900,2e-6,200,20,0.8,24,2,20,0.5,5,125,illustrative\n"
+
+
+@pytest.mark.parametrize("walk", [Walk(), Walk(duration=20.0, ambient=40.0), Walk(duration=6.0)])
+def test_a_hold_drives_winding_heats_over_its_adjustments_as_in_select(tmp_path, walk):
+    """With thermal data `select` repeats the adjustment (here 2.5 s) over the walk; the
+    batched choice plays each design's adjustment on a unit time scale at speed
+    1 / adjust_time: the same winding, the same motor (the limit decides some). A walk
+    of 6 s is three 2.5 s adjustments (7.5 s): at 212 N QUICK-20's winding then rises
+    beyond what the reserve allows, while six 1 s ones (6 s) would let it through."""
+    from .test_sweep_thermal import HOT, _without_thermal
+
+    path = tmp_path / "motors.csv"
+    path.write_text(Path(CATALOGUES["datasheets-thermal"]).read_text() + HOT + QUICK)
+    cat = read_catalogue(path)
+    (tmp_path / "d.toml").write_text(
+        '[drives.xi_1]\ntransmission = "screw"\nlead = 0.002\ndiameter = 0.010\n'
+        'friction = 0.1\nratio_range = [1, 10]\nhold = true\nadjust_speed = 0.01\n'
+        'adjust_time = 2.5\n')
+    tr = read_drives(tmp_path / "d.toml")["xi_1"]
+    F = np.array([30.0, 100.0, 212.0, 300.0, 520.0, 560.0, 620.0, 1000.0, 3000.0, 30000.0])
+    got = lightest_holding_motors(F[:, None] * np.ones(11), cat, tr, walk=walk)
+    decided = 0
+    for d, cycle in enumerate(_held(F)):
+        (sel,) = select_all({"xi_1": tr}, cycle, cat, walk=walk)
+        (cold,) = select_all({"xi_1": tr}, cycle, _without_thermal(cat), walk=walk)
+        first = sel.options[0]
+        decided += (first.feasible, first.motor) != (cold.options[0].feasible,
+                                                     cold.options[0].motor)
+        assert got.motors.feasible[d] == first.feasible, (F[d], first.failing)
+        if first.feasible:
+            assert cat.names[got.motors.motor[d]] == first.motor, F[d]
+            assert got.motors.ratio[d] == pytest.approx(first.ratio, rel=1e-9)
+    assert decided and got.motors.feasible.any() and not got.motors.feasible.all()
