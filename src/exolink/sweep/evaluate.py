@@ -13,11 +13,15 @@ Columns of the result (one row per design and motion, units in the names):
 (every drive has a motor and every constraint holds), per generalized force ``peak_<F>_<u>``
 and ``rms_<F>_<u>`` (``u``: ``Nm`` or ``N``), per drive ``motor_<c>``, ``motor_mass_<c>_kg``,
 ``ratio_<c>``, ``part_<c>`` (the chosen gearhead or screw of a drive naming parts, else
-``""``), ``feasible_<c>``, ``positive_work_<c>_J``, then ``motor_mass_kg`` (total,
+``""``), ``feasible_<c>``, ``positive_work_<c>_J``, for a hold drive (sized for its
+adjustment, `exolink.actuators.batched.lightest_holding_motors`) also ``held_<F>_<u>``
+(the largest load held), ``hold_reserve_<c>`` (the holding's reserve at the chosen
+ratio) and ``adjustment_energy_<c>_J`` (drawn per adjustment), then ``motor_mass_kg`` (total,
 NaN unless every drive has a motor), ``transmission_mass_kg``, ``drive_mass_kg`` (motors
 and transmissions), ``energy_per_cycle_J`` and ``peak_electrical_power_W``
 (`exolink.actuators.totals`: the drives share one supply that takes no energy back; NaN
-unless every drive has a motor), ``energy_per_km_J`` (with ``[sizing] stride_m``),
+unless every drive has a motor; a hold drive's adjustments at their rate per hour),
+``energy_per_km_J`` (with ``[sizing] stride_m``),
 ``positive_work_J`` (the drives' positive work per cycle, load side) and with
 ``reaction`` the base reaction's peaks ``peak_reaction_*``.
 """
