@@ -13,10 +13,10 @@ temporaries, no bisection (the margin of `select` is not computed). Among motors
 equal mass the first in the catalogue wins (`select` breaks that tie by margin).
 
 A hold drive (``hold = true``) is sized as `select_all` sizes it
-(`lightest_holding_motors`): for its adjustment, its brake's holding of the gait's
-largest load a least ratio of every row (the chosen ratio of an adjustment is the
-largest feasible one, so the bound decides as `select`'s check at the chosen ratio
-does), that load also in a screw's buckling check.
+(`lightest_holding_motors`): for its adjustment, holding the gait's largest load. A
+brake holds it from a least ratio on, a bound of its rows' intervals (the chosen ratio
+of an adjustment is the largest feasible one, so the bound decides as `select`'s check
+at the chosen ratio does); the load also counts in a screw's buckling check.
 """
 
 from __future__ import annotations
@@ -124,8 +124,9 @@ def lightest_motors(Q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, weights: ArrayL
     walk : Walk, optional
         How long the cycle is repeated, and in what ambient (default `Walk()`).
     held_load : array_like, shape (D,) or scalar, optional
-        For hold drives (``hold`` set; ``Q`` ... then describe their adjustments,
-        `lightest_holding_motors`): the largest load each design holds [N*m or N]. A
+        For hold drives (``hold`` set; ``Q``, ``qd``, ``qdd`` then describe their
+        adjustments, as `lightest_holding_motors` passes them): the largest load each
+        design holds [N*m or N]. A
         brake must hold it with the safety factor at the chosen ratio, and it counts in
         a screw's peak force (`Transmission.parts_fit`), as in `select`.
 
@@ -203,9 +204,9 @@ class HeldMotors:
     held_load : ndarray
         The largest load held over the gait [N*m or N].
     reserve : ndarray
-        The holding's reserve at the chosen ratio [-] (`exolink.actuators.holding
-        .holding_reserve`: a brake's, or the self-locking screw's); NaN where no motor
-        is feasible.
+        The holding's reserve at the chosen ratio [-] (a brake's or the self-locking
+        screw's, `exolink.actuators.holding.holding_reserve`); NaN where no motor is
+        feasible.
     adjustment_energy : ndarray
         The electrical energy one adjustment draws from the supply, ``max(P, 0)``
         integrated [J] (`exolink.actuators.totals`); NaN where no motor is feasible.
