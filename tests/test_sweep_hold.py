@@ -58,6 +58,7 @@ efficiency = 0.9
 back_efficiency = 0.8
 hold = true
 adjust_speed = 0.02
+adjust_time = 1.0
 brake_torque = 0.02
 adjustments_per_hour = 30
 [drives.xi_2]
@@ -178,8 +179,8 @@ samples = 61
 [sampling]
 method = "grid"
 [[parameters]]
-path = "links[0].proximal.length_m"
-values = [0.12, 0.17]
+path = "drives.xi_1.adjust_time"
+values = [1.0, 3.0]
 [[parameters]]
 path = "g_m_s2"
 values = [9.81, 20.0, 40.0, 80.0]
@@ -214,7 +215,11 @@ def test_sweep_rows_with_hold_drives_are_select_alls_first_and_its_totals(files)
         cycle = duty_cycle([dataclasses.replace(
             seg, t=seg.t / f, qd=qd, qdd=qdd,
             Q=inverse_dynamics(chain, q=seg.q, qd=qd, qdd=qdd))])
-        selections = select_all(drives, cycle, cat)
+        xi_1 = drives["xi_1"]
+        assert xi_1.hold is not None
+        held_drives = dict(drives, xi_1=dataclasses.replace(xi_1, hold=dataclasses.replace(
+            xi_1.hold, adjust_time=design["drives.xi_1.adjust_time"])))
+        selections = select_all(held_drives, cycle, cat)
         for sel in selections:
             c, first = sel.coordinate, sel.options[0]
             assert row[f"feasible_{c}"] == first.feasible, (design, c, first.failing)
@@ -232,7 +237,7 @@ def test_sweep_rows_with_hold_drives_are_select_alls_first_and_its_totals(files)
             assert row[f"motor_{c}"] == first.motor, (design, c)
             assert row[f"ratio_{c}"] == pytest.approx(first.ratio, rel=1e-9)
             assert row[f"hold_reserve_{c}"] == pytest.approx(
-                check_holding(drives[c], held, first.ratio).reserve, rel=1e-9)
+                check_holding(held_drives[c], held, first.ratio).reserve, rel=1e-9)
         if not row["feasible"]:
             assert np.isnan(row["energy_per_cycle_J"])
             continue
