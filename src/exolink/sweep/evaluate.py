@@ -13,11 +13,15 @@ Columns of the result (one row per design and motion, units in the names):
 (every drive has a motor and every constraint holds), per generalized force ``peak_<F>_<u>``
 and ``rms_<F>_<u>`` (``u``: ``Nm`` or ``N``), per drive ``motor_<c>``, ``motor_mass_<c>_kg``,
 ``ratio_<c>``, ``part_<c>`` (the chosen gearhead or screw of a drive naming parts, else
-``""``), ``feasible_<c>``, ``positive_work_<c>_J``, then ``motor_mass_kg`` (total,
+``""``), ``feasible_<c>``, ``positive_work_<c>_J``, for a hold drive (sized for its
+adjustment, `exolink.actuators.batched.lightest_holding_motors`) also ``held_<F>_<u>``
+(the largest load held), ``hold_reserve_<c>`` (the holding's reserve at the chosen
+ratio) and ``adjustment_energy_<c>_J`` (drawn per adjustment), then ``motor_mass_kg`` (total,
 NaN unless every drive has a motor), ``transmission_mass_kg``, ``drive_mass_kg`` (motors
 and transmissions), ``energy_per_cycle_J`` and ``peak_electrical_power_W``
 (`exolink.actuators.totals`: the drives share one supply that takes no energy back; NaN
-unless every drive has a motor), ``energy_per_km_J`` (with ``[sizing] stride_m``),
+unless every drive has a motor; a hold drive's adjustments at their rate per hour),
+``energy_per_km_J`` (with ``[sizing] stride_m``),
 ``positive_work_J`` (the drives' positive work per cycle, load side) and with
 ``reaction`` the base reaction's peaks ``peak_reaction_*``.
 """
@@ -29,7 +33,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..actuators.batched import lightest_motors
+from ..actuators.batched import lightest_holding_motors, lightest_motors
 from ..actuators.requirements import trapezoid_weights
 from ..actuators.totals import electrical_power
 from ..checks import match_coordinates
@@ -71,8 +75,9 @@ def _inverse_dynamics(designs: list[BuiltDesign], motion: SampledMotion,
     """Q of every design along ``motion`` at its speed, (D, S, dof) [N*m or N].
 
     A motion with a moving base or loads goes through `exolink.dynamics.inverse_dynamics`
-    with the design's chain (built whole: about a millisecond per design); a plain one
-    straight to the kernel with the design's packing.
+    with the design's chain (built whole: about a millisecond per design) and its loads
+    (`SampledMotion.loads_on`: a load on an attachment at the design's attachment); a
+    plain one straight to the kernel with the design's packing.
     """
     from ..compiled import FULL, rnea_kernel
 
@@ -80,9 +85,9 @@ def _inverse_dynamics(designs: list[BuiltDesign], motion: SampledMotion,
         from ..dynamics import inverse_dynamics
 
         q, qd, qdd = (x[:, order] for x in (motion.q, motion.qd, motion.qdd))
-        loads = list(motion.loads or ())
-        return np.stack([inverse_dynamics(d.chain, q=q, qd=qd, qdd=qdd, loads=loads,
-                                          base=motion.base) for d in designs])
+        return np.stack([inverse_dynamics(d.chain, q=q, qd=qd, qdd=qdd,
+                                          loads=motion.loads_on(d.chain), base=motion.base)
+                         for d in designs])
     q = np.ascontiguousarray(motion.q[:, order]).reshape(-1)
     scaled: dict[float, tuple[np.ndarray, np.ndarray]] = {}
     Q = np.empty((len(designs),) + motion.q.shape)
@@ -101,9 +106,9 @@ def _reactions(designs: list[BuiltDesign], motion: SampledMotion,
     from ..dynamics import base_reaction
 
     q, qd, qdd = (x[:, order] for x in (motion.q, motion.qd, motion.qdd))
-    loads = list(motion.loads or ())
     return np.stack([base_reaction(d.chain, q=q, qd=qd * d.speed, qdd=qdd * d.speed ** 2,
-                                   loads=loads, base=motion.base) for d in designs])
+                                   loads=motion.loads_on(d.chain), base=motion.base)
+                     for d in designs])
 
 
 def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesign],
@@ -130,6 +135,7 @@ def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesi
             columns[f"peak_{name}"] = np.abs(R[:, :, k]).max(axis=1)
     motor_mass, transmission_mass = np.zeros(D), np.zeros(D)
     work, bus = np.zeros(D), np.zeros(Q.shape[:2])
+    adjusting, adjust_peaks = np.zeros(D), np.zeros(D)  # the hold drives' adjustments
     feasible = finite.copy()
     cat = catalogue
     Q = np.where(finite[:, None, None], Q, 0.0)
@@ -142,19 +148,29 @@ def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesi
         qdd = motion.qdd[None, :, order[k]] * (speeds ** 2)[:, None]
         drive_work = (w * np.maximum(Qk * qd, 0.0)).sum(axis=1)
         work += drive_work
-        # Cycle means do not depend on the speed factor (weights and period scale
-        # alike): the motion's own weights and period serve every design; the winding's
-        # response (thermal data) runs in each design's real time.
-        got = lightest_motors(Qk, qd, qdd, weights, motion.period, cat, trs, spec.reserve,
-                              t=motion.t - motion.t[0], speed=speeds)
-        ok = got.feasible & finite
+        if trs[0].hold is not None:  # ``hold`` is not a number: alike in every design
+            held = lightest_holding_motors(Qk, cat, trs, spec.reserve, spec.walk)
+            got, ok = held.motors, held.motors.feasible & finite
+            adjusting += np.where(ok, held.energy_per_cycle(period), np.nan)
+            adjust_peaks += np.where(ok, held.peak_power, np.nan)
+            columns[force_column("held", designs[0].forces[k])] = held.held_load
+            columns[f"hold_reserve_{c}"] = held.reserve
+            columns[f"adjustment_energy_{c}_J"] = held.adjustment_energy
+        else:
+            # Cycle means do not depend on the speed factor (weights and period scale
+            # alike): the motion's own weights and period serve every design; the
+            # winding's response (thermal data) runs in each design's real time.
+            got = lightest_motors(Qk, qd, qdd, weights, motion.period, cat, trs,
+                                  spec.reserve, t=motion.t - motion.t[0], speed=speeds,
+                                  walk=spec.walk)
+            ok = got.feasible & finite
+            pick = np.maximum(got.motor, 0)
+            bus += np.where(ok[:, None], electrical_power(
+                got.torque, got.speed, cat.resistance[pick][:, None],
+                cat.torque_constant[pick][:, None]), np.nan)
         feasible &= ok
         motor_mass += np.where(ok, got.mass, np.nan)
         transmission_mass += got.transmission_mass
-        pick = np.maximum(got.motor, 0)
-        bus += np.where(ok[:, None], electrical_power(
-            got.torque, got.speed, cat.resistance[pick][:, None],
-            cat.torque_constant[pick][:, None]), np.nan)
         columns[f"motor_{c}"] = [cat.names[m] if m >= 0 else "" for m in got.motor]
         columns[f"motor_mass_{c}_kg"] = got.mass
         columns[f"ratio_{c}"] = got.ratio
@@ -162,14 +178,16 @@ def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesi
                                 zip(trs, got.part, ok, strict=True)]
         columns[f"feasible_{c}"] = ok
         columns[f"positive_work_{c}_J"] = drive_work
-    energy = (w * np.maximum(bus, 0.0)).sum(axis=1)  # NaN unless every drive has a motor
+    # NaN unless every drive has a motor; a hold drive's adjustments at their rate, and
+    # their peak added to the gait's (an adjustment may come at any moment)
+    energy = (w * np.maximum(bus, 0.0)).sum(axis=1) + adjusting
     columns["motor_mass_kg"] = motor_mass
     columns["transmission_mass_kg"] = transmission_mass
     columns["drive_mass_kg"] = motor_mass + transmission_mass
     columns["energy_per_cycle_J"] = energy
     columns["energy_per_km_J"] = (energy * 1000 / spec.stride if spec.stride is not None
                                   else np.full(D, np.nan))
-    columns["peak_electrical_power_W"] = bus.max(axis=1)
+    columns["peak_electrical_power_W"] = bus.max(axis=1) + adjust_peaks
     columns["positive_work_J"] = work
     for name, limit in spec.limits.items():
         feasible &= np.asarray(columns[name], dtype=float) <= limit
