@@ -7,11 +7,16 @@ run:
 
     PYTHONPATH=src python benchmarks/bench_sweep.py [--designs N] [--workers 2] [--catalogue C]
 
-Printed: the single process's rate (wall clock and CPU time), then the cluster's
-steady-state rate: its workers warmed up first (`exolink.sweep.run.warm_up`: numba's
-cache load, excluded), from the first task submitted to the last part written by the
-client; the report (ranked table and plots) is timed apart. The ratios are of rates
-measured in this run, one after the other.
+Each way computes every design twice after its kernels are loaded
+(`exolink.sweep.run.warm_up`, excluded): the first pass is timed and reported for the
+cluster (each worker's first task costs more), the second is the steady state compared.
+The single process is `evaluate_designs`; the cluster is `local_cluster` +
+`compute_sweep` (from the first task submitted to the last part written by this
+process); the report (ranked table and plots) is timed apart. Wall-clock rates depend on
+the machine's load (printed before and after); the CPU time per design of each process
+does not: the workers' (task threads and event loops) and this one's (scheduler,
+nannies, client), against the single process's; ``cores / (their sum / single)`` is the
+ratio the cluster reaches on an otherwise idle machine of that many cores.
 """
 
 import argparse
@@ -69,6 +74,7 @@ def main():
     )
 
     n = args.designs
+    load = [os.getloadavg()]
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "spec.toml"
         path.write_text(SPEC.format(model=EXAMPLES / "article.toml",
@@ -76,23 +82,37 @@ def main():
                                     catalogue=args.catalogue))
         spec = read_spec(path)
         warm_up(spec)
-        t0, c0 = time.perf_counter(), time.process_time()
-        evaluate_designs(spec)
-        single, single_cpu = n / (time.perf_counter() - t0), n / (time.process_time() - c0)
+        for _ in range(2):
+            t0, c0 = time.perf_counter(), time.process_time()
+            evaluate_designs(spec)
+            single, single_cpu = time.perf_counter() - t0, time.process_time() - c0
+        passes = []
         with local_cluster(args.workers) as cluster, Client(cluster) as client:
             client.run(warm_up, spec)
-            t0 = time.perf_counter()
-            compute_sweep(spec, Path(tmp) / "out", client, progress=False)
-            dask = n / (time.perf_counter() - t0)
+            for k in range(2):
+                w0, c0 = sum(client.run(time.process_time).values()), time.process_time()
+                t0 = time.perf_counter()
+                compute_sweep(spec, Path(tmp) / f"out{k}", client, progress=False)
+                wall = time.perf_counter() - t0
+                passes.append((wall, time.process_time() - c0,
+                               sum(client.run(time.process_time).values()) - w0))
         t0 = time.perf_counter()
-        _write_report(spec, load_results(Path(tmp) / "out"), Path(tmp) / "out" / "report")
+        _write_report(spec, load_results(Path(tmp) / "out1"), Path(tmp) / "out1" / "report")
         report = time.perf_counter() - t0
-    load = os.getloadavg()
-    print(f"machine load (1, 5, 15 min): {load[0]:.1f} {load[1]:.1f} {load[2]:.1f} "
-          f"on {os.cpu_count()} cores")
-    print(f"single process: {single:.0f} designs/s ({single_cpu:.0f} per CPU second)")
-    print(f"{args.workers}-worker LocalCluster: {dask:.0f} designs/s "
-          f"({dask / args.workers:.0f} per worker), {dask / single:.2f}x the single process")
+    load.append(os.getloadavg())
+    cores = os.cpu_count() or 1
+    print("machine load (1, 5, 15 min) before: {:.1f} {:.1f} {:.1f}, after: {:.1f} {:.1f} "
+          "{:.1f}, on {} cores".format(*load[0], *load[1], cores))
+    print(f"single process: {n / single:.0f} designs/s ({n / single_cpu:.0f} per CPU second, "
+          f"{1e3 * single_cpu / n:.3f} ms CPU per design)")
+    for (wall, main_cpu, workers_cpu), what in zip(passes, ("first pass", "steady state"),
+                                                   strict=True):
+        total = (main_cpu + workers_cpu) / single_cpu
+        print(f"{args.workers}-worker LocalCluster, {what}: {n / wall:.0f} designs/s "
+              f"({n / wall / args.workers:.0f} per worker), {single / wall:.2f}x the single "
+              f"process; CPU per design: workers {1e3 * workers_cpu / n:.3f} ms, this process "
+              f"{1e3 * main_cpu / n:.3f} ms, {total:.2f}x the single process's "
+              f"(idle-machine bound {min(cores, args.workers) / total:.2f}x)")
     print(f"report of {n} designs (load, rank, plots): {report:.1f} s")
 
 

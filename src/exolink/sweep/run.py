@@ -36,8 +36,8 @@ if TYPE_CHECKING:
     import pandas as pd
     from dask.distributed import Client, LocalCluster
 
-__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "RESULTS", "compute_sweep", "load_results",
-           "local_cluster", "run_sweep", "warm_up"]
+__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "QUIET_CLUSTER", "RESULTS", "compute_sweep",
+           "load_results", "local_cluster", "run_sweep", "warm_up"]
 
 #: The dataset's folder inside the output folder.
 RESULTS = "results"
@@ -47,6 +47,21 @@ BATCHES_PER_WORKER = 4
 #: The most designs per task when the batch size is not given (a task of the article's
 #: leg takes about a second per thousand designs).
 MAX_BATCH = 2000
+#: The Dask settings of `local_cluster` (``docs/sweeps.md`` gives them for ``dask worker``).
+#: Each cost a busy worker CPU time that its task thread then lacks, measured on the
+#: article's leg: Dask's nannies set ``MALLOC_TRIM_THRESHOLD_=65536`` in their workers,
+#: so that glibc stops adapting its mmap threshold and every large numpy temporary is
+#: mapped afresh (a design took 1.5-1.6x the CPU of a plain process); the sampling
+#: profiler walks the task thread's stack every 10 ms, holding the GIL (0.3 s of a
+#: worker's 2.4 s per 4096 designs); the event-loop health tick (every 20 ms), the system
+#: monitor (every 0.5 s) and the memory monitor (every 0.1 s) wake every server.
+QUIET_CLUSTER: dict[str, object] = {
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 def _evaluate_batch(spec: SweepSpec, indices: Sequence[int]) -> tuple[int, str, bytes]:
@@ -60,12 +75,13 @@ def _evaluate_batch(spec: SweepSpec, indices: Sequence[int]) -> tuple[int, str, 
 
 
 def warm_up(spec: SweepSpec) -> int:
-    """Load (or compile) the kernels in this process: one design evaluated; its rows.
+    """Load (or compile) the kernels in this process: a task of one design; its count.
 
     `run_sweep` runs it on every worker once (`Client.run`) before the first task, so
-    that numba's start-up is not a task's cost.
+    that numba's start-up (about a second from its cache) is not a task's cost; the
+    design goes the whole way of a task, to its Parquet bytes.
     """
-    return len(evaluate_designs(spec, spec.designs[:1]))
+    return _evaluate_batch(spec, [0])[0]
 
 
 def _done_keys(folder: Path, spec: SweepSpec) -> set[str]:
@@ -162,12 +178,11 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
 def local_cluster(workers: int) -> LocalCluster:
     """A `dask.distributed.LocalCluster` of ``workers`` single-threaded worker processes.
 
-    Dask's nannies give their workers ``MALLOC_TRIM_THRESHOLD_=65536`` by default
-    (``distributed.nanny.pre-spawn-environ``); with it set, glibc no longer adapts its
-    mmap threshold, so every large numpy temporary is mapped and unmapped afresh: a
-    design took 1.5-1.6x the CPU time of a plain process (0.39 ms against 0.65 ms for
-    the article's leg, measured). The local workers get it unset. For workers started
-    with ``dask worker``, unset it in their Dask configuration (``docs/sweeps.md``).
+    Its scheduler, nannies and workers run with the settings of `QUIET_CLUSTER`: glibc's
+    trim threshold left alone, no sampling profiler, the periodic monitors slowed down,
+    so that a worker spends on a design about the CPU time of a plain process. For
+    workers started with ``dask worker``, set them in their Dask configuration
+    (``docs/sweeps.md``).
 
     Parameters
     ----------
@@ -177,7 +192,7 @@ def local_cluster(workers: int) -> LocalCluster:
     import dask
     from dask.distributed import LocalCluster
 
-    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+    with dask.config.set(QUIET_CLUSTER):
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                             dashboard_address=":0")
 

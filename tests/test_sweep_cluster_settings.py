@@ -1,0 +1,35 @@
+"""The local cluster's Dask settings (`exolink.sweep.run.QUIET_CLUSTER`), seen in its workers."""
+
+import os
+
+import pytest
+
+pytest.importorskip("dask.distributed")
+
+
+def test_the_local_clusters_workers_run_without_the_profiler_and_with_slow_monitors():
+    """Dask's sampling profiler and its 20 ms tick cost a busy worker CPU (docs/sweeps.md):
+    `local_cluster`'s workers have no profile callback, tick once a second and leave
+    glibc's trim threshold alone."""
+    import dask
+    from dask.distributed import Client
+
+    from exolink.sweep.run import QUIET_CLUSTER, local_cluster
+
+    def seen(dask_worker):
+        return (sorted(dask_worker.periodic_callbacks),
+                dask_worker.periodic_callbacks["tick"].callback_time,
+                dask.config.get("distributed.worker.memory.monitor-interval"),
+                os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+
+    with local_cluster(1) as cluster, Client(cluster) as client:
+        [(callbacks, tick_ms, memory, trim)] = client.run(seen).values()
+        scheduler_tick = client.run_on_scheduler(
+            lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"].callback_time)
+    assert "profile" not in callbacks and "profile-cycle" not in callbacks
+    assert "heartbeat" in callbacks  # the worker still reports to the scheduler
+    assert tick_ms == scheduler_tick == 1000.0
+    assert memory == QUIET_CLUSTER["distributed.worker.memory.monitor-interval"] == "1s"
+    assert trim is None
+    # the settings do not leak into this process's configuration
+    assert dask.config.get("distributed.worker.profile.enabled") is True
