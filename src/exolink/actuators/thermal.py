@@ -16,6 +16,8 @@ two first-order lags, integrated exactly for losses held constant over each samp
 interval (the mean of its two end samples). A walk repeats the duty cycle; the rise at
 the start of the ``n``-th cycle is the geometric sum of the cycle's response, in closed
 form. Iron and friction losses, and the rise of ``R`` with temperature, are neglected.
+The recursion over the samples is compiled (numba,
+`exolink.actuators.thermal_kernel`): a sweep runs it for every design, drive and motor.
 """
 
 from __future__ import annotations
@@ -137,26 +139,25 @@ class ThermalModel:
         ndarray, shape (..., S, M)
             ``T_w - T_a`` at the samples of that repetition [K].
         """
+        from .thermal_kernel import walk_rise_kernel
+
         t = np.asarray(t, float)
         m = np.broadcast_shapes(np.shape(self.r_wh))
         power = np.asarray(power, float)
         lead = power.shape[:-2] if power.ndim > 2 else ()
-        # samples first: (S, ..., M); the modes' (M, 2) broadcast on the trailing axes
-        P = np.moveaxis(np.broadcast_to(power, lead + t.shape + m), -2, 0)
-        lam, v, beta = self._modes()                       # (M, 2) each
-        h = np.diff(t)[:, None, None]                      # (S-1, 1, 1)
-        decay = np.exp(lam[None] * h)                      # (S-1, M, 2)
+        P = np.ascontiguousarray(np.broadcast_to(power, lead + t.shape + m)
+                                 ).reshape((-1,) + t.shape + m)          # (L, S, M)
+        lam, v, beta = self._modes()                                    # (M, 2) each
+        h = np.diff(t)[:, None, None]                                   # (S-1, 1, 1)
+        decay = np.exp(lam[None] * h)                                   # (S-1, M, 2)
         gain = beta[None] * np.expm1(lam[None] * h) / lam[None]
-        u = 0.5 * (P[1:] + P[:-1])[..., None]              # (S-1, ..., M, 1)
-        z = np.zeros(P.shape + (2,))
-        for i in range(t.size - 1):  # from zero (ambient) through one cycle
-            z[i + 1] = decay[i] * z[i] + gain[i] * u[i]
-        end = np.exp(lam * (period - t[-1] + t[0])) * z[-1]  # after the idle rest
-        ratio = np.exp(lam * period)                        # one cycle's decay, < 1
-        start = end * (1 - ratio ** (cycles - 1)) / (1 - ratio)  # geometric sum
-        since = (t - t[0]).reshape(t.shape + (1,) * (len(lead) + 2))
-        free = np.exp(lam * since) * start[None]
-        return np.moveaxis(np.sum(v * (z + free), axis=-1), 0, -2)
+        rest = np.exp(lam * (period - t[-1] + t[0]))                    # the idle rest
+        ratio = np.exp(lam * period)                                    # < 1: a cycle
+        free = np.exp(lam[None] * (t - t[0])[:, None, None])            # (S, M, 2)
+        out = np.empty(P.shape)
+        walk_rise_kernel(P, decay, gain, np.ascontiguousarray(v), rest,
+                         1 - ratio ** (cycles - 1), 1 - ratio, free, out)
+        return out.reshape(lead + t.shape + m)
 
 
 def winding_rises(catalogue: Catalogue, a: ArrayLike, b: ArrayLike, t: ArrayLike,
