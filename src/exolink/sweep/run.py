@@ -162,7 +162,7 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
     n_workers = max(1, len(client.scheduler_info(n_workers=-1)["workers"]))
     size = batch or min(MAX_BATCH, max(1, math.ceil(len(missing)
                                                     / (n_workers * BATCHES_PER_WORKER))))
-    [spec_future] = client.scatter([spec], broadcast=True)
+    [spec_future] = client.scatter([spec], broadcast=True, hash=False)  # no tokenizing
     futures = [client.submit(_evaluate_batch, spec_future, missing[i:i + size], pure=False)
                for i in range(0, len(missing), size)]
     with tqdm(total=len(missing), unit="design", disable=not progress, file=sys.stderr) as bar:
