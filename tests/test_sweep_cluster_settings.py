@@ -33,3 +33,21 @@ def test_the_local_clusters_workers_run_without_the_profiler_and_with_slow_monit
     assert trim is None
     # the settings do not leak into this process's configuration
     assert dask.config.get("distributed.worker.profile.enabled") is True
+
+
+@pytest.mark.parametrize("workers", [1, 2, 3, 8])
+def test_every_worker_gets_as_many_tasks_of_at_most_max_batch_designs(workers):
+    """32768 designs on 2 workers: 18 tasks of at most 1821, not 16 of 2000 and one of
+    768 (which one worker would run alone)."""
+    from exolink.sweep.run import BATCHES_PER_WORKER, MAX_BATCH, batch_size
+
+    assert batch_size(32768, 2) == 1821
+    for designs in (1, 7, 100, 8192, 8193, 32768, 10 ** 6 + 3):
+        size = batch_size(designs, workers)
+        tasks = -(-designs // size)
+        rounds = max(BATCHES_PER_WORKER, -(-designs // (workers * MAX_BATCH)))
+        assert 1 <= size <= MAX_BATCH and designs - (tasks - 1) * size >= 1
+        if designs > workers * rounds * (workers * rounds - 1):
+            assert tasks == workers * rounds
+        else:
+            assert tasks <= workers * rounds

@@ -36,8 +36,8 @@ if TYPE_CHECKING:
     import pandas as pd
     from dask.distributed import Client, LocalCluster
 
-__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "QUIET_CLUSTER", "RESULTS", "compute_sweep",
-           "load_results", "local_cluster", "run_sweep", "warm_up"]
+__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "QUIET_CLUSTER", "RESULTS", "batch_size",
+           "compute_sweep", "load_results", "local_cluster", "run_sweep", "warm_up"]
 
 #: The dataset's folder inside the output folder.
 RESULTS = "results"
@@ -129,6 +129,25 @@ def load_results(out: str | os.PathLike) -> pd.DataFrame:
     return pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
 
 
+def batch_size(designs: int, workers: int) -> int:
+    """Designs per task: as many tasks for every worker, at most `MAX_BATCH` designs each.
+
+    ``workers`` times ``rounds`` tasks of nearly equal size, ``rounds`` the least count
+    >= `BATCHES_PER_WORKER` that keeps them within `MAX_BATCH` (fewer tasks only when
+    there are fewer designs than about the square of that count): the last round ends
+    together on every worker instead of one worker finishing alone.
+
+    Parameters
+    ----------
+    designs : int
+        The designs to compute, >= 0.
+    workers : int
+        The cluster's workers, >= 1.
+    """
+    rounds = max(BATCHES_PER_WORKER, math.ceil(designs / (workers * MAX_BATCH)))
+    return max(1, math.ceil(designs / (workers * rounds)))
+
+
 def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
                   batch: int | None = None, progress: bool = True) -> int:
     """Compute ``spec``'s designs missing from ``out`` on ``client``'s cluster; their count.
@@ -144,8 +163,8 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
         Connected to the cluster; its workers have been warmed up (`warm_up`) or will
         load the kernels in their first task.
     batch : int, optional
-        Designs per task (default: the missing designs over `BATCHES_PER_WORKER` tasks
-        per worker, at most `MAX_BATCH`).
+        Designs per task (default `batch_size`: `BATCHES_PER_WORKER` tasks per worker or
+        more, at most `MAX_BATCH` designs each).
     progress : bool
         Show a progress bar (designs done, rate, time left) on standard error.
     """
@@ -160,8 +179,7 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
         print(f"exolink sweep: {len(missing)} of {len(spec.designs)} designs to compute; "
               f"Dask dashboard: {client.dashboard_link}", file=sys.stderr)
     n_workers = max(1, len(client.scheduler_info(n_workers=-1)["workers"]))
-    size = batch or min(MAX_BATCH, max(1, math.ceil(len(missing)
-                                                    / (n_workers * BATCHES_PER_WORKER))))
+    size = batch or batch_size(len(missing), n_workers)
     [spec_future] = client.scatter([spec], broadcast=True, hash=False)  # no tokenizing
     futures = [client.submit(_evaluate_batch, spec_future, missing[i:i + size], pure=False)
                for i in range(0, len(missing), size)]
@@ -213,8 +231,7 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
     workers : int, optional
         Workers of the local cluster (default: the cores).
     batch : int, optional
-        Designs per task (default: the missing designs over `BATCHES_PER_WORKER` tasks
-        per worker, at most `MAX_BATCH`).
+        Designs per task (default `batch_size`).
     progress : bool
         Show a progress bar (designs done, rate, time left) on standard error and print
         the dashboard's address.
