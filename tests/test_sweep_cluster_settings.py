@@ -1,6 +1,7 @@
 """The local cluster's Dask settings (`exolink.sweep.run.QUIET_CLUSTER`), seen in its workers."""
 
 import os
+from pathlib import Path
 
 import pytest
 
@@ -51,3 +52,23 @@ def test_every_worker_gets_as_many_tasks_of_at_most_max_batch_designs(workers):
             assert tasks == workers * rounds
         else:
             assert tasks <= workers * rounds
+
+
+def test_the_workers_yaml_of_the_docs_gives_dask_the_local_clusters_settings(tmp_path):
+    """docs/sweeps.md's YAML for `dask worker`, read by Dask as a config folder, sets every
+    key of QUIET_CLUSTER to its value (the trim threshold unset, not set to 65536)."""
+    import dask
+
+    from exolink.sweep.run import QUIET_CLUSTER
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "sweeps.md").read_text()
+    [block] = [b.split("\n", 1)[1] for b in text.split("```")[1::2] if b.startswith("yaml\n")]
+    (tmp_path / "exolink.yaml").write_text(block)
+    config = dask.config.collect(paths=[str(tmp_path)], env={})
+    for key, value in QUIET_CLUSTER.items():
+        assert dask.config.get(key, default="absent", config=config) == value, key
+    assert set(QUIET_CLUSTER) == {
+        "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_",
+        "distributed.worker.profile.enabled", "distributed.admin.tick.interval",
+        "distributed.admin.system-monitor.interval",
+        "distributed.worker.memory.monitor-interval"}
