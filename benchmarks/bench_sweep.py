@@ -16,10 +16,14 @@ process); the report (ranked table and plots) is timed apart. Wall-clock rates d
 the machine's load (printed before and after); the CPU time per design of each process
 does not: the workers' (task threads and event loops) and this one's (scheduler,
 nannies, client), against the single process's; ``cores / (their sum / single)`` is the
-ratio the cluster reaches on an otherwise idle machine of that many cores.
+ratio the cluster reaches on an otherwise idle machine of that many cores. As many plain
+processes as workers (no Dask), each computing its share of the designs at the same
+time, give the machine's own bound: two processes on two cores contend for the caches
+and the memory, and each then spends more CPU per design than one alone.
 """
 
 import argparse
+import multiprocessing
 import os
 import tempfile
 import time
@@ -54,6 +58,37 @@ range = [0.002, 0.01]
 """
 
 
+def _plain_share(path, k, parts, barrier, results):
+    """One of ``parts`` plain processes (no Dask): its share of the designs, timed after
+    a first pass, all shares starting together (``barrier``); (wall, CPU) [s] to ``results``."""
+    from exolink.sweep import read_spec
+    from exolink.sweep.evaluate import evaluate_designs
+    from exolink.sweep.run import warm_up
+
+    spec = read_spec(path)
+    warm_up(spec)
+    share = spec.designs[k::parts]
+    evaluate_designs(spec, share)
+    barrier.wait()
+    t0, c0 = time.perf_counter(), time.process_time()
+    evaluate_designs(spec, share)
+    results.put((time.perf_counter() - t0, time.process_time() - c0))
+
+
+def _plain_processes(path, parts):
+    """``parts`` plain processes at once, each a share of the designs: (wall, CPU) [s]."""
+    ctx = multiprocessing.get_context("spawn")
+    barrier, results = ctx.Barrier(parts), ctx.Queue()
+    procs = [ctx.Process(target=_plain_share, args=(path, k, parts, barrier, results))
+             for k in range(parts)]
+    for proc in procs:
+        proc.start()
+    got = [results.get() for _ in procs]
+    for proc in procs:
+        proc.join()
+    return max(wall for wall, _ in got), sum(cpu for _, cpu in got)
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--designs", type=int, default=8192)
@@ -86,6 +121,7 @@ def main():
             t0, c0 = time.perf_counter(), time.process_time()
             evaluate_designs(spec)
             single, single_cpu = time.perf_counter() - t0, time.process_time() - c0
+        plain, plain_cpu = _plain_processes(path, args.workers)
         passes = []
         with local_cluster(args.workers) as cluster, Client(cluster) as client:
             client.run(warm_up, spec)
@@ -105,6 +141,10 @@ def main():
           "{:.1f}, on {} cores".format(*load[0], *load[1], cores))
     print(f"single process: {n / single:.0f} designs/s ({n / single_cpu:.0f} per CPU second, "
           f"{1e3 * single_cpu / n:.3f} ms CPU per design)")
+    print(f"{args.workers} plain processes at once (no Dask), each a share: {n / plain:.0f} "
+          f"designs/s, {single / plain:.2f}x the single process; CPU per design "
+          f"{1e3 * plain_cpu / n:.3f} ms, {plain_cpu / single_cpu:.2f}x the single "
+          f"process's: the machine's own bound for the cluster")
     for (wall, main_cpu, workers_cpu), what in zip(passes, ("first pass", "steady state"),
                                                    strict=True):
         total = (main_cpu + workers_cpu) / single_cpu
