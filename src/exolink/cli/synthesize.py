@@ -4,29 +4,23 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import ExolinkError, ExolinkWarning
+from ..errors import ExolinkError
 from .common import (
     Subparsers,
     UsageError,
     add_axial_inertia,
     at_least,
+    exolink_warnings,
     number,
     output_dir,
     print_sizing,
     print_table,
     size_into,
 )
-from .gait_source import (
-    add_gait_arguments,
-    check_gait_arguments,
-    gait_loads,
-    gait_motion_of,
-    is_gait_file,
-)
+from .gait_source import add_gait_arguments, gait_options
 from .model_source import load_chain
 from .report import (
     add_report_options,
@@ -88,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``exolink synthesize`` with the parsed ``args``; the exit status."""
     from ..breakdown import force_breakdown
     from ..gait.outputs import check_body_mass, write_gait_outputs
+    from ..gait.source import check_gait_files
     from ..synthesis import motion_base
     from ..synthesis_files import summary_rows, write_synthesis
 
@@ -103,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--drives is for --size")
     if args.body_mass is not None:
         check_body_mass(args.body_mass, "--body-mass")
-    check_gait_arguments(args)
+    check_gait_files(args.motion, args.loads, gait_options(args))
     bands = _bands(args)
     chain = load_chain(args)
     controls, motion, notes, loads, percent = _controls(args, chain)
@@ -182,34 +177,29 @@ def _controls(args: argparse.Namespace, chain: Chain
     ``--gait-cycle``), else None.
     """
     from ..gait.end_effects import end_effect_warnings
+    from ..gait.source import is_gait_file, read_gait_loads, read_gait_motion
     from ..motion.files import load_motion
     from ..motion.sampled import SampledMotion
     from ..synthesis import synthesize
 
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ExolinkWarning)
+    notes: list[str] = []
+    with exolink_warnings(notes):
         cycle = None
         motion: Trajectory
         if is_gait_file(args.motion):
-            gait = gait_motion_of(args, chain)
+            gait = read_gait_motion(args.motion, chain, gait_options(args))
             motion, cycle = gait.motion, gait.cycle
         else:
             motion = load_motion(args.motion)
         loads = None
         if args.loads is not None:
             if is_gait_file(args.loads):
-                loads = gait_loads(args, chain)
+                loads = read_gait_loads(args.loads, chain, gait_options(args))
             else:
                 from ..loads_table import read_loads
 
                 loads = read_loads(args.loads).for_chain(chain)
             loads.check_span(motion.t_start, motion.t_end, what=f"the motion {args.motion}")
-    notes = []
-    for w in caught:
-        if issubclass(w.category, ExolinkWarning):
-            notes.append(str(w.message))
-        else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     t = motion.times(args.samples)
     try:
         controls = synthesize(chain, motion, t, loads=loads)

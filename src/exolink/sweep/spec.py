@@ -7,6 +7,12 @@ sampling asks for, and a key per design (`design_key`: a hash of the spec's base
 content and the design's parameter values), so that a rerun can skip the designs it
 already has.
 
+A ``[[motions]]`` entry names a motion file (``docs/motion-files.md``) or a gait-lab file
+with the options of ``exolink synthesize`` as keys (`MOTION_KEYS`; read by
+`exolink.gait.source`, once for the base model's chain: the clinical-angle adapter
+depends on the chain's structure only), and optionally a loads file, kept whole so that
+loads on attachments are placed per design (`SampledMotion.loads_on`).
+
 Key paths name a field of one of the documents a design is made of:
 
 - ``links[0].proximal.length_m``, ``g_m_s2``, ...: the model document
@@ -29,7 +35,7 @@ import json
 import os
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -37,14 +43,18 @@ import numpy as np
 
 from ..actuators import CATALOGUES, EXAMPLE_DRIVES, Catalogue, read_catalogue
 from ..actuators.selection import RESERVE
+from ..actuators.thermal import AMBIENT_C, WALK_S, Walk
 from ..checks import finite_number, short_repr
 from ..errors import ArgumentError, ExolinkError
-from ..io.tables import read_text
+from ..gait.source import OPTIONS
+from ..io.tables import read_bytes, read_text
 
 if TYPE_CHECKING:
     from ..loads import BaseMotion, Load
+    from ..loads_table import LoadsTable
+    from ..model import Chain
 
-__all__ = ["CATALOGUE", "METHODS", "SPEED_FACTOR", "TEMPLATE_KEYS", "Parameter",
+__all__ = ["CATALOGUE", "METHODS", "MOTION_KEYS", "SPEED_FACTOR", "TEMPLATE_KEYS", "Parameter",
            "SampledMotion", "SweepSpec", "apply_path", "design_documents", "model_fields",
            "read_spec", "template_document"]
 
@@ -57,6 +67,10 @@ SPEED_FACTOR = "motion.speed_factor"
 CATALOGUE = "sizing.catalogue"
 #: The template's own keys (besides ``exo.<key>``, `exolink.gait.templates.ExoParts`).
 TEMPLATE_KEYS = ("body_mass_kg", "height_m")
+#: The keys of a ``[[motions]]`` entry: the file, its samples, its name, its loads, and
+#: the gait options of a gait file (`exolink.gait.source.OPTIONS`; ``cycle`` may be a
+#: list: one motion per cycle).
+MOTION_KEYS = ("file", "samples", "name", "loads", *OPTIONS)
 _EXO_KEYS = ("link_mass_kg", "hinge_drive_mass_kg", "linear_drive_mass_kg", "drive_fraction")
 _STEP = re.compile(r"(?P<key>[A-Za-z_][A-Za-z0-9_]*)(?P<index>(\[\d+\])*)$")
 
@@ -152,9 +166,12 @@ class SampledMotion:
         The duty cycle's period [s] at speed factor 1 (the motion's span, or
         ``[sizing] period_s``).
     base : BaseMotion or None
-        The motion of frame 0 at the samples (the motion's ``base_`` channels).
-    loads : tuple of Load or None
-        External loads at the samples (``loads = "file"``, ``docs/loads.md``).
+        The motion of frame 0 at the samples (the motion's ``base_`` channels, for a
+        model whose base moves).
+    loads : LoadsTable or None
+        External loads (``loads = "file"``, ``docs/loads.md``, or a gait file's ground
+        reaction), checked against the base model and covering the samples; a load on
+        an attachment is placed by each design (`loads_on`).
     """
 
     name: str
@@ -165,12 +182,45 @@ class SampledMotion:
     qdd: np.ndarray
     period: float
     base: BaseMotion | None = None
-    loads: tuple[Load, ...] | None = None
+    loads: LoadsTable | None = None
 
     @property
     def plain(self) -> bool:
         """Whether the base is fixed and no external load acts."""
-        return self.base is None and not self.loads
+        return self.base is None and (self.loads is None or not self.loads.loads)
+
+    def loads_on(self, chain: Chain) -> list[Load]:
+        """The loads at the samples on a design's ``chain``.
+
+        A load on an attachment acts at that design's attachment (its position may be a
+        parameter, or follow the body's size for a template), so it is placed here, per
+        design (`exolink.loads_table.LoadsTable.for_chain`); the others are the same
+        for every design.
+
+        Parameters
+        ----------
+        chain : Chain
+            The design's chain (the base model's structure).
+
+        Returns
+        -------
+        list of Load
+            Arrays of shape (S, 3), world frame [N, N*m], points [m].
+        """
+        shared = self._shared_loads
+        if shared is not None:
+            return shared
+        assert self.loads is not None
+        return self.loads.for_chain(chain)(self.t)
+
+    @functools.cached_property
+    def _shared_loads(self) -> list[Load] | None:
+        """The loads at the samples if none is on an attachment (then every design's)."""
+        if self.loads is None:
+            return []
+        if any(load.attachment is not None for load in self.loads.loads):
+            return None
+        return self.loads(self.t)
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,6 +248,10 @@ class SweepSpec:
     reserve : float
         The fraction of every motor rating kept in reserve (``[sizing] reserve``, default
         `exolink.actuators.selection.RESERVE`), as in ``exolink size --reserve``.
+    walk : Walk
+        The walk of the winding-temperature limit of motors with thermal data
+        (``[sizing] walk_s`` [s] and ``ambient_C`` [°C], default `Walk()`: one hour at
+        25 °C), as ``exolink size --walk`` and ``--ambient``.
     motions : tuple of SampledMotion
     parameters : tuple of Parameter
     designs : tuple of dict
@@ -231,6 +285,7 @@ class SweepSpec:
     catalogues: dict[str, Catalogue] = field(default_factory=dict)
     stride: float | None = None
     reserve: float = RESERVE
+    walk: Walk = field(default_factory=Walk)
 
     @property
     def template(self) -> bool:
@@ -312,6 +367,13 @@ def _model(source: str, base: Path, doc: dict) -> tuple[dict, str]:
     return model, json.dumps(model, sort_keys=True)
 
 
+def _base_chain(model: dict[str, Any]) -> Chain:
+    """The base model's chain (a template's at its base values): the designs' structure."""
+    from ..model import Chain
+
+    return Chain.from_dict(template_document(model, {}) if "template" in model else model)
+
+
 def template_document(model: dict[str, Any], values: dict[str, float]) -> dict[str, Any]:
     """The model document of a template base with the template ``values`` of a design.
 
@@ -337,10 +399,15 @@ def template_document(model: dict[str, Any], values: dict[str, float]) -> dict[s
                      sex=model["sex"], planar=model["planar"], exo=ExoParts(**exo)).to_dict()
 
 
-def _motions(source: str, base: Path, doc: dict, period: float | None
+def _motions(source: str, base: Path, doc: dict, period: float | None, chain: Chain
              ) -> tuple[tuple[SampledMotion, ...], str]:
-    from ..motion.files import load_motion
+    """The ``[[motions]]``, each sampled once for the base model's ``chain``.
 
+    A gait file's clinical angles map to the same coordinates for every design
+    (`exolink.gait.source`: the adapter depends on the chain's structure, which designs
+    share), so the motion is mapped once, here; ``cycle = [1, 2, 3]`` (a gait set) makes
+    one motion per cycle, named ``<name>.cycle<k>``.
+    """
     entries = doc.get("motions")
     if not isinstance(entries, list) or not entries:
         raise _fail(source, "no [[motions]] (each: file = \"motion.toml\", samples = 361)")
@@ -350,46 +417,85 @@ def _motions(source: str, base: Path, doc: dict, period: float | None
         where = f"motions[{i}]"
         if not isinstance(entry, dict):
             raise _fail(source, f"{where} must be a table")
-        _known(source, entry, where, ("file", "samples", "name", "loads"))
+        _known(source, entry, where, MOTION_KEYS)
         path = _file(source, base, entry.get("file"), f"{where}.file")
         samples = entry.get("samples", 361)
         if not isinstance(samples, int) or isinstance(samples, bool) or samples < 4:
             raise _fail(source, f"{where}.samples = {short_repr(samples)} must be an "
                                 "integer >= 4")
-        trajectory = load_motion(path)
-        t = trajectory.times(samples)
-        q, qd, qdd = trajectory.evaluate(t)
-        span = float(t[-1] - t[0])
-        if period is not None and period < span * (1 - 1e-12):
-            raise _fail(source, f"sizing.period_s = {period!r} is shorter than {where}'s "
-                                f"span ({span!r} s)")
+        loads_path = (_file(source, base, entry["loads"], f"{where}.loads")
+                      if "loads" in entry else None)
         name = entry.get("name", path.stem)
-        if not isinstance(name, str) or name in [m.name for m in out]:
-            raise _fail(source, f"{where}.name = {short_repr(name)} must be a new name")
-        loads, loads_text = None, ""
-        if "loads" in entry:
-            loads_path = _file(source, base, entry["loads"], f"{where}.loads")
-            loads, loads_text = _sampled_loads(source, loads_path, t, f"{where}.loads"), \
-                read_text(loads_path)
-        out.append(SampledMotion(name=name, t=t, coordinates=trajectory.coordinates, q=q,
-                                 qd=qd, qdd=qdd, period=period or span,
-                                 base=trajectory.base(t), loads=loads))
-        texts.append(f"{name}:{samples}:{read_text(path)}:{loads_text}")
+        given = entry.get("cycle")
+        gait_set = isinstance(given, list)
+        cycles: list[object] = given if isinstance(given, list) else [given]
+        if not cycles or len(set(map(repr, cycles))) != len(cycles):
+            raise _fail(source, f"{where}.cycle = {short_repr(given)} must name distinct "
+                                "cycles, at least one")
+        for cycle in cycles:
+            label = f"{name}.cycle{cycle}" if gait_set else name
+            if not isinstance(name, str) or label in [m.name for m in out]:
+                raise _fail(source, f"{where}.name = {short_repr(name)} must be a new name")
+            try:
+                motion = _sampled_motion(entry, where, label, path, loads_path, samples,
+                                         cycle, chain)
+            except ExolinkError as exc:
+                raise _fail(source, f"{where}: {str(exc).splitlines()[0]}") from None
+            span = float(motion.t[-1] - motion.t[0])
+            if period is not None and period < span * (1 - 1e-12):
+                raise _fail(source, f"sizing.period_s = {period!r} is shorter than {where}'s "
+                                    f"span ({span!r} s)")
+            out.append(replace(motion, period=period or span))
+            gait = {k: entry[k] for k in OPTIONS if k in entry}
+            texts.append(f"{label}:{samples}:{_content(path)}:"
+                         f"{_content(loads_path) if loads_path else ''}"
+                         + (f":{json.dumps(gait, sort_keys=True)}" if gait else ""))
     return tuple(out), "\n".join(texts)
 
 
-def _sampled_loads(source: str, path: Path, t: np.ndarray, where: str) -> tuple[Load, ...]:
-    """The loads of a loads table (``docs/loads.md``) at the motion's times ``t``."""
+def _sampled_motion(entry: dict, where: str, name: str, path: Path, loads_path: Path | None,
+                    samples: int, cycle: object, chain: Chain) -> SampledMotion:
+    """One motion of ``[[motions]]`` (a motion file or a gait file) at its samples."""
+    from ..gait.source import (
+        GaitOptions,
+        check_gait_files,
+        is_gait_file,
+        read_gait_loads,
+        read_gait_motion,
+    )
     from ..loads_table import read_loads
+    from ..motion.files import load_motion
+    from ..synthesis import motion_base
 
-    table = read_loads(path)
-    if any(load.attachment is not None for load in table.loads):
-        raise _fail(source, f"{where} = {path.name!r}: loads on attachments are not swept yet "
-                            "(give their link and section)")
-    try:
-        return tuple(table(t))
-    except ExolinkError as exc:
-        raise _fail(source, f"{where}: {str(exc).splitlines()[0]}") from None
+    given = {k: entry[k] for k in OPTIONS if k in entry}
+    if "cycle" in entry:
+        given["cycle"] = cycle
+    if "crop" in given and isinstance(given["crop"], list):
+        given["crop"] = tuple(given["crop"])
+    labels = {k: f"{where}.{k}" for k in OPTIONS}
+    options = GaitOptions(**given, labels={**labels, "motion": f"{where}.file",
+                                           "loads": f"{where}.loads"})
+    check_gait_files(path, loads_path, options)
+    trajectory = (read_gait_motion(path, chain, options).motion if is_gait_file(path)
+                  else load_motion(path))
+    t = trajectory.times(samples)
+    q, qd, qdd = trajectory.evaluate(t)
+    table = None
+    if loads_path is not None:
+        table = (read_gait_loads(loads_path, chain, options) if is_gait_file(loads_path)
+                 else read_loads(loads_path))
+        table.check_chain(chain)
+        table.check_span(float(t[0]), float(t[-1]), what=f"{where} ({name})")
+    return SampledMotion(name=name, t=t, coordinates=trajectory.coordinates, q=q, qd=qd,
+                         qdd=qdd, period=float(t[-1] - t[0]),
+                         base=motion_base(chain, trajectory, t), loads=table)
+
+
+def _content(path: Path) -> str:
+    """What a motion's or loads' file adds to the fingerprint: its text, or a C3D's hash."""
+    if path.suffix.lower() == ".c3d":
+        return hashlib.sha256(read_bytes(path)).hexdigest()
+    return read_text(path)
 
 
 def _parameter(source: str, entry: object, i: int, method: str) -> Parameter:
@@ -468,6 +574,18 @@ def _catalogue(source: str, base: Path, value: object, where: str) -> tuple[Cata
     return read_catalogue(path), read_text(path)
 
 
+def _walk(source: str, sizing: dict) -> Walk:
+    """The walk of the winding-temperature limit: ``walk_s`` [s], ``ambient_C`` [degC]."""
+    duration, ambient = sizing.get("walk_s", WALK_S), sizing.get("ambient_C", AMBIENT_C)
+    if not finite_number(duration, minimum=0, strict=True):
+        raise _fail(source, f"sizing.walk_s = {short_repr(duration)} must be a number > 0 "
+                            "(the walk's duration [s], as exolink size --walk)")
+    if not finite_number(ambient):
+        raise _fail(source, f"sizing.ambient_C = {short_repr(ambient)} must be a finite "
+                            "number (the ambient temperature [°C], as exolink size --ambient)")
+    return Walk(float(duration), float(ambient))
+
+
 def _designs(parameters: tuple[Parameter, ...], method: str, count: int | None,
              seed: int) -> tuple[dict[str, Any], ...]:
     paths = [p.path for p in parameters]
@@ -525,15 +643,11 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     model, model_text = _model(source, base, doc)
     sizing = _table(source, doc, "sizing", required=False)
     _known(source, sizing, "[sizing]", ("drives", "catalogue", "period_s", "stride_m",
-                                             "reserve"))
+                                             "reserve", "walk_s", "ambient_C"))
     drives_path = (_file(source, base, sizing["drives"], "sizing.drives")
                    if "drives" in sizing else EXAMPLE_DRIVES)
     drives = tomllib.loads(read_text(drives_path))
-    held = [c for c, tr in drives_from_document(drives, str(drives_path)).items()
-            if tr.hold is not None]  # checked here, once
-    if held:
-        raise _fail(source, f"sizing.drives: drives.{held[0]} holds (a hold table): holding "
-                            "drives are not sized by a sweep yet (exolink size sizes them)")
+    drives_from_document(drives, str(drives_path))  # checked at the door
     catalogue, catalogue_text = _catalogue(source, base, sizing.get("catalogue", "example"),
                                            "sizing.catalogue")
     period = sizing.get("period_s")
@@ -546,7 +660,8 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     if not finite_number(reserve, minimum=0) or not reserve < 1:
         raise _fail(source, f"sizing.reserve = {short_repr(reserve)} must be a number in "
                             "[0, 1)")
-    motions, motion_text = _motions(source, base, doc, period)
+    walk = _walk(source, sizing)
+    motions, motion_text = _motions(source, base, doc, period, _base_chain(model))
     sampling = _table(source, doc, "sampling", required=False)
     _known(source, sampling, "[sampling]", ("method", "count", "seed"))
     method = sampling.get("method", "grid")
@@ -595,7 +710,8 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
                                                 f"parameters[{i}].values ({CATALOGUE})")
             catalogue_text += f"\n{name}:{text}"
     base_text = json.dumps([model_text, drives, catalogue_text, motion_text, period, reaction,
-                            stride] + ([] if reserve == RESERVE else [reserve]))
+                            stride] + ([] if reserve == RESERVE else [reserve])
+                           + ([] if walk == Walk() else [walk.duration, walk.ambient]))
     spec = SweepSpec(source=source, text=text, model=model, drives=drives,
                      catalogue=catalogue, motions=motions, parameters=parameters,
                      designs=_designs(parameters, method, count, seed), rank=rank,
@@ -603,7 +719,7 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
                      limits={k: float(v) for k, v in limits.items()},
                      fingerprint=hashlib.sha256(base_text.encode()).hexdigest(),
                      catalogues=catalogues, stride=None if stride is None else float(stride),
-                     reserve=float(reserve))
+                     reserve=float(reserve), walk=walk)
     return spec
 
 
