@@ -38,8 +38,9 @@ if TYPE_CHECKING:
     import pandas as pd
     from dask.distributed import Client, LocalCluster
 
-__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "REPORT", "RESULTS", "compute_sweep",
-           "load_results", "local_cluster", "run_sweep", "warm_up", "write_report_set"]
+__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "QUIET_CLUSTER", "REPORT", "RESULTS",
+           "batch_size", "compute_sweep", "load_results", "local_cluster", "run_sweep",
+           "warm_up", "write_report_set"]
 
 #: The report set's folder inside the output folder.
 REPORT = "report"
@@ -49,6 +50,21 @@ BATCHES_PER_WORKER = 4
 #: The most designs per task when the batch size is not given (a task of the article's
 #: leg takes about a second per thousand designs).
 MAX_BATCH = 2000
+#: The Dask settings of `local_cluster` (``docs/sweeps.md`` gives them for ``dask worker``).
+#: Each cost a busy worker CPU time that its task thread then lacks, measured on the
+#: article's leg: Dask's nannies set ``MALLOC_TRIM_THRESHOLD_=65536`` in their workers,
+#: so that glibc stops adapting its mmap threshold and every large numpy temporary is
+#: mapped afresh (a design took 1.5-1.6x the CPU of a plain process); the sampling
+#: profiler walks the task thread's stack every 10 ms, holding the GIL (0.3 s of a
+#: worker's 2.4 s per 4096 designs); the event-loop health tick (every 20 ms), the system
+#: monitor (every 0.5 s) and the memory monitor (every 0.1 s) wake every server.
+QUIET_CLUSTER: dict[str, object] = {
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 def _evaluate_batch(spec: SweepSpec, indices: Sequence[int]) -> tuple[int, str, bytes]:
@@ -62,12 +78,13 @@ def _evaluate_batch(spec: SweepSpec, indices: Sequence[int]) -> tuple[int, str, 
 
 
 def warm_up(spec: SweepSpec) -> int:
-    """Load (or compile) the kernels in this process: one design evaluated; its rows.
+    """Load (or compile) the kernels in this process: a task of one design; its count.
 
     `run_sweep` runs it on every worker once (`Client.run`) before the first task, so
-    that numba's start-up is not a task's cost.
+    that numba's start-up (about a second from its cache) is not a task's cost; the
+    design goes the whole way of a task, to its Parquet bytes.
     """
-    return len(evaluate_designs(spec, spec.designs[:1]))
+    return _evaluate_batch(spec, [0])[0]
 
 
 def _done_keys(folder: Path, spec: SweepSpec) -> set[str]:
@@ -115,6 +132,25 @@ def load_results(out: str | os.PathLike) -> pd.DataFrame:
     return pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
 
 
+def batch_size(designs: int, workers: int) -> int:
+    """Designs per task: as many tasks for every worker, at most `MAX_BATCH` designs each.
+
+    ``workers`` times ``rounds`` tasks of nearly equal size, ``rounds`` the least count
+    >= `BATCHES_PER_WORKER` that keeps them within `MAX_BATCH` (fewer tasks only when
+    there are fewer designs than about the square of that count): the last round ends
+    together on every worker instead of one worker finishing alone.
+
+    Parameters
+    ----------
+    designs : int
+        The designs to compute, >= 0.
+    workers : int
+        The cluster's workers, >= 1.
+    """
+    rounds = max(BATCHES_PER_WORKER, math.ceil(designs / (workers * MAX_BATCH)))
+    return max(1, math.ceil(designs / (workers * rounds)))
+
+
 def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
                   batch: int | None = None, progress: bool = True) -> int:
     """Compute ``spec``'s designs missing from ``out`` on ``client``'s cluster; their count.
@@ -130,8 +166,8 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
         Connected to the cluster; its workers have been warmed up (`warm_up`) or will
         load the kernels in their first task.
     batch : int, optional
-        Designs per task (default: the missing designs over `BATCHES_PER_WORKER` tasks
-        per worker, at most `MAX_BATCH`).
+        Designs per task (default `batch_size`: `BATCHES_PER_WORKER` tasks per worker or
+        more, at most `MAX_BATCH` designs each).
     progress : bool
         Show a progress bar (designs done, rate, time left) on standard error.
     """
@@ -146,9 +182,8 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
         print(f"exolink sweep: {len(missing)} of {len(spec.designs)} designs to compute; "
               f"Dask dashboard: {client.dashboard_link}", file=sys.stderr)
     n_workers = max(1, len(client.scheduler_info(n_workers=-1)["workers"]))
-    size = batch or min(MAX_BATCH, max(1, math.ceil(len(missing)
-                                                    / (n_workers * BATCHES_PER_WORKER))))
-    [spec_future] = client.scatter([spec], broadcast=True)
+    size = batch or batch_size(len(missing), n_workers)
+    [spec_future] = client.scatter([spec], broadcast=True, hash=False)  # no tokenizing
     futures = [client.submit(_evaluate_batch, spec_future, missing[i:i + size], pure=False)
                for i in range(0, len(missing), size)]
     with tqdm(total=len(missing), unit="design", disable=not progress, file=sys.stderr) as bar:
@@ -164,12 +199,11 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
 def local_cluster(workers: int) -> LocalCluster:
     """A `dask.distributed.LocalCluster` of ``workers`` single-threaded worker processes.
 
-    Dask's nannies give their workers ``MALLOC_TRIM_THRESHOLD_=65536`` by default
-    (``distributed.nanny.pre-spawn-environ``); with it set, glibc no longer adapts its
-    mmap threshold, so every large numpy temporary is mapped and unmapped afresh: a
-    design took 1.5-1.6x the CPU time of a plain process (0.39 ms against 0.65 ms for
-    the article's leg, measured). The local workers get it unset. For workers started
-    with ``dask worker``, unset it in their Dask configuration (``docs/sweeps.md``).
+    Its scheduler, nannies and workers run with the settings of `QUIET_CLUSTER`: glibc's
+    trim threshold left alone, no sampling profiler, the periodic monitors slowed down,
+    so that a worker spends on a design about the CPU time of a plain process. For
+    workers started with ``dask worker``, set them in their Dask configuration
+    (``docs/sweeps.md``).
 
     Parameters
     ----------
@@ -179,7 +213,7 @@ def local_cluster(workers: int) -> LocalCluster:
     import dask
     from dask.distributed import LocalCluster
 
-    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+    with dask.config.set(QUIET_CLUSTER):
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                             dashboard_address=":0")
 
@@ -200,8 +234,7 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
     workers : int, optional
         Workers of the local cluster (default: the cores).
     batch : int, optional
-        Designs per task (default: the missing designs over `BATCHES_PER_WORKER` tasks
-        per worker, at most `MAX_BATCH`).
+        Designs per task (default `batch_size`).
     progress : bool
         Show a progress bar (designs done, rate, time left) on standard error and print
         the dashboard's address.

@@ -1,0 +1,74 @@
+"""The local cluster's Dask settings (`exolink.sweep.run.QUIET_CLUSTER`), seen in its workers."""
+
+import os
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("dask.distributed")
+
+
+def test_the_local_clusters_workers_run_without_the_profiler_and_with_slow_monitors():
+    """Dask's sampling profiler and its 20 ms tick cost a busy worker CPU (docs/sweeps.md):
+    `local_cluster`'s workers have no profile callback, tick once a second and leave
+    glibc's trim threshold alone."""
+    import dask
+    from dask.distributed import Client
+
+    from exolink.sweep.run import QUIET_CLUSTER, local_cluster
+
+    def seen(dask_worker):
+        return (sorted(dask_worker.periodic_callbacks),
+                dask_worker.periodic_callbacks["tick"].callback_time,
+                dask.config.get("distributed.worker.memory.monitor-interval"),
+                os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+
+    with local_cluster(1) as cluster, Client(cluster) as client:
+        [(callbacks, tick_ms, memory, trim)] = client.run(seen).values()
+        scheduler_tick = client.run_on_scheduler(
+            lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"].callback_time)
+    assert "profile" not in callbacks and "profile-cycle" not in callbacks
+    assert "heartbeat" in callbacks  # the worker still reports to the scheduler
+    assert tick_ms == scheduler_tick == 1000.0
+    assert memory == QUIET_CLUSTER["distributed.worker.memory.monitor-interval"] == "1s"
+    assert trim is None
+    # the settings do not leak into this process's configuration
+    assert dask.config.get("distributed.worker.profile.enabled") is True
+
+
+@pytest.mark.parametrize("workers", [1, 2, 3, 8])
+def test_every_worker_gets_as_many_tasks_of_at_most_max_batch_designs(workers):
+    """32768 designs on 2 workers: 18 tasks of at most 1821, not 16 of 2000 and one of
+    768 (which one worker would run alone)."""
+    from exolink.sweep.run import BATCHES_PER_WORKER, MAX_BATCH, batch_size
+
+    assert batch_size(32768, 2) == 1821
+    for designs in (1, 7, 100, 8192, 8193, 32768, 10 ** 6 + 3):
+        size = batch_size(designs, workers)
+        tasks = -(-designs // size)
+        rounds = max(BATCHES_PER_WORKER, -(-designs // (workers * MAX_BATCH)))
+        assert 1 <= size <= MAX_BATCH and designs - (tasks - 1) * size >= 1
+        if designs > workers * rounds * (workers * rounds - 1):
+            assert tasks == workers * rounds
+        else:
+            assert tasks <= workers * rounds
+
+
+def test_the_workers_yaml_of_the_docs_gives_dask_the_local_clusters_settings(tmp_path):
+    """docs/sweeps.md's YAML for `dask worker`, read by Dask as a config folder, sets every
+    key of QUIET_CLUSTER to its value (the trim threshold unset, not set to 65536)."""
+    import dask
+
+    from exolink.sweep.run import QUIET_CLUSTER
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "sweeps.md").read_text()
+    [block] = [b.split("\n", 1)[1] for b in text.split("```")[1::2] if b.startswith("yaml\n")]
+    (tmp_path / "exolink.yaml").write_text(block)
+    config = dask.config.collect(paths=[str(tmp_path)], env={})
+    for key, value in QUIET_CLUSTER.items():
+        assert dask.config.get(key, default="absent", config=config) == value, key
+    assert set(QUIET_CLUSTER) == {
+        "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_",
+        "distributed.worker.profile.enabled", "distributed.admin.tick.interval",
+        "distributed.admin.system-monitor.interval",
+        "distributed.worker.memory.monitor-interval"}
