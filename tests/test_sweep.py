@@ -67,6 +67,21 @@ def _spec(tmp_path, lengths="[0.12, 0.15]", speeds="[1.0, 1.3]", name="spec.toml
     return path
 
 
+def test_the_constraints_are_part_of_the_design_key_and_the_ranking_is_not(tmp_path):
+    """A resumed sweep with other constraints recomputes (its rows' ``feasible`` differs)."""
+    plain = read_spec(_spec(tmp_path))
+    text = _spec(tmp_path).read_text()
+    (tmp_path / "limited.toml").write_text(text + "[constraints]\nmax = { peak_F_1_N = 400.0 }\n")
+    (tmp_path / "other.toml").write_text(text + "[constraints]\nmax = { peak_F_1_N = 300.0 }\n")
+    (tmp_path / "ranked.toml").write_text(text + '[objectives]\nrank = "positive_work_J"\n')
+    limited, other, ranked = (read_spec(tmp_path / f"{n}.toml")
+                              for n in ("limited", "other", "ranked"))
+    design = plain.designs[0]
+    keys = [s.design_key(design) for s in (plain, limited, other)]
+    assert len(set(keys)) == 3
+    assert ranked.design_key(design) == keys[0]
+
+
 def test_rows_agree_with_direct_synthesis_and_sizing(tmp_path):
     spec = read_spec(_spec(tmp_path))
     frame = evaluate_designs(spec)

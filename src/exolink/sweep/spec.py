@@ -734,7 +734,8 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
             catalogue_text += f"\n{name}:{csv_text}"
     base_text = json.dumps([model_text, drives, catalogue_text, motion_text, period, reaction,
                             stride] + ([] if reserve == RESERVE else [reserve])
-                           + ([] if walk == Walk() else [walk.duration, walk.ambient]))
+                           + ([] if walk == Walk() else [walk.duration, walk.ambient])
+                           + ([] if not space.limits else [sorted(space.limits.items())]))
     spec = SweepSpec(source=source, text=text, model=model, drives=drives,
                      catalogue=catalogue, motions=motions, parameters=space.parameters,
                      designs=space.designs, rank=space.rank, pareto=space.pareto,
