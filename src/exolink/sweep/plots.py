@@ -94,6 +94,7 @@ def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
         The PNG file.
     """
     import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
 
     table = ranked(spec, frame)
     names = [p.path for p in spec.parameters] + list(dict.fromkeys([spec.rank, *spec.pareto]))
@@ -110,9 +111,11 @@ def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
                 lo[k], hi[k] = 0.0, len(options) - 1.0
         scaled = (values - lo) / np.where(hi > lo, hi - lo, 1.0)
         rank = scaled[:, names.index(spec.rank)]
-        cmap = plt.get_cmap("viridis")
-        for row, r in zip(scaled, rank, strict=True):
-            ax.plot(range(len(names)), row, color=cmap(r), alpha=0.4, lw=0.8)
+        x = np.broadcast_to(np.arange(len(names), dtype=float), scaled.shape)
+        ax.add_collection(LineCollection(np.stack([x, scaled], axis=-1),
+                                         colors=plt.get_cmap("viridis")(rank), alpha=0.4,
+                                         linewidths=0.8))
+        ax.autoscale_view()
         for k, n in enumerate(names):
             low, high = ((choices[n][0], choices[n][-1]) if n in choices
                          else (f"{lo[k]:.4g}", f"{hi[k]:.4g}"))
