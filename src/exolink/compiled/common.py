@@ -6,8 +6,12 @@ The angles pass, a joint's state, and the composite-rigid-body step.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import cast
 
 import numpy as np
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from .packing import (
     FULL,
@@ -41,29 +45,63 @@ _S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.9841
 _S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
 _C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
 _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
-_REDUCED = 1e5  # |x| below which the three-part reduction is exact enough
+REDUCED = 1e5  # |x| below which the three-part reduction is exact enough (`sincos`)
+
+
+@_inline
+def sincos(x):
+    """``(cos(x), sin(x))`` [x in rad] without branches or calls, for ``|x| < 1e5``.
+
+    Within about 1 ulp of libm there; beyond, and for non-finite ``x``, the caller
+    takes libm's (`sincos_into`). Inlined into a lane loop, the loop vectorizes.
+    """
+    k = math.floor(x * _TWO_OVER_PI + 0.5)
+    r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+    z = r * r
+    sn = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+    cs = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    quadrant = np.int64(k) & 3
+    swap = (quadrant & 1) == 1
+    a = sn if swap else cs
+    b = cs if swap else sn
+    return (-a if (quadrant == 1 or quadrant == 2) else a), (-b if quadrant >= 2 else b)
 
 
 @_jit
 def sincos_into(x, cos, sin, n):
     """``cos[i], sin[i] = cos(x[i]), sin(x[i])`` [x in rad] for ``i < n``."""
     for i in range(n):
-        xi = x[i]
-        k = math.floor(xi * _TWO_OVER_PI + 0.5)
-        r = ((xi - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
-        z = r * r
-        sn = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
-        cs = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
-        quadrant = np.int64(k) & 3
-        swap = (quadrant & 1) == 1
-        a = sn if swap else cs
-        b = cs if swap else sn
-        cos[i] = -a if (quadrant == 1 or quadrant == 2) else a
-        sin[i] = -b if quadrant >= 2 else b
+        cos[i], sin[i] = sincos(x[i])
     for i in range(n):
-        if not abs(x[i]) < _REDUCED:  # large or not finite
+        if not abs(x[i]) < REDUCED:  # large or not finite
             cos[i] = math.cos(x[i])
             sin[i] = math.sin(x[i])
+
+
+@intrinsic
+def _unmanaged(typingctx, array):
+    """A view of ``array`` that counts no references (its memory manager pointer null).
+
+    Every array that an inlined helper receives is a new variable, and numba counts a
+    reference on it with an atomic increment and decrement, which LLVM cannot remove
+    around a loop: in a kernel that calls helpers per joint and lane block, more than
+    the arithmetic. On a view without a memory manager those calls test a null
+    pointer and LLVM folds them away. Only for arrays that outlive the view: a
+    kernel's arguments, whose caller holds them during the call.
+    """
+    def codegen(context, builder, signature, args):
+        source = context.make_array(signature.args[0])(context, builder, value=args[0])
+        view = context.make_array(signature.return_type)(context, builder)
+        cgutils.copy_struct(view, source)
+        view.meminfo = cgutils.get_null_value(view.meminfo.type)
+        view.parent = cgutils.get_null_value(view.parent.type)
+        return view._getvalue()
+
+    return array(array), codegen
+
+
+#: `_unmanaged` as the compiled code calls it (one array in, its view out).
+unmanaged = cast("Callable[[np.ndarray], np.ndarray]", _unmanaged)
 
 
 @_inline

@@ -2,27 +2,40 @@
 
 One sample per SIMD lane, as the batched mass matrix (`exolink.compiled.crba`): every
 sample of a chain takes the same branches, so the recursion runs joint by joint with the
-samples of a lane block as the innermost loop over scratch arrays ``(quantity, lanes)``,
-which the compiler turns into vector instructions. The numbers are those of
-`kernels.rnea_kernel` (the per-sample recursion) to rounding; a single state goes
-there, since a block of one lane costs the loop overhead without the vector gain.
+samples of a lane block as the innermost loop, which the compiler turns into vector
+instructions. The numbers are those of `kernels.rnea_kernel` (the per-sample recursion),
+bit for bit; a single state goes there, since a block of one lane costs the loop
+overhead without the vector gain.
+
+Layout (what makes the loops vectorize without address checks, as in `aba_lanes`): one
+flat scratch array ``S`` per call whose rows are `LANES` floats apart whatever the lane
+count of the block, so the compiler sees that the rows a lane loop reads and writes
+never overlap; the rows a block carries from joint to joint come first, then
+`_PER_JOINT` rows per joint. Each joint is *one* lane loop outwards (its shift, its
+rotation with the rows as constants in each branch of its kind, and its body's wrench)
+and one inwards, so the motion and the wrench stay in registers within a joint.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .common import lane_values, n_free, result_status
+from .common import REDUCED, n_free, result_status, sincos, unmanaged
 from .crba import LANES
 from .packing import (
     FULL,
     GRAVITY,
     H0,
     HAS_BODY,
+    HELD,
     I0,
     KIND,
     MASS,
-    OK,
+    NOT_FINITE,
+    OFFSET,
+    OVERFLOW,
     PZ,
     RX,
     RY,
@@ -33,97 +46,264 @@ from .packing import (
     _jit,
 )
 
-# Rows of the motion scratch V: angular velocity w, angular acceleration e, the origin's
-# acceleration a (gravity as a support acceleration), each (x, y, z).
+_L = LANES  # the distance between two rows of the scratch ``S``
+# Rows carried from joint to joint: the motion, angular velocity w, angular acceleration
+# e, the origin's acceleration a (gravity as a support acceleration), each (x, y, z); the
+# inward pass's force f (9-11) and moment n about the origin (12-14); per lane NaN where
+# an input read is not finite; with a moving base, the frame's world pose (rotation
+# entry ``3 r + c`` in 17-25, origin 26-28).
 _W, _E, _A = 0, 3, 6
+_F = 9
+_CHECK = 15
+_OVER = 16  # per lane: NaN where a generalized force is not finite
+_R = 17
+_ROWS = 29
+# Per joint, in a second array ``G`` (joint j's rows from ``_PER_JOINT * j * _L`` on):
+# its angle (a shift's length), cosine and sine, its signed rate and acceleration, the
+# wrench its body needs (force 5-7, moment 8-10) and its generalized force.
+_ANGLE, _COS, _SIN, _RATE, _ACC, _WRENCH, _OUT = 0, 1, 2, 3, 4, 5, 11
+_PER_JOINT = 12
 
 
 @_inline
-def _motion_into_child(V, X, U, j, L, k, ia, ib):
+def _joint_values(P, j, jb, q, qd, qdd, mode, b, count, dof, L, S, G):
+    """Joint ``j``'s value, cosine, sine, rate and acceleration in its rows from ``jb``.
+
+    Lanes from ``count`` on get the held value and no motion. The value is ``offset +
+    sign * x`` [rad] (a prismatic joint: its shift plus its length [m], no cosine);
+    rate and acceleration carry the sign. The check row becomes NaN where a coordinate
+    read is not finite (one accumulator per lane: no chain of dependent additions).
+    The samples' entries are first copied as they are (a strided read, which the
+    compiler leaves scalar), then turned into values lane by lane (vectorized).
+    """
+    slot = int(P[j, SLOT])
+    prismatic = int(P[j, KIND]) == PZ
+    o = P[j, SHIFT] if prismatic else P[j, OFFSET]
+    sg = 1.0 if prismatic else P[j, SIGN]
+    held = P[j, HELD]
+    first = count if slot >= 0 else 0
+    for s in range(first, L):
+        G[jb + _ANGLE * _L + s] = held
+        G[jb + _RATE * _L + s] = 0.0
+        G[jb + _ACC * _L + s] = 0.0
+    if slot >= 0:  # unsigned indices: no test for negative ones
+        i, step = np.uint64(b * dof + slot), np.uint64(dof)
+        for s in range(count):
+            G[jb + _ANGLE * _L + s] = q[i + np.uint64(s) * step]
+        if mode < GRAVITY:
+            for s in range(count):
+                G[jb + _RATE * _L + s] = qd[i + np.uint64(s) * step]
+        else:
+            for s in range(count):
+                G[jb + _RATE * _L + s] = 0.0
+        if mode == FULL:
+            for s in range(count):
+                G[jb + _ACC * _L + s] = qdd[i + np.uint64(s) * step]
+        else:
+            for s in range(count):
+                G[jb + _ACC * _L + s] = 0.0
+    for s in range(L):
+        x, v, a = G[jb + _ANGLE * _L + s], G[jb + _RATE * _L + s], G[jb + _ACC * _L + s]
+        S[_CHECK * _L + s] += x * 0.0 + v * 0.0 + a * 0.0
+        G[jb + _ANGLE * _L + s] = o + sg * x
+        G[jb + _RATE * _L + s] = sg * v
+        G[jb + _ACC * _L + s] = sg * a
+    if not prismatic:
+        large = 0
+        for s in range(L):
+            x = G[jb + _ANGLE * _L + s]
+            c, sn = sincos(x)
+            G[jb + _COS * _L + s] = c
+            G[jb + _SIN * _L + s] = sn
+            large += 0 if abs(x) < REDUCED else 1
+        if large:  # libm's where the reduction is not exact enough, or not finite
+            for s in range(L):
+                x = G[jb + _ANGLE * _L + s]
+                if not abs(x) < REDUCED:
+                    G[jb + _COS * _L + s] = math.cos(x)
+                    G[jb + _SIN * _L + s] = math.sin(x)
+
+
+@_inline
+def _wrench(S, G, jb, s, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz):
+    """The wrench lane ``s`` of the body needs for the motion in ``S``, into its rows.
+
+    ``m`` [kg], first moment ``h`` [kg*m], inertia about the frame origin [kg*m^2]:
+    force ``m a + e x h + w x (w x h)``, moment ``I e + w x I w + h x a``.
+    """
+    w0, w1, w2 = S[_W * _L + s], S[(_W + 1) * _L + s], S[(_W + 2) * _L + s]
+    e0, e1, e2 = S[_E * _L + s], S[(_E + 1) * _L + s], S[(_E + 2) * _L + s]
+    a0, a1, a2 = S[_A * _L + s], S[(_A + 1) * _L + s], S[(_A + 2) * _L + s]
+    t0 = w1 * h2 - w2 * h1
+    t1 = w2 * h0 - w0 * h2
+    t2 = w0 * h1 - w1 * h0
+    o = jb + _WRENCH * _L + s
+    G[o] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
+    G[o + _L] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
+    G[o + 2 * _L] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
+    l0 = ixx * w0 + ixy * w1 + ixz * w2
+    l1 = ixy * w0 + iyy * w1 + iyz * w2
+    l2 = ixz * w0 + iyz * w1 + izz * w2
+    G[o + 3 * _L] = ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1 + h1 * a2 - h2 * a1
+    G[o + 4 * _L] = ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2 + h2 * a0 - h0 * a2
+    G[o + 5 * _L] = ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0 + h0 * a1 - h1 * a0
+
+
+@_inline
+def _body(P, j):
+    """Joint ``j``'s body: mass [kg], first moment (3) [kg*m], inertia (6) [kg*m^2]."""
+    return (P[j, MASS], P[j, H0], P[j, H0 + 1], P[j, H0 + 2], P[j, I0], P[j, I0 + 1],
+            P[j, I0 + 2], P[j, I0 + 3], P[j, I0 + 4], P[j, I0 + 5])
+
+
+@_inline
+def _turn_out(S, G, P, j, jb, L, k, ia, ib, body):
     """Carry ``w, e, a`` of every lane through rotation joint ``j`` about axis ``k``.
 
-    Rows ``ia, ib`` (the plane of the rotation) turn by the joint's angle (cosine and
-    sine in ``X[1:3, j]``); then the joint's own rate ``U[0]`` [rad/s] and acceleration
-    ``U[1]`` [rad/s^2] add about ``k``, with the rate's cross term ``u x w`` in ``e``.
+    First the joint's shift ``d`` along ``z`` [m] (``a += e x d + w x (w x d)``; with
+    ``d = 0`` this adds exact zeros), then rows ``ia, ib`` (the plane of the rotation)
+    turn by the joint's angle, and its rate [rad/s] and acceleration [rad/s^2] add about
+    ``k``, with the rate's cross term in ``e``. With ``body``, the body's wrench.
     """
+    d = P[j, SHIFT]
+    m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = _body(P, j)
     for s in range(L):
-        c, sn = X[1, j, s], X[2, j, s]
-        u = U[0, s]
-        x, y = V[_A + ia, s], V[_A + ib, s]
-        V[_A + ia, s] = c * x + sn * y
-        V[_A + ib, s] = c * y - sn * x
-        x, y = V[_W + ia, s], V[_W + ib, s]
+        c, sn = G[jb + _COS * _L + s], G[jb + _SIN * _L + s]
+        u = G[jb + _RATE * _L + s]
+        w0, w1, w2 = S[_W * _L + s], S[(_W + 1) * _L + s], S[(_W + 2) * _L + s]
+        S[_A * _L + s] += d * (S[(_E + 1) * _L + s] + w0 * w2)
+        S[(_A + 1) * _L + s] += d * (w1 * w2 - S[_E * _L + s])
+        S[(_A + 2) * _L + s] -= d * (w0 * w0 + w1 * w1)
+        x, y = S[(_A + ia) * _L + s], S[(_A + ib) * _L + s]
+        S[(_A + ia) * _L + s] = c * x + sn * y
+        S[(_A + ib) * _L + s] = c * y - sn * x
+        x, y = S[(_W + ia) * _L + s], S[(_W + ib) * _L + s]
         wa = c * x + sn * y
         wb = c * y - sn * x
-        V[_W + ia, s] = wa
-        V[_W + ib, s] = wb
-        x, y = V[_E + ia, s], V[_E + ib, s]
-        V[_E + ia, s] = c * x + sn * y + u * wb
-        V[_E + ib, s] = c * y - sn * x - u * wa
-        V[_W + k, s] += u
-        V[_E + k, s] += U[1, s]
+        S[(_W + ia) * _L + s] = wa
+        S[(_W + ib) * _L + s] = wb
+        x, y = S[(_E + ia) * _L + s], S[(_E + ib) * _L + s]
+        S[(_E + ia) * _L + s] = c * x + sn * y + u * wb
+        S[(_E + ib) * _L + s] = c * y - sn * x - u * wa
+        S[(_W + k) * _L + s] += u
+        S[(_E + k) * _L + s] += G[jb + _ACC * _L + s]
+        if body:
+            _wrench(S, G, jb, s, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
 
 
 @_inline
-def _force_into_parent(F, X, j, L, ia, ib):
-    """Turn the force (rows 0-2) and moment (3-5) of every lane into joint ``j``'s parent.
+def _slide_out(S, G, P, j, jb, L, body):
+    """Carry ``w, e, a`` of every lane through prismatic joint ``j`` (along ``z``).
 
-    Rows ``ia, ib`` (the plane of the rotation): ``a, b = c a - s b, s a + c b``.
+    The shift by the drive's length ``d`` [m], then its rate [m/s] (Coriolis ``2 w x
+    v``) and acceleration [m/s^2]. With ``body``, the body's wrench.
     """
+    m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = _body(P, j)
     for s in range(L):
-        c, sn = X[1, j, s], X[2, j, s]
-        x, y = F[ia, s], F[ib, s]
-        F[ia, s] = c * x - sn * y
-        F[ib, s] = sn * x + c * y
-        x, y = F[3 + ia, s], F[3 + ib, s]
-        F[3 + ia, s] = c * x - sn * y
-        F[3 + ib, s] = sn * x + c * y
+        d = G[jb + _ANGLE * _L + s]
+        v = G[jb + _RATE * _L + s]
+        w0, w1, w2 = S[_W * _L + s], S[(_W + 1) * _L + s], S[(_W + 2) * _L + s]
+        S[_A * _L + s] = S[_A * _L + s] + d * (S[(_E + 1) * _L + s] + w0 * w2) + 2.0 * v * w1
+        S[(_A + 1) * _L + s] = S[(_A + 1) * _L + s] + d * (w1 * w2 - S[_E * _L + s]) - 2.0 * v * w0
+        S[(_A + 2) * _L + s] = (S[(_A + 2) * _L + s] - d * (w0 * w0 + w1 * w1)
+                               + G[jb + _ACC * _L + s])
+        if body:
+            _wrench(S, G, jb, s, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
 
 
 @_inline
-def _turn_columns(R, X, j, L, ca, cb):
+def _inwards(S, G, P, j, jb, L, row, ia, ib, prismatic):
+    """Joint ``j`` inwards, every lane: add its body's wrench, take its generalized force.
+
+    The carried wrench gains the body's (zero rows for a joint without one); the
+    component along the joint's axis, moment ``row`` (a rotation) or force 2 (a shift),
+    signed, goes to the joint's output row; then the wrench turns into the parent frame
+    (rows ``ia, ib``: ``a, b = c a - s b, s a + c b``) and its moment moves by the
+    shift ``d`` along ``z`` [m] (the drive's length for a prismatic joint).
+    """
+    sg = 1.0 if prismatic else P[j, SIGN]
+    fixed = P[j, SHIFT]
+    for s in range(L):
+        o = jb + _WRENCH * _L + s  # the six rows written out: a loop over them here
+        S[_F * _L + s] += G[o]  # would be the innermost loop, and stay scalar
+        S[(_F + 1) * _L + s] += G[o + _L]
+        S[(_F + 2) * _L + s] += G[o + 2 * _L]
+        S[(_F + 3) * _L + s] += G[o + 3 * _L]
+        S[(_F + 4) * _L + s] += G[o + 4 * _L]
+        S[(_F + 5) * _L + s] += G[o + 5 * _L]
+        G[jb + _OUT * _L + s] = sg * S[(_F + row) * _L + s]
+        if prismatic:
+            d = G[jb + _ANGLE * _L + s]
+        else:
+            d = fixed
+            c, sn = G[jb + _COS * _L + s], G[jb + _SIN * _L + s]
+            x, y = S[(_F + ia) * _L + s], S[(_F + ib) * _L + s]
+            S[(_F + ia) * _L + s] = c * x - sn * y
+            S[(_F + ib) * _L + s] = sn * x + c * y
+            x, y = S[(_F + 3 + ia) * _L + s], S[(_F + 3 + ib) * _L + s]
+            S[(_F + 3 + ia) * _L + s] = c * x - sn * y
+            S[(_F + 3 + ib) * _L + s] = sn * x + c * y
+        S[(_F + 3) * _L + s] -= d * S[(_F + 1) * _L + s]
+        S[(_F + 4) * _L + s] += d * S[_F * _L + s]
+
+
+@_inline
+def _turn_columns(S, G, jb, L, ca, cb):
     """``R <- R Rk`` for every lane: columns ``ca, cb`` of the world pose turn.
 
-    ``R``'s entry ``3 r + c`` is row ``r``, column ``c``; joint ``j``'s cosine and sine
-    are in ``X[1:3, j]``.
+    ``R``'s entry ``3 r + c`` is row ``r``, column ``c``; the joint's cosine and sine are
+    in its rows from ``jb``.
     """
-    for s in range(L):
-        c, sn = X[1, j, s], X[2, j, s]
-        for r in range(3):
-            x, y = R[3 * r + ca, s], R[3 * r + cb, s]
-            R[3 * r + ca, s] = c * x + sn * y
-            R[3 * r + cb, s] = c * y - sn * x
+    for r in range(3):  # the rows outside: the lane loop innermost
+        for s in range(L):
+            c, sn = G[jb + _COS * _L + s], G[jb + _SIN * _L + s]
+            x, y = S[(_R + 3 * r + ca) * _L + s], S[(_R + 3 * r + cb) * _L + s]
+            S[(_R + 3 * r + ca) * _L + s] = c * x + sn * y
+            S[(_R + 3 * r + cb) * _L + s] = c * y - sn * x
 
 
 @_inline
-def _shift_pose(R, d, s):
-    """``p <- p + d R e_z`` in lane ``s`` of the world pose ``R``.
-
-    A shift by ``d`` [m] along the frame's z axis; ``p`` is ``R[9:12]``.
-    """
-    R[9, s] += d * R[2, s]
-    R[10, s] += d * R[5, s]
-    R[11, s] += d * R[8, s]
+def _shift_pose(S, d, s):
+    """``p <- p + d R e_z`` in lane ``s`` of the world pose: a shift by ``d`` [m] along z."""
+    S[(_R + 9) * _L + s] += d * S[(_R + 2) * _L + s]
+    S[(_R + 10) * _L + s] += d * S[(_R + 5) * _L + s]
+    S[(_R + 11) * _L + s] += d * S[(_R + 8) * _L + s]
 
 
 @_inline
-def _turn_pose(R, X, j, L, kind):
-    """``R <- R Rk`` for every lane, by joint ``j``'s angle about axis ``kind``.
+def _carry_pose(S, G, P, j, jb, L, kind):
+    """The world pose of every lane through joint ``j``: ``p += d R e_z``, ``R <- R Rk``.
 
-    The columns as constants in each branch (`_turn_columns`), so that the compiler
-    sees which rows of ``R`` a lane loop reads and writes.
+    The columns as constants in each branch of the joint's kind (`_turn_columns`), so
+    that the compiler sees which rows a lane loop reads and writes.
     """
+    if kind == PZ:
+        for s in range(L):
+            _shift_pose(S, G[jb + _ANGLE * _L + s], s)
+        return
+    d = P[j, SHIFT]
+    if d != 0.0:
+        for s in range(L):
+            _shift_pose(S, d, s)
     if kind == RX:
-        _turn_columns(R, X, j, L, 1, 2)
+        _turn_columns(S, G, jb, L, 1, 2)
     elif kind == RY:
-        _turn_columns(R, X, j, L, 2, 0)
+        _turn_columns(S, G, jb, L, 2, 0)
     else:
-        _turn_columns(R, X, j, L, 0, 1)
+        _turn_columns(S, G, jb, L, 0, 1)
+
+
+@_inline
+def _pose(S, s):
+    """The rotation (9 entries, row by row) of lane ``s``'s world pose."""
+    return (S[_R * _L + s], S[(_R + 1) * _L + s], S[(_R + 2) * _L + s],
+            S[(_R + 3) * _L + s], S[(_R + 4) * _L + s], S[(_R + 5) * _L + s],
+            S[(_R + 6) * _L + s], S[(_R + 7) * _L + s], S[(_R + 8) * _L + s])
 
 
 @_jit
-def _load_wrench(W, R, LJ, LV, j, k, b, count):
-    """Subtract load ``k`` from body ``j``'s wrench, lane by lane (samples ``b ..``).
+def _load_wrench(S, G, jb, LJ, LV, k, b, count):
+    """Subtract load ``k`` from the wrench in the rows from ``jb``, lanes of samples ``b ..``.
 
     Its force [N] and moment [N*m] turn from the world into the frame (``R^T``); a world
     point [m] is taken from the frame's origin and turned too; the moment about the
@@ -131,61 +311,67 @@ def _load_wrench(W, R, LJ, LV, j, k, b, count):
     """
     for s in range(count):
         i = b + s
+        R0, R1, R2, R3, R4, R5, R6, R7, R8 = _pose(S, s)
         o = _offset(LJ[k, 2] + LJ[k, 3] * i)
         x0, x1, x2 = LV[o], LV[o + 1], LV[o + 2]  # the force, world -> this frame
-        fx = R[0, s] * x0 + R[3, s] * x1 + R[6, s] * x2
-        fy = R[1, s] * x0 + R[4, s] * x1 + R[7, s] * x2
-        fz = R[2, s] * x0 + R[5, s] * x1 + R[8, s] * x2
+        fx = R0 * x0 + R3 * x1 + R6 * x2
+        fy = R1 * x0 + R4 * x1 + R7 * x2
+        fz = R2 * x0 + R5 * x1 + R8 * x2
         o = _offset(LJ[k, 4] + LJ[k, 5] * i)
         y0, y1, y2 = LV[o], LV[o + 1], LV[o + 2]  # the free moment
         o = _offset(LJ[k, 6] + LJ[k, 7] * i)
         x0, x1, x2 = LV[o], LV[o + 1], LV[o + 2]  # the point
         if LJ[k, 1] != 0:  # a world point: from this origin, in this frame
-            x0, x1, x2 = x0 - R[9, s], x1 - R[10, s], x2 - R[11, s]
-            x0, x1, x2 = (R[0, s] * x0 + R[3, s] * x1 + R[6, s] * x2,
-                          R[1, s] * x0 + R[4, s] * x1 + R[7, s] * x2,
-                          R[2, s] * x0 + R[5, s] * x1 + R[8, s] * x2)
-        W[j, 0, s] -= fx
-        W[j, 1, s] -= fy
-        W[j, 2, s] -= fz
-        W[j, 3, s] -= x1 * fz - x2 * fy + R[0, s] * y0 + R[3, s] * y1 + R[6, s] * y2
-        W[j, 4, s] -= x2 * fx - x0 * fz + R[1, s] * y0 + R[4, s] * y1 + R[7, s] * y2
-        W[j, 5, s] -= x0 * fy - x1 * fx + R[2, s] * y0 + R[5, s] * y1 + R[8, s] * y2
+            x0 -= S[(_R + 9) * _L + s]
+            x1 -= S[(_R + 10) * _L + s]
+            x2 -= S[(_R + 11) * _L + s]
+            x0, x1, x2 = (R0 * x0 + R3 * x1 + R6 * x2,
+                          R1 * x0 + R4 * x1 + R7 * x2,
+                          R2 * x0 + R5 * x1 + R8 * x2)
+        o = jb + _WRENCH * _L + s
+        G[o] -= fx
+        G[o + _L] -= fy
+        G[o + 2 * _L] -= fz
+        G[o + 3 * _L] -= x1 * fz - x2 * fy + R0 * y0 + R3 * y1 + R6 * y2
+        G[o + 4 * _L] -= x2 * fx - x0 * fz + R1 * y0 + R4 * y1 + R7 * y2
+        G[o + 5 * _L] -= x0 * fy - x1 * fx + R2 * y0 + R5 * y1 + R8 * y2
 
 
 @_jit
-def _frame_zero(B, g, b, count, L, R, V):
+def _frame_zero(B, g, b, count, L, S):
     """The motion of frame 0 in its own frame, lane by lane, and its world pose.
 
-    ``V`` receives ``w, e`` and ``a`` (gravity ``g`` [m/s^2] as a support acceleration)
-    from the base's motion ``B`` of samples ``b ..`` (unused lanes: the last sample's);
-    ``R`` its rotation rows and origin. A fixed base gives exactly ``w = e = 0,
-    a = (0, 0, g)``. A call per block, not inlined: the kernel compiles faster.
+    The motion rows of ``S`` receive ``w, e`` and ``a`` (gravity ``g`` [m/s^2] as a
+    support acceleration) from the base's motion ``B`` of samples ``b ..`` (unused
+    lanes: the last sample's), the pose rows its rotation and origin. A fixed base gives
+    exactly ``w = e = 0, a = (0, 0, g)``. A call per block, not inlined: the kernel
+    compiles faster.
     """
     BR, BP, BW, BE, BA = B
     for s in range(L):
         k = b + min(s, count - 1)
         o = _base_of(BR, 9, k)
         for r in range(9):
-            R[r, s] = BR[o + r]
+            S[(_R + r) * _L + s] = BR[o + r]
         o = _base_of(BP, 3, k)
         for r in range(3):
-            R[9 + r, s] = BP[o + r]
-        _into_frame(V, _W, BW, _base_of(BW, 3, k), 0.0, R, s)
-        _into_frame(V, _E, BE, _base_of(BE, 3, k), 0.0, R, s)
-        _into_frame(V, _A, BA, _base_of(BA, 3, k), g, R, s)
+            S[(_R + 9 + r) * _L + s] = BP[o + r]
+        _into_frame(S, _W, BW, _base_of(BW, 3, k), 0.0, s)
+        _into_frame(S, _E, BE, _base_of(BE, 3, k), 0.0, s)
+        _into_frame(S, _A, BA, _base_of(BA, 3, k), g, s)
 
 
 @_inline
-def _into_frame(V, row, field, o, gz, R, s):
-    """Rows ``row .. row + 3`` of lane ``s`` of ``V``: ``R^T (x + gz e_z)``.
+def _into_frame(S, row, field, o, gz, s):
+    """Rows ``row .. row + 3`` of lane ``s``: ``R^T (x + gz e_z)``.
 
     ``x`` is the world vector at ``field[o:o + 3]``, ``R`` the lane's world pose.
     """
     x0, x1, x2 = field[o], field[o + 1], field[o + 2]
-    V[row, s] = R[0, s] * x0 + R[3, s] * x1 + R[6, s] * x2 + gz * R[6, s]
-    V[row + 1, s] = R[1, s] * x0 + R[4, s] * x1 + R[7, s] * x2 + gz * R[7, s]
-    V[row + 2, s] = R[2, s] * x0 + R[5, s] * x1 + R[8, s] * x2 + gz * R[8, s]
+    R0, R1, R2, R3, R4, R5, R6, R7, R8 = _pose(S, s)
+    S[row * _L + s] = R0 * x0 + R3 * x1 + R6 * x2 + gz * R6
+    S[(row + 1) * _L + s] = R1 * x0 + R4 * x1 + R7 * x2 + gz * R7
+    S[(row + 2) * _L + s] = R2 * x0 + R5 * x1 + R8 * x2 + gz * R8
 
 
 @_inline
@@ -227,144 +413,95 @@ def _lanes_kernel(moving: bool):
     @_jit
     def kernel(P, q, qd, qdd, g, mode, B, LJ, LV, out, react):
         """The lane kernel (`rnea_lanes_kernel`, `rnea_lanes_loads_kernel`)."""
+        J = P.shape[0]
+        S = np.zeros(_ROWS * _L)  # the rows carried from joint to joint (the check: 0)
+        G = np.zeros(_PER_JOINT * J * _L)  # per joint (zeros: a bodiless joint's wrench)
+        return blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G)
+
+    @_jit
+    def blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G):
+        """The kernel's lane blocks, on views of its arrays that count no references."""
+        P, q, qd, qdd, out, S, G = (unmanaged(P), unmanaged(q), unmanaged(qd), unmanaged(qdd),
+                                    unmanaged(out), unmanaged(S), unmanaged(G))
+        if moving:
+            LJ, LV, react = unmanaged(LJ), unmanaged(LV), unmanaged(react)
+            B = (unmanaged(B[0]), unmanaged(B[1]), unmanaged(B[2]), unmanaged(B[3]),
+                 unmanaged(B[4]))
         dof = n_free(P)
         J, n = P.shape[0], q.size // dof
-        L = max(1, min(LANES, n))  # known at run time only (see `crba`)
-        X = np.empty((3, J, L))  # per joint and lane: angle (a shift's length), cos, sin
-        V = np.empty((9, L))  # w, e, a per lane
-        F = np.empty((6, L))  # the inward pass: force f (0-2), moment n about the origin (3-5)
-        W = np.empty((J, 6, L))  # per body: the wrench it needs, force (0-2), moment (3-5)
-        U = np.empty((2, L))  # a joint's rate and acceleration (signed)
-        C = np.zeros(L)  # per lane: NaN if an input read is not finite
+        L = max(1, min(LANES, n))  # lanes of a block (the rows stay `LANES` apart)
         K = LJ.shape[0]
         last = -1  # the last body with a load: the world pose is carried that far
         for k in range(K):
             last = max(last, LJ[k, 0])
-        # the frame's world pose (a moving base), rows of R (0-8), origin (9-11)
-        R = np.empty((12, L if moving else 0))
         for b in range(0, n, L):
             count = min(L, n - b)
-            lane_values(P, q, b, count, dof, X, C)
+            for j in range(J):
+                _joint_values(P, j, _PER_JOINT * j * _L, q, qd, qdd, mode, b,
+                              count, dof, L, S, G)
             if moving:
-                _frame_zero(B, g, b, count, L, R, V)
+                _frame_zero(B, g, b, count, L, S)
             else:  # a fixed base: w = e = 0, a = (0, 0, g), as `_frame_zero` gives it
                 for r in range(9):
                     for s in range(L):
-                        V[r, s] = 0.0
+                        S[r * _L + s] = 0.0
                 for s in range(L):
-                    V[_A + 2, s] = g
+                    S[(_A + 2) * _L + s] = g
             for j in range(J):
+                jb = _PER_JOINT * j * _L
                 kind = int(P[j, KIND])
-                slot = int(P[j, SLOT])
-                sg = 1.0 if kind == PZ else P[j, SIGN]
-                for s in range(L):
-                    U[0, s] = 0.0
-                    U[1, s] = 0.0
-                if slot >= 0 and mode < GRAVITY:
-                    for s in range(count):
-                        x = qd[(b + s) * dof + slot]
-                        C[s] += x * 0.0
-                        U[0, s] = sg * x
-                    if mode == FULL:
-                        for s in range(count):
-                            x = qdd[(b + s) * dof + slot]
-                            C[s] += x * 0.0
-                            U[1, s] = sg * x
-                if kind == PZ:  # shift by the drive's length, then its rate and acceleration
-                    for s in range(L):
-                        d = X[0, j, s]
-                        w0, w1, w2 = V[0, s], V[1, s], V[2, s]
-                        v = U[0, s]
-                        V[6, s] = V[6, s] + d * (V[4, s] + w0 * w2) + 2.0 * v * w1
-                        V[7, s] = V[7, s] + d * (w1 * w2 - V[3, s]) - 2.0 * v * w0
-                        V[8, s] = V[8, s] - d * (w0 * w0 + w1 * w1) + U[1, s]
+                body = P[j, HAS_BODY] != 0.0
+                # the rows as constants in each branch, so that the compiler sees which
+                # rows a lane loop reads and writes
+                if kind == PZ:
+                    if body:
+                        _slide_out(S, G, P, j, jb, L, True)
+                    else:
+                        _slide_out(S, G, P, j, jb, L, False)
+                elif kind == RX:
+                    if body:
+                        _turn_out(S, G, P, j, jb, L, 0, 1, 2, True)
+                    else:
+                        _turn_out(S, G, P, j, jb, L, 0, 1, 2, False)
+                elif kind == RY:
+                    if body:
+                        _turn_out(S, G, P, j, jb, L, 1, 2, 0, True)
+                    else:
+                        _turn_out(S, G, P, j, jb, L, 1, 2, 0, False)
+                elif body:
+                    _turn_out(S, G, P, j, jb, L, 2, 0, 1, True)
                 else:
-                    d = P[j, SHIFT]
-                    if d != 0.0:
-                        for s in range(L):
-                            w0, w1, w2 = V[0, s], V[1, s], V[2, s]
-                            V[6, s] += d * (V[4, s] + w0 * w2)
-                            V[7, s] += d * (w1 * w2 - V[3, s])
-                            V[8, s] -= d * (w0 * w0 + w1 * w1)
-                    # Into the child frame (the rows as constants in each branch, so that the
-                    # compiler sees which rows of V a lane loop reads and writes).
-                    if kind == RX:
-                        _motion_into_child(V, X, U, j, L, 0, 1, 2)
-                    elif kind == RY:
-                        _motion_into_child(V, X, U, j, L, 1, 2, 0)
-                    else:
-                        _motion_into_child(V, X, U, j, L, 2, 0, 1)
-                if moving and j <= last:  # the world pose, up to the last loaded body:
-                    if kind == PZ:  # p <- p + d R e_z, then R <- R Rk
-                        for s in range(L):
-                            _shift_pose(R, X[0, j, s], s)
-                    else:
-                        d = P[j, SHIFT]
-                        if d != 0.0:
-                            for s in range(L):
-                                _shift_pose(R, d, s)
-                        _turn_pose(R, X, j, L, kind)
-                if P[j, HAS_BODY] != 0.0:
-                    m = P[j, MASS]
-                    h0, h1, h2 = P[j, H0], P[j, H0 + 1], P[j, H0 + 2]
-                    ixx, iyy, izz = P[j, I0], P[j, I0 + 1], P[j, I0 + 2]
-                    ixy, ixz, iyz = P[j, I0 + 3], P[j, I0 + 4], P[j, I0 + 5]
-                    for s in range(L):
-                        w0, w1, w2 = V[0, s], V[1, s], V[2, s]
-                        e0, e1, e2 = V[3, s], V[4, s], V[5, s]
-                        a0, a1, a2 = V[6, s], V[7, s], V[8, s]
-                        t0 = w1 * h2 - w2 * h1
-                        t1 = w2 * h0 - w0 * h2
-                        t2 = w0 * h1 - w1 * h0
-                        W[j, 0, s] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
-                        W[j, 1, s] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
-                        W[j, 2, s] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
-                        l0 = ixx * w0 + ixy * w1 + ixz * w2
-                        l1 = ixy * w0 + iyy * w1 + iyz * w2
-                        l2 = ixz * w0 + iyz * w1 + izz * w2
-                        W[j, 3, s] = (ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1
-                                      + h1 * a2 - h2 * a1)
-                        W[j, 4, s] = (ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2
-                                      + h2 * a0 - h0 * a2)
-                        W[j, 5, s] = (ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0
-                                      + h0 * a1 - h1 * a0)
-                    if moving:
-                        for k in range(K):
-                            if LJ[k, 0] == j:
-                                _load_wrench(W, R, LJ, LV, j, k, b, count)
+                    _turn_out(S, G, P, j, jb, L, 2, 0, 1, False)
+                if moving and j <= last:  # the world pose, up to the last loaded body
+                    _carry_pose(S, G, P, j, jb, L, kind)
+                if moving and body:
+                    for k in range(K):
+                        if LJ[k, 0] == j:
+                            _load_wrench(S, G, jb, LJ, LV, k, b, count)
             # Inwards: the wrench carried by each joint, its component along the joint's axis.
             for r in range(6):
                 for s in range(L):
-                    F[r, s] = 0.0
+                    S[(_F + r) * _L + s] = 0.0
             for j in range(J - 1, -1, -1):
+                jb = _offset(_PER_JOINT * j * _L)  # known >= 0: no test for negative indices
                 kind = int(P[j, KIND])
-                if P[j, HAS_BODY] != 0.0:
-                    for r in range(6):
-                        for s in range(L):
-                            F[r, s] += W[j, r, s]
-                slot = int(P[j, SLOT])
-                row = 2 if kind == PZ else 3 + kind
-                sg = 1.0 if kind == PZ else P[j, SIGN]
-                if slot >= 0:
-                    for s in range(count):
-                        out[(b + s) * dof + slot] = sg * F[row, s]
-                if kind != PZ:  # into the parent frame
-                    if kind == RX:
-                        _force_into_parent(F, X, j, L, 1, 2)
-                    elif kind == RY:
-                        _force_into_parent(F, X, j, L, 2, 0)
-                    else:
-                        _force_into_parent(F, X, j, L, 0, 1)
-                    d = P[j, SHIFT]
-                    if d != 0.0:
-                        for s in range(L):
-                            F[3, s] -= d * F[1, s]
-                            F[4, s] += d * F[0, s]
+                if kind == PZ:
+                    _inwards(S, G, P, j, jb, L, 2, 0, 1, True)
+                elif kind == RX:
+                    _inwards(S, G, P, j, jb, L, 3, 1, 2, False)
+                elif kind == RY:
+                    _inwards(S, G, P, j, jb, L, 4, 2, 0, False)
                 else:
-                    for s in range(L):
-                        d = X[0, j, s]
-                        F[3, s] -= d * F[1, s]
-                        F[4, s] += d * F[0, s]
+                    _inwards(S, G, P, j, jb, L, 5, 0, 1, False)
+            for j in range(J):  # the generalized forces out, and their check
+                slot = int(P[j, SLOT])
+                if slot >= 0:
+                    jb = (_PER_JOINT * j + _OUT) * _L
+                    i, step = np.uint64(b * dof + slot), np.uint64(dof)
+                    for s in range(count):  # vectorized
+                        S[_OVER * _L + s] += G[jb + s] * 0.0
+                    for s in range(count):  # a strided write: scalar
+                        out[i + np.uint64(s) * step] = G[jb + s]
             if moving and react.size:  # frame 0 -> world: R_base (f, n)
                 BR = B[0]
                 for s in range(count):
@@ -372,13 +509,17 @@ def _lanes_kernel(moving: bool):
                     t = _offset((b + s) * 6)
                     for r in range(3):
                         r0, r1, r2 = BR[o + 3 * r], BR[o + 3 * r + 1], BR[o + 3 * r + 2]
-                        react[t + r] = r0 * F[0, s] + r1 * F[1, s] + r2 * F[2, s]
-                        react[t + 3 + r] = r0 * F[3, s] + r1 * F[4, s] + r2 * F[5, s]
-        bad = 0.0
+                        react[t + r] = (r0 * S[_F * _L + s] + r1 * S[(_F + 1) * _L + s]
+                                        + r2 * S[(_F + 2) * _L + s])
+                        react[t + 3 + r] = (r0 * S[(_F + 3) * _L + s] + r1 * S[(_F + 4) * _L + s]
+                                            + r2 * S[(_F + 5) * _L + s])
+        bad = over = 0.0
         for s in range(L):
-            bad += C[s]
-        status = result_status(bad, out)
-        return status if status != OK else result_status(0.0, react)
+            bad += S[_CHECK * _L + s]
+            over += S[_OVER * _L + s]
+        if bad != 0.0:
+            return NOT_FINITE
+        return OVERFLOW if over != 0.0 else result_status(0.0, react)
 
     return kernel
 
