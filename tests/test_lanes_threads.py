@@ -63,6 +63,21 @@ def test_lane_kernels_match_the_reference_across_block_edges(name, n):
         assert np.array_equal(one, fast)
 
 
+def test_a_large_angle_in_one_lane_takes_libm_there_and_the_rest_stay_in_lanes():
+    # the lane kernel turns angles into cosines and sines inside a joint's lane loop and
+    # takes libm's for the lanes whose angle is beyond the reduction's range
+    chain = CHAINS["article"]
+    q, qd, qdd = _states(chain, LANES + 3, seed=7)
+    angles = [k for k, c in enumerate(chain.coordinates) if not c.startswith("xi_")]
+    q[5, angles[0]] = 3.0e6 + 0.25
+    q[LANES + 1, angles[-1]] = -7.5e5
+    fast = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=True)
+    _close(fast, ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=False))
+    one = np.array([ex.inverse_dynamics(chain, q=q[i], qd=qd[i], qdd=qdd[i], jit=True)
+                    for i in range(len(q))])
+    assert np.array_equal(one, fast)
+
+
 @pytest.mark.parametrize("name", ["article", "8 links"])
 def test_converted_inputs_give_the_same_numbers(name):
     chain = CHAINS[name]

@@ -7,13 +7,14 @@ instructions. The numbers are those of `kernels.rnea_kernel` (the per-sample rec
 bit for bit; a single state goes there, since a block of one lane costs the loop
 overhead without the vector gain.
 
-Layout (what makes the loops vectorize without address checks, as in `aba_lanes`): one
-flat scratch array ``S`` per call whose rows are `LANES` floats apart whatever the lane
-count of the block, so the compiler sees that the rows a lane loop reads and writes
-never overlap; the rows a block carries from joint to joint come first, then
-`_PER_JOINT` rows per joint. Each joint is *one* lane loop outwards (its shift, its
-rotation with the rows as constants in each branch of its kind, and its body's wrench)
-and one inwards, so the motion and the wrench stay in registers within a joint.
+Layout (what makes the loops vectorize without address checks, as in `aba_lanes`): two
+flat scratch arrays whose rows are `LANES` floats apart whatever the lane count of the
+block, so the compiler sees that the rows a lane loop reads and writes never overlap:
+``S``, the rows a block carries from joint to joint, and ``G``, `_PER_JOINT` rows per
+joint. Each joint is *one* lane loop outwards (its shift, its rotation with the rows as
+constants in each branch of its kind, and its body's wrench) and one inwards, so the
+motion and the wrench stay in registers within a joint. The loops run on views that
+count no references (`common.unmanaged`). ``docs/performance.md`` has the figures.
 """
 
 from __future__ import annotations
@@ -57,24 +58,29 @@ _F = 9
 _CHECK = 15
 _OVER = 16  # per lane: NaN where a generalized force is not finite
 _R = 17
-_ROWS = 29
+_LOAD = 29  # a load's force, free moment and point (world frame), 29-37
+_RATE, _ACC = 38, 39  # the current joint's signed rate and acceleration
+_OUT = 40  # the current joint's generalized force
+_ROWS = 41
 # Per joint, in a second array ``G`` (joint j's rows from ``_PER_JOINT * j * _L`` on):
-# its angle (a shift's length), cosine and sine, its signed rate and acceleration, the
-# wrench its body needs (force 5-7, moment 8-10) and its generalized force.
-_ANGLE, _COS, _SIN, _RATE, _ACC, _WRENCH, _OUT = 0, 1, 2, 3, 4, 5, 11
-_PER_JOINT = 12
+# its angle (a shift's length), cosine and sine, and the wrench its body needs (force
+# 3-5, moment 6-8).
+_ANGLE, _COS, _SIN, _WRENCH = 0, 1, 2, 3
+_PER_JOINT = 9
 
 
 @_inline
 def _joint_values(P, j, jb, q, qd, qdd, mode, b, count, dof, L, S, G):
-    """Joint ``j``'s value, cosine, sine, rate and acceleration in its rows from ``jb``.
+    """Joint ``j``'s value, cosine and sine (its rows from ``jb``), rate and acceleration.
 
-    Lanes from ``count`` on get the held value and no motion. The value is ``offset +
-    sign * x`` [rad] (a prismatic joint: its shift plus its length [m], no cosine);
-    rate and acceleration carry the sign. The check row becomes NaN where a coordinate
-    read is not finite (one accumulator per lane: no chain of dependent additions).
-    The samples' entries are first copied as they are (a strided read, which the
-    compiler leaves scalar), then turned into values lane by lane (vectorized).
+    Read just before the joint's outward step: the rate and acceleration go to the
+    carried rows `_RATE`, `_ACC`. Lanes from ``count`` on get the held value and no
+    motion. The value is ``offset + sign * x`` [rad] (a prismatic joint: its shift plus
+    its length [m], no cosine); rate and acceleration carry the sign. The check row
+    becomes NaN where a coordinate read is not finite (one accumulator per lane: no
+    chain of dependent additions). The samples' entries are first copied as they are
+    (a strided read, which the compiler leaves scalar), then turned into values lane by
+    lane (vectorized).
     """
     slot = int(P[j, SLOT])
     prismatic = int(P[j, KIND]) == PZ
@@ -84,30 +90,30 @@ def _joint_values(P, j, jb, q, qd, qdd, mode, b, count, dof, L, S, G):
     first = count if slot >= 0 else 0
     for s in range(first, L):
         G[jb + _ANGLE * _L + s] = held
-        G[jb + _RATE * _L + s] = 0.0
-        G[jb + _ACC * _L + s] = 0.0
+        S[_RATE * _L + s] = 0.0
+        S[_ACC * _L + s] = 0.0
     if slot >= 0:  # unsigned indices: no test for negative ones
         i, step = np.uint64(b * dof + slot), np.uint64(dof)
         for s in range(count):
             G[jb + _ANGLE * _L + s] = q[i + np.uint64(s) * step]
         if mode < GRAVITY:
             for s in range(count):
-                G[jb + _RATE * _L + s] = qd[i + np.uint64(s) * step]
+                S[_RATE * _L + s] = qd[i + np.uint64(s) * step]
         else:
             for s in range(count):
-                G[jb + _RATE * _L + s] = 0.0
+                S[_RATE * _L + s] = 0.0
         if mode == FULL:
             for s in range(count):
-                G[jb + _ACC * _L + s] = qdd[i + np.uint64(s) * step]
+                S[_ACC * _L + s] = qdd[i + np.uint64(s) * step]
         else:
             for s in range(count):
-                G[jb + _ACC * _L + s] = 0.0
+                S[_ACC * _L + s] = 0.0
     for s in range(L):
-        x, v, a = G[jb + _ANGLE * _L + s], G[jb + _RATE * _L + s], G[jb + _ACC * _L + s]
+        x, v, a = G[jb + _ANGLE * _L + s], S[_RATE * _L + s], S[_ACC * _L + s]
         S[_CHECK * _L + s] += x * 0.0 + v * 0.0 + a * 0.0
         G[jb + _ANGLE * _L + s] = o + sg * x
-        G[jb + _RATE * _L + s] = sg * v
-        G[jb + _ACC * _L + s] = sg * a
+        S[_RATE * _L + s] = sg * v
+        S[_ACC * _L + s] = sg * a
     if not prismatic:
         large = 0
         for s in range(L):
@@ -169,7 +175,7 @@ def _turn_out(S, G, P, j, jb, L, k, ia, ib, body):
     m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = _body(P, j)
     for s in range(L):
         c, sn = G[jb + _COS * _L + s], G[jb + _SIN * _L + s]
-        u = G[jb + _RATE * _L + s]
+        u = S[_RATE * _L + s]
         w0, w1, w2 = S[_W * _L + s], S[(_W + 1) * _L + s], S[(_W + 2) * _L + s]
         S[_A * _L + s] += d * (S[(_E + 1) * _L + s] + w0 * w2)
         S[(_A + 1) * _L + s] += d * (w1 * w2 - S[_E * _L + s])
@@ -186,7 +192,7 @@ def _turn_out(S, G, P, j, jb, L, k, ia, ib, body):
         S[(_E + ia) * _L + s] = c * x + sn * y + u * wb
         S[(_E + ib) * _L + s] = c * y - sn * x - u * wa
         S[(_W + k) * _L + s] += u
-        S[(_E + k) * _L + s] += G[jb + _ACC * _L + s]
+        S[(_E + k) * _L + s] += S[_ACC * _L + s]
         if body:
             _wrench(S, G, jb, s, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
 
@@ -201,12 +207,12 @@ def _slide_out(S, G, P, j, jb, L, body):
     m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = _body(P, j)
     for s in range(L):
         d = G[jb + _ANGLE * _L + s]
-        v = G[jb + _RATE * _L + s]
+        v = S[_RATE * _L + s]
         w0, w1, w2 = S[_W * _L + s], S[(_W + 1) * _L + s], S[(_W + 2) * _L + s]
         S[_A * _L + s] = S[_A * _L + s] + d * (S[(_E + 1) * _L + s] + w0 * w2) + 2.0 * v * w1
         S[(_A + 1) * _L + s] = S[(_A + 1) * _L + s] + d * (w1 * w2 - S[_E * _L + s]) - 2.0 * v * w0
         S[(_A + 2) * _L + s] = (S[(_A + 2) * _L + s] - d * (w0 * w0 + w1 * w1)
-                               + G[jb + _ACC * _L + s])
+                               + S[_ACC * _L + s])
         if body:
             _wrench(S, G, jb, s, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
 
@@ -231,7 +237,7 @@ def _inwards(S, G, P, j, jb, L, row, ia, ib, prismatic):
         S[(_F + 3) * _L + s] += G[o + 3 * _L]
         S[(_F + 4) * _L + s] += G[o + 4 * _L]
         S[(_F + 5) * _L + s] += G[o + 5 * _L]
-        G[jb + _OUT * _L + s] = sg * S[(_F + row) * _L + s]
+        S[_OUT * _L + s] = sg * S[(_F + row) * _L + s]
         if prismatic:
             d = G[jb + _ANGLE * _L + s]
         else:
@@ -305,23 +311,49 @@ def _pose(S, s):
 def _load_wrench(S, G, jb, LJ, LV, k, b, count):
     """Subtract load ``k`` from the wrench in the rows from ``jb``, lanes of samples ``b ..``.
 
-    Its force [N] and moment [N*m] turn from the world into the frame (``R^T``); a world
-    point [m] is taken from the frame's origin and turned too; the moment about the
-    origin gains ``x cross f``.
+    Its force, free moment and point are first copied into lanes (a strided read, left
+    scalar; a value for all samples is spread), then the arithmetic runs lane by lane
+    (`_apply_load`, vectorized).
+    """
+    for f in range(3):  # force [N], free moment [N*m], point [m]
+        row, step = (_LOAD + 3 * f) * _L, LJ[k, 3 + 2 * f]
+        o = np.uint64(_offset(LJ[k, 2 + 2 * f] + step * b))
+        if step == 0:
+            for r in range(3):
+                x = LV[o + np.uint64(r)]
+                for s in range(count):
+                    S[row + r * _L + s] = x
+        else:
+            for s in range(count):
+                i = o + np.uint64(s) * np.uint64(step)
+                S[row + s] = LV[i]
+                S[row + _L + s] = LV[i + np.uint64(1)]
+                S[row + 2 * _L + s] = LV[i + np.uint64(2)]
+    if LJ[k, 1] != 0:
+        _apply_load(S, G, _offset(jb), count, True)
+    else:
+        _apply_load(S, G, _offset(jb), count, False)
+
+
+@_inline
+def _apply_load(S, G, jb, count, world):
+    """Subtract the load in the load rows from the wrench in the rows from ``jb``.
+
+    Its force [N] and moment [N*m] turn from the world into the frame (``R^T``); a
+    ``world`` point [m] is taken from the frame's origin and turned too; the moment
+    about the origin gains ``x cross f``.
     """
     for s in range(count):
-        i = b + s
         R0, R1, R2, R3, R4, R5, R6, R7, R8 = _pose(S, s)
-        o = _offset(LJ[k, 2] + LJ[k, 3] * i)
-        x0, x1, x2 = LV[o], LV[o + 1], LV[o + 2]  # the force, world -> this frame
-        fx = R0 * x0 + R3 * x1 + R6 * x2
+        x0, x1, x2 = S[_LOAD * _L + s], S[(_LOAD + 1) * _L + s], S[(_LOAD + 2) * _L + s]
+        fx = R0 * x0 + R3 * x1 + R6 * x2  # the force, world -> this frame
         fy = R1 * x0 + R4 * x1 + R7 * x2
         fz = R2 * x0 + R5 * x1 + R8 * x2
-        o = _offset(LJ[k, 4] + LJ[k, 5] * i)
-        y0, y1, y2 = LV[o], LV[o + 1], LV[o + 2]  # the free moment
-        o = _offset(LJ[k, 6] + LJ[k, 7] * i)
-        x0, x1, x2 = LV[o], LV[o + 1], LV[o + 2]  # the point
-        if LJ[k, 1] != 0:  # a world point: from this origin, in this frame
+        y0, y1, y2 = (S[(_LOAD + 3) * _L + s], S[(_LOAD + 4) * _L + s],
+                      S[(_LOAD + 5) * _L + s])  # the free moment
+        x0, x1, x2 = (S[(_LOAD + 6) * _L + s], S[(_LOAD + 7) * _L + s],
+                      S[(_LOAD + 8) * _L + s])  # the point
+        if world:  # a world point: from this origin, in this frame
             x0 -= S[(_R + 9) * _L + s]
             x1 -= S[(_R + 10) * _L + s]
             x2 -= S[(_R + 11) * _L + s]
@@ -344,8 +376,9 @@ def _frame_zero(B, g, b, count, L, S):
     The motion rows of ``S`` receive ``w, e`` and ``a`` (gravity ``g`` [m/s^2] as a
     support acceleration) from the base's motion ``B`` of samples ``b ..`` (unused
     lanes: the last sample's), the pose rows its rotation and origin. A fixed base gives
-    exactly ``w = e = 0, a = (0, 0, g)``. A call per block, not inlined: the kernel
-    compiles faster.
+    exactly ``w = e = 0, a = (0, 0, g)``. The fields are first copied into lanes (a
+    strided read, left scalar), then turned into frame 0 lane by lane (`_into_frame`,
+    vectorized). A call per block, not inlined: the kernel compiles faster.
     """
     BR, BP, BW, BE, BA = B
     for s in range(L):
@@ -356,18 +389,28 @@ def _frame_zero(B, g, b, count, L, S):
         o = _base_of(BP, 3, k)
         for r in range(3):
             S[(_R + 9 + r) * _L + s] = BP[o + r]
-        _into_frame(S, _W, BW, _base_of(BW, 3, k), 0.0, s)
-        _into_frame(S, _E, BE, _base_of(BE, 3, k), 0.0, s)
-        _into_frame(S, _A, BA, _base_of(BA, 3, k), g, s)
+        o = _base_of(BW, 3, k)
+        for r in range(3):
+            S[(_W + r) * _L + s] = BW[o + r]
+        o = _base_of(BE, 3, k)
+        for r in range(3):
+            S[(_E + r) * _L + s] = BE[o + r]
+        o = _base_of(BA, 3, k)
+        for r in range(3):
+            S[(_A + r) * _L + s] = BA[o + r]
+    for s in range(L):
+        _into_frame(S, _W, 0.0, s)
+        _into_frame(S, _E, 0.0, s)
+        _into_frame(S, _A, g, s)
 
 
 @_inline
-def _into_frame(S, row, field, o, gz, s):
-    """Rows ``row .. row + 3`` of lane ``s``: ``R^T (x + gz e_z)``.
+def _into_frame(S, row, gz, s):
+    """Rows ``row .. row + 3`` of lane ``s``, a world vector ``x``: ``R^T (x + gz e_z)``.
 
-    ``x`` is the world vector at ``field[o:o + 3]``, ``R`` the lane's world pose.
+    ``R`` is the lane's world pose.
     """
-    x0, x1, x2 = field[o], field[o + 1], field[o + 2]
+    x0, x1, x2 = S[row * _L + s], S[(row + 1) * _L + s], S[(row + 2) * _L + s]
     R0, R1, R2, R3, R4, R5, R6, R7, R8 = _pose(S, s)
     S[row * _L + s] = R0 * x0 + R3 * x1 + R6 * x2 + gz * R6
     S[(row + 1) * _L + s] = R1 * x0 + R4 * x1 + R7 * x2 + gz * R7
@@ -436,9 +479,6 @@ def _lanes_kernel(moving: bool):
             last = max(last, LJ[k, 0])
         for b in range(0, n, L):
             count = min(L, n - b)
-            for j in range(J):
-                _joint_values(P, j, _PER_JOINT * j * _L, q, qd, qdd, mode, b,
-                              count, dof, L, S, G)
             if moving:
                 _frame_zero(B, g, b, count, L, S)
             else:  # a fixed base: w = e = 0, a = (0, 0, g), as `_frame_zero` gives it
@@ -449,6 +489,7 @@ def _lanes_kernel(moving: bool):
                     S[(_A + 2) * _L + s] = g
             for j in range(J):
                 jb = _PER_JOINT * j * _L
+                _joint_values(P, j, jb, q, qd, qdd, mode, b, count, dof, L, S, G)
                 kind = int(P[j, KIND])
                 body = P[j, HAS_BODY] != 0.0
                 # the rows as constants in each branch, so that the compiler sees which
@@ -493,15 +534,13 @@ def _lanes_kernel(moving: bool):
                     _inwards(S, G, P, j, jb, L, 4, 2, 0, False)
                 else:
                     _inwards(S, G, P, j, jb, L, 5, 0, 1, False)
-            for j in range(J):  # the generalized forces out, and their check
                 slot = int(P[j, SLOT])
-                if slot >= 0:
-                    jb = (_PER_JOINT * j + _OUT) * _L
+                if slot >= 0:  # the generalized force out, and its check
                     i, step = np.uint64(b * dof + slot), np.uint64(dof)
                     for s in range(count):  # vectorized
-                        S[_OVER * _L + s] += G[jb + s] * 0.0
+                        S[_OVER * _L + s] += S[_OUT * _L + s] * 0.0
                     for s in range(count):  # a strided write: scalar
-                        out[i + np.uint64(s) * step] = G[jb + s]
+                        out[i + np.uint64(s) * step] = S[_OUT * _L + s]
             if moving and react.size:  # frame 0 -> world: R_base (f, n)
                 BR = B[0]
                 for s in range(count):
