@@ -131,28 +131,32 @@ def _joint_values(P, j, jb, q, qd, qdd, mode, b, count, dof, L, S, G):
 
 
 @_inline
-def _wrench(S, G, jb, s, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz):
-    """The wrench lane ``s`` of the body needs for the motion in ``S``, into its rows.
+def _wrench(S, G, P, j, jb, L):
+    """The wrench joint ``j``'s body needs for the motion in ``S``, every lane, into its rows.
 
     ``m`` [kg], first moment ``h`` [kg*m], inertia about the frame origin [kg*m^2]:
-    force ``m a + e x h + w x (w x h)``, moment ``I e + w x I w + h x a``.
+    force ``m a + e x h + w x (w x h)``, moment ``I e + w x I w + h x a``. One loop for
+    every kind of joint, after the joint's motion step (the motion rows are in the
+    first-level cache), so that its code is compiled once.
     """
-    w0, w1, w2 = S[_W * _L + s], S[(_W + 1) * _L + s], S[(_W + 2) * _L + s]
-    e0, e1, e2 = S[_E * _L + s], S[(_E + 1) * _L + s], S[(_E + 2) * _L + s]
-    a0, a1, a2 = S[_A * _L + s], S[(_A + 1) * _L + s], S[(_A + 2) * _L + s]
-    t0 = w1 * h2 - w2 * h1
-    t1 = w2 * h0 - w0 * h2
-    t2 = w0 * h1 - w1 * h0
-    o = jb + _WRENCH * _L + s
-    G[o] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
-    G[o + _L] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
-    G[o + 2 * _L] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
-    l0 = ixx * w0 + ixy * w1 + ixz * w2
-    l1 = ixy * w0 + iyy * w1 + iyz * w2
-    l2 = ixz * w0 + iyz * w1 + izz * w2
-    G[o + 3 * _L] = ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1 + h1 * a2 - h2 * a1
-    G[o + 4 * _L] = ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2 + h2 * a0 - h0 * a2
-    G[o + 5 * _L] = ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0 + h0 * a1 - h1 * a0
+    m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = _body(P, j)
+    for s in range(L):
+        w0, w1, w2 = S[_W * _L + s], S[(_W + 1) * _L + s], S[(_W + 2) * _L + s]
+        e0, e1, e2 = S[_E * _L + s], S[(_E + 1) * _L + s], S[(_E + 2) * _L + s]
+        a0, a1, a2 = S[_A * _L + s], S[(_A + 1) * _L + s], S[(_A + 2) * _L + s]
+        t0 = w1 * h2 - w2 * h1
+        t1 = w2 * h0 - w0 * h2
+        t2 = w0 * h1 - w1 * h0
+        o = jb + _WRENCH * _L + s
+        G[o] = m * a0 + e1 * h2 - e2 * h1 + w1 * t2 - w2 * t1
+        G[o + _L] = m * a1 + e2 * h0 - e0 * h2 + w2 * t0 - w0 * t2
+        G[o + 2 * _L] = m * a2 + e0 * h1 - e1 * h0 + w0 * t1 - w1 * t0
+        l0 = ixx * w0 + ixy * w1 + ixz * w2
+        l1 = ixy * w0 + iyy * w1 + iyz * w2
+        l2 = ixz * w0 + iyz * w1 + izz * w2
+        G[o + 3 * _L] = ixx * e0 + ixy * e1 + ixz * e2 + w1 * l2 - w2 * l1 + h1 * a2 - h2 * a1
+        G[o + 4 * _L] = ixy * e0 + iyy * e1 + iyz * e2 + w2 * l0 - w0 * l2 + h2 * a0 - h0 * a2
+        G[o + 5 * _L] = ixz * e0 + iyz * e1 + izz * e2 + w0 * l1 - w1 * l0 + h0 * a1 - h1 * a0
 
 
 @_inline
@@ -163,16 +167,15 @@ def _body(P, j):
 
 
 @_inline
-def _turn_out(S, G, P, j, jb, L, k, ia, ib, body):
+def _turn_out(S, G, P, j, jb, L, k, ia, ib):
     """Carry ``w, e, a`` of every lane through rotation joint ``j`` about axis ``k``.
 
     First the joint's shift ``d`` along ``z`` [m] (``a += e x d + w x (w x d)``; with
     ``d = 0`` this adds exact zeros), then rows ``ia, ib`` (the plane of the rotation)
     turn by the joint's angle, and its rate [rad/s] and acceleration [rad/s^2] add about
-    ``k``, with the rate's cross term in ``e``. With ``body``, the body's wrench.
+    ``k``, with the rate's cross term in ``e``.
     """
     d = P[j, SHIFT]
-    m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = _body(P, j)
     for s in range(L):
         c, sn = G[jb + _COS * _L + s], G[jb + _SIN * _L + s]
         u = S[_RATE * _L + s]
@@ -193,18 +196,15 @@ def _turn_out(S, G, P, j, jb, L, k, ia, ib, body):
         S[(_E + ib) * _L + s] = c * y - sn * x - u * wa
         S[(_W + k) * _L + s] += u
         S[(_E + k) * _L + s] += S[_ACC * _L + s]
-        if body:
-            _wrench(S, G, jb, s, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
 
 
 @_inline
-def _slide_out(S, G, P, j, jb, L, body):
+def _slide_out(S, G, P, j, jb, L):
     """Carry ``w, e, a`` of every lane through prismatic joint ``j`` (along ``z``).
 
     The shift by the drive's length ``d`` [m], then its rate [m/s] (Coriolis ``2 w x
-    v``) and acceleration [m/s^2]. With ``body``, the body's wrench.
+    v``) and acceleration [m/s^2].
     """
-    m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz = _body(P, j)
     for s in range(L):
         d = G[jb + _ANGLE * _L + s]
         v = S[_RATE * _L + s]
@@ -213,8 +213,6 @@ def _slide_out(S, G, P, j, jb, L, body):
         S[(_A + 1) * _L + s] = S[(_A + 1) * _L + s] + d * (w1 * w2 - S[_E * _L + s]) - 2.0 * v * w0
         S[(_A + 2) * _L + s] = (S[(_A + 2) * _L + s] - d * (w0 * w0 + w1 * w1)
                                + S[_ACC * _L + s])
-        if body:
-            _wrench(S, G, jb, s, m, h0, h1, h2, ixx, iyy, izz, ixy, ixz, iyz)
 
 
 @_inline
@@ -495,24 +493,15 @@ def _lanes_kernel(moving: bool):
                 # the rows as constants in each branch, so that the compiler sees which
                 # rows a lane loop reads and writes
                 if kind == PZ:
-                    if body:
-                        _slide_out(S, G, P, j, jb, L, True)
-                    else:
-                        _slide_out(S, G, P, j, jb, L, False)
+                    _slide_out(S, G, P, j, jb, L)
                 elif kind == RX:
-                    if body:
-                        _turn_out(S, G, P, j, jb, L, 0, 1, 2, True)
-                    else:
-                        _turn_out(S, G, P, j, jb, L, 0, 1, 2, False)
+                    _turn_out(S, G, P, j, jb, L, 0, 1, 2)
                 elif kind == RY:
-                    if body:
-                        _turn_out(S, G, P, j, jb, L, 1, 2, 0, True)
-                    else:
-                        _turn_out(S, G, P, j, jb, L, 1, 2, 0, False)
-                elif body:
-                    _turn_out(S, G, P, j, jb, L, 2, 0, 1, True)
+                    _turn_out(S, G, P, j, jb, L, 1, 2, 0)
                 else:
-                    _turn_out(S, G, P, j, jb, L, 2, 0, 1, False)
+                    _turn_out(S, G, P, j, jb, L, 2, 0, 1)
+                if body:  # zero rows of G otherwise
+                    _wrench(S, G, P, j, jb, L)
                 if moving and j <= last:  # the world pose, up to the last loaded body
                     _carry_pose(S, G, P, j, jb, L, kind)
                 if moving and body:
