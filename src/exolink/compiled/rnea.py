@@ -431,8 +431,8 @@ def _offset(o):
     return max(o, 0)
 
 
-def _lanes_kernel(moving: bool):
-    """The lane kernel of inverse dynamics, with (``moving``) or without the loads code.
+def _lanes_blocks(moving: bool):
+    """The lane blocks of inverse dynamics, with (``moving``) or without the loads code.
 
     One body for both: ``moving`` is a constant of the closure, so numba prunes the
     branches it decides before typing them, and the plain kernel compiles without
@@ -442,22 +442,15 @@ def _lanes_kernel(moving: bool):
     Parameters
     ----------
     moving : bool
-        Whether the kernel reads the base's motion ``B``, the loads ``LJ, LV`` and
-        writes ``react``; without, it runs a fixed base and no loads (and ignores them).
+        Whether the blocks read the base's motion ``B``, the loads ``LJ, LV`` and write
+        ``react``; without, they run a fixed base and no loads (and ignore them).
 
     Returns
     -------
     numba dispatcher
-        ``kernel(P, q, qd, qdd, g, mode, B, LJ, LV, out, react) -> status``.
+        ``blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G) -> status``, with
+        the kernel's scratch ``S, G`` (`_scratch`).
     """
-
-    @_jit
-    def kernel(P, q, qd, qdd, g, mode, B, LJ, LV, out, react):
-        """The lane kernel (`rnea_lanes_kernel`, `rnea_lanes_loads_kernel`)."""
-        J = P.shape[0]
-        S = np.zeros(_ROWS * _L)  # the rows carried from joint to joint (the check: 0)
-        G = np.zeros(_PER_JOINT * J * _L)  # per joint (zeros: a bodiless joint's wrench)
-        return blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G)
 
     @_jit
     def blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G):
@@ -549,16 +542,47 @@ def _lanes_kernel(moving: bool):
             return NOT_FINITE
         return OVERFLOW if over != 0.0 else result_status(0.0, react)
 
-    return kernel
+    return blocks
 
 
-#: Inverse dynamics of the free coordinates, batched, samples in SIMD lanes, a fixed base
-#: and no loads: ``rnea_lanes_kernel(P, q, qd, qdd, g, mode, B, LJ, LV, out, react)``
-#: with ``B, LJ, LV, react`` ignored (pass the fixed base and empty arrays); the numbers
-#: of `kernels.rnea_kernel`, bit for bit. Parameters, units and status: those of
-#: `kernels.rnea_loads_kernel`, whose loads' values ``L`` are ``LV`` here.
-rnea_lanes_kernel = _lanes_kernel(False)
-#: `rnea_lanes_kernel` with a moving base ``B``, external loads ``LJ, LV`` and the base
-#: reaction ``react`` (`kernels.rnea_loads_kernel` computes the same for one state, with
-#: fused multiply-adds); on a fixed base without loads the numbers of `rnea_lanes_kernel`.
-rnea_lanes_loads_kernel = _lanes_kernel(True)
+_plain_blocks = _lanes_blocks(False)
+_moving_blocks = _lanes_blocks(True)
+
+
+@_inline
+def _scratch(P):
+    """The scratch of a lane kernel: ``S`` and ``G``.
+
+    ``S``: the rows carried from joint to joint (the checks 0); ``G``: the rows per
+    joint (zeros: a bodiless joint's wrench).
+    """
+    return np.zeros(_ROWS * _L), np.zeros(_PER_JOINT * P.shape[0] * _L)
+
+
+# The kernels hold the scratch while their blocks run on views of it that count no
+# references. Module-level functions calling module-level dispatchers: numba's disk
+# cache keys a closure by its cells, and a dispatcher in a cell pickles differently in
+# every process, so a kernel closing over its blocks was compiled again on every run.
+@_jit
+def rnea_lanes_kernel(P, q, qd, qdd, g, mode, B, LJ, LV, out, react):
+    """Inverse dynamics of the free coordinates, batched, samples in SIMD lanes.
+
+    A fixed base and no loads: ``B, LJ, LV, react`` are ignored (pass the fixed base
+    and empty arrays); the numbers of `kernels.rnea_kernel`, bit for bit. Parameters,
+    units and status: those of `kernels.rnea_loads_kernel`, whose loads' values ``L``
+    are ``LV`` here.
+    """
+    S, G = _scratch(P)
+    return _plain_blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G)
+
+
+@_jit
+def rnea_lanes_loads_kernel(P, q, qd, qdd, g, mode, B, LJ, LV, out, react):
+    """`rnea_lanes_kernel` with a moving base, external loads and the base reaction.
+
+    The base's motion ``B``, the loads ``LJ, LV``, the reaction ``react``;
+    `kernels.rnea_loads_kernel` computes the same for one state, with fused
+    multiply-adds; on a fixed base without loads the numbers of `rnea_lanes_kernel`.
+    """
+    S, G = _scratch(P)
+    return _moving_blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G)
