@@ -11,10 +11,11 @@ Layout (what makes the loops vectorize without address checks, as in `aba_lanes`
 flat scratch arrays whose rows are `LANES` floats apart whatever the lane count of the
 block, so the compiler sees that the rows a lane loop reads and writes never overlap:
 ``S``, the rows a block carries from joint to joint, and ``G``, `_PER_JOINT` rows per
-joint. Each joint is *one* lane loop outwards (its shift, its rotation with the rows as
-constants in each branch of its kind, and its body's wrench) and one inwards, so the
-motion and the wrench stay in registers within a joint. The loops run on views that
-count no references (`common.unmanaged`). ``docs/performance.md`` has the figures.
+joint. Each joint is one lane loop outwards for its motion (its shift and its rotation,
+with the rows as constants in each branch of its kind), one for its body's wrench (the
+same code for every kind) and one inwards, so the motion stays in registers within a
+joint. The loops run on views that count no references (`common.unmanaged`).
+``docs/performance.md`` has the figures.
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ from .packing import (
     _jit,
 )
 
-_L = LANES  # the distance between two rows of the scratch ``S``
+_L = LANES  # the distance between two rows of the scratch ``S`` and ``G``
 # Rows carried from joint to joint: the motion, angular velocity w, angular acceleration
 # e, the origin's acceleration a (gravity as a support acceleration), each (x, y, z); the
 # inward pass's force f (9-11) and moment n about the origin (12-14); per lane NaN where
