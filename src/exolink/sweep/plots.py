@@ -112,7 +112,7 @@ def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
         scaled = (values - lo) / np.where(hi > lo, hi - lo, 1.0)
         rank = scaled[:, names.index(spec.rank)]
         x = np.broadcast_to(np.arange(len(names), dtype=float), scaled.shape)
-        ax.add_collection(LineCollection(np.stack([x, scaled], axis=-1),
+        ax.add_collection(LineCollection(list(np.stack([x, scaled], axis=-1)),
                                          colors=plt.get_cmap("viridis")(rank), alpha=0.4,
                                          linewidths=0.8))
         ax.autoscale_view()
