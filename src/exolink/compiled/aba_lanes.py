@@ -51,15 +51,17 @@ _B = 27  # 27-32: the articulated bias force (moment, force)
 _Z = 33  # 33-42: the composite rigid body: m, h (3), I (xx, yy, zz, xy, xz, yz)
 _T = 43  # a joint's rate [rad/s, m/s] or force [N*m, N], then its acceleration
 _SCALE = 44  # the largest diagonal entry of M so far
-_SINGULAR = 45  # 1.0 where a pivot fails
+_PIVOT = 45  # the smallest pivot D so far (NaN once one is NaN)
 _OVER = 46  # the results' finiteness check (NaN where not finite)
 _CHECK = 47  # the inputs' finiteness check
 _BIAS = 48  # 48-53: a body's bias force, before it goes to ``G``
 _ROWS = 54
-_C = 0  # G rows per joint: 0-5 the bias acceleration c = v x (s rate)
-_U = 6  # 6-11: the body's bias force v x* I v, then U = IA s
-_D = 12  # D = s^T IA s, then u = tau - s^T pA, then 1 / D
-_PER_JOINT = 15
+# G rows per joint: only what a later pass reads, so that a block's G stays in the
+# caches of long chains (11 rows instead of 15 took 0.1 off n = 64's time).
+_C = 0  # 0-3: the bias acceleration c = v x (s rate) in its four rows that can be nonzero
+_UD = 4  # 4-9: the body's bias force v x* I v, then U / D (U = IA s)
+_E = 10  # u / D (u = tau - s^T pA)
+_PER_JOINT = 11
 
 
 def _triangle_row(p, q):
@@ -106,28 +108,26 @@ def _motion_into_child(S, X, j, L, J, d0, prismatic, ia, ib, s):
 def _velocity_step(S, G, X, j, L, J, d0, prismatic, k, ia, ib):
     """Pass 1 at joint ``j``: the velocity of its frame and ``c = v x (s rate)`` into ``G``.
 
-    The rate (row `_T`) adds about axis ``k`` (along ``z`` for a prismatic joint).
+    The rate (row `_T`) adds about axis ``k`` (along ``z`` for a prismatic joint). ``c``
+    is zero but in rows ``ia, ib, 3 + ia, 3 + ib`` (a rotation) or ``3, 4`` (a shift),
+    which go to the four rows `_C` in that order (a shift's last two are zeros).
     """
-    g = j * _PER_JOINT * _W
+    g = (j * _PER_JOINT + _C) * _W
     for s in range(L):
         _motion_into_child(S, X, j, L, J, d0, prismatic, ia, ib, s)
         u = S[_T * _W + s]
         if prismatic:
             S[(_V + 5) * _W + s] += u
-            G[g + _C * _W + s] = 0.0
-            G[g + (_C + 1) * _W + s] = 0.0
-            G[g + (_C + 2) * _W + s] = 0.0
-            G[g + (_C + 5) * _W + s] = 0.0
-            G[g + (_C + 3) * _W + s] = u * S[(_V + 1) * _W + s]
-            G[g + (_C + 4) * _W + s] = -u * S[_V * _W + s]
+            G[g + s] = u * S[(_V + 1) * _W + s]
+            G[g + _W + s] = -u * S[_V * _W + s]
+            G[g + 2 * _W + s] = 0.0
+            G[g + 3 * _W + s] = 0.0
         else:
             S[(_V + k) * _W + s] += u
-            G[g + (_C + k) * _W + s] = 0.0
-            G[g + (_C + 3 + k) * _W + s] = 0.0
-            G[g + (_C + ia) * _W + s] = u * S[(_V + ib) * _W + s]
-            G[g + (_C + ib) * _W + s] = -u * S[(_V + ia) * _W + s]
-            G[g + (_C + 3 + ia) * _W + s] = u * S[(_V + 3 + ib) * _W + s]
-            G[g + (_C + 3 + ib) * _W + s] = -u * S[(_V + 3 + ia) * _W + s]
+            G[g + s] = u * S[(_V + ib) * _W + s]
+            G[g + _W + s] = -u * S[(_V + ia) * _W + s]
+            G[g + 2 * _W + s] = u * S[(_V + 3 + ib) * _W + s]
+            G[g + 3 * _W + s] = -u * S[(_V + 3 + ia) * _W + s]
 
 
 @_jit
@@ -156,7 +156,7 @@ def _body_bias(P, S, G, j, L):
         S[(_BIAS + 3) * _W + s] = w1 * p2 - w2 * p1
         S[(_BIAS + 4) * _W + s] = w2 * p0 - w0 * p2
         S[(_BIAS + 5) * _W + s] = w0 * p1 - w1 * p0
-    g = (j * _PER_JOINT + _U) * _W
+    g = (j * _PER_JOINT + _UD) * _W
     for r in range(6):
         for s in range(L):
             G[g + r * _W + s] = S[(_BIAS + r) * _W + s]
@@ -171,7 +171,7 @@ def _add_body(P, S, G, j, L):
     m, h0, h1, h2 = P[j, MASS], P[j, H0], P[j, H0 + 1], P[j, H0 + 2]
     ixx, iyy, izz = P[j, I0], P[j, I0 + 1], P[j, I0 + 2]
     ixy, ixz, iyz = P[j, I0 + 3], P[j, I0 + 4], P[j, I0 + 5]
-    g = (j * _PER_JOINT + _U) * _W
+    g = (j * _PER_JOINT + _UD) * _W
     for s in range(L):
         S[_IX[0][0] * _W + s] += ixx
         S[_IX[0][1] * _W + s] += ixy
@@ -210,31 +210,33 @@ def _add_body(P, S, G, j, L):
 def _articulate(S, G, j, L, col, sg, c0, c1, c2, c3):
     """Joint ``j``'s pivot, and the articulated inertia and bias force it passes on.
 
-    ``U = IA s``, ``D = s^T IA s``, ``u = tau - s^T pA`` (tau in row `_T`) into ``G``,
-    then ``IA -= U U^T / D`` and ``pA += IA c + U u / D`` with the updated ``IA``; ``s``
-    is ``sg`` times unit vector ``col``, and ``c`` is zero outside rows ``c0 .. c3``.
+    ``U = IA s``, ``D = s^T IA s``, ``u = tau - s^T pA`` (tau in row `_T`); ``U / D``
+    and ``u / D`` into ``G``, ``D`` into the lanes' smallest pivot (row `_PIVOT`, NaN
+    once a pivot is NaN); then ``IA -= U U^T / D`` and ``pA += IA c + U u / D`` with the
+    updated ``IA``. ``s`` is ``sg`` times unit vector ``col``; ``c`` is zero outside rows
+    ``c0 .. c3``, which `_velocity_step` wrote to `_C` in that order.
     """
     g = j * _PER_JOINT * _W
     for s in range(L):
         D = S[_IX[col][col] * _W + s]
         u = S[_T * _W + s] - sg * S[(_B + col) * _W + s]
         e = 1.0 / D
-        G[g + _D * _W + s] = D
-        G[g + (_D + 1) * _W + s] = u
-        G[g + (_D + 2) * _W + s] = e
+        smallest = S[_PIVOT * _W + s]
+        S[_PIVOT * _W + s] = D if (D < smallest or D != D) else smallest
+        G[g + _E * _W + s] = u * e
         U0 = sg * S[_IX[0][col] * _W + s]
         U1 = sg * S[_IX[1][col] * _W + s]
         U2 = sg * S[_IX[2][col] * _W + s]
         U3 = sg * S[_IX[3][col] * _W + s]
         U4 = sg * S[_IX[4][col] * _W + s]
         U5 = sg * S[_IX[5][col] * _W + s]
-        G[g + _U * _W + s] = U0
-        G[g + (_U + 1) * _W + s] = U1
-        G[g + (_U + 2) * _W + s] = U2
-        G[g + (_U + 3) * _W + s] = U3
-        G[g + (_U + 4) * _W + s] = U4
-        G[g + (_U + 5) * _W + s] = U5
         V0, V1, V2, V3, V4, V5 = U0 * e, U1 * e, U2 * e, U3 * e, U4 * e, U5 * e
+        G[g + _UD * _W + s] = V0
+        G[g + (_UD + 1) * _W + s] = V1
+        G[g + (_UD + 2) * _W + s] = V2
+        G[g + (_UD + 3) * _W + s] = V3
+        G[g + (_UD + 4) * _W + s] = V4
+        G[g + (_UD + 5) * _W + s] = V5
         S[_IX[0][0] * _W + s] -= U0 * V0
         S[_IX[0][1] * _W + s] -= U0 * V1
         S[_IX[0][2] * _W + s] -= U0 * V2
@@ -256,10 +258,10 @@ def _articulate(S, G, j, L, col, sg, c0, c1, c2, c3):
         S[_IX[4][4] * _W + s] -= U4 * V4
         S[_IX[4][5] * _W + s] -= U4 * V5
         S[_IX[5][5] * _W + s] -= U5 * V5
-        x0 = G[g + (_C + c0) * _W + s]
-        x1 = G[g + (_C + c1) * _W + s]
-        x2 = G[g + (_C + c2) * _W + s]
-        x3 = G[g + (_C + c3) * _W + s]
+        x0 = G[g + _C * _W + s]
+        x1 = G[g + (_C + 1) * _W + s]
+        x2 = G[g + (_C + 2) * _W + s]
+        x3 = G[g + (_C + 3) * _W + s]
         # pA += IA c + U u / D (c in rows c0 .. c3), written out: a compiled helper
         # called with literal rows was compiled once per row and kind (24 functions, 3 s)
         S[(_B + 0) * _W + s] += (S[_IX[0][c0] * _W + s] * x0 + S[_IX[0][c1] * _W + s] * x1
@@ -342,22 +344,21 @@ def _acceleration_step(S, G, X, j, L, J, d0, prismatic, free, col, sg, k, ia, ib
                        c2, c3):
     """Pass 3 at joint ``j``: the acceleration of its frame, and of a free joint into `_T`.
 
-    ``a = X a_parent + c``, ``qdd = (u - U . a) / D``, ``a += s qdd``.
+    ``a = X a_parent + c``, ``qdd = u / D - (U / D) . a``, ``a += s qdd``.
     """
     g = j * _PER_JOINT * _W
     for s in range(L):
         _motion_into_child(S, X, j, L, J, d0, prismatic, ia, ib, s)
         if free:
-            S[(_V + c0) * _W + s] += G[g + (_C + c0) * _W + s]
-            S[(_V + c1) * _W + s] += G[g + (_C + c1) * _W + s]
-            S[(_V + c2) * _W + s] += G[g + (_C + c2) * _W + s]
-            S[(_V + c3) * _W + s] += G[g + (_C + c3) * _W + s]
-            u = g + _U * _W + s
-            t = (G[g + (_D + 1) * _W + s]
-                 - (G[u] * S[_V * _W + s] + G[u + _W] * S[(_V + 1) * _W + s]
-                    + G[u + 2 * _W] * S[(_V + 2) * _W + s] + G[u + 3 * _W] * S[(_V + 3) * _W + s]
-                    + G[u + 4 * _W] * S[(_V + 4) * _W + s]
-                    + G[u + 5 * _W] * S[(_V + 5) * _W + s])) * G[g + (_D + 2) * _W + s]
+            S[(_V + c0) * _W + s] += G[g + _C * _W + s]
+            S[(_V + c1) * _W + s] += G[g + (_C + 1) * _W + s]
+            S[(_V + c2) * _W + s] += G[g + (_C + 2) * _W + s]
+            S[(_V + c3) * _W + s] += G[g + (_C + 3) * _W + s]
+            u = g + _UD * _W + s
+            t = G[g + _E * _W + s] - (
+                G[u] * S[_V * _W + s] + G[u + _W] * S[(_V + 1) * _W + s]
+                + G[u + 2 * _W] * S[(_V + 2) * _W + s] + G[u + 3 * _W] * S[(_V + 3) * _W + s]
+                + G[u + 4 * _W] * S[(_V + 4) * _W + s] + G[u + 5 * _W] * S[(_V + 5) * _W + s])
             S[_T * _W + s] = t
             S[(_V + col) * _W + s] += sg * t
 
@@ -401,6 +402,8 @@ def _inwards(P, S, G, X, tau, b, count, L, dof):
     for r in range(_A, _T):
         for s in range(L):
             S[r * _W + s] = 0.0
+    for s in range(L):
+        S[_PIVOT * _W + s] = np.inf
     for j in range(J - 1, -1, -1):
         kind = int(P[j, KIND])
         slot = int(P[j, SLOT])
@@ -434,20 +437,6 @@ def _inwards(P, S, G, X, tau, b, count, L, dof):
             _to_parent(S, X, j, L, J, RY, d, 1, 2, 0)
         else:
             _to_parent(S, X, j, L, J, RZ, d, 2, 0, 1)
-
-
-@_jit
-def _flag_singular(P, S, G, L, rtol):
-    """Flag the singular lanes of a block in row `_SINGULAR` of ``S``."""
-    J = P.shape[0]
-    # Singular lanes: a pivot at or below 0 or rtol times the largest diagonal entry.
-    for j in range(J):
-        if P[j, SLOT] >= 0.0:
-            o = (j * _PER_JOINT + _D) * _W
-            for s in range(L):
-                D = G[o + s]
-                if not (D > 0.0 and D > rtol * S[_SCALE * _W + s]):
-                    S[_SINGULAR * _W + s] = 1.0
 
 
 @_jit
@@ -527,8 +516,7 @@ def aba_lanes_kernel(P, q, qd, tau, g, rtol, out):
     n = size // dof
     J = P.shape[0]
     L = max(1, min(_W, n))  # the lane count: known at run time only
-    X3 = np.empty((3, J, L))  # per joint and lane: angle (a shift's length), cos, sin
-    X = X3.reshape(3 * J * L)
+    values = np.empty(3 * J * L)  # per joint and lane: angle (a shift's length), cos, sin
     S = np.zeros(_ROWS * _W)
     G = np.empty(J * _PER_JOINT * _W)
     check = S[_CHECK * _W:_CHECK * _W + L]  # the row the passes add to
@@ -536,16 +524,20 @@ def aba_lanes_kernel(P, q, qd, tau, g, rtol, out):
     overflow = 0.0
     for b in range(0, n, L):
         count = min(L, n - b)
-        lane_values(P, q, b, count, dof, X3, check)
+        # a last, partial block runs as many lanes as its samples, rounded up to whole
+        # vectors of 4 (a lane's numbers do not depend on the lane count)
+        lanes = min(L, -(-count // 4) * 4)
+        X = values[:3 * J * lanes]
+        lane_values(P, q, b, count, dof, X.reshape((3, J, lanes)), check)
         for r in range(_CHECK):  # all but the inputs' check
-            for s in range(L):
+            for s in range(lanes):
                 S[r * _W + s] = 0.0
-        _outwards(P, S, G, X, qd, b, count, L, dof)
-        _inwards(P, S, G, X, tau, b, count, L, dof)
-        _flag_singular(P, S, G, L, rtol)
-        _accelerations(P, S, G, X, out, b, count, L, dof, g)
+        _outwards(P, S, G, X, qd, b, count, lanes, dof)
+        _inwards(P, S, G, X, tau, b, count, lanes, dof)
+        _accelerations(P, S, G, X, out, b, count, lanes, dof, g)
         for s in range(count):
-            if S[_SINGULAR * _W + s] != 0.0:
+            D = S[_PIVOT * _W + s]
+            if not (D > 0.0 and D > rtol * S[_SCALE * _W + s]):
                 i = (b + s) * dof
                 out[i:i + dof] = np.nan
                 if first < 0:
