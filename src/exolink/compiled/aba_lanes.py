@@ -35,9 +35,14 @@ from .packing import (
     SIGN,
     SIZES,
     SLOT,
-    _inline,
-    _jit,
+    _contract,
+    _inline_contract,
 )
+
+# Fused multiply-adds allowed (`packing._contract`): 0.83-0.89 of the time without. The
+# numbers differ from `aba.aba_kernel`'s by rounding; a lane's do not depend on the
+# lane count or the block (tested bit for bit), so threads give those of one call.
+_jit, _inline = _contract, _inline_contract
 
 # Scratch layout. Two flat arrays whose rows are `LANES` apart whatever the lane count
 # (known at run time only, as in `crba`): the compiler then sees that two rows of one
@@ -293,50 +298,74 @@ def _turn_symmetric(S, ra, rab, rb, cc, ss, cs, s):
     S[rab * _W + s] = cs * (a - d) + (cc - ss) * b
 
 
-@_inline
-def _to_parent(S, X, j, L, J, kind, d0, k, ia, ib):
-    """Every lane's articulated inertia, bias force and composite into joint ``j``'s parent.
+def _to_parent_of(kind, k, ia, ib):
+    """The step of `_inwards` into the parent's frame for joints of one ``kind``.
 
-    Turn by the joint's rotation (plane ``ia, ib`` of both halves: ``G IA G^T``,
-    ``G pA``), then shift the reference point by ``d e_z`` (``S IA S^T``, ``S pA``,
-    ``n += d e_z x f``).
+    Parameters
+    ----------
+    kind : int
+        `RX`, `RY`, `RZ` or `PZ`.
+    k, ia, ib : int
+        The joint's axis and the plane it turns (``2, 0, 1`` for a shift along ``z``).
+
+    Returns
+    -------
+    numba function (inlined)
+        ``to_parent(S, X, j, L, J, d0)``: every lane's articulated inertia, bias force
+        and composite into joint ``j``'s parent. Turn by the joint's rotation (plane
+        ``ia, ib`` of both halves: ``G IA G^T``, ``G pA``), then shift the reference
+        point by ``d e_z`` (``S IA S^T``, ``S pA``, ``n += d e_z x f``); ``d`` is ``d0``,
+        or a prismatic joint's length from ``X``. The kind and its rows are constants of
+        the closure, so numba prunes the other kinds' code before typing it (one copy per
+        kind instead of four: the compile time of `_inwards`).
     """
     prismatic = kind == PZ
     qa, qb, qk = 3 + ia, 3 + ib, 3 + k
-    for s in range(L):
-        c, sn = 1.0, 0.0
-        if not prismatic:
-            c, sn = X[(J + j) * L + s], X[(2 * J + j) * L + s]
-            _turn(S, _IX[k][ia], _IX[k][ib], c, sn, s)
-            _turn(S, _IX[k][qa], _IX[k][qb], c, sn, s)
-            _turn(S, _IX[qk][ia], _IX[qk][ib], c, sn, s)
-            _turn(S, _IX[qk][qa], _IX[qk][qb], c, sn, s)
-            cc, ss, cs = c * c, sn * sn, c * sn
-            _turn_symmetric(S, _IX[ia][ia], _IX[ia][ib], _IX[ib][ib], cc, ss, cs, s)
-            _turn_symmetric(S, _IX[qa][qa], _IX[qa][qb], _IX[qb][qb], cc, ss, cs, s)
-            # the 2x2 block (ia, ib) x (qa, qb): rows, then columns
-            _turn(S, _IX[ia][qa], _IX[ib][qa], c, sn, s)
-            _turn(S, _IX[ia][qb], _IX[ib][qb], c, sn, s)
-            _turn(S, _IX[ia][qa], _IX[ia][qb], c, sn, s)
-            _turn(S, _IX[ib][qa], _IX[ib][qb], c, sn, s)
-            _turn(S, _B + ia, _B + ib, c, sn, s)
-            _turn(S, _B + qa, _B + qb, c, sn, s)
-        d = X[j * L + s] if prismatic else d0
-        m03, m04 = S[_IX[0][3] * _W + s], S[_IX[0][4] * _W + s]
-        m13, m14 = S[_IX[1][3] * _W + s], S[_IX[1][4] * _W + s]
-        S[_IX[0][0] * _W + s] += d * (d * S[_IX[4][4] * _W + s] - 2.0 * m04)
-        S[_IX[1][1] * _W + s] += d * (d * S[_IX[3][3] * _W + s] + 2.0 * m13)
-        S[_IX[0][1] * _W + s] += d * (m03 - m14 - d * S[_IX[3][4] * _W + s])
-        for r in range(2, 6):  # rows 0, 1 of columns 2-5: -= d row 4, += d row 3
-            S[_IX[0][r] * _W + s] -= d * S[_IX[4][r] * _W + s]
-            S[_IX[1][r] * _W + s] += d * S[_IX[3][r] * _W + s]
-        S[_B * _W + s] -= d * S[(_B + 4) * _W + s]
-        S[(_B + 1) * _W + s] += d * S[(_B + 3) * _W + s]
-        z = _Z * _W + s
-        (S[z], S[z + _W], S[z + 2 * _W], S[z + 3 * _W], S[z + 4 * _W], S[z + 5 * _W],
-         S[z + 6 * _W], S[z + 7 * _W], S[z + 8 * _W], S[z + 9 * _W]) = composite_to_parent(
-            kind, c, sn, d, S[z], S[z + _W], S[z + 2 * _W], S[z + 3 * _W], S[z + 4 * _W],
-            S[z + 5 * _W], S[z + 6 * _W], S[z + 7 * _W], S[z + 8 * _W], S[z + 9 * _W])
+
+    @_inline
+    def to_parent(S, X, j, L, J, d0):
+        for s in range(L):
+            c, sn = 1.0, 0.0
+            if not prismatic:
+                c, sn = X[(J + j) * L + s], X[(2 * J + j) * L + s]
+                _turn(S, _IX[k][ia], _IX[k][ib], c, sn, s)
+                _turn(S, _IX[k][qa], _IX[k][qb], c, sn, s)
+                _turn(S, _IX[qk][ia], _IX[qk][ib], c, sn, s)
+                _turn(S, _IX[qk][qa], _IX[qk][qb], c, sn, s)
+                cc, ss, cs = c * c, sn * sn, c * sn
+                _turn_symmetric(S, _IX[ia][ia], _IX[ia][ib], _IX[ib][ib], cc, ss, cs, s)
+                _turn_symmetric(S, _IX[qa][qa], _IX[qa][qb], _IX[qb][qb], cc, ss, cs, s)
+                # the 2x2 block (ia, ib) x (qa, qb): rows, then columns
+                _turn(S, _IX[ia][qa], _IX[ib][qa], c, sn, s)
+                _turn(S, _IX[ia][qb], _IX[ib][qb], c, sn, s)
+                _turn(S, _IX[ia][qa], _IX[ia][qb], c, sn, s)
+                _turn(S, _IX[ib][qa], _IX[ib][qb], c, sn, s)
+                _turn(S, _B + ia, _B + ib, c, sn, s)
+                _turn(S, _B + qa, _B + qb, c, sn, s)
+            d = X[j * L + s] if prismatic else d0
+            m03, m04 = S[_IX[0][3] * _W + s], S[_IX[0][4] * _W + s]
+            m13, m14 = S[_IX[1][3] * _W + s], S[_IX[1][4] * _W + s]
+            S[_IX[0][0] * _W + s] += d * (d * S[_IX[4][4] * _W + s] - 2.0 * m04)
+            S[_IX[1][1] * _W + s] += d * (d * S[_IX[3][3] * _W + s] + 2.0 * m13)
+            S[_IX[0][1] * _W + s] += d * (m03 - m14 - d * S[_IX[3][4] * _W + s])
+            for r in range(2, 6):  # rows 0, 1 of columns 2-5: -= d row 4, += d row 3
+                S[_IX[0][r] * _W + s] -= d * S[_IX[4][r] * _W + s]
+                S[_IX[1][r] * _W + s] += d * S[_IX[3][r] * _W + s]
+            S[_B * _W + s] -= d * S[(_B + 4) * _W + s]
+            S[(_B + 1) * _W + s] += d * S[(_B + 3) * _W + s]
+            z = _Z * _W + s
+            (S[z], S[z + _W], S[z + 2 * _W], S[z + 3 * _W], S[z + 4 * _W], S[z + 5 * _W],
+             S[z + 6 * _W], S[z + 7 * _W], S[z + 8 * _W], S[z + 9 * _W]) = composite_to_parent(
+                kind, c, sn, d, S[z], S[z + _W], S[z + 2 * _W], S[z + 3 * _W], S[z + 4 * _W],
+                S[z + 5 * _W], S[z + 6 * _W], S[z + 7 * _W], S[z + 8 * _W], S[z + 9 * _W])
+
+    return to_parent
+
+
+_to_parent_pz = _to_parent_of(PZ, 2, 0, 1)
+_to_parent_rx = _to_parent_of(RX, 0, 1, 2)
+_to_parent_ry = _to_parent_of(RY, 1, 2, 0)
+_to_parent_rz = _to_parent_of(RZ, 2, 0, 1)
 
 
 @_inline
@@ -430,13 +459,13 @@ def _inwards(P, S, G, X, tau, b, count, L, dof):
             break
         d = P[j, SHIFT]
         if kind == PZ:
-            _to_parent(S, X, j, L, J, PZ, d, 2, 0, 1)
+            _to_parent_pz(S, X, j, L, J, d)
         elif kind == RX:
-            _to_parent(S, X, j, L, J, RX, d, 0, 1, 2)
+            _to_parent_rx(S, X, j, L, J, d)
         elif kind == RY:
-            _to_parent(S, X, j, L, J, RY, d, 1, 2, 0)
+            _to_parent_ry(S, X, j, L, J, d)
         else:
-            _to_parent(S, X, j, L, J, RZ, d, 2, 0, 1)
+            _to_parent_rz(S, X, j, L, J, d)
 
 
 @_jit

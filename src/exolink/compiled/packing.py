@@ -61,6 +61,8 @@ _inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always
 # Fused multiply-adds allowed (no other fast-math: NaN and inf keep their meaning, which
 # the finiteness check relies on).
 _contract = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath={"contract"})
+_inline_contract = numba.njit(cache=True, error_model="numpy", nogil=True,
+                              fastmath={"contract"}, inline="always")
 
 #: Samples per block: the angles of a block are computed together.
 BLOCK = 64
