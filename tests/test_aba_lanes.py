@@ -1,10 +1,11 @@
 """The lane articulated-body kernel against the per-sample kernels and the numpy reference.
 
-`aba_lanes_kernel` runs blocks of `LANES` samples; these tests cross the block edges
-(batch sizes 1, lanes - 1, lanes, lanes + 1, odd sizes) on every chain variant, check
-the singularity test sample by sample against `aba_kernel` in a batch that mixes
+`aba_lanes_kernel` runs blocks of `LANES` samples, a last partial block on its samples'
+lanes rounded up to 4; these tests cross the block edges (batch sizes 1, lanes - 1,
+lanes, lanes + 1, last blocks of 3, 4 and 5 samples) on every chain variant,
+check the singularity test sample by sample against `aba_kernel` in a batch that mixes
 singular and regular samples, and hold a sample alone in the kernel to its row of a
-batch bit for bit.
+batch bit for bit (a lane's numbers do not depend on the lane count).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ CHAINS = {
     "3 links mixed": examples.long(3, 0.003),
     "8 links": examples.long(8, 0.003, mixed=False),
 }
-SIZES = [1, 2, LANES - 1, LANES, LANES + 1, 2 * LANES + 3, 67]
+SIZES = [1, 2, LANES - 1, LANES, LANES + 1, LANES + 5, 2 * LANES + 3, 2 * LANES + 4]
 
 
 def _states(chain, n, seed):

@@ -61,8 +61,8 @@ _OVER = 46  # the results' finiteness check (NaN where not finite)
 _CHECK = 47  # the inputs' finiteness check
 _BIAS = 48  # 48-53: a body's bias force, before it goes to ``G``
 _ROWS = 54
-# G rows per joint: only what a later pass reads, so that a block's G stays in the
-# caches of long chains (11 rows instead of 15 took 0.1 off n = 64's time).
+# G rows per joint: only what a later pass reads (11 rows; there were 15, with c's two
+# zero rows, U, D, u and 1 / D, and a fourth pass over G for the singularity test).
 _C = 0  # 0-3: the bias acceleration c = v x (s rate) in its four rows that can be nonzero
 _UD = 4  # 4-9: the body's bias force v x* I v, then U / D (U = IA s)
 _E = 10  # u / D (u = tau - s^T pA)
@@ -508,6 +508,32 @@ def _accelerations(P, S, G, X, out, b, count, L, dof, g):
             out[(b + s) * dof + slot] = x
 
 
+#: Where the scratch arrays start, in bytes modulo the `_W` lanes of a row: S's rows, G's
+#: and X's are all `_W` lanes apart, so two arrays whose starts differ by a multiple of
+#: a row have rows 4,096 bytes apart, and a load from one waits for an earlier store to
+#: the other (the processor compares 12 address bits). With separate allocations that
+#: depended on where malloc put them: 1.3x the time in a worker thread against the
+#: main thread, or from one process to the next.
+_S_AT, _G_AT, _X_AT = 0, 64, 96
+
+
+@_inline
+def _scratch(nx, ng):
+    """``X`` (``nx``), ``S`` (zeros) and ``G`` (``ng``) in one allocation, placed by `_S_AT`."""
+    row = _W * 8
+    buf = np.empty(nx + _ROWS * _W + ng + 3 * _W)
+    base = buf.ctypes.data
+    o = ((_S_AT - base) % row) // 8
+    S = buf[o:o + _ROWS * _W]
+    S[:] = 0.0
+    o += _ROWS * _W
+    o += ((_G_AT - base - 8 * o) % row) // 8
+    G = buf[o:o + ng]
+    o += ng
+    o += ((_X_AT - base - 8 * o) % row) // 8
+    return buf[o:o + nx], S, G
+
+
 @_jit
 def aba_lanes_kernel(P, q, qd, tau, g, rtol, out):
     """Forward dynamics of the free coordinates, batched, samples in SIMD lanes.
@@ -545,9 +571,7 @@ def aba_lanes_kernel(P, q, qd, tau, g, rtol, out):
     n = size // dof
     J = P.shape[0]
     L = max(1, min(_W, n))  # the lane count: known at run time only
-    values = np.empty(3 * J * L)  # per joint and lane: angle (a shift's length), cos, sin
-    S = np.zeros(_ROWS * _W)
-    G = np.empty(J * _PER_JOINT * _W)
+    values, S, G = _scratch(3 * J * L, J * _PER_JOINT * _W)
     check = S[_CHECK * _W:_CHECK * _W + L]  # the row the passes add to
     first = -1
     overflow = 0.0
