@@ -39,8 +39,8 @@ from .packing import (
     _inline_contract,
 )
 
-# Fused multiply-adds allowed (`packing._contract`): 0.83-0.89 of the time without. The
-# numbers differ from `aba.aba_kernel`'s by rounding; a lane's do not depend on the
+# Fused multiply-adds allowed (`packing._contract`): 0.83-0.89 of the time without them.
+# The numbers differ from `aba.aba_kernel`'s by rounding; a lane's do not depend on the
 # lane count or the block (tested bit for bit), so threads give those of one call.
 _jit, _inline = _contract, _inline_contract
 
@@ -49,6 +49,7 @@ _jit, _inline = _contract, _inline_contract
 # array never overlap and vectorizes the lane loops without checking addresses. ``S``
 # holds what a block carries from joint to joint, ``G`` what each joint keeps for the
 # next pass; ``X`` (the joints' angles, cosines and sines of `lane_values`) is only read.
+# The three are carved from one allocation (`_scratch`).
 _W = LANES
 _V = 0  # S rows 0-5: a frame's velocity (angular, linear), then its acceleration
 _A = 6  # 6-26: the articulated inertia, upper triangle (`_IX`)
