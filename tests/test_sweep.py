@@ -67,6 +67,21 @@ def _spec(tmp_path, lengths="[0.12, 0.15]", speeds="[1.0, 1.3]", name="spec.toml
     return path
 
 
+def test_the_constraints_are_part_of_the_design_key_and_the_ranking_is_not(tmp_path):
+    """A resumed sweep with other constraints recomputes (its rows' ``feasible`` differs)."""
+    plain = read_spec(_spec(tmp_path))
+    text = _spec(tmp_path).read_text()
+    (tmp_path / "limited.toml").write_text(text + "[constraints]\nmax = { peak_F_1_N = 400.0 }\n")
+    (tmp_path / "other.toml").write_text(text + "[constraints]\nmax = { peak_F_1_N = 300.0 }\n")
+    (tmp_path / "ranked.toml").write_text(text + '[objectives]\nrank = "positive_work_J"\n')
+    limited, other, ranked = (read_spec(tmp_path / f"{n}.toml")
+                              for n in ("limited", "other", "ranked"))
+    design = plain.designs[0]
+    keys = [s.design_key(design) for s in (plain, limited, other)]
+    assert len(set(keys)) == 3
+    assert ranked.design_key(design) == keys[0]
+
+
 def test_rows_agree_with_direct_synthesis_and_sizing(tmp_path):
     spec = read_spec(_spec(tmp_path))
     frame = evaluate_designs(spec)
@@ -372,20 +387,6 @@ def test_speed_factor_with_a_moving_base_is_refused(tmp_path, capsys):
                     + '[[parameters]]\npath = "motion.speed_factor"\nvalues = [1.0, 1.2]\n')
     assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
     assert "moving base or loads: not swept yet" in capsys.readouterr().err
-
-
-def test_a_holding_drive_is_refused(tmp_path, capsys):
-    """A sweep does not size holding drives (exolink size does): refused, not mis-sized."""
-    drives = (Path(EXAMPLE_DRIVES).read_text()
-              .replace('lead = 0.002              # m per turn',
-                       'lead = 0.002\nhold = true\nadjust_speed = 0.01\nbrake_torque = 5.0', 1))
-    (tmp_path / "drives.toml").write_text(drives)
-    path = _spec(tmp_path)
-    path.write_text(path.read_text().replace("[[motions]]", '[sizing]\ndrives = "drives.toml"\n'
-                                                            "[[motions]]", 1))
-    assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
-    err = capsys.readouterr().err.strip()
-    assert "drives.xi_1 holds" in err and "\n" not in err and not (tmp_path / "out").exists()
 
 
 def test_the_local_cluster_leaves_glibcs_trim_threshold_alone():

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .ranking import ranked
-from .spec import CATALOGUE, SweepSpec
+from .spec import CATALOGUE, DesignSpace, SweepSpec
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -43,12 +43,13 @@ def pareto_front(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.array(front, dtype=int)
 
 
-def plot_pareto(spec: SweepSpec, frame: pd.DataFrame, path: str | os.PathLike) -> None:
+def plot_pareto(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
+                path: str | os.PathLike) -> None:
     """The feasible designs in the plane of ``spec.pareto``, the front marked (PNG).
 
     Parameters
     ----------
-    spec : SweepSpec
+    spec : SweepSpec or DesignSpace
     frame : pandas.DataFrame
         The sweep's rows.
     path : str or path-like
@@ -75,7 +76,8 @@ def plot_pareto(spec: SweepSpec, frame: pd.DataFrame, path: str | os.PathLike) -
     plt.close(fig)
 
 
-def plot_parallel(spec: SweepSpec, frame: pd.DataFrame, path: str | os.PathLike) -> None:
+def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
+                  path: str | os.PathLike) -> None:
     """Parallel coordinates: every parameter and objective of the feasible designs (PNG).
 
     Each axis is scaled to [0, 1] between its smallest and largest value (printed at
@@ -85,13 +87,14 @@ def plot_parallel(spec: SweepSpec, frame: pd.DataFrame, path: str | os.PathLike)
 
     Parameters
     ----------
-    spec : SweepSpec
+    spec : SweepSpec or DesignSpace
     frame : pandas.DataFrame
         The sweep's rows.
     path : str or path-like
         The PNG file.
     """
     import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
 
     table = ranked(spec, frame)
     names = [p.path for p in spec.parameters] + list(dict.fromkeys([spec.rank, *spec.pareto]))
@@ -108,9 +111,11 @@ def plot_parallel(spec: SweepSpec, frame: pd.DataFrame, path: str | os.PathLike)
                 lo[k], hi[k] = 0.0, len(options) - 1.0
         scaled = (values - lo) / np.where(hi > lo, hi - lo, 1.0)
         rank = scaled[:, names.index(spec.rank)]
-        cmap = plt.get_cmap("viridis")
-        for row, r in zip(scaled, rank, strict=True):
-            ax.plot(range(len(names)), row, color=cmap(r), alpha=0.4, lw=0.8)
+        x = np.broadcast_to(np.arange(len(names), dtype=float), scaled.shape)
+        ax.add_collection(LineCollection(list(np.stack([x, scaled], axis=-1)),
+                                         colors=plt.get_cmap("viridis")(rank), alpha=0.4,
+                                         linewidths=0.8))
+        ax.autoscale_view()
         for k, n in enumerate(names):
             low, high = ((choices[n][0], choices[n][-1]) if n in choices
                          else (f"{lo[k]:.4g}", f"{hi[k]:.4g}"))
