@@ -429,7 +429,7 @@ def _speed_limit(max_speed: np.ndarray, peak: np.ndarray) -> np.ndarray:
         return max_speed[None, :] / peak
 
 
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=False)
 
 
 @_jit

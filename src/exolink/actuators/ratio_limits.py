@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike
 
 __all__ = ["below", "cut_below"]
 
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=False)
 
 
 @_jit

@@ -14,7 +14,7 @@ import numba
 __all__ = ["walk_rise_kernel"]
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=False)
 def walk_rise_kernel(P, decay, gain, v, rest, sum_top, sum_bottom, free, out):
     """The winding's rise over the ambient in the last cycle of a walk, into ``out``.
 

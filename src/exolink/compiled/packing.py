@@ -51,12 +51,18 @@ def packed(st: Structure) -> np.ndarray:
     return P
 
 
-_jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+# ``fastmath=False`` stated: a compiled helper whose flags are left unset inherits those of
+# the first kernel that compiles it in a process (numba's flag inheritance), and that
+# overload serves every later caller and goes to the disk cache: after a fused-multiply-add
+# kernel (`_contract`) had compiled first, one state's inverse dynamics differed from the
+# batch's by an ulp.
+_jit = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath=False)
 # The per-sample passes are inlined into the kernels: a call between compiled functions
 # passes every array as a struct and counts references on it, which costs as much as
 # the arithmetic of a short chain. (The articulated-body pass is not: it is used for
 # long chains only, where that cost is small, and inlining it triples its compile time.)
-_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
+_inline = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath=False,
+                     inline="always")
 
 # Fused multiply-adds allowed (no other fast-math: NaN and inf keep their meaning, which
 # the finiteness check relies on).

@@ -34,8 +34,9 @@ GRAVITY_COLUMN = WIDTH
 # nothing is allocated, the scratch comes in): releasing the GIL and taking it back cost
 # ~0.05 us, the counted arrays (a record per argument, atomic counts around the calls
 # of compiled helpers, the scratch allocation) ~0.22 us of a 0.64 us call (measured).
-_unmanaged = numba.njit(cache=True, error_model="numpy", nogil=False,  # type: ignore[call-overload]
-                        _nrt=False)  # a flag numba's own tests use, not in its type stubs
+_unmanaged = numba.njit(  # type: ignore[call-overload]
+    cache=True, error_model="numpy", nogil=False, fastmath=False,
+    _nrt=False)  # a flag numba's own tests use, not in its type stubs
 
 
 def with_gravity(P: np.ndarray, g: float, *, writeable: bool = False) -> np.ndarray:
