@@ -100,7 +100,7 @@ def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
             functools.partial(ex.inverse_dynamics, chain, q=q, qd=qd, qdd=qdd),
             lambda: _chunks(threads, _pinned(compiled.rnea_lanes_kernel), P, flat,
                             np.empty(samples * dof), dof, g, 0, _FIXED_BASE, _NO_LOADS,
-                            _NO_VALUES, tail=(_NO_VALUES,))),
+                            tail=(_NO_VALUES,))),
         "mass_matrix": (
             functools.partial(ex.mass_matrix, chain, q=q),
             lambda: _chunks(threads, _pinned(compiled.crba_kernel), P, flat[:1],

@@ -150,16 +150,16 @@ def test_the_plain_lane_kernel_is_the_loads_kernel_with_its_code_pruned(name):
     loads = compiled._pinned(compiled.rnea_lanes_loads_kernel)
     none, no_loads, fixed = compiled._NO_VALUES, compiled._NO_LOADS, compiled._FIXED_BASE
     a, b = np.empty(n * dof), np.empty(n * dof)
-    assert plain(P, q, qd, qdd, g, FULL, fixed, no_loads, none, a, none) == OK
-    assert loads(P, q, qd, qdd, g, FULL, fixed, no_loads, none, b, none) == OK
+    assert plain(P, q, qd, qdd, g, FULL, fixed, no_loads, a, none) == OK
+    assert loads(P, q, qd, qdd, g, FULL, fixed, no_loads, b, none) == OK
     assert np.array_equal(a, b)
     load = ex.Load(1, 2, point=(0.0, 0.0, 0.05), force=(3.0, -2.0, 40.0))
     base = ex.BaseMotion(angular_velocity=(0.3, -0.2, 0.5), acceleration=(1.0, 0.0, 2.0))
     prep = prepare(chain, (n,), [load], base)
     moved, react = np.empty(n * dof), np.full(n * 6, -7.0)
-    assert plain(P, q, qd, qdd, g, FULL, prep.base, prep.joints, prep.values, moved, react) == OK
+    assert plain(P, q, qd, qdd, g, FULL, prep.base, prep.addresses, moved, react) == OK
     assert np.array_equal(moved, a) and np.all(react == -7.0)
-    assert loads(P, q, qd, qdd, g, FULL, prep.base, prep.joints, prep.values, moved, react) == OK
+    assert loads(P, q, qd, qdd, g, FULL, prep.base, prep.addresses, moved, react) == OK
     assert not np.allclose(moved, a)  # the loads kernel does read them
     _close(moved.reshape(n, dof), ex.inverse_dynamics(
         chain, q=q.reshape(n, dof), qd=qd.reshape(n, dof), qdd=qdd.reshape(n, dof),

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -318,17 +319,38 @@ class Prepared:
     joints : ndarray of int64, shape (K, 8)
         Per load: the joint whose child frame carries its section; 1 if its point is a
         world point, 0 if a link point; then for its force, moment and point, the
-        offset into ``values`` and the step per sample (3, or 0 for one value for all).
-    values : ndarray, shape (M,)
-        The loads' force [N] and moment [N*m] (world frame), and point [m] (in the link
-        frame, or in the world), 3 values per sample or for all (`joints` says where);
-        `loads` gives them as (K, 3, N, 3).
+        offset into `values` and the step per sample (3, or 0 for one value for all).
+    fields : tuple of 3 K read-only ndarrays
+        Per load its force [N] and moment [N*m] (world frame), and point [m] (in the link
+        frame, or in the world), flat, each 3 values for all samples or 3 per sample:
+        the loads' own arrays where they have one of those shapes (no copy).
     """
 
     lead: tuple[int, ...]
     base: tuple[np.ndarray, ...] | None
     joints: np.ndarray
-    values: np.ndarray
+    fields: tuple[np.ndarray, ...]
+
+    @cached_property
+    def values(self) -> np.ndarray:
+        """`fields` end to end, shape (M,), at the offsets of `joints` (a copy).
+
+        For the per-sample kernel (`exolink.compiled.kernels.rnea_loads_kernel`); the
+        lane kernel reads `fields` in place through `addresses`.
+        """
+        return np.concatenate(self.fields) if self.fields else np.zeros(0)
+
+    @property
+    def addresses(self) -> np.ndarray:
+        """`joints` with the data address of each field in place of its offset.
+
+        (K, 8) int64: what `exolink.compiled.rnea.rnea_lanes_loads_kernel` reads the
+        fields by; valid while this object (which holds the fields) lives.
+        """
+        table = self.joints.copy()
+        table[:, 2:8:2] = np.array([a.__array_interface__["data"][0] for a in self.fields],
+                                   dtype=np.int64).reshape(-1, 3)
+        return table
 
     @property
     def n(self) -> int:
@@ -355,11 +377,8 @@ class Prepared:
     def loads(self) -> np.ndarray:
         """(K, 3, N, 3): force, moment, point of each load per sample."""
         out = np.empty((len(self.joints), 3, self.n, 3))
-        for k, row in enumerate(self.joints):
-            for f in range(3):
-                start, step = row[2 + 2 * f], row[3 + 2 * f]
-                block = self.values[start:start + (3 * self.n if step else 3)]
-                out[k, f] = block.reshape(-1, 3)
+        for i, values in enumerate(self.fields):
+            out[i // 3, i % 3] = values.reshape(-1, 3)
         return out
 
 
@@ -442,23 +461,17 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
                                             base.angular_acceleration, base.acceleration))
     st = chain.structure
     joints = np.zeros((len(loads), 8), dtype=np.int64)
-    parts, size = [], 0
+    fields, size = [], 0
     for k, load in enumerate(loads):
         joints[k, 0] = section_joint(st, load.link, load.section)
         joints[k, 1] = load.world_point is not None
         point = load.point if load.world_point is None else load.world_point
         for f, a in enumerate((load.force, load.moment, point)):
-            if a.shape == (3,):
-                step, part = 0, a
-            elif a.shape == full + (3,):
-                step, part = 3, a.reshape(-1)
-            else:
-                step, part = 3, np.broadcast_to(a, full + (3,)).reshape(-1)
-            joints[k, 2 + 2 * f], joints[k, 3 + 2 * f] = size, step
-            parts.append(part)
+            part = _field(a, () if a.shape == (3,) else full, (3,))
+            joints[k, 2 + 2 * f], joints[k, 3 + 2 * f] = size, 0 if part.size == 3 else 3
+            fields.append(part)
             size += part.size
-    values = np.concatenate(parts) if parts else np.zeros(0)
-    return Prepared(full, base_arr, joints, values)
+    return Prepared(full, base_arr, joints, tuple(fields))
 
 
 def in_frame0(prep: Prepared, g: float) -> tuple[np.ndarray | None, np.ndarray]:

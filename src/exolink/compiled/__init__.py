@@ -129,8 +129,7 @@ _PACKED = nb_types.Array(nb_types.float64, 2, "C", readonly=True)
 _FLAT = nb_types.Array(nb_types.float64, 1, "C")
 _FIELD = nb_types.Array(nb_types.float64, 1, "C", readonly=True)  # of a BaseMotion
 _LANES = (_PACKED, _FLAT, _FLAT, _FLAT, nb_types.float64, nb_types.int64,
-          nb_types.UniTuple(_FIELD, 5), nb_types.Array(nb_types.int64, 2, "C"), _FLAT, _FLAT,
-          _FLAT)
+          nb_types.UniTuple(_FIELD, 5), nb_types.Array(nb_types.int64, 2, "C"), _FLAT, _FLAT)
 _SIGNATURES = {
     rnea_kernel: (_PACKED, _FLAT, _FLAT, _FLAT, nb_types.float64, nb_types.int64, _FLAT),
     rnea_lanes_kernel: _LANES,
@@ -372,7 +371,7 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
         status = [(0, rnea_kernel(P, q, qd, qdd, g, code, out.reshape(-1)))]
     else:
         status = _in_threads(threads, _pinned(rnea_lanes_kernel), P, [q, qd, qdd],
-                             out.reshape(-1), dof, g, code, _FIXED_BASE, _NO_LOADS, _NO_VALUES,
+                             out.reshape(-1), dof, g, code, _FIXED_BASE, _NO_LOADS,
                              tail=(_NO_VALUES,))
     _report(chain, named, _status(status), out)
     return out
@@ -435,7 +434,7 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
     react = np.empty(q.size // dof * 6) if reaction else _NO_VALUES
     status = _pinned(rnea_lanes_loads_kernel)(
         P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, mode,
-        _FIXED_BASE if prep.base is None else prep.base, prep.joints, prep.values, out, react)
+        _FIXED_BASE if prep.base is None else prep.base, prep.addresses, out, react)
     if reaction:
         react = react.reshape(prep.lead + (6,))
         _report(chain, named, status, react, "base reaction")

@@ -21,8 +21,12 @@ joint. The loops run on views that count no references (`common.unmanaged`).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import cast
 
 import numpy as np
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 from .common import REDUCED, n_free, result_status, sincos, unmanaged
 from .crba import LANES
@@ -68,6 +72,35 @@ _ROWS = 41
 # 3-5, moment 6-8).
 _ANGLE, _COS, _SIN, _WRENCH = 0, 1, 2, 3
 _PER_JOINT = 9
+
+
+
+@intrinsic
+def _floats_at(typingctx, address, size):
+    """The ``size`` float64 values at ``address`` as a C-contiguous array, unmanaged.
+
+    A kernel reads a caller's arrays through a table of their data addresses (an
+    integer each, `exolink.loads.Prepared.addresses`) rather than through one
+    concatenated copy of them. As for `_unmanaged`, only for memory that outlives the
+    view: arrays that the caller holds during the call.
+    """
+    result = types.Array(types.float64, 1, "C")
+
+    def codegen(context, builder, signature, args):
+        at, n = args
+        view = context.make_array(result)(context, builder)
+        data = builder.inttoptr(at, context.get_value_type(types.CPointer(types.float64)))
+        item = context.get_constant(types.intp, 8)
+        context.populate_array(view, data=data, shape=cgutils.pack_array(builder, [n]),
+                               strides=cgutils.pack_array(builder, [item]), itemsize=item,
+                               meminfo=None)
+        return view._getvalue()
+
+    return result(types.int64, types.int64), codegen
+
+
+#: `_floats_at` as the compiled code calls it (an address and a count in, a view out).
+floats_at = cast("Callable[[int, int], np.ndarray]", _floats_at)
 
 
 @_inline
@@ -307,16 +340,18 @@ def _pose(S, s):
 
 
 @_jit
-def _load_wrench(S, G, jb, LJ, LV, k, b, count):
+def _load_wrench(S, G, jb, LJ, k, b, count):
     """Subtract load ``k`` from the wrench in the rows from ``jb``, lanes of samples ``b ..``.
 
-    Its force, free moment and point are first copied into lanes (a strided read, left
+    Its force, free moment and point are read in place (``LJ`` holds their addresses,
+    `exolink.loads.Prepared.addresses`) and first copied into lanes (a strided read, left
     scalar; a value for all samples is spread), then the arithmetic runs lane by lane
     (`_apply_load`, vectorized).
     """
     for f in range(3):  # force [N], free moment [N*m], point [m]
         row, step = (_LOAD + 3 * f) * _L, LJ[k, 3 + 2 * f]
-        o = np.uint64(_offset(LJ[k, 2 + 2 * f] + step * b))
+        LV = floats_at(LJ[k, 2 + 2 * f], 3 + step * (b + count - 1))
+        o = np.uint64(_offset(step * b))
         if step == 0:
             for r in range(3):
                 x = LV[o + np.uint64(r)]
@@ -443,23 +478,23 @@ def _lanes_blocks(moving: bool):
     Parameters
     ----------
     moving : bool
-        Whether the blocks read the base's motion ``B``, the loads ``LJ, LV`` and write
+        Whether the blocks read the base's motion ``B``, the loads ``LJ`` and write
         ``react``; without, they run a fixed base and no loads (and ignore them).
 
     Returns
     -------
     numba dispatcher
-        ``blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G) -> status``, with
+        ``blocks(P, q, qd, qdd, g, mode, B, LJ, out, react, S, G) -> status``, with
         the kernel's scratch ``S, G`` (`_scratch`).
     """
 
     @_jit
-    def blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G):
+    def blocks(P, q, qd, qdd, g, mode, B, LJ, out, react, S, G):
         """The kernel's lane blocks, on views of its arrays that count no references."""
         P, q, qd, qdd, out, S, G = (unmanaged(P), unmanaged(q), unmanaged(qd), unmanaged(qdd),
                                     unmanaged(out), unmanaged(S), unmanaged(G))
         if moving:
-            LJ, LV, react = unmanaged(LJ), unmanaged(LV), unmanaged(react)
+            LJ, react = unmanaged(LJ), unmanaged(react)
             B = (unmanaged(B[0]), unmanaged(B[1]), unmanaged(B[2]), unmanaged(B[3]),
                  unmanaged(B[4]))
         dof = n_free(P)
@@ -501,7 +536,7 @@ def _lanes_blocks(moving: bool):
                 if moving and body:
                     for k in range(K):
                         if LJ[k, 0] == j:
-                            _load_wrench(S, G, jb, LJ, LV, k, b, count)
+                            _load_wrench(S, G, jb, LJ, k, b, count)
             # Inwards: the wrench carried by each joint, its component along the joint's axis.
             for r in range(6):
                 for s in range(L):
@@ -565,25 +600,26 @@ def _scratch(P):
 # cache keys a closure by its cells, and a dispatcher in a cell pickles differently in
 # every process, so a kernel closing over its blocks was compiled again on every run.
 @_jit
-def rnea_lanes_kernel(P, q, qd, qdd, g, mode, B, LJ, LV, out, react):
+def rnea_lanes_kernel(P, q, qd, qdd, g, mode, B, LJ, out, react):
     """Inverse dynamics of the free coordinates, batched, samples in SIMD lanes.
 
-    A fixed base and no loads: ``B, LJ, LV, react`` are ignored (pass the fixed base
-    and empty arrays); the numbers of `kernels.rnea_kernel`, bit for bit. Parameters,
-    units and status: those of `kernels.rnea_loads_kernel`, whose loads' values ``L``
-    are ``LV`` here.
+    A fixed base and no loads: ``B, LJ, react`` are ignored (pass the fixed base and
+    empty arrays); the numbers of `kernels.rnea_kernel`, bit for bit. Parameters, units
+    and status: those of `kernels.rnea_loads_kernel`, but for the loads: ``LJ`` is their
+    table with the data address of each field in place of its offset into ``L``
+    (`exolink.loads.Prepared.addresses`), so that the loads' arrays are read in place.
     """
     S, G = _scratch(P)
-    return _plain_blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G)
+    return _plain_blocks(P, q, qd, qdd, g, mode, B, LJ, out, react, S, G)
 
 
 @_jit
-def rnea_lanes_loads_kernel(P, q, qd, qdd, g, mode, B, LJ, LV, out, react):
+def rnea_lanes_loads_kernel(P, q, qd, qdd, g, mode, B, LJ, out, react):
     """`rnea_lanes_kernel` with a moving base, external loads and the base reaction.
 
-    The base's motion ``B``, the loads ``LJ, LV``, the reaction ``react``;
+    The base's motion ``B``, the loads' table of addresses ``LJ``, the reaction ``react``;
     `kernels.rnea_loads_kernel` computes the same for one state, with fused
     multiply-adds; on a fixed base without loads the numbers of `rnea_lanes_kernel`.
     """
     S, G = _scratch(P)
-    return _moving_blocks(P, q, qd, qdd, g, mode, B, LJ, LV, out, react, S, G)
+    return _moving_blocks(P, q, qd, qdd, g, mode, B, LJ, out, react, S, G)
