@@ -31,7 +31,7 @@ from equivalent import pinocchio_model, state_map  # noqa: E402
 import exolink as ex  # noqa: E402
 from exolink.article import article_chain, walking_law  # noqa: E402
 from exolink.kinematics import frame_poses  # noqa: E402
-from exolink.loads import section_joint  # noqa: E402
+from exolink.loads import prepare, section_joint  # noqa: E402
 
 
 def _rz_ry(a, b):
@@ -119,6 +119,7 @@ def measure(samples: int = 10_000, repeat: int = 7, race=None) -> dict:
                                                      base=base),
         "base_reaction_us": lambda: ex.base_reaction(chain, q=q, qd=qd, qdd=qdd, loads=loads,
                                                      base=base),
+        "prepare_us": lambda: prepare(chain, (samples,), loads, base),  # checks, staging
     }
     pin, reason = optional("pinocchio")
     if pin is None:
@@ -148,6 +149,7 @@ def report(r: dict) -> None:
     print(f"  two loads + moving base        {r['loads_base_us']:8.3f}"
           f"   ratio to plain {r['loads_base_us'] / r['plain_us']:.3f}")
     print(f"  base_reaction (same inputs)    {r['base_reaction_us']:8.3f}")
+    print(f"  of which loads.prepare         {r['prepare_us']:8.3f}   (checks and staging)")
     if "pin_rnea_fext_loop_us" in r:
         print(f"  pin.rnea(fext), free flyer, loop {r['pin_rnea_fext_loop_us']:6.3f}"
               f"   pinocchio / exolink {r['pin_rnea_fext_loop_us'] / r['loads_base_us']:.2f}"

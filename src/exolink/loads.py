@@ -73,6 +73,20 @@ def _lead(arr: np.ndarray, width: int) -> tuple[int, ...]:
     return arr.shape[:arr.ndim - width]
 
 
+def _broadcast(*shapes: tuple[int, ...]) -> tuple[int, ...]:
+    """`numpy.broadcast_shapes`, at once when each shape is ``()`` or the longest one.
+
+    Raises
+    ------
+    ValueError
+        If the shapes do not broadcast.
+    """
+    first = max(shapes, key=len)
+    if all(s == first or s == () for s in shapes):
+        return first
+    return np.broadcast_shapes(*shapes)
+
+
 def _check_broadcast(owner: str, arrays: dict[str, np.ndarray], problems: list[str],
                      matrices: tuple[str, ...] = ()) -> None:
     """Add a problem to ``problems`` if the sample shapes of ``arrays`` do not broadcast.
@@ -170,12 +184,12 @@ class Load:
         """How messages name the load."""
         return self.name or f"load (link {self.link!r}, section {self.section!r})"
 
-    @property
+    @cached_property
     def sample_shape(self) -> tuple[int, ...]:
         """The leading (sample) shape of the load's arrays, broadcast."""
         arrays = [a for a in (self.point, self.world_point, self.force, self.moment)
                   if a is not None]
-        return np.broadcast_shapes(*(_lead(a, 1) for a in arrays))
+        return _broadcast(*(_lead(a, 1) for a in arrays))
 
     @classmethod
     def at_attachment(cls, chain: Chain, link: int, index: int, *, force: ArrayLike,
@@ -289,10 +303,10 @@ class BaseMotion:
         if problems:
             raise LoadError(problems)
 
-    @property
+    @cached_property
     def sample_shape(self) -> tuple[int, ...]:
         """The leading (sample) shape of the motion's arrays, broadcast."""
-        return np.broadcast_shapes(
+        return _broadcast(
             _lead(self.rotation, 2), *(_lead(getattr(self, k), 1) for k in (
                 "position", "velocity", "angular_velocity", "acceleration",
                 "angular_acceleration")))
@@ -434,7 +448,7 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
             problems.append(f"loads[{k}] {load.label}: link = {load.link} (the chain has "
                             f"{chain.n_links} link{'s' if chain.n_links > 1 else ''})")
         try:
-            shapes.append(np.broadcast_shapes(lead, load.sample_shape))
+            shapes.append(_broadcast(lead, load.sample_shape))
         except ValueError:
             problems.append(f"loads[{k}] {load.label}: sample shape {load.sample_shape} "
                             f"does not broadcast with the state's {lead}")
@@ -442,18 +456,13 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
         problems.append(f"base = {base!r} (must be an exolink.BaseMotion or None)")
     elif base is not None:
         try:
-            shapes.append(np.broadcast_shapes(lead, base.sample_shape))
+            shapes.append(_broadcast(lead, base.sample_shape))
         except ValueError:
             problems.append(f"base: sample shape {base.sample_shape} does not broadcast "
                             f"with the state's {lead}")
     if problems:
         raise LoadError(problems)
-    full = np.broadcast_shapes(*shapes)
-    n = int(np.prod(full, dtype=np.int64))
-
-    def flat(a: np.ndarray, width: tuple[int, ...] = (3,)) -> np.ndarray:
-        return np.broadcast_to(a, full + width).reshape((n,) + width)
-
+    full = _broadcast(*shapes)
     base_arr = None
     if base is not None:
         base_arr = (_field(base.rotation, full, (3, 3)),) + tuple(

@@ -415,27 +415,37 @@ def _frame_zero(B, g, b, count, L, S):
     vectorized). A call per block, not inlined: the kernel compiles faster.
     """
     BR, BP, BW, BE, BA = B
-    for s in range(L):
-        k = b + min(s, count - 1)
-        o = _base_of(BR, 9, k)
-        for r in range(9):
-            S[(_R + r) * _L + s] = BR[o + r]
-        o = _base_of(BP, 3, k)
-        for r in range(3):
-            S[(_R + 9 + r) * _L + s] = BP[o + r]
-        o = _base_of(BW, 3, k)
-        for r in range(3):
-            S[(_W + r) * _L + s] = BW[o + r]
-        o = _base_of(BE, 3, k)
-        for r in range(3):
-            S[(_E + r) * _L + s] = BE[o + r]
-        o = _base_of(BA, 3, k)
-        for r in range(3):
-            S[(_A + r) * _L + s] = BA[o + r]
+    _lanes_of(BR, 9, _R, b, count, L, S)
+    _lanes_of(BP, 3, _R + 9, b, count, L, S)
+    _lanes_of(BW, 3, _W, b, count, L, S)
+    _lanes_of(BE, 3, _E, b, count, L, S)
+    _lanes_of(BA, 3, _A, b, count, L, S)
     for s in range(L):
         _into_frame(S, _W, 0.0, s)
         _into_frame(S, _E, 0.0, s)
         _into_frame(S, _A, g, s)
+
+
+@_inline
+def _lanes_of(field, width, row, b, count, L, S):
+    """Rows ``row ..`` of ``S``: a base field's ``width`` entries of samples ``b ..``.
+
+    A strided read (left scalar), or its one value for all spread over the lanes
+    (vectorized); unused lanes (from ``count``) get the last sample's.
+    """
+    if field.size == width:
+        for r in range(width):
+            x = field[r]
+            for s in range(L):
+                S[(row + r) * _L + s] = x
+        return
+    o = _offset(width * b)
+    for s in range(count):
+        for r in range(width):
+            S[(row + r) * _L + s] = field[o + width * s + r]
+    for s in range(count, L):
+        for r in range(width):
+            S[(row + r) * _L + s] = S[(row + r) * _L + count - 1]
 
 
 @_inline
