@@ -37,15 +37,17 @@ def test_a_stale_digest_drops_the_cache(tmp_path):
     assert not (tmp_path / "crba.crba_kernel-80.py311.nbi").exists()
 
 
-def test_the_digest_covers_every_source_of_the_package():
+def test_the_digest_covers_every_source_of_the_package_and_the_decorators():
     import hashlib
 
     names = sorted(p.name for p in cache_guard._PACKAGE.glob("*.py"))
     assert {"common.py", "packing.py", "kernels.py", "crba.py", "aba.py"} <= set(names)
+    paths = [cache_guard._PACKAGE / name for name in names]
+    paths.append(cache_guard._PACKAGE.parent / "jit.py")  # the kernels' decorators
     digest = hashlib.sha256()
-    for name in names:
-        digest.update(name.encode())
-        digest.update((cache_guard._PACKAGE / name).read_bytes())
+    for path in paths:
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
     assert cache_guard.sources_digest() == digest.hexdigest()
 
 

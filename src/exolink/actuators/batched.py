@@ -25,11 +25,11 @@ import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, replace
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import ArgumentError
+from ..jit import jit as _jit
 from .catalogue import Catalogue
 from .holding import adjustments, holding_reserve, min_holding_ratio
 from .ratio_limits import cut_below
@@ -427,9 +427,6 @@ def _speed_limit(max_speed: np.ndarray, peak: np.ndarray) -> np.ndarray:
     """The largest ratio within the motors' speeds ``max_speed`` (M,) at ``peak`` (D, 1)."""
     with np.errstate(divide="ignore"):
         return max_speed[None, :] / peak
-
-
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=False)
 
 
 @_jit

@@ -15,13 +15,12 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["below", "cut_below"]
+from ..jit import jit as _jit
 
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=False)
+__all__ = ["below", "cut_below"]
 
 
 @_jit

@@ -9,12 +9,12 @@ parser, which reads that module's defaults, does not load numba.
 
 from __future__ import annotations
 
-import numba
+from ..jit import jit
 
 __all__ = ["walk_rise_kernel"]
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=False)
+@jit
 def walk_rise_kernel(P, decay, gain, v, rest, sum_top, sum_bottom, free, out):
     """The winding's rise over the ambient in the last cycle of a walk, into ``out``.
 

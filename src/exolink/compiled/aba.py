@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..jit import jit as _jit
 from .common import angles, composite_to_parent, forward_status, joint_state, n_free
 from .packing import (
     BIAS,
@@ -21,7 +22,6 @@ from .packing import (
     SIGN,
     SIZES,
     SLOT,
-    _jit,
 )
 
 

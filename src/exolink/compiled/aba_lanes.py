@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..jit import contract as _contract
+from ..jit import inline_contract as _inline_contract
 from .common import composite_to_parent, forward_status, lane_values, n_free
 from .crba import LANES
 from .packing import (
@@ -35,11 +37,9 @@ from .packing import (
     SIGN,
     SIZES,
     SLOT,
-    _contract,
-    _inline_contract,
 )
 
-# Fused multiply-adds allowed (`packing._contract`): 0.83-0.89 of the time without them.
+# Fused multiply-adds allowed (`exolink.jit.contract`): 0.83-0.89 of the time without them.
 # The numbers differ from `aba.aba_kernel`'s by rounding; a lane's do not depend on the
 # lane count or the block (tested bit for bit), so threads give those of one call.
 _jit, _inline = _contract, _inline_contract

@@ -3,9 +3,10 @@
 numba keys a cached kernel on the time stamp and size of the kernel's own file only, so
 a change in a helper it inlines from another file of this package (``common.py``,
 ``packing.py``) would leave a stale kernel on disk that prints other numbers. The cache
-folder therefore carries a digest of every source file of ``exolink.compiled``
-(`STAMP`); when the digest differs, exolink's cache files there are removed before any
-kernel loads, and numba compiles and caches them afresh.
+folder therefore carries a digest of every source file of ``exolink.compiled`` and
+of the decorators' module ``exolink/jit.py`` (`STAMP`); when the digest differs,
+exolink's cache files there are removed before any kernel loads, and numba compiles and
+caches them afresh.
 """
 
 from __future__ import annotations
@@ -24,9 +25,9 @@ STAMP = "exolink-compiled.sha256"
 
 
 def sources_digest() -> str:
-    """The SHA-256 of every source file of ``exolink.compiled`` (names and contents)."""
+    """The SHA-256 of ``exolink.compiled``'s source files and ``exolink/jit.py``."""
     digest = hashlib.sha256()
-    for path in sorted(_PACKAGE.glob("*.py")):
+    for path in [*sorted(_PACKAGE.glob("*.py")), _PACKAGE.parent / "jit.py"]:
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()

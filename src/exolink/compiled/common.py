@@ -13,6 +13,8 @@ import numpy as np
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from ..jit import inline as _inline
+from ..jit import jit as _jit
 from .packing import (
     FULL,
     GRAVITY,
@@ -29,8 +31,6 @@ from .packing import (
     SHIFT,
     SIGN,
     SLOT,
-    _inline,
-    _jit,
 )
 
 # Cosines and sines of a block of joint angles at once, in a loop without branches or

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..jit import inline as _inline
+from ..jit import jit as _jit
 from .common import composite_to_parent, lane_values, n_free, result_status
 from .packing import (
     HAS_BODY,
@@ -27,8 +29,6 @@ from .packing import (
     SHIFT,
     SIGN,
     SLOT,
-    _inline,
-    _jit,
 )
 
 #: Samples per lane block.

@@ -11,6 +11,9 @@ import math
 
 import numpy as np
 
+from ..jit import contract as _contract
+from ..jit import inline as _inline
+from ..jit import jit as _jit
 from .common import (
     angles,
     composite_to_parent,
@@ -36,9 +39,6 @@ from .packing import (
     SIGN,
     SIZES,
     SLOT,
-    _contract,
-    _inline,
-    _jit,
 )
 
 

@@ -1,8 +1,7 @@
-"""The chain packed for the compiled kernels, and the numba decorators they share."""
+"""The chain packed for the compiled kernels."""
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from ..structure import JointKind, Mode, Structure
@@ -50,25 +49,6 @@ def packed(st: Structure) -> np.ndarray:
     P.setflags(write=False)
     return P
 
-
-# ``fastmath=False`` stated: a compiled helper whose flags are left unset inherits those of
-# the first kernel that compiles it in a process (numba's flag inheritance), and that
-# overload serves every later caller and goes to the disk cache: after a fused-multiply-add
-# kernel (`_contract`) had compiled first, one state's inverse dynamics differed from the
-# batch's by an ulp.
-_jit = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath=False)
-# The per-sample passes are inlined into the kernels: a call between compiled functions
-# passes every array as a struct and counts references on it, which costs as much as
-# the arithmetic of a short chain. (The articulated-body pass is not: it is used for
-# long chains only, where that cost is small, and inlining it triples its compile time.)
-_inline = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath=False,
-                     inline="always")
-
-# Fused multiply-adds allowed (no other fast-math: NaN and inf keep their meaning, which
-# the finiteness check relies on).
-_contract = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath={"contract"})
-_inline_contract = numba.njit(cache=True, error_model="numpy", nogil=True,
-                              fastmath={"contract"}, inline="always")
 
 #: Samples per block: the angles of a block are computed together.
 BLOCK = 64

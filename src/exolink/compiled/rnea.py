@@ -28,6 +28,8 @@ import numpy as np
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
+from ..jit import inline as _inline
+from ..jit import jit as _jit
 from .common import REDUCED, n_free, result_status, sincos, unmanaged
 from .crba import LANES
 from .packing import (
@@ -48,8 +50,6 @@ from .packing import (
     SHIFT,
     SIGN,
     SLOT,
-    _inline,
-    _jit,
 )
 
 _L = LANES  # the distance between two rows of the scratch ``S`` and ``G``

@@ -20,9 +20,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ..jit import jit as _jit
 from .common import angles, forward_status, n_free, result_status
 from .kernels import _cholesky_solve, _crba_sample, _rnea_sample
-from .packing import BIAS, FULL, SIZES, SLOT, WIDTH, _jit
+from .packing import BIAS, FULL, SIZES, SLOT, WIDTH
 
 __all__ = ["GRAVITY_COLUMN", "rhs_kernel", "rhs_scratch", "rnea_state_kernel", "state_scratch",
            "with_gravity"]
