@@ -101,7 +101,13 @@ def main():
     from exolink.sweep import read_spec
     from exolink.sweep.dataset import read_dataset
     from exolink.sweep.evaluate import evaluate_designs
-    from exolink.sweep.run import compute_sweep, local_cluster, warm_up, write_report_set
+    from exolink.sweep.run import (
+        compute_sweep,
+        local_cluster,
+        prepare_workers,
+        warm_up,
+        write_report_set,
+    )
 
     n = args.designs
     load = [os.getloadavg()]
@@ -119,7 +125,7 @@ def main():
         plain, plain_cpu = _plain_processes(path, args.workers)
         passes = []
         with local_cluster(args.workers) as cluster, Client(cluster) as client:
-            client.run(warm_up, spec)
+            prepare_workers(client, spec)  # as run_sweep: kernels loaded, heap frozen
             for k in range(2):
                 w0, c0 = sum(client.run(time.process_time).values()), time.process_time()
                 t0 = time.perf_counter()

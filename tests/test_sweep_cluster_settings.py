@@ -10,8 +10,8 @@ pytest.importorskip("dask.distributed")
 
 def test_the_local_clusters_workers_run_without_the_profiler_and_with_slow_monitors():
     """Dask's sampling profiler and its 20 ms tick cost a busy worker CPU (docs/sweeps.md):
-    `local_cluster`'s workers have no profile callback, tick once a second and leave
-    glibc's trim threshold alone."""
+    `local_cluster`'s workers have no profile callback, tick once a second, leave
+    glibc's trim threshold alone and raise its top pad."""
     import dask
     from dask.distributed import Client
 
@@ -21,10 +21,10 @@ def test_the_local_clusters_workers_run_without_the_profiler_and_with_slow_monit
         return (sorted(dask_worker.periodic_callbacks),
                 dask_worker.periodic_callbacks["tick"].callback_time,
                 dask.config.get("distributed.worker.memory.monitor-interval"),
-                os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+                os.environ.get("MALLOC_TRIM_THRESHOLD_"), os.environ.get("MALLOC_TOP_PAD_"))
 
     with local_cluster(1) as cluster, Client(cluster) as client:
-        [(callbacks, tick_ms, memory, trim)] = client.run(seen).values()
+        [(callbacks, tick_ms, memory, trim, pad)] = client.run(seen).values()
         scheduler_tick = client.run_on_scheduler(
             lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"].callback_time)
     assert "profile" not in callbacks and "profile-cycle" not in callbacks
@@ -32,6 +32,7 @@ def test_the_local_clusters_workers_run_without_the_profiler_and_with_slow_monit
     assert tick_ms == scheduler_tick == 1000.0
     assert memory == QUIET_CLUSTER["distributed.worker.memory.monitor-interval"] == "1s"
     assert trim is None
+    assert pad == str(64 * 2 ** 20)  # glibc keeps 64 MiB at each arena's top
     # the settings do not leak into this process's configuration
     assert dask.config.get("distributed.worker.profile.enabled") is True
 
@@ -69,6 +70,31 @@ def test_the_workers_yaml_of_the_docs_gives_dask_the_local_clusters_settings(tmp
         assert dask.config.get(key, default="absent", config=config) == value, key
     assert set(QUIET_CLUSTER) == {
         "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_",
+        "distributed.nanny.pre-spawn-environ.MALLOC_TOP_PAD_",
         "distributed.worker.profile.enabled", "distributed.admin.tick.interval",
         "distributed.admin.system-monitor.interval",
         "distributed.worker.memory.monitor-interval"}
+
+
+def test_a_frozen_workers_heap_is_left_out_of_the_collector_until_thawed():
+    """`freeze_heap` (run by `prepare_workers`): a generation-2 collection walks only what
+    `gc.get_objects()` lists; after the freeze that is a small part of the worker's heap
+    (Dask's and the libraries' objects are frozen), after `thaw_heap` all of it again."""
+    from dask.distributed import Client
+
+    from exolink.sweep.run import freeze_heap, local_cluster, thaw_heap
+
+    def tracked():
+        import gc
+
+        return len(gc.get_objects()), gc.get_freeze_count()
+
+    with local_cluster(1) as cluster, Client(cluster) as client:
+        [(before, none)] = client.run(tracked).values()
+        [frozen] = client.run(freeze_heap).values()
+        [(after, count)] = client.run(tracked).values()
+        client.run(thaw_heap)
+        [(thawed, zero)] = client.run(tracked).values()
+    assert none == zero == 0 and frozen >= count > 0.9 * before > 50000  # some die since
+    assert after < 0.05 * before
+    assert thawed > 0.9 * before

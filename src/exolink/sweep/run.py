@@ -18,6 +18,7 @@ set (`exolink.io.atomic.atomic_folder`).
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import os
@@ -38,9 +39,9 @@ if TYPE_CHECKING:
     import pandas as pd
     from dask.distributed import Client, LocalCluster
 
-__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "QUIET_CLUSTER", "REPORT", "RESULTS",
-           "batch_size", "compute_sweep", "load_results", "local_cluster", "run_sweep",
-           "warm_up", "write_report_set"]
+__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "QUIET_CLUSTER", "REPORT", "RESULTS", "TOP_PAD",
+           "batch_size", "compute_sweep", "freeze_heap", "load_results", "local_cluster",
+           "prepare_workers", "run_sweep", "thaw_heap", "warm_up", "write_report_set"]
 
 #: The report set's folder inside the output folder.
 REPORT = "report"
@@ -50,16 +51,23 @@ BATCHES_PER_WORKER = 4
 #: The most designs per task when the batch size is not given (a task of the article's
 #: leg takes about a second per thousand designs).
 MAX_BATCH = 2000
+#: glibc's top pad for the workers [bytes]: each arena keeps this much free memory at its
+#: top instead of giving it back, so that the next task's large numpy temporaries reuse
+#: pages already mapped (a worker's task thread took about 10 minor page faults per
+#: design without it, 0.14 with it: about 3 % of its CPU time).
+TOP_PAD = 64 * 2 ** 20
 #: The Dask settings of `local_cluster` (``docs/sweeps.md`` gives them for ``dask worker``).
 #: Each cost a busy worker CPU time that its task thread then lacks, measured on the
 #: article's leg: Dask's nannies set ``MALLOC_TRIM_THRESHOLD_=65536`` in their workers,
 #: so that glibc stops adapting its mmap threshold and every large numpy temporary is
-#: mapped afresh (a design took 1.5-1.6x the CPU of a plain process); the sampling
+#: mapped afresh (a design took 1.5-1.6x the CPU of a plain process); glibc's own trimming
+#: then still maps and faults pages afresh task after task (`TOP_PAD`); the sampling
 #: profiler walks the task thread's stack every 10 ms, holding the GIL (0.3 s of a
 #: worker's 2.4 s per 4096 designs); the event-loop health tick (every 20 ms), the system
 #: monitor (every 0.5 s) and the memory monitor (every 0.1 s) wake every server.
 QUIET_CLUSTER: dict[str, object] = {
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.nanny.pre-spawn-environ.MALLOC_TOP_PAD_": TOP_PAD,
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "2s",
@@ -85,6 +93,41 @@ def warm_up(spec: SweepSpec) -> int:
     design goes the whole way of a task, to its Parquet bytes.
     """
     return _evaluate_batch(spec, [0])[0]
+
+
+def freeze_heap() -> int:
+    """Move every object of this process out of the cyclic collector's reach; their count.
+
+    `run_sweep` runs it on every worker (`Client.run`) after `warm_up`: a worker's heap
+    holds Dask's and the loaded libraries' objects (about 190 000), and every
+    generation-2 collection walks them all (about 0.09 s, once per run and worker for the
+    article's leg, 4.7 % of a worker's time at 8192 designs on two); frozen
+    (`gc.freeze`), they are left out and a collection takes a few milliseconds. Garbage
+    is collected first, so that no unreachable cycle is frozen; `thaw_heap` undoes it.
+    """
+    gc.collect()
+    gc.freeze()
+    return gc.get_freeze_count()
+
+
+def thaw_heap() -> None:
+    """Give the objects that `freeze_heap` froze back to the cyclic collector."""
+    gc.unfreeze()
+
+
+def prepare_workers(client: Client, spec: SweepSpec) -> None:
+    """Make every worker of ``client``'s cluster ready for ``spec``'s tasks.
+
+    Each loads the kernels (`warm_up`), then freezes its heap (`freeze_heap`); `run_sweep`
+    thaws it (`thaw_heap`) when the sweep is done.
+
+    Parameters
+    ----------
+    client : dask.distributed.Client
+    spec : SweepSpec
+    """
+    client.run(warm_up, spec)
+    client.run(freeze_heap)
 
 
 def _done_keys(folder: Path, spec: SweepSpec) -> set[str]:
@@ -177,7 +220,8 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
     folder = Path(out) / RESULTS
     folder.mkdir(parents=True, exist_ok=True)
     done = _done_keys(folder, spec)
-    missing = [i for i, d in enumerate(spec.designs) if spec.design_key(d) not in done]
+    missing = ([i for i, d in enumerate(spec.designs) if spec.design_key(d) not in done]
+               if done else list(range(len(spec.designs))))  # no keys to hash: all missing
     if progress:
         print(f"exolink sweep: {len(missing)} of {len(spec.designs)} designs to compute; "
               f"Dask dashboard: {client.dashboard_link}", file=sys.stderr)
@@ -200,8 +244,9 @@ def local_cluster(workers: int) -> LocalCluster:
     """A `dask.distributed.LocalCluster` of ``workers`` single-threaded worker processes.
 
     Its scheduler, nannies and workers run with the settings of `QUIET_CLUSTER`: glibc's
-    trim threshold left alone, no sampling profiler, the periodic monitors slowed down,
-    so that a worker spends on a design about the CPU time of a plain process. For
+    trim threshold left alone and its top pad raised (`TOP_PAD`), no sampling profiler,
+    the periodic monitors slowed down, so that a worker spends on a design about the CPU
+    time of a plain process. For
     workers started with ``dask worker``, set them in their Dask configuration
     (``docs/sweeps.md``).
 
@@ -251,8 +296,9 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
     cluster = None if scheduler is not None else local_cluster(workers or os.cpu_count() or 1)
     client = Client(cluster if cluster is not None else scheduler)
     try:
-        client.run(warm_up, spec)
+        prepare_workers(client, spec)
         compute_sweep(spec, out, client, batch=batch, progress=progress)
+        client.run(thaw_heap)
     finally:
         client.close()
         if cluster is not None:
