@@ -38,31 +38,21 @@ def test_the_local_clusters_workers_run_without_the_profiler_and_with_slow_monit
 
 
 @pytest.mark.parametrize("workers", [1, 2, 3, 8])
-def test_tasks_shrink_from_max_batch_to_min_batch_so_that_workers_end_together(workers):
-    """Each task a share 1 / (2 workers) of the designs left, within MIN_BATCH and
-    MAX_BATCH: 8192 designs on 2 workers are 12 tasks from 2000 down to 256 (and the
-    rest), so the last tasks are small; a small sweep is BATCHES_PER_WORKER equal tasks
-    per worker."""
-    from exolink.sweep.run import BATCHES_PER_WORKER, MAX_BATCH, MIN_BATCH, batch_sizes
+def test_every_worker_gets_as_many_tasks_of_at_most_max_batch_designs(workers):
+    """32768 designs on 2 workers: 18 tasks of at most 1821, not 16 of 2000 and one of
+    768 (which one worker would run alone)."""
+    from exolink.sweep.run import BATCHES_PER_WORKER, MAX_BATCH, batch_size
 
-    assert batch_sizes(8192, 2) == [2000, 1548, 1161, 871, 653, 490, 368, 276, 256, 256,
-                                    256, 57]
-    assert batch_sizes(16, 2) == [2] * 8 and batch_sizes(0, workers) == []
+    assert batch_size(32768, 2) == 1821
     for designs in (1, 7, 100, 8192, 8193, 32768, 10 ** 6 + 3):
-        sizes = batch_sizes(designs, workers)
-        assert sum(sizes) == designs and all(1 <= n <= MAX_BATCH for n in sizes)
-        assert sizes == sorted(sizes, reverse=True)
-        small = -(-designs // (BATCHES_PER_WORKER * workers))
-        left = designs
-        for n in sizes[:-1]:  # the last task takes what is left
-            assert n == (small if small < MIN_BATCH
-                         else min(MAX_BATCH, max(-(-left // (2 * workers)), MIN_BATCH)))
-            left -= n
-        if small < MIN_BATCH:  # about BATCHES_PER_WORKER each (fewer by the rounding up)
-            assert len(sizes) == -(-designs // small)
-            assert len(sizes) > BATCHES_PER_WORKER * workers / 2 or small == 1  # one each
-        if designs >= 2 * workers * MIN_BATCH:
-            assert sizes[-2] == MIN_BATCH and sizes[0] > MIN_BATCH
+        size = batch_size(designs, workers)
+        tasks = -(-designs // size)
+        rounds = max(BATCHES_PER_WORKER, -(-designs // (workers * MAX_BATCH)))
+        assert 1 <= size <= MAX_BATCH and designs - (tasks - 1) * size >= 1
+        if designs > workers * rounds * (workers * rounds - 1):
+            assert tasks == workers * rounds
+        else:
+            assert tasks <= workers * rounds
 
 
 def test_the_workers_yaml_of_the_docs_gives_dask_the_local_clusters_settings(tmp_path):

@@ -19,7 +19,6 @@ set (`exolink.io.atomic.atomic_folder`).
 from __future__ import annotations
 
 import gc
-import itertools
 import json
 import math
 import os
@@ -40,23 +39,18 @@ if TYPE_CHECKING:
     import pandas as pd
     from dask.distributed import Client, LocalCluster
 
-__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "MIN_BATCH", "QUIET_CLUSTER", "REPORT",
-           "RESULTS", "TOP_PAD", "batch_sizes", "compute_sweep", "freeze_heap", "load_results",
-           "local_cluster", "prepare_workers", "run_sweep", "thaw_heap", "warm_up",
-           "write_report_set"]
+__all__ = ["BATCHES_PER_WORKER", "MAX_BATCH", "QUIET_CLUSTER", "REPORT", "RESULTS", "TOP_PAD",
+           "batch_size", "compute_sweep", "freeze_heap", "load_results", "local_cluster",
+           "prepare_workers", "run_sweep", "thaw_heap", "warm_up", "write_report_set"]
 
 #: The report set's folder inside the output folder.
 REPORT = "report"
-#: Batches per worker at least when the batch size is not given (a small sweep's tasks
-#: are smaller than `MIN_BATCH` rather than fewer).
+#: Batches per worker when the batch size is not given: enough to balance the load and
+#: to lose little when a worker dies, few enough to keep Dask's overhead small.
 BATCHES_PER_WORKER = 4
 #: The most designs per task when the batch size is not given (a task of the article's
-#: leg takes about a second per thousand designs): a worker killed loses at most that.
+#: leg takes about a second per thousand designs).
 MAX_BATCH = 2000
-#: The fewest designs per task (but the last) when the batch size is not given: a task
-#: costs about 10 ms of its own (its frame, its Parquet part, a motor choice per drive),
-#: 4 % of 256 designs' time.
-MIN_BATCH = 256
 #: glibc's top pad for the workers [bytes]: each arena keeps this much free memory at its
 #: top instead of giving it back, so that the next task's large numpy temporaries reuse
 #: pages already mapped (a worker's task thread took about 10 minor page faults per
@@ -181,15 +175,13 @@ def load_results(out: str | os.PathLike) -> pd.DataFrame:
     return pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
 
 
-def batch_sizes(designs: int, workers: int) -> list[int]:
-    """Designs per task, largest first: each a share of what is left, so the last are small.
+def batch_size(designs: int, workers: int) -> int:
+    """Designs per task: as many tasks for every worker, at most `MAX_BATCH` designs each.
 
-    Task ``k`` takes ``ceil(left / (2 workers))`` of the ``left`` designs, within
-    `MIN_BATCH` and `MAX_BATCH`. The cluster hands tasks out in this order as workers
-    free up, so that what one worker does beyond another at the end is at most a small
-    task (equal tasks leave a worker idle for up to a whole one while the other ends).
-    A sweep too small for `BATCHES_PER_WORKER` tasks of `MIN_BATCH` designs per worker
-    is that many equal tasks instead.
+    ``workers`` times ``rounds`` tasks of nearly equal size, ``rounds`` the least count
+    >= `BATCHES_PER_WORKER` that keeps them within `MAX_BATCH` (fewer tasks only when
+    there are fewer designs than about the square of that count): the last round ends
+    together on every worker instead of one worker finishing alone.
 
     Parameters
     ----------
@@ -197,20 +189,9 @@ def batch_sizes(designs: int, workers: int) -> list[int]:
         The designs to compute, >= 0.
     workers : int
         The cluster's workers, >= 1.
-
-    Returns
-    -------
-    list of int
-        The tasks' sizes, summing to ``designs``, non-increasing.
     """
-    small = math.ceil(designs / (BATCHES_PER_WORKER * workers))
-    sizes: list[int] = []
-    left = designs
-    while left > 0:
-        share = small if small < MIN_BATCH else max(MIN_BATCH, math.ceil(left / (2 * workers)))
-        sizes.append(min(left, MAX_BATCH, share))
-        left -= sizes[-1]
-    return sizes
+    rounds = max(BATCHES_PER_WORKER, math.ceil(designs / (workers * MAX_BATCH)))
+    return max(1, math.ceil(designs / (workers * rounds)))
 
 
 def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
@@ -228,8 +209,8 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
         Connected to the cluster; its workers have been warmed up (`warm_up`) or will
         load the kernels in their first task.
     batch : int, optional
-        Designs per task (default `batch_sizes`: tasks from `MAX_BATCH` designs down to
-        `MIN_BATCH`, largest first).
+        Designs per task (default `batch_size`: `BATCHES_PER_WORKER` tasks per worker or
+        more, at most `MAX_BATCH` designs each).
     progress : bool
         Show a progress bar (designs done, rate, time left) on standard error.
     """
@@ -245,12 +226,10 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
         print(f"exolink sweep: {len(missing)} of {len(spec.designs)} designs to compute; "
               f"Dask dashboard: {client.dashboard_link}", file=sys.stderr)
     n_workers = max(1, len(client.scheduler_info(n_workers=-1)["workers"]))
-    sizes = ([batch] * math.ceil(len(missing) / batch) if batch
-             else batch_sizes(len(missing), n_workers))
-    starts = list(itertools.accumulate(sizes, initial=0))
+    size = batch or batch_size(len(missing), n_workers)
     [spec_future] = client.scatter([spec], broadcast=True, hash=False)  # no tokenizing
-    futures = [client.submit(_evaluate_batch, spec_future, missing[i:j], pure=False)
-               for i, j in zip(starts, starts[1:], strict=False)]
+    futures = [client.submit(_evaluate_batch, spec_future, missing[i:i + size], pure=False)
+               for i in range(0, len(missing), size)]
     with tqdm(total=len(missing), unit="design", disable=not progress, file=sys.stderr) as bar:
         for future in as_completed(futures):
             count, name, data = future.result()
@@ -300,7 +279,7 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
     workers : int, optional
         Workers of the local cluster (default: the cores).
     batch : int, optional
-        Designs per task (default `batch_sizes`).
+        Designs per task (default `batch_size`).
     progress : bool
         Show a progress bar (designs done, rate, time left) on standard error and print
         the dashboard's address.
