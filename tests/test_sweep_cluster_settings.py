@@ -25,11 +25,13 @@ def test_the_local_clusters_workers_run_without_the_profiler_and_with_slow_monit
 
     with local_cluster(1) as cluster, Client(cluster) as client:
         [(callbacks, tick_ms, memory, trim, pad)] = client.run(seen).values()
-        scheduler_tick = client.run_on_scheduler(
-            lambda dask_scheduler: dask_scheduler.periodic_callbacks["tick"].callback_time)
+        scheduler_tick, stealing = client.run_on_scheduler(
+            lambda dask_scheduler: (dask_scheduler.periodic_callbacks["tick"].callback_time,
+                                    "stealing" in dask_scheduler.extensions))
     assert "profile" not in callbacks and "profile-cycle" not in callbacks
     assert "heartbeat" in callbacks  # the worker still reports to the scheduler
     assert tick_ms == scheduler_tick == 1000.0
+    assert not stealing
     assert memory == QUIET_CLUSTER["distributed.worker.memory.monitor-interval"] == "1s"
     assert trim is None
     assert pad == str(64 * 2 ** 20)  # glibc keeps 64 MiB at each arena's top
@@ -73,7 +75,7 @@ def test_the_workers_yaml_of_the_docs_gives_dask_the_local_clusters_settings(tmp
         "distributed.nanny.pre-spawn-environ.MALLOC_TOP_PAD_",
         "distributed.worker.profile.enabled", "distributed.admin.tick.interval",
         "distributed.admin.system-monitor.interval",
-        "distributed.worker.memory.monitor-interval"}
+        "distributed.worker.memory.monitor-interval", "distributed.scheduler.work-stealing"}
 
 
 def test_a_frozen_workers_heap_is_left_out_of_the_collector_until_thawed():

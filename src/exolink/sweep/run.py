@@ -64,7 +64,10 @@ TOP_PAD = 64 * 2 ** 20
 #: then still maps and faults pages afresh task after task (`TOP_PAD`); the sampling
 #: profiler walks the task thread's stack every 10 ms, holding the GIL (0.3 s of a
 #: worker's 2.4 s per 4096 designs); the event-loop health tick (every 20 ms), the system
-#: monitor (every 0.5 s) and the memory monitor (every 0.1 s) wake every server.
+#: monitor (every 0.5 s) and the memory monitor (every 0.1 s) wake every server; the
+#: scheduler's work stealing (every second, while tasks run) took about a fifth of this
+#: process's CPU in a sweep and has nothing to balance: the scheduler queues the tasks
+#: and hands each to the next free worker (a lost worker's tasks are run again anyway).
 QUIET_CLUSTER: dict[str, object] = {
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     "distributed.nanny.pre-spawn-environ.MALLOC_TOP_PAD_": TOP_PAD,
@@ -72,6 +75,7 @@ QUIET_CLUSTER: dict[str, object] = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "2s",
     "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.scheduler.work-stealing": False,
 }
 
 
@@ -245,7 +249,7 @@ def local_cluster(workers: int) -> LocalCluster:
 
     Its scheduler, nannies and workers run with the settings of `QUIET_CLUSTER`: glibc's
     trim threshold left alone and its top pad raised (`TOP_PAD`), no sampling profiler,
-    the periodic monitors slowed down, so that a worker spends on a design about the CPU
+    the periodic monitors slowed down, no work stealing, so that a worker spends on a design about the CPU
     time of a plain process. For
     workers started with ``dask worker``, set them in their Dask configuration
     (``docs/sweeps.md``).
