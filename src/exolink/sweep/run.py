@@ -1,9 +1,10 @@
 """A sweep on Dask, resumable, into a Parquet dataset; the ranked table and the plots.
 
 `run_sweep` connects to a Dask cluster (a `dask.distributed.LocalCluster` of this
-machine, or the scheduler at an address), loads the kernels once on every worker
-(`warm_up`), then `compute_sweep` reads which designs the output folder already has
-(their keys, in ``DIR/results/``), splits the missing ones into batches (many designs
+machine, or the scheduler at an address), loads the kernels once on every worker and
+freezes its heap (`prepare_workers`: `warm_up`, `freeze_heap`), then `compute_sweep`
+reads which designs the output folder already has (their keys, in ``DIR/results/``),
+splits the missing ones into batches (many designs
 per task, so that Dask's overhead per task is small against the work; a task gets the
 designs' indices into the spec, which every worker holds once) and writes each finished
 batch as one Parquet file of the dataset, atomically (a part is complete or absent).
@@ -249,9 +250,9 @@ def local_cluster(workers: int) -> LocalCluster:
 
     Its scheduler, nannies and workers run with the settings of `QUIET_CLUSTER`: glibc's
     trim threshold left alone and its top pad raised (`TOP_PAD`), no sampling profiler,
-    the periodic monitors slowed down, no work stealing, so that a worker spends on a design about the CPU
-    time of a plain process. For
-    workers started with ``dask worker``, set them in their Dask configuration
+    the periodic monitors slowed down, no work stealing, so that a worker spends on a
+    design about the CPU time of a plain process. For a scheduler and workers started with
+    ``dask scheduler`` and ``dask worker``, set them in their Dask configuration
     (``docs/sweeps.md``).
 
     Parameters
