@@ -5,11 +5,20 @@ Each states its fast-math flags (``tests/test_kernel_flags.py``): a compiled hel
 process (numba's flag inheritance), and that overload serves every later caller and goes
 to the disk cache; after a fused-multiply-add kernel (`contract`) had compiled first, one
 state's inverse dynamics differed from the batch's by an ulp.
+
+Importing this module runs `exolink.cache_guard.check_all`: every kernel module imports
+it before defining a kernel, so a disk cache left by other sources of the kernels (or of
+what they call) is dropped before any kernel loads from it.
 """
 
 from __future__ import annotations
 
 import numba
+
+from . import cache_guard
+
+# numba checks only each kernel's own file against its cache: the guard checks them all
+cache_guard.check_all()
 
 __all__ = ["contract", "inline", "inline_contract", "jit"]
 

@@ -5,11 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..structure import JointKind, Mode, Structure
-from . import cache_guard
-
-# Before any kernel loads from numba's disk cache: drop it if this package's sources
-# changed since it was written (numba itself checks only each kernel's own file).
-cache_guard.check(cache_guard.cache_dir())
 
 #: Columns of a packed joint row (see `packed`).
 KIND, SHIFT, SIGN, OFFSET, HELD, SLOT, HAS_BODY, MASS = range(8)
