@@ -282,13 +282,15 @@ def test_a_design_whose_screw_no_longer_locks_is_invalid_with_its_reason(files):
 QUICK = "QUICK-20,0.2,0.6,900,2e-6,200,20,0.8,24,2,20,0.5,5,125,illustrative\n"
 
 
-@pytest.mark.parametrize("walk", [Walk(), Walk(duration=20.0, ambient=40.0), Walk(duration=6.0)])
-def test_a_hold_drives_winding_heats_over_its_adjustments_as_in_select(tmp_path, walk):
-    """With thermal data `select` repeats the adjustment (here 2.5 s) over the walk; the
+@pytest.mark.parametrize(("walk", "rate"), [(Walk(), 1200.0), (Walk(), 1.0),
+                                            (Walk(duration=20.0, ambient=40.0), 1200.0),
+                                            (Walk(duration=6.0), 1200.0)])
+def test_a_hold_drives_winding_heats_over_its_adjustments_as_in_select(tmp_path, walk, rate):
+    """With thermal data `select` plays the adjustment (here 2.5 s) every 3600 / rate
+    seconds (1200 an hour: every 3 s) over the walk, the winding cooling in between; the
     batched choice plays each design's adjustment on a unit time scale at speed
-    1 / adjust_time: the same winding, the same motor (the limit decides some). A walk
-    of 6 s is three 2.5 s adjustments (7.5 s): at 212 N QUICK-20's winding then rises
-    beyond what the reserve allows, while six 1 s ones (6 s) would let it through."""
+    1 / adjust_time, with the same period: the same winding, the same motor (the limit
+    decides some when the adjustments follow closely)."""
     from .test_sweep_thermal import HOT, _without_thermal
 
     path = tmp_path / "motors.csv"
@@ -297,7 +299,7 @@ def test_a_hold_drives_winding_heats_over_its_adjustments_as_in_select(tmp_path,
     (tmp_path / "d.toml").write_text(
         '[drives.xi_1]\ntransmission = "screw"\nlead = 0.002\ndiameter = 0.010\n'
         'friction = 0.1\nratio_range = [1, 10]\nhold = true\nadjust_speed = 0.01\n'
-        'adjust_time = 2.5\n')
+        f'adjust_time = 2.5\nadjustments_per_hour = {rate}\n')
     tr = read_drives(tmp_path / "d.toml")["xi_1"]
     F = np.array([30.0, 100.0, 212.0, 300.0, 520.0, 560.0, 620.0, 1000.0, 3000.0, 30000.0])
     got = lightest_holding_motors(F[:, None] * np.ones(11), cat, tr, walk=walk)
@@ -312,4 +314,50 @@ def test_a_hold_drives_winding_heats_over_its_adjustments_as_in_select(tmp_path,
         if first.feasible:
             assert cat.names[got.motors.motor[d]] == first.motor, F[d]
             assert got.motors.ratio[d] == pytest.approx(first.ratio, rel=1e-9)
-    assert decided and got.motors.feasible.any() and not got.motors.feasible.all()
+    assert got.motors.feasible.any() and not got.motors.feasible.all()
+    assert decided if rate == 1200.0 and walk.duration > 6.0 else True
+
+
+@pytest.mark.parametrize("rate", [1200.0, 360.0, 1.0, 0.0])
+def test_a_hold_drives_winding_heats_only_while_it_adjusts(tmp_path, rate):
+    """The winding temperature `select` reports for a hold drive against the two-node
+    model integrated with matrix exponentials: constant losses ``P = R tau^2 / k_t^2``
+    (a constant-speed adjustment: ``tau`` constant) for ``adjust_time`` = 2.5 s, then
+    none (held: the motor is off) until the next adjustment, ``3600 / rate`` s later
+    (a single one for rate 0), over the one-hour walk; the peak rise is that of the last
+    adjustment's samples. At one adjustment an hour the winding stays far below the
+    rise of adjusting all the time (which `select` assumed before)."""
+    from scipy.linalg import expm
+
+    path = tmp_path / "motors.csv"
+    path.write_text(Path(CATALOGUES["datasheets-thermal"]).read_text().split("Faulhaber")[0]
+                    + QUICK)
+    cat = read_catalogue(path)
+    (tmp_path / "d.toml").write_text(
+        '[drives.xi_1]\ntransmission = "screw"\nlead = 0.002\ndiameter = 0.010\n'
+        'friction = 0.1\nratio_range = [1, 10]\nhold = true\nadjust_speed = 0.01\n'
+        f'adjust_time = 2.5\nadjustments_per_hour = {rate}\n')
+    tr = read_drives(tmp_path / "d.toml")["xi_1"]
+    (sel,) = select_all({"xi_1": tr}, _held([150.0])[0], cat)
+    (o,) = sel.options
+    assert o.peak_torque == pytest.approx(o.rms_torque, rel=1e-12)
+    P = cat.resistance[0] * (o.rms_torque / cat.torque_constant[0]) ** 2         # [W]
+    r_wh, r_ha = (cat.thermal_resistance_winding_housing[0],
+                  cat.thermal_resistance_housing_ambient[0])
+    tau_w, tau_m = cat.thermal_time_constant_winding[0], cat.thermal_time_constant_motor[0]
+    A = np.array([[-1 / tau_w, 1 / tau_w],
+                  [r_ha / (r_wh * tau_m), -r_ha / (r_wh * tau_m) - 1 / tau_m]])
+    b = np.array([r_wh / tau_w, 0.0]) * P    # x' = A x + b: (C_w x_w' = P - ..., C_h x_h')
+
+    def heat(x, h):
+        return expm(A * h) @ x + np.linalg.solve(A, (expm(A * h) - np.eye(2)) @ b)
+
+    T, period = 2.5, (math.inf if rate == 0 else 3600.0 / rate)
+    n = 1 if rate == 0 else math.ceil(3600.0 / period - 1e-9)
+    x = np.zeros(2)
+    for _ in range(n - 1):
+        x = expm(A * (period - T)) @ heat(x, T)
+    peak = max(heat(x, h)[0] for h in np.linspace(0.0, T, 5))
+    assert o.winding_temperature == pytest.approx(25.0 + peak, rel=1e-9)
+    if rate <= 1:
+        assert peak < 0.35 * (r_wh + r_ha) * P  # far from the steady rise

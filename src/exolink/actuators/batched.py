@@ -90,7 +90,8 @@ def lightest_motors(Q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, weights: ArrayL
                     transmissions: Transmission | Sequence[Transmission],
                     reserve: float = RESERVE, t: ArrayLike | None = None,
                     speed: ArrayLike = 1.0, walk: Walk | None = None,
-                    held_load: ArrayLike | None = None) -> LightestMotors:
+                    held_load: ArrayLike | None = None,
+                    heating_period: ArrayLike | None = None) -> LightestMotors:
     """The lightest feasible motor of one drive for each of D designs.
 
     Parameters
@@ -129,6 +130,10 @@ def lightest_motors(Q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, weights: ArrayL
         design holds [N*m or N]. A
         brake must hold it with the safety factor at the chosen ratio, and it counts in
         a screw's peak force (`Transmission.parts_fit`), as in `select`.
+    heating_period : array_like, shape (D,) or scalar, optional
+        The real time after which each design's losses repeat [s], at least
+        ``period / speed``; the winding cools over the rest (default ``period / speed``).
+        A hold drive's: the time between its adjustments (`lightest_holding_motors`).
 
     Returns
     -------
@@ -157,9 +162,11 @@ def lightest_motors(Q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, weights: ArrayL
         Q, qd, qdd = Q[design], qd[design], qdd[design]
     w = np.asarray(weights, dtype=float) / period  # cycle-mean weights, (S,)
     walk = walk or Walk()
+    rate = np.broadcast_to(np.asarray(speed, dtype=float), (D,))
+    repeat = (period / rate if heating_period is None
+              else np.maximum(period / rate, np.broadcast_to(heating_period, (D,))))
     heat = None if t is None or not np.any(catalogue.thermal) else _Heat(
-        np.asarray(t, dtype=float), period,
-        np.broadcast_to(np.asarray(speed, dtype=float), (D,))[design], walk,
+        np.asarray(t, dtype=float), rate[design], repeat[design], walk,
         catalogue.max_winding_temperature - walk.ambient)
     held = (np.zeros(len(flat)) if held_load is None
             else np.broadcast_to(np.asarray(held_load, dtype=float), (D,))[design])
@@ -243,8 +250,8 @@ def lightest_holding_motors(Q: ArrayLike, catalogue: Catalogue,
     the chosen ratio with its safety factor (a motor whose brake does not hold is
     infeasible and the next one is tried), or a self-locking screw (checked when the
     drives are read); that load counts in a screw's buckling check too. The winding
-    temperature (thermal data) is that of the adjustment repeated over the walk, as
-    `select` has it.
+    (thermal data) heats during the adjustments only, one every
+    `exolink.actuators.holding.adjustment_period` over the walk, as in `select`.
 
     Parameters
     ----------
@@ -272,7 +279,7 @@ def lightest_holding_motors(Q: ArrayLike, catalogue: Catalogue,
     # every adjustment on the unit time scale, each played at speed 1 / adjust_time
     got = lightest_motors(adj.Q, adj.qd, 0.0, trapezoid_weights(adj.fraction), 1.0,
                           catalogue, trs, reserve, t=adj.fraction, speed=1 / adj.time,
-                          walk=walk, held_load=held)
+                          walk=walk, held_load=held, heating_period=adj.period)
     pick, ok = np.maximum(got.motor, 0), got.feasible
     power = electrical_power(got.torque, got.speed, catalogue.resistance[pick][:, None],
                              catalogue.torque_constant[pick][:, None])       # (D, S) [W]
@@ -346,10 +353,10 @@ class _Rows:
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The winding rises of rows ``r`` (of one speed), (len(r), S, M) each [K]."""
         assert self.heat is not None
-        v = self.heat.speed[r[0]]
+        v, period = self.heat.speed[r[0]], self.heat.period[r[0]]
         return winding_rises(self.catalogue, a[r, :, None],
                              inertia[r][:, None, :] * cqdd[r][:, :, None],
-                             self.heat.t / v, self.heat.period / v, self.heat.walk)
+                             self.heat.t / v, period, self.heat.walk)
 
     def utilization(self, got: LightestMotors) -> np.ndarray:
         """The largest requirement / rating of each row's motor at its ratio [-], (R,).
@@ -399,21 +406,22 @@ class _Rows:
 class _Heat:
     """What the winding's response of each row needs: the cycle's times, its speed.
 
-    ``t`` (S,) [s] and ``period`` [s]: the cycle at speed factor 1; ``speed`` (R,) [-]
-    each row's factor (real times ``t / speed``); ``allowed_rise`` (M,) [K].
+    ``t`` (S,) [s]: the cycle's samples at speed factor 1; ``speed`` (R,) [-] each row's
+    factor (real times ``t / speed``); ``period`` (R,) [s] each row's real time after
+    which its losses repeat; ``allowed_rise`` (M,) [K].
     """
 
     t: np.ndarray
-    period: float
     speed: np.ndarray
+    period: np.ndarray
     walk: Walk
     allowed_rise: np.ndarray
 
     def chunks(self, motors: int) -> Iterator[np.ndarray]:
-        """Row indices of one speed each, in chunks whose (rows, S, M) arrays stay small."""
+        """Row indices of one speed and period each, in chunks of small (rows, S, M) arrays."""
         size = max(1, _CELLS // (self.t.size * motors))
-        for v in np.unique(self.speed):
-            idx = np.flatnonzero(self.speed == v)
+        for v, p in sorted(set(zip(self.speed.tolist(), self.period.tolist(), strict=True))):
+            idx = np.flatnonzero((self.speed == v) & (self.period == p))
             for lo in range(0, idx.size, size):
                 yield idx[lo:lo + size]
 

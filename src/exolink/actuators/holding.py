@@ -16,6 +16,11 @@ sized on its *adjustment* (a constant speed ``adjust_speed`` against the load
   ``eta = tan(lam) / tan(lam + phi) < 1/2``: the adjustment is sized with it.
 
 Both reserves are compared with the drive's ``safety_factor``.
+
+Held, the motor is off (a brake holds without current; a self-locking thread holds by
+itself), so the winding heats during the adjustments only: the thermal model's losses
+are those of one adjustment, then none until the next, every `adjustment_period`
+seconds (``3600 / adjustments_per_hour``) over the walk.
 """
 
 from __future__ import annotations
@@ -31,12 +36,31 @@ from numpy.typing import ArrayLike
 from ..names import force_name
 from .requirements import DutyCycle, Segment, duty_cycle
 from .screws import lead_angle
-from .transmissions import Transmission
+from .transmissions import Holding, Transmission
 
-__all__ = ["Adjustments", "HoldingCheck", "adjustment_cycle", "adjustments", "check_holding",
-           "holding_reserve", "min_holding_ratio", "sizing_cycle"]
+__all__ = ["Adjustments", "HoldingCheck", "adjustment_cycle", "adjustment_period",
+           "adjustments", "check_holding", "holding_reserve", "min_holding_ratio",
+           "sizing_cycle"]
 
 _SAMPLES = 5
+
+
+def adjustment_period(hold: Holding) -> float:
+    """The time from the start of one adjustment to the start of the next [s].
+
+    ``3600 / adjustments_per_hour``, at least ``adjust_time`` (more adjustments than fit
+    in an hour: adjusting all the time); inf for none (one adjustment in the walk). The
+    winding heats during the adjustment and cools over the rest of this period, the
+    drive held with the motor off.
+
+    Parameters
+    ----------
+    hold : Holding
+        A hold drive's holding and adjustment.
+    """
+    if hold.adjustments_per_hour <= 0:
+        return math.inf
+    return max(hold.adjust_time, 3600.0 / hold.adjustments_per_hour)
 
 
 def adjustment_cycle(tr: Transmission, held_load: float) -> DutyCycle:
@@ -81,6 +105,8 @@ class Adjustments(NamedTuple):
     """The load [N*m or N] at the samples, shape (D, S)."""
     qd: np.ndarray
     """The speed ``adjust_speed`` [rad/s or m/s] at the samples, shape (D, S)."""
+    period: np.ndarray
+    """The time between the starts of two adjustments, `adjustment_period` [s], (D,)."""
 
 
 def adjustments(transmissions: Sequence[Transmission], held_load: ArrayLike) -> Adjustments:
@@ -108,7 +134,9 @@ def adjustments(transmissions: Sequence[Transmission], held_load: ArrayLike) -> 
     ones = np.ones(_SAMPLES)
     return Adjustments(fraction=np.linspace(0.0, 1.0, _SAMPLES),
                        time=np.array([np.nan if h is None else h.adjust_time for h in holds]),
-                       Q=load[:, None] * ones, qd=speed[:, None] * ones)
+                       Q=load[:, None] * ones, qd=speed[:, None] * ones,
+                       period=np.array([np.nan if h is None else adjustment_period(h)
+                                        for h in holds]))
 
 
 def min_holding_ratio(tr: Transmission, held_load: ArrayLike) -> np.ndarray:

@@ -20,7 +20,9 @@ and the motor speed ``w = c N qd``. Each limit gives an interval of ``N``:
   (`exolink.actuators.thermal`): the rise is linear in the losses
   ``(R/k_t^2) tau^2 = (R/k_t^2)(a^2/N^2 + 2ab + b^2 N^2)``, so at every sample it is
   ``r_A/N^2 + 2 r_C + r_B N^2`` with the responses to the three parts: of the RMS form
-  per sample, an interval.
+  per sample, an interval. A hold drive's cycle is one adjustment, after which its
+  winding cools, held with the motor off, until the next
+  (`exolink.actuators.holding.adjustment_period`).
 
 The feasible interval is their intersection; the chosen ratio is ``N*`` clipped to it
 (and to the drive's allowed ratios). The smallest common scale ``s`` of all ratings
@@ -41,7 +43,7 @@ from numpy.typing import ArrayLike
 from ..errors import ArgumentError, TableError
 from ..names import unit_of
 from .catalogue import Catalogue
-from .holding import check_holding, sizing_cycle
+from .holding import adjustment_period, check_holding, sizing_cycle
 from .requirements import DutyCycle
 from .thermal import Walk, winding_rises
 from .transmissions import Transmission
@@ -440,9 +442,12 @@ class _Drive:
         self.qd_max = float(np.abs(qd).max())
         self.slope = cat.speed_slope[None, :] * c * self.qd     # (S, M)
         # winding rise [K] per unit of the three parts of tau^2, over the walk's last
-        # cycle, (S, M) each
+        # cycle, (S, M) each; a hold drive's cycle is one adjustment, and its winding
+        # cools until the next (held, the motor is off)
         self.allowed_rise = cat.max_winding_temperature - walk.ambient  # (M,) [K]
-        self.rise = winding_rises(cat, self.a, self.b, cycle.t, cycle.period, walk)
+        period = (cycle.period if tr.hold is None
+                  else max(cycle.period, adjustment_period(tr.hold)))
+        self.rise = winding_rises(cat, self.a, self.b, cycle.t, period, walk)
 
     def intervals(self, scale: ArrayLike = 1.0) -> dict[Limit, tuple[np.ndarray, np.ndarray]]:
         """Per limit, the feasible interval of N for every motor, ratings times ``scale``."""
