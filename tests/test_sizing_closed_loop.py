@@ -228,3 +228,31 @@ def test_a_self_locking_screw_holds_and_adjusts_both_ways(held):
     adjusting = (check.t > 0.1) & (check.t < 0.2)
     power = F * synthesize(chain, gait, check.t).qd[:, k]
     assert np.any(power[adjusting] < 0) and np.any(power[adjusting] > 0)  # both sides
+
+
+def test_at_the_self_locking_limit_the_motor_turns_its_rotor_alone_while_the_load_helps(held):
+    """At the limit lam = phi the back-driven efficiency is 0: while the load helps, the
+    thread passes none of it to the motor (``tau_t = Q r tan(lam - phi) = 0``), so the
+    motor accelerates its rotor alone and the coordinate with it: over a step of the
+    zero-order-held torque, ``delta(k qd) = tau dt / J`` exactly (constant acceleration,
+    which Runge-Kutta integrates exactly), whatever the leg does. Dividing the rotor's
+    reflected inertia by the efficiency made it infinite."""
+    import dataclasses
+
+    gait, *_, locking = held
+    chain = article_chain()
+    sizing = read_sizing(locking, chain)
+    drive = dataclasses.replace(sizing.drives["xi_1"], back_efficiency=0.0)
+    sizing = dataclasses.replace(sizing, drives={**sizing.drives, "xi_1": drive})
+    dt = 5e-4
+    check = check_closed_loop(chain, gait, sizing, dt=dt)
+    assert check.verified, check.failures
+    k = chain.coordinates.index("xi_1")
+    controls = synthesize(chain, gait, check.t)
+    power = controls.Q[:, k] * controls.qd[:, k]
+    helping = power < -0.2 * np.abs(power).max()       # well inside the back-driven part
+    steps = np.flatnonzero(helping[:-1] & helping[1:])
+    assert steps.size > 20
+    J = drive.rotor_inertia + drive.transmission_inertia
+    np.testing.assert_allclose(np.diff(check.speed[:, k])[steps], check.tau[steps, k] * dt / J,
+                               rtol=1e-6, atol=1e-9 * np.abs(check.speed[:, k]).max())

@@ -4,11 +4,15 @@ Each sized coordinate is driven by its chosen motor (`read_sizing`) through its
 transmission (``k = c N`` motor radians per unit of the coordinate, efficiencies
 ``eta``, ``eta_b``). The plant, with the rotor inertia ``J_m`` as armature::
 
-    (M(q) + diag(J_m k^2 / e)) qdd = diag(k / e) tau - h(q, qd)
+    diag(e) (M(q) qdd + h(q, qd)) + diag(J_m k^2) qdd = diag(k) tau
 
-is the sizing's ``tau = Q e / k + J_m k qdd`` solved for the load ``Q``, with
-``e = 1 / eta`` while the drive delivers power to the leg (``Q * qd >= 0``), ``e = eta_b``
-while the leg back-drives it; as ``Q`` depends on ``qdd``, the direction is found by a
+is the sizing's ``tau = Q e / k + J_m k qdd`` times ``k``, with the load
+``Q = M qdd + h``: ``e = 1 / eta`` while the drive delivers power to the leg
+(``Q * qd >= 0``), ``e = eta_b`` while the leg back-drives it. The rotor's reflected
+inertia ``J_m k^2`` is the same either way: a self-locking thread has ``eta_b <= 0``
+(the load's power does not reach the motor, which drives in both directions; at the
+limit ``eta_b = 0`` no load torque reaches it), and dividing by ``e`` would turn it
+negative or infinite. As ``Q`` depends on ``qdd``, the direction is found by a
 fixed-point iteration (a first guess from ``tau * qd``, at most four rounds). The motor
 torque ``tau`` is what the motor can give: the command clipped to the torque-speed
 envelope, ``|tau| <= tau_peak`` (the current limit ``tau_peak / k_t``) and, with
@@ -347,19 +351,26 @@ def check_closed_loop(chain: Chain, trajectory: Trajectory, sizing: SizedDrives,
     model = 1.0 + mismatch
 
     def accel(q_, qd_, tau_, ideal_force, held):
-        """``qdd`` at a state, and the loads the locks of the ``held`` coordinates bear."""
+        """``qdd`` at a state, and the loads the locks of the ``held`` coordinates bear.
+
+        A driven coordinate's row is its motor's ``k tau = e Q + J k^2 qdd`` with the
+        load ``Q = (M qdd + h)_i + F_c sign(qd_i)``: the rotor's inertia ``J k^2`` is not
+        divided by ``e``, which is <= 0 for a self-locking thread back-driven (0 at the
+        self-locking limit: no load torque reaches the motor).
+        """
         M0, h = mass_matrix(chain, q=q_), bias_forces(chain, q=q_, qd=qd_)
         driven = motors.driven & ~held
+        friction = motors.coulomb * np.sign(qd_)
         e = motors.e(tau_, qd_)  # a first guess of the power flow's direction ...
         for _ in range(4):  # ... made consistent with the load force Q it gives
-            M = M0 + np.diag(np.where(driven, motors.J * motors.k ** 2 / e, 0.0))
-            friction = motors.coulomb * np.sign(qd_)
-            rhs = np.where(driven, motors.k * tau_ / e - friction, ideal_force) - h
+            scale = np.where(driven, e, 1.0)[:, None]
+            M = scale * M0 + np.diag(np.where(driven, motors.J * motors.k ** 2, 0.0))
+            rhs = np.where(driven, motors.k * tau_ - e * (friction + h), ideal_force - h)
             M[held] = 0.0  # a locked coordinate: qdd = 0
             M[held, held] = 1.0
             rhs[held] = 0.0
             qdd_ = np.linalg.solve(M, rhs)
-            load = (tau_ - motors.J * motors.k * qdd_) * motors.k / e
+            load = M0 @ qdd_ + h + friction
             new = motors.e(load, qd_)
             if np.array_equal(new, e):
                 break
