@@ -298,6 +298,40 @@ def test_broadcast_of_state_arguments(rng):
     np.testing.assert_allclose(Q[2], ex.inverse_dynamics(chain, q=q[0], qd=qd[2], qdd=qdd[0]))
 
 
+@pytest.mark.parametrize("jit", [True, False])
+def test_one_states_q_with_a_batch_of_velocities_broadcasts(rng, jit, monkeypatch):
+    """One state's ``q`` (1-D) with a batch of ``qd``: the numbers of ``q`` repeated, on
+    every call after the chain's first (its one-state path then tries the 1-D arrays
+    only); a batch that does not broadcast, or a non-finite entry, is named."""
+    chain = article_chain()
+    q, qd, qdd = random_state(rng, chain, 5)
+    Q0 = ex.inverse_dynamics(chain, q=q[0], qd=qd[0], qdd=qdd[0], jit=jit)  # registers it
+    for _ in range(2):
+        Q = ex.inverse_dynamics(chain, q=q[0], qd=qd, qdd=qdd, jit=jit)
+        np.testing.assert_array_equal(Q, ex.inverse_dynamics(
+            chain, q=np.repeat(q[:1], 5, axis=0), qd=qd, qdd=qdd, jit=jit))
+        np.testing.assert_array_equal(Q[0], Q0)
+        np.testing.assert_array_equal(ex.bias_forces(chain, q=q[0], qd=qd, jit=jit),
+                                      ex.bias_forces(chain, q=np.repeat(q[:1], 5, axis=0),
+                                                     qd=qd, jit=jit))
+    with pytest.raises(ValueError, match="do not broadcast"):
+        ex.inverse_dynamics(chain, q=q[:2], qd=qd, qdd=qdd, jit=jit)
+    if jit:  # the one-state kernel is not tried on the batch (numba took ~120 us, twice,
+        from exolink import lean  # to refuse it)
+
+        entry, tried = lean.STATES[id(chain)], []
+        monkeypatch.setitem(lean.STATES, id(chain), (
+            *entry[:2], lambda *a: tried.append(a) or entry[2](*a), *entry[3:]))
+        ex.inverse_dynamics(chain, q=q[0], qd=qd, qdd=qdd)
+        assert not tried
+        np.testing.assert_array_equal(ex.inverse_dynamics(chain, q=q[0], qd=qd[0],
+                                                          qdd=qdd[0]), Q0)
+        assert len(tried) == 1
+    qd[3, 2] = np.nan
+    with pytest.raises(ValueError, match=r"qd is not finite at index \(3, 2\) \(xi_1\)"):
+        ex.inverse_dynamics(chain, q=q[0], qd=qd, qdd=qdd, jit=jit)
+
+
 @pytest.mark.parametrize(
     "bad, match",
     [

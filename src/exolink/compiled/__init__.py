@@ -241,6 +241,22 @@ def _state_args(chain: Chain) -> lean.Entry:
     return lean.register(chain, _pinned(rnea_state_kernel), Pg, state_scratch(Pg), dof)
 
 
+def _one_state(q: object, qd: object, qdd: object) -> bool:
+    """Whether ``q, qd, qdd`` are 1-D arrays, for a one-state kernel to try.
+
+    A batch (or one state's ``q`` with a batch of ``qd``, broadcast by `_flat`) or a list
+    is not tried: numba's dispatcher takes ~120 us to refuse it.
+    """
+    return all(type(a) is _ND and a.ndim == 1 for a in (q, qd, qdd))
+
+
+def _spread(a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """A new array of ``shape`` holding ``a`` broadcast (numpy's broadcast_to is slower)."""
+    out = np.empty(shape)
+    out[...] = a
+    return out
+
+
 def _flat(chain: Chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
     """The arrays as flat C-contiguous writeable float64 arrays, and their leading shape.
 
@@ -251,8 +267,15 @@ def _flat(chain: Chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[
     shape = getattr(arrays[0], "shape", ())
     if not (shape and shape[-1] == dof and all(
             type(a) is _ND and a.dtype is _F64 and a.shape == shape for a in arrays)):
-        arrays, lead = states(chain, **named)
-        shape = lead + (dof,)
+        try:  # float64 arrays (..., dof) of other leading shapes: broadcast (copied)
+            if not all(type(a) is _ND and a.dtype is _F64 and a.ndim and a.shape[-1] == dof
+                       for a in arrays):
+                raise ValueError
+            shape = np.broadcast_shapes(*(a.shape for a in arrays))
+            arrays = [a if a.shape == shape else _spread(a, shape) for a in arrays]
+        except ValueError:  # anything else is checked, and named if bad
+            arrays, lead = states(chain, **named)
+            shape = lead + (dof,)
     flat = [a.reshape(-1) for a in arrays]
     return [a if a.flags.carray and a.flags.writeable
             else np.require(a, requirements=("C", "A", "W")) for a in flat], shape[:-1]
@@ -330,7 +353,7 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
     global _rnea_one
-    if mode is _FULL and loads is None and base is None and type(q) is _ND and q.ndim == 1:
+    if mode is _FULL and loads is None and base is None and _one_state(q, qd, qdd):
         _, _, kernel, Pg, S, dof = _state_args(chain)  # one state: the lean path's kernel
         out = np.empty(dof)
         try:  # the kernel checks the sizes; numba's dispatcher refuses other types
@@ -346,7 +369,7 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
         qdd = q
         if code == GRAVITY:
             qd = q
-    if code and type(q) is _ND and q.ndim == 1:  # one state of the bias or gravity forces
+    if code and _one_state(q, qd, qdd):  # one state of the bias or gravity forces
         out = np.empty(dof)
         try:  # the kernel checks the sizes; numba's dispatcher refuses other types (slowly:
             if not _rnea_one(P, q, qd, qdd, g, code, out):  # ~120 us, hence the test above)
