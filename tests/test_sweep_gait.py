@@ -408,3 +408,47 @@ def test_a_base_the_model_does_not_take_is_refused(tmp_path, capsys, model, moti
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and f"{path}: motions[0]: {message}" in err
     assert not out.exists()
+
+
+def test_a_gait_sets_trial_is_parsed_once_per_run(tmp_path, monkeypatch):
+    """``cycle = [1, 2]`` with the trial's own plates: one parse of walker.c3d for the
+    two cycles' motions and loads (four reads before), the same numbers as reading each
+    alone; a second run parses it again, and so does a file changed within a run."""
+    import os
+
+    from exolink.gait import c3d
+
+    parsed = []
+    real = c3d._ezc3d()
+
+    class Counting:
+        @staticmethod
+        def c3d(path):
+            parsed.append(path)
+            return real.c3d(path)
+
+    monkeypatch.setattr(c3d, "_ezc3d", lambda: Counting)
+    spec = read_spec(_gait_spec(tmp_path))
+    assert len(parsed) == 1
+    chain = leg_chain("hung", 75.0, 1.75, planar=True)
+    for motion in spec.motions[:2]:
+        file, _, options = DIRECT[motion.name]
+        alone = read_gait_motion(GAIT / file, chain, options).motion
+        np.testing.assert_array_equal(motion.q, alone.evaluate(motion.t)[0])
+    read_spec(_gait_spec(tmp_path))
+    assert len(parsed) == 1 + 2 + 1  # the two reads outside a run above, the next run
+
+    trial = tmp_path / "trial.c3d"
+    trial.write_bytes((GAIT / "walker.c3d").read_bytes())
+    del parsed[:]
+    with c3d.one_read_per_file():
+        first = c3d.read_c3d(trial)
+        first.points[:] = 0.0  # a caller's change reaches no other caller
+        again = c3d.read_c3d(trial)
+        assert len(parsed) == 1 and np.nanmax(np.abs(again.points)) > 0
+        st = trial.stat()
+        os.utime(trial, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # changed
+        c3d.read_c3d(trial)
+        assert len(parsed) == 2
+    c3d.read_c3d(trial)
+    assert len(parsed) == 3

@@ -9,13 +9,23 @@ Times follow the C3D header: point frame ``k`` (from 0 in the arrays) is at
 ``(first_frame + k) / rate`` [s], with ``first_frame`` the header's (from 0), so event
 times, which C3D stores in seconds of the whole capture, line up with the frames. Analog
 sample ``j`` is at ``first_frame / rate + j / analog_rate``.
+
+Within `one_read_per_file` (a sweep reading its ``[[motions]]``: a gait set's cycles and
+their loads from one trial) `read_c3d` parses each file once: a trial asked for again is
+a copy of the one read, while the file's path, size, modification and change times and
+inode are those it had when read (a file changed meanwhile is read afresh). Outside it,
+every call reads the file.
 """
 
 from __future__ import annotations
 
+import contextlib
+import copy
 import os
 import tempfile
-from dataclasses import dataclass
+from collections.abc import Iterator
+from contextvars import ContextVar
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +35,7 @@ from ..errors import MotionError, TableError
 from ..io.tables import read_bytes
 from .c3d_check import check_c3d
 
-__all__ = ["C3DTrial", "read_c3d"]
+__all__ = ["C3DTrial", "one_read_per_file", "read_c3d"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,8 +159,45 @@ def _ezc3d():
     return ezc3d
 
 
+_TRIALS: ContextVar[dict[tuple, C3DTrial] | None] = ContextVar("exolink_c3d_trials",
+                                                               default=None)
+
+
+@contextlib.contextmanager
+def one_read_per_file() -> Iterator[None]:
+    """Within the block (or the function it decorates), `read_c3d` reads each file once.
+
+    The trials are kept until the outermost block ends, keyed by the path as given, the
+    file's real path and its ``os.stat`` (device, inode, size, modification and change
+    times in ns); each call returns a copy, so nothing a caller changes reaches another.
+    """
+    if _TRIALS.get() is not None:  # an outer block keeps them
+        yield
+        return
+    token = _TRIALS.set({})
+    try:
+        yield
+    finally:
+        _TRIALS.reset(token)
+
+
+def _stat_key(path: str | os.PathLike) -> tuple | None:
+    """What identifies the file's content for `one_read_per_file`; None if not a file."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (str(path), os.path.realpath(path), st.st_dev, st.st_ino, st.st_size,
+            st.st_mtime_ns, st.st_ctime_ns)
+
+
+def _copy(trial: C3DTrial) -> C3DTrial:
+    return replace(trial, points=trial.points.copy(), analogs=trial.analogs.copy(),
+                   parameters=copy.deepcopy(trial.parameters))
+
+
 def read_c3d(path: str | os.PathLike) -> C3DTrial:
-    """Read a C3D file.
+    """Read a C3D file (once per file within `one_read_per_file`).
 
     Parameters
     ----------
@@ -167,6 +214,20 @@ def read_c3d(path: str | os.PathLike) -> C3DTrial:
         The file does not exist or is not a C3D file ``ezc3d`` can read (one line
         naming it), or ``ezc3d`` is not installed.
     """
+    trials = _TRIALS.get()
+    if trials is None:
+        return _read(path)
+    key = _stat_key(path)
+    if key is not None and key in trials:
+        return _copy(trials[key])
+    trial = _read(path)
+    if key is not None and _stat_key(path) == key:  # unchanged while it was read
+        trials[key] = _copy(trial)
+    return trial
+
+
+def _read(path: str | os.PathLike) -> C3DTrial:
+    """`read_c3d` itself: the file parsed by ``ezc3d``."""
     source = str(path)
     if not os.path.lexists(path):
         raise TableError(f"{source}: no such file")

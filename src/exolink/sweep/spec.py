@@ -46,6 +46,7 @@ from ..actuators.selection import RESERVE
 from ..actuators.thermal import AMBIENT_C, WALK_S, Walk
 from ..checks import finite_number, short_repr
 from ..errors import ArgumentError, ExolinkError
+from ..gait.c3d import one_read_per_file
 from ..gait.source import OPTIONS
 from ..io.tables import read_bytes, read_text
 
@@ -453,6 +454,7 @@ def template_document(model: dict[str, Any], values: dict[str, float]) -> dict[s
                      sex=model["sex"], planar=model["planar"], exo=ExoParts(**exo)).to_dict()
 
 
+@one_read_per_file()  # a gait set's cycles and their loads: each C3D file parsed once
 def _motions(source: str, base: Path, doc: dict, period: float | None, chain: Chain
              ) -> tuple[tuple[SampledMotion, ...], str]:
     """The ``[[motions]]``, each sampled once for the base model's ``chain``.
