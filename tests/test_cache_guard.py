@@ -46,7 +46,7 @@ def test_a_stale_digest_drops_the_cache(tmp_path):
     assert not (tmp_path / "batched._lightest-420.py311.nbi").exists()
 
 
-def _ast_imports(path: Path, package: Path) -> set[str]:
+def _ast_imports(path: Path, package: Path, modules: set[str]) -> set[str]:
     """The dotted names a module's source imports, read with `ast` (the guard reads text)."""
     parts = path.relative_to(package.parent).with_suffix("").parts
     name = parts[:-1] if parts[-1] == "__init__" else parts
@@ -56,7 +56,8 @@ def _ast_imports(path: Path, package: Path) -> set[str]:
         if isinstance(node, ast.ImportFrom):
             base = (".".join(here[:len(here) - node.level + 1] + [node.module or ""]).rstrip(".")
                     if node.level else node.module or "")
-            out |= {base} | {f"{base}.{a.name}" for a in node.names}
+            names = {f"{base}.{a.name}" for a in node.names}
+            out |= names if names & modules else {base}
         elif isinstance(node, ast.Import):
             out |= {a.name for a in node.names}
     return out
@@ -64,20 +65,25 @@ def _ast_imports(path: Path, package: Path) -> set[str]:
 
 def test_the_digest_covers_every_kernel_module_and_what_it_imports():
     """Found independently (Python's own parser, every module of the package): the
-    modules that import ``exolink.jit``, and the package's modules they import."""
+    modules that import ``exolink.jit``, the package's modules they import, and what
+    those import (``from . import x`` imports x)."""
     package = cache_guard._PACKAGE
     modules = {}
     for p in package.rglob("*.py"):
         parts = p.relative_to(package.parent).with_suffix("").parts
         modules[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = p
-    imports = {n: _ast_imports(p, package) & modules.keys() for n, p in modules.items()}
+    imports = {n: _ast_imports(p, package, set(modules)) & modules.keys()
+               for n, p in modules.items()}
     kernels = {n for n, found in imports.items() if "exolink.jit" in found}
     assert {"exolink.actuators.batched", "exolink.actuators.ratio_limits",
             "exolink.actuators.thermal_kernel", "exolink.compiled.kernels",
             "exolink.compiled.rnea"} <= kernels
     assert sorted(cache_guard.kernel_modules()) == sorted(modules[n] for n in kernels)
-    digested = {"exolink.jit", *kernels}.union(*(imports[n] for n in kernels))
-    assert {"exolink.compiled.packing", "exolink.actuators.selection"} <= digested
+    direct = {"exolink.jit", *kernels}.union(*(imports[n] for n in kernels))
+    digested = direct.union(*(imports[n] for n in direct))
+    assert {"exolink.compiled.packing", "exolink.actuators.selection",
+            "exolink.structure"} <= digested
+    assert "exolink" not in digested  # the package's init: what everything imports
     assert set(cache_guard.sources()) == {modules[n] for n in digested}
     paths = sorted((modules[n] for n in digested), key=lambda p: p.relative_to(package).as_posix())
     import hashlib

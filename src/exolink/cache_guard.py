@@ -6,11 +6,12 @@ a change in a helper it calls or inlines from another file (``compiled/common.py
 (``compiled/packing.py``), would leave a stale kernel on disk that prints other numbers.
 The guard therefore digests (`STAMP`, `sources_digest`) every *kernel module* (a module
 that imports the decorators of `exolink.jit`, found by reading the package's sources:
-`kernel_modules`), every module of the package that a kernel module imports, and
-``exolink/jit.py``; in each folder where numba caches a kernel module's functions
-(`cache_dirs`), the kernel modules' cache files are removed unless that folder holds the
-current digest. `exolink.jit` runs `check_all` on its import, i.e. before any kernel
-module has defined (let alone loaded) a kernel; numba then compiles and caches afresh.
+`kernel_modules`), every module of the package that a kernel module imports and every
+module that one imports (`sources`), and ``exolink/jit.py``; in each folder where numba
+caches a kernel module's functions (`cache_dirs`), the kernel modules' cache files are
+removed unless that folder holds the current digest. `exolink.jit` runs `check_all` on
+its import, i.e. before any kernel module has defined (let alone loaded) a kernel; numba
+then compiles and caches afresh.
 """
 
 from __future__ import annotations
@@ -57,11 +58,10 @@ def _imports(path: Path, modules: dict[str, Path]) -> set[str]:
     for dots, module, names in _FROM.findall(text):
         base = ".".join(here[:len(here) - len(dots) + 1] + ([module] if module else [])
                         ) if dots else module
-        found.add(base)
-        for item in re.sub(r"#[^\n]*", "", names).strip("()").split(","):
-            item = item.strip().split(" ")[0]
-            if item:
-                found.add(f"{base}.{item}")
+        items = (item.strip().split(" ")[0]
+                 for item in re.sub(r"#[^\n]*", "", names).strip("()").split(","))
+        submodules = {f"{base}.{item}" for item in items if item} & modules.keys()
+        found |= submodules or {base}  # ``from . import x``: x, not the package's init
     for group in _IMPORT.findall(text):
         found.update(item.strip().split(" ")[0] for item in group.split(","))
     return found & modules.keys()
@@ -75,7 +75,10 @@ def kernel_modules() -> list[Path]:
 
 
 def sources(kernels: list[Path] | None = None) -> list[Path]:
-    """The files digested: ``jit.py``, the kernel modules and what they import.
+    """The files digested: ``jit.py``, the kernel modules and two levels of their imports.
+
+    What a kernel module imports, and what that imports (the values of the constants a
+    kernel reads: ``compiled/packing.py``'s joint codes come from ``structure.py``).
 
     Parameters
     ----------
@@ -87,6 +90,8 @@ def sources(kernels: list[Path] | None = None) -> list[Path]:
     names = {_DECORATORS, *(_module_name(p) for p in kernels)}
     for path in kernels:
         names |= _imports(path, modules)
+    for name in list(names):
+        names |= _imports(modules[name], modules)
     return sorted((modules[n] for n in names), key=lambda p: p.relative_to(_PACKAGE).as_posix())
 
 
