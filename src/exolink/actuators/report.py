@@ -308,7 +308,8 @@ def _parts_section(cycle: DutyCycle, sel: DriveSelection) -> list[str]:
                   f"{tr.hold.adjust_load if tr.hold.adjust_load is not None else held:.4g} "
                   f"{fu} for {tr.hold.adjust_time:g} s (the motors above); "
                   f"{tr.hold.adjustments_per_hour:g} adjustment(s) per hour of walking count "
-                  "in the energy and a screw's L10 life.", ""]
+                  "in the energy, in a screw's L10 life and in the winding's temperature "
+                  "(heated while adjusting only: held, the motor is off).", ""]
     duty = sizing_cycle(tr, cycle)
     j = duty.coordinates.index(sel.coordinate)
     check = tr.screw_check(duty.Q[:, j], duty.qd[:, j], duty.weights, duty.period, held)
