@@ -174,6 +174,25 @@ def test_sincos_is_libm_to_rounding():
     assert np.isnan(cos[:3]).all() and np.isnan(sin[:3]).all()
 
 
+def test_prefetch_emits_the_instructions_and_ignores_the_array_bounds():
+    from numba import njit
+
+    from exolink.compiled.common import prefetch
+
+    @njit(fastmath=False)
+    def touch(a, i):
+        prefetch(a, i, False)  # a read into the second-level cache
+        prefetch(a, i + 10**6, True)  # a write, far outside the array
+        return a[0]
+
+    a = np.full(4, 2.5)
+    assert touch(a, -10**9) == 2.5  # an address outside the array: no fault
+    asm = touch.inspect_asm(touch.signatures[0])
+    ops = [line.split()[0] for line in asm.splitlines() if "prefetch" in line]
+    assert "prefetcht1" in ops  # locality 2: the second-level cache
+    assert "prefetchw" in ops or ops.count("prefetcht1") == 2  # prefetchw where supported
+
+
 @pytest.mark.parametrize("name", ["article J", "attachments", "fixed_xi", "16 links"])
 def test_forward_dynamics_undoes_the_reference_inverse_dynamics(name):
     chain = CHAINS[name]

@@ -10,7 +10,8 @@ from collections.abc import Callable
 from typing import cast
 
 import numpy as np
-from numba.core import cgutils
+from llvmlite import ir
+from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 from ..jit import inline as _inline
@@ -102,6 +103,35 @@ def _unmanaged(typingctx, array):
 
 #: `_unmanaged` as the compiled code calls it (one array in, its view out).
 unmanaged = cast("Callable[[np.ndarray], np.ndarray]", _unmanaged)
+
+
+@intrinsic
+def _prefetch(typingctx, array, index, write):
+    """Ask the processor to fetch the cache line of ``array[index]`` (no wait, no fault).
+
+    ``llvm.prefetch`` into the second-level cache (``write``, a literal bool: for a
+    store). The index is not checked: a prefetch of an address outside the array is
+    ignored by the processor, and reads nothing that the caller sees.
+    """
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, value=args[0])
+        at = builder.gep(ary.data, [args[1]])
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+            "llvm.prefetch.p0")
+        rw = 1 if signature.args[2].literal_value else 0
+        builder.call(fn, [builder.bitcast(at, i8p), i32(rw), i32(2), i32(1)])
+        return context.get_dummy_value()
+
+    if not isinstance(write, types.BooleanLiteral):
+        return None
+    return types.none(array, index, write), codegen
+
+
+#: `_prefetch` as the compiled code calls it: ``prefetch(array, index, write)``.
+prefetch = cast("Callable[[np.ndarray, int, bool], None]", _prefetch)
 
 
 @_inline

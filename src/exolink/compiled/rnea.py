@@ -30,7 +30,7 @@ from numba.extending import intrinsic
 
 from ..jit import inline as _inline
 from ..jit import jit as _jit
-from .common import REDUCED, n_free, result_status, sincos, unmanaged
+from .common import REDUCED, n_free, prefetch, result_status, sincos, unmanaged
 from .crba import LANES
 from .packing import (
     FULL,
@@ -162,6 +162,29 @@ def _joint_values(P, j, jb, q, qd, qdd, mode, b, count, dof, L, S, G):
                 if not abs(x) < REDUCED:
                     G[jb + _COS * _L + s] = math.cos(x)
                     G[jb + _SIN * _L + s] = math.sin(x)
+
+
+@_inline
+def _fetch_next(q, qd, qdd, out, mode, b, L, n, dof, j, J):
+    """Prefetch joint ``j``'s share (of ``J``) of the samples of the block after ``b``.
+
+    Its inputs to read, its output to write. The block reads them joint by joint, a
+    column at a time: without the prefetch the first joint's reads wait for their cache
+    lines one after another (the inputs of a large batch are in the third-level cache
+    or memory). Spread over the joints, so that a few lines are in flight at a time.
+    """
+    start, stop = (b + L) * dof, min(n, b + 2 * L) * dof
+    if start >= stop:
+        return
+    first, last = start + (stop - start) * j // J, start + (stop - start) * (j + 1) // J
+    for i in range(first, last + 7, 8):
+        k = min(i, last - 1)
+        prefetch(q, k, False)
+        if mode < GRAVITY:
+            prefetch(qd, k, False)
+        if mode == FULL:
+            prefetch(qdd, k, False)
+        prefetch(out, k, True)
 
 
 @_inline
@@ -526,6 +549,7 @@ def _lanes_blocks(moving: bool):
                     S[(_A + 2) * _L + s] = g
             for j in range(J):
                 jb = _PER_JOINT * j * _L
+                _fetch_next(q, qd, qdd, out, mode, b, L, n, dof, j, J)
                 _joint_values(P, j, jb, q, qd, qdd, mode, b, count, dof, L, S, G)
                 kind = int(P[j, KIND])
                 body = P[j, HAS_BODY] != 0.0
