@@ -6,9 +6,18 @@ Run from the repository root (or anywhere, with exolink importable)::
 
 Every figure is the minimum over repeats of a wall-clock time per sample [us], and a
 ratio exolink / baseline (below 1: exolink is faster). Baselines that are not
-installed are skipped with the reason. The equivalent models are built from
-``chain.structure`` (``equivalent.py``) and checked against exolink on the same states
-before they are timed. The results go to a JSON file (git-ignored).
+installed are skipped with the reason.
+
+How the engines take turns (`race`): in each round every function runs ``number``
+calls, one function after the other, the same for exolink and the baselines. With one
+call a turn (the figures without a label) each call follows the other engine's, which
+has evicted its caches and, for Pinocchio's batch calls, given memory back to the
+system, so that exolink's new output array is faulted in again; the batched inverse
+dynamics are also timed warm (``warm``: `WARM_CALLS` calls a turn, each timed alone,
+the minimum over them all: a call that finds the caches and the heap as the same
+engine's previous call left them), both ways printed and in the JSON. The equivalent models
+are built from ``chain.structure`` (``equivalent.py``) and checked against exolink on the
+same states before they are timed. The results go to a JSON file (git-ignored).
 """
 
 from __future__ import annotations
@@ -41,19 +50,26 @@ from exolink.backend import backend  # noqa: E402
 from exolink.io.atomic import atomic_write_text  # noqa: E402
 
 LINKS = (1, 2, 4, 8, 16, 32, 64)
+WARM_CALLS = 5  # calls of each engine a turn for the warm figures (`rnea_figures`)
 RTOL = 1e-12  # the singularity threshold of the forward kernel
 
 
-def race(fns: dict, number: int, repeat: int, per: int = 1, timer=time.perf_counter) -> dict:
+def race(fns: dict, number: int, repeat: int, per: int = 1, timer=time.perf_counter,
+         each: bool = False) -> dict:
     """Minimum over ``repeat`` rounds of the time of one call of each function [us],
     divided by ``per`` (samples per call). The functions take turns within each round,
-    so that load from other processes hits every one alike; ``timer`` the clock (wall
-    time, or ``time.thread_time`` for the calling thread's CPU time)."""
+    ``number`` calls each (their mean; with ``each``, every call timed alone, so that
+    the minimum is that of a call after the same function's call), so that load from
+    other processes hits every one alike; ``timer`` the clock (wall time, or
+    ``time.thread_time`` for the calling thread's CPU time)."""
     timers = {k: timeit.Timer(f, timer=timer) for k, f in fns.items()}
     times = {k: [] for k in fns}
     for _ in range(repeat):
         for k, t in timers.items():
-            times[k].append(t.timeit(number) / number)
+            if each:
+                times[k].extend(t.repeat(number, 1))
+            else:
+                times[k].append(t.timeit(number) / number)
     return {k: 1e6 * min(v) / per for k, v in times.items()}
 
 
@@ -104,9 +120,12 @@ class Pin:
         return lambda: self.pin.rneaInParallel(1, pool, X, V, A, tau), tau
 
 
-def rnea_figures(pin, chain, n_samples: int, repeat: int, loop: bool, motion=None) -> dict:
+def rnea_figures(pin, chain, n_samples: int, repeat: int, loop: bool, motion=None,
+                 warm: int = WARM_CALLS) -> dict:
     """Inverse dynamics of ``n_samples`` states, exolink beside Pinocchio; the states are
-    seeded random ones, or samples of ``motion`` (a Trajectory) over its interval."""
+    seeded random ones, or samples of ``motion`` (a Trajectory) over its interval. Timed
+    with one call of each engine a turn, and under ``"warm"`` with ``warm`` calls a turn
+    (the module's docstring)."""
     if motion is None:
         q, qd, qdd = states(chain, n_samples)
     else:
@@ -124,6 +143,8 @@ def rnea_figures(pin, chain, n_samples: int, repeat: int, loop: bool, motion=Non
             out["check_rnea"] = check("rnea", ours, p.rnea_all())
             fns["rnea_loop_us"] = p.rnea_loop
     out.update(race(fns, 1, repeat, n_samples))
+    out["warm"] = race(fns, warm, repeat, n_samples, each=True)
+    out["warm_calls"] = warm
     return out
 
 
@@ -178,32 +199,43 @@ def main(argv=None) -> int:
     chain = article_chain()
     # Warm up (compile or load the cached kernels) outside the timings.
     ex.inverse_dynamics(chain, q=np.ones(7), qd=np.ones(7), qdd=np.ones(7))
-    r = rnea_figures(pin, chain, big, repeat, loop=True, motion=walking_law())
+    warm = 2 if args.quick else WARM_CALLS
+    r = rnea_figures(pin, chain, big, repeat, loop=True, motion=walking_law(), warm=warm)
     results["article_inverse_dynamics"] = r
+    w = r["warm"]
     print(f"\ninverse dynamics, article chain ({r['dof']} DOF), {big} samples of its walking"
-          " law in one call")
-    print(f"  exolink                    {r['exolink_us']:8.3f}")
+          f" law in one call; one call a turn, and warm ({warm} calls a turn)")
+    print(f"  exolink                    {r['exolink_us']:8.3f}"
+          f"                 warm {w['exolink_us']:8.3f}")
     if pin:
         print(f"  pin.rneaInParallel(1 thr.) {r['rneaInParallel_us']:8.3f}"
-              f"   ratio {ratio(r['exolink_us'], r['rneaInParallel_us'])}")
+              f"   ratio {ratio(r['exolink_us'], r['rneaInParallel_us'])}"
+              f"   warm {w['rneaInParallel_us']:8.3f}"
+              f"   ratio {ratio(w['exolink_us'], w['rneaInParallel_us'])}")
         print(f"  pin.rnea, Python loop      {r['rnea_loop_us']:8.3f}"
-              f"   ratio {ratio(r['exolink_us'], r['rnea_loop_us'])}")
+              f"   ratio {ratio(r['exolink_us'], r['rnea_loop_us'])}"
+              f"   warm {w['rnea_loop_us']:8.3f}"
+              f"   ratio {ratio(w['exolink_us'], w['rnea_loop_us'])}")
 
     # 2. Links n = 1 .. 64.
     print("\ninverse dynamics per sample against the number of links n")
-    print("     n   dof   exolink  rneaInPar.  ratio   pin.rnea loop  ratio")
+    print("     n   dof   exolink  rneaInPar.  ratio   pin.rnea loop  ratio"
+          "   | warm: exolink  rneaInPar.  ratio")
     scaling = []
     for n in LINKS:
         ch = examples.long(n, 0.0, mixed=False)
         samples = max(200, (big * 7) // ch.dof)
-        f = rnea_figures(pin, ch, samples, repeat, loop=True)
+        f = rnea_figures(pin, ch, samples, repeat, loop=True, warm=warm)
         f["links"] = n
         scaling.append(f)
+        w = f["warm"]
         line = f"  {n:4d} {f['dof']:5d} {f['exolink_us']:9.3f}"
         if pin:
             line += (f" {f['rneaInParallel_us']:10.3f}"
                      f" {ratio(f['exolink_us'], f['rneaInParallel_us']):>6}"
-                     f" {f['rnea_loop_us']:14.3f} {ratio(f['exolink_us'], f['rnea_loop_us']):>6}")
+                     f" {f['rnea_loop_us']:14.3f} {ratio(f['exolink_us'], f['rnea_loop_us']):>6}"
+                     f"   | {w['exolink_us']:13.3f} {w['rneaInParallel_us']:11.3f}"
+                     f" {ratio(w['exolink_us'], w['rneaInParallel_us']):>6}")
         print(line)
 
     def slope(key, first=0):

@@ -23,3 +23,6 @@ def test_the_quick_benchmark_runs_and_writes_every_section(tmp_path):
                 "loads_inverse_dynamics", "simulation"):
         assert key in results, key
     assert results["threads_inverse_dynamics"]["identical"] in (True, False)
+    for figures in [results["article_inverse_dynamics"],
+                    *results["links_inverse_dynamics"]["per_n"]]:  # timed both ways
+        assert figures["warm"].keys() == {"exolink_us", "rneaInParallel_us", "rnea_loop_us"}

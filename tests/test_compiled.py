@@ -174,6 +174,45 @@ def test_sincos_is_libm_to_rounding():
     assert np.isnan(cos[:3]).all() and np.isnan(sin[:3]).all()
 
 
+def test_a_batch_takes_the_lean_call_only_when_it_may_and_gives_the_same_numbers(monkeypatch):
+    chain = CHAINS["attachments"]
+    q, qd, qdd = _states(chain, (5, 13), seed=4)
+    taken = []
+    lean = compiled._batch
+
+    def spy(*args):
+        out = lean(*args)
+        taken.append(out is not None)
+        return out
+
+    monkeypatch.setattr(compiled, "_batch", spy)
+    frozen = q.copy()
+    frozen.flags.writeable = False
+    expected = ex.inverse_dynamics(chain, q=frozen, qd=qd, qdd=qdd)  # the general path
+    assert taken == [False]
+    for kw, lean_call in [(dict(q=q, qd=qd, qdd=qdd), True),
+                          (dict(q=np.asfortranarray(q), qd=qd, qdd=qdd), False),
+                          (dict(q=q, qd=np.repeat(qd, 2, -1)[..., ::2], qdd=qdd), False),
+                          (dict(q=q, qd=qd.astype(np.float32).astype(np.float64), qdd=qdd), True),
+                          (dict(q=q, qd=qd[0], qdd=qdd), False),  # broadcast
+                          (dict(q=q, qd=qd.tolist(), qdd=qdd), False),
+                          (dict(q=q.astype(np.float32), qd=qd, qdd=qdd), False),
+                          (dict(q=q[:1, :1], qd=qd[:1, :1], qdd=qdd[:1, :1]), False)]:  # one
+        taken.clear()
+        got = ex.inverse_dynamics(chain, **kw)
+        assert taken == [lean_call]
+        if got.shape == expected.shape and kw["q"].dtype == np.float64:
+            assert np.array_equal(got, ex.inverse_dynamics(chain, **{**kw, "q": frozen}))
+    _close(ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd),
+           ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=False))
+    bad = qdd.copy()
+    bad[3, 12, 1] = np.inf
+    taken.clear()
+    with pytest.raises(ValueError, match=r"qdd is not finite at index \(3, 12, 1\)"):
+        ex.inverse_dynamics(chain, q=q, qd=qd, qdd=bad)
+    assert taken == [False]  # the kernel's status: the general path names the entry
+
+
 def test_prefetch_emits_the_instructions_and_ignores_the_array_bounds():
     from numba import njit
 

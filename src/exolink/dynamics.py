@@ -111,10 +111,11 @@ def inverse_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
     if (entry is not None and loads is None and base is None and threads is _ONE
             and (jit is None and ENVIRON.get(NO_JIT_KEY) in NO_JIT_OFF or jit is True)
             and entry[0] is chain.structure and entry[1] == chain.g):
-        out = _EMPTY(entry[5])
         try:  # a batch is not tried (numba's dispatcher takes ~120 us to refuse it)
-            if q.ndim == 1 and not entry[2](entry[3], entry[4], q, qd, qdd, out):  # type: ignore[union-attr]
-                return out
+            if q.ndim == 1:  # type: ignore[union-attr]
+                out = _EMPTY(entry[5])
+                if not entry[2](entry[3], entry[4], q, qd, qdd, out):
+                    return out
         except (TypeError, AttributeError):  # refused by the dispatcher; a list
             pass
     if loads is None and base is None and threads is _ONE:

@@ -258,6 +258,32 @@ def _flat(chain: Chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[
             else np.require(a, requirements=("C", "A", "W")) for a in flat], shape[:-1]
 
 
+def _batch(chain: Chain, q: np.ndarray, qd: ArrayLike | None,
+           qdd: ArrayLike | None) -> np.ndarray | None:
+    """A batch's inverse dynamics in one call of the lane kernel, or None to check it.
+
+    The batched path without its general steps (`_flat`, `_in_threads`, the statuses of
+    chunks; ~4 us of Python, and up to ~60 us when a call of other code has left the
+    caches cold, as `benchmarks/run.py`'s turns with Pinocchio do): for ``q, qd, qdd``
+    float64 arrays of one shape ``(..., dof)``, C-contiguous and writeable (numpy's
+    ``carray``), of more than one sample.
+    Anything else, or a status other than `OK` (a bad entry, an overflow), returns
+    None, and the general path computes again and names what is wrong.
+    """
+    P, dof, g = _args(chain)
+    shape = q.shape
+    if not (shape[-1] == dof and q.size > dof and type(qd) is _ND and type(qdd) is _ND
+            and q.dtype is _F64 and qd.dtype is _F64 and qdd.dtype is _F64
+            and qd.shape == shape and qdd.shape == shape
+            and q.flags.carray and qd.flags.carray and qdd.flags.carray):
+        return None
+    out = np.empty(shape)
+    if _pinned(rnea_lanes_kernel)(P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, FULL,
+                                  _FIXED_BASE, _NO_LOADS, out.reshape(-1), _NO_VALUES) == OK:
+        return out
+    return None
+
+
 def _report(chain: Chain, named: dict, status: int, out: np.ndarray,
             what: str = "forces") -> None:
     """Raise for a kernel's ``status`` other than `OK`, naming the entry.
@@ -330,14 +356,19 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
     global _rnea_one
-    if mode is _FULL and loads is None and base is None and type(q) is _ND and q.ndim == 1:
-        _, _, kernel, Pg, S, dof = _state_args(chain)  # one state: the lean path's kernel
-        out = np.empty(dof)
-        try:  # the kernel checks the sizes; numba's dispatcher refuses other types
-            if not kernel(Pg, S, q, qd, qdd, out):  # OK
-                return out
-        except TypeError:
-            pass
+    if mode is _FULL and loads is None and base is None and type(q) is _ND:
+        if q.ndim == 1:
+            _, _, kernel, Pg, S, dof = _state_args(chain)  # one state: the lean path's kernel
+            out = np.empty(dof)
+            try:  # the kernel checks the sizes; numba's dispatcher refuses other types
+                if not kernel(Pg, S, q, qd, qdd, out):  # OK
+                    return out
+            except TypeError:
+                pass
+        elif threads is _ONE and q.ndim > 1:
+            batch = _batch(chain, q, qd, qdd)
+            if batch is not None:
+                return batch
     if loads or base is not None:
         return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False)
     P, dof, g = _args(chain)
