@@ -22,7 +22,7 @@ inside mean +- SD.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,9 +31,10 @@ import numpy as np
 from ..checks import text_float
 from ..errors import TableError
 from ..io.tables import read_table, read_text
-from ..names import GAIT_PERCENT
+from ..names import GAIT_PERCENT, is_torque, per_kg
 
-__all__ = ["NormativeBand", "compare", "read_gcd", "read_normative", "read_normative_csv"]
+__all__ = ["NormativeBand", "band_columns", "compare", "compare_many", "read_gcd",
+           "read_normative", "read_normative_csv"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -211,6 +212,83 @@ def read_normative(path: str | os.PathLike, names: Mapping[str, str] | None = No
     return read_normative_csv(path)
 
 
+def band_columns(named: Sequence[str], forces: Sequence[str], per_kg_values: bool
+                 ) -> list[str]:
+    """The columns plotted and compared with normative bands.
+
+    The named joint moments of a leg template, else the hinge torques; per kg with a
+    body mass (`exolink.names.per_kg`). ``exolink synthesize`` and a sweep's band
+    columns (`exolink.sweep.gait_columns`) take these.
+
+    Parameters
+    ----------
+    named : sequence of str
+        The named moments' columns (``knee_extensor_moment_Nm``, ...), or none.
+    forces : sequence of str
+        The generalized forces (``M_*``, ``F_*``).
+    per_kg_values : bool
+        With a body mass: the per-kg columns (``_Nmkg``).
+
+    Returns
+    -------
+    list of str
+    """
+    base = list(named) or [f for f in forces if is_torque(f)]
+    return [per_kg(c)[0] for c in base] if per_kg_values else base
+
+
+def compare_many(percent: np.ndarray, values: np.ndarray, band: NormativeBand
+                 ) -> dict[str, np.ndarray | int]:
+    """How curves over the gait cycle compare with a normative band, as arrays.
+
+    The batched form of `compare` (a sweep's designs at once): the same figures per curve,
+    NaN where `compare` gives None.
+
+    Parameters
+    ----------
+    percent : ndarray, shape (N,)
+        % gait of the curves' samples, increasing.
+    values : ndarray, shape (..., N)
+        The curves, in the band's unit.
+    band : NormativeBand
+
+    Returns
+    -------
+    dict of str to ndarray of shape (...) or int
+        ``correlation``, ``peak_ratio``, ``rms_difference`` (the band's unit),
+        ``within_band_percent`` [%] (`compare`) and ``samples`` (an int).
+    """
+    values = np.asarray(values, dtype=float)
+    lead = values.shape[:-1]
+    inside = (band.percent >= percent[0]) & (band.percent <= percent[-1])
+    p = band.percent[inside]
+    if p.size < 2:
+        nan = np.full(lead, np.nan)
+        return {"correlation": nan, "peak_ratio": nan.copy(), "rms_difference": nan.copy(),
+                "within_band_percent": nan.copy(), "samples": int(p.size)}
+    mean, sd = band.mean[inside], band.sd[inside]
+    flat = values.reshape(-1, values.shape[-1])
+    # linear interpolation at the band's percentages, every curve at once
+    j = np.clip(np.searchsorted(percent, p, side="right") - 1, 0, len(percent) - 2)
+    u = (p - percent[j]) / (percent[j + 1] - percent[j])
+    curve = flat[:, j] * (1 - u) + flat[:, j + 1] * u                      # (C, K)
+    dc, dm = curve - curve.mean(axis=1, keepdims=True), mean - mean.mean()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = (dc @ dm) / np.sqrt((dc ** 2).sum(axis=1) * (dm ** 2).sum())
+    r = np.where((np.ptp(curve, axis=1) == 0) | (np.ptp(mean) == 0), np.nan,
+                 np.clip(r, -1.0, 1.0))
+    peak = float(np.abs(mean).max())
+    ratio = np.abs(curve).max(axis=1) / peak if peak > 0 else np.full(len(curve), np.nan)
+    return {
+        "correlation": r.reshape(lead),
+        "peak_ratio": ratio.reshape(lead),
+        "rms_difference": np.sqrt(np.mean((curve - mean) ** 2, axis=1)).reshape(lead),
+        "within_band_percent": (100 * np.mean(np.abs(curve - mean) <= sd, axis=1)
+                                ).reshape(lead),
+        "samples": int(p.size),
+    }
+
+
 def compare(percent: np.ndarray, values: np.ndarray, band: NormativeBand
             ) -> dict[str, float | int | None]:
     """How a curve over the gait cycle compares with a normative band.
@@ -231,21 +309,14 @@ def compare(percent: np.ndarray, values: np.ndarray, band: NormativeBand
         percentages within the curve's span) with the mean; ``peak_ratio``: ``max |curve|
         / max |mean|`` over those percentages; ``rms_difference`` (the band's unit);
         ``within_band_percent``: the share of those percentages where the curve lies
-        within mean +- SD [%]; ``samples``: how many percentages were compared.
+        within mean +- SD [%]; ``samples``: how many percentages were compared
+        (`compare_many` computes them).
     """
-    inside = (band.percent >= percent[0]) & (band.percent <= percent[-1])
-    p = band.percent[inside]
-    if p.size < 2:
-        return {"correlation": None, "peak_ratio": None, "rms_difference": None,
-                "within_band_percent": None, "samples": int(p.size)}
-    mean, sd = band.mean[inside], band.sd[inside]
-    curve = np.interp(p, percent, values)
-    flat = np.ptp(curve) == 0 or np.ptp(mean) == 0
-    peak = float(np.abs(mean).max())
-    return {
-        "correlation": None if flat else float(np.corrcoef(curve, mean)[0, 1]),
-        "peak_ratio": float(np.abs(curve).max()) / peak if peak > 0 else None,
-        "rms_difference": float(np.sqrt(np.mean((curve - mean) ** 2))),
-        "within_band_percent": float(100 * np.mean(np.abs(curve - mean) <= sd)),
-        "samples": int(p.size),
-    }
+    many = compare_many(percent, np.asarray(values, dtype=float)[None], band)
+    out: dict[str, float | int | None] = {}
+    for key, value in many.items():
+        if isinstance(value, int):
+            out[key] = value
+        else:
+            out[key] = None if np.isnan(value[0]) else float(value[0])
+    return out

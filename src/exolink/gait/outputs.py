@@ -32,7 +32,7 @@ from ..io.tables import write_table
 from ..names import GAIT_PERCENT, REACTION_COLUMNS, is_torque, per_kg, tex_label
 from ..plots import save_figure
 from .anthropometry import BODY_MASS_RANGE_KG
-from .normative import NormativeBand, compare
+from .normative import NormativeBand, band_columns, compare
 
 if TYPE_CHECKING:
     from ..model import Chain
@@ -114,9 +114,8 @@ def gait_columns(chain: Chain, controls: Controls, *, percent: np.ndarray | None
 def _curves(columns: Mapping[str, tuple[np.ndarray, str]], controls: Controls,
             per_kg_values: bool) -> list[str]:
     """The columns ``moments.png`` shows: named moments, else the hinge torques."""
-    named = [c for c in columns if c.endswith("_moment_Nm")]
-    base = named or [f for f in controls.forces if is_torque(f)]
-    return [per_kg(c)[0] for c in base] if per_kg_values else base
+    return band_columns([c for c in columns if c.endswith("_moment_Nm")], controls.forces,
+                        per_kg_values)
 
 
 def write_gait_outputs(folder: Path, chain: Chain, controls: Controls, *,

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._version import __version__
-from ..names import is_length
+from ..names import is_length, is_torque
 from ..sweep.spec import design_key
 from .page import escape, html_table, number, page_html
 
@@ -56,6 +56,10 @@ _SUFFIX_UNITS = (("_kg_m2", "kg·m²"), ("_m_s2", "m/s²"), ("_Nmkg", "N·m/kg")
                  ("_deg", "°"), ("_rad", "rad"), ("_J", "J"), ("_W", "W"), ("_N", "N"),
                  ("_m", "m"), ("_s", "s"))
 _DIMENSIONLESS = ("motion.speed_factor", "exo.drive_fraction")
+#: Units of the normative bands' figures by their column's prefix (`exolink.sweep.gait_columns`;
+#: ``band_rms_difference_<column>`` is in its column's unit).
+_BAND_UNITS = (("band_correlation_", "–"), ("band_peak_ratio_", "–"),
+               ("band_within_pct_", "% of the cycle"))
 
 
 def packed(a: np.ndarray) -> str:
@@ -81,11 +85,22 @@ def column_label(name: str) -> str:
     ('links[0].proximal.length_m [m]', 'peak_M_beta_2_Nm [N·m]')
     >>> column_label("drives.xi_1.lead"), column_label("sizing.catalogue")
     ('drives.xi_1.lead [m/turn]', 'sizing.catalogue (name)')
+    >>> column_label("peak_M_beta_1_Nmkg"), column_label("peak_M_beta_1_at_gait_pct")
+    ('peak_M_beta_1_Nmkg [N·m/kg]', 'peak_M_beta_1_at_gait_pct [% gait]')
+    >>> column_label("band_within_pct_knee_extensor_moment_Nmkg")
+    'band_within_pct_knee_extensor_moment_Nmkg [% of the cycle]'
     """
     if name == "sizing.catalogue":
         return f"{name} (name)"
     if name in _DIMENSIONLESS:
         return f"{name} [–]"
+    if name.endswith("_at_gait_pct"):
+        return f"{name} [% gait]"
+    for prefix, unit in _BAND_UNITS:
+        if name.startswith(prefix):
+            return f"{name} [{unit}]"
+    if name.startswith("band_rms_difference_") and is_torque(name[len("band_rms_difference_"):]):
+        return f"{name} [N·m]"
     drive = re.fullmatch(r"drives\.(\w+)\.(\w+)", name)
     if drive is not None:
         field = drive[2]
@@ -161,8 +176,10 @@ def _case(dataset: SweepDataset, designs: pd.DataFrame, feasible: int) -> str:
             ["motions", f"{len(motions)}: {', '.join(motions)}"],
             ["rank (minimized)", column_label(space.rank)],
             ["Pareto objectives (minimized)", ", ".join(map(column_label, space.pareto))],
-            ["constraints", ", ".join(f"{column_label(c)} ≤ {v:g}"
-                                      for c, v in space.limits.items()) or "none"]]
+            ["constraints", ", ".join([f"{column_label(c)} ≤ {v:g}"
+                                       for c, v in space.limits.items()]
+                                      + [f"{column_label(c)} ≥ {v:g}"
+                                         for c, v in space.minimums.items()]) or "none"]]
     missing, extra = len(space.designs) - computed, len(designs) - computed
     note = (f'<p class="warning">The dataset lacks {missing} of the spec\'s designs (an '
             "interrupted sweep: rerun it to compute them).</p>" if missing else "")
@@ -189,7 +206,7 @@ def _ranked(dataset: SweepDataset, table: pd.DataFrame, objectives: list[str]) -
 
 
 def _not_feasible(designs: pd.DataFrame, frame: pd.DataFrame,
-                  limits: dict[str, float]) -> str:
+                  limits: dict[str, float], minimums: dict[str, float]) -> str:
     """Per drive and per constraint, the valid designs it makes infeasible."""
     valid = designs["valid"].to_numpy()
     drives = [c for c in frame.columns if c.startswith("feasible_")]
@@ -204,6 +221,10 @@ def _not_feasible(designs: pd.DataFrame, frame: pd.DataFrame,
         worst = grouped[column].max().reindex(designs["design_key"]).to_numpy(float)
         rows.append([f"{column_label(column)} > {limit:g}",
                      int((valid & (worst > limit)).sum())])
+    for column, least in minimums.items():
+        worst = grouped[column].min().reindex(designs["design_key"]).to_numpy(float)
+        rows.append([f"{column_label(column)} < {least:g}",
+                     int((valid & (worst < least)).sum())])
     count = int((valid & ~designs["feasible"].to_numpy()).sum())
     return ("<h2>Why designs are not feasible</h2>"
             f"<p>{count} valid designs are not feasible; a design may fail several "
@@ -267,11 +288,12 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         When ``plotly`` is not installed, or the spec's objectives are not results
         columns.
     """
-    from ..sweep.ranking import ranked
+    from ..sweep.ranking import ranked, ranked_columns
 
     space, frame = dataset.space, dataset.frame
     params = [p.path for p in space.parameters]
     spec_objectives = list(dict.fromkeys([space.rank, *space.pareto]))
+    shown = ranked_columns(space)  # the objectives, then the constrained columns
     table = ranked(space, frame)
     columns = objective_columns(frame, params)
     designs = design_table(frame, params, columns)
@@ -295,10 +317,10 @@ def sweep_report_html(dataset: SweepDataset) -> str:
                         "values": packed(drawn[c].to_numpy(float))} for c in menu],
         "rank": space.rank, "pareto": list(space.pareto),
         "parallel": params + spec_objectives,
-        "ranked": {"columns": ["design_key", *params, *spec_objectives],
+        "ranked": {"columns": ["design_key", *params, *shown],
                    "rows": [[row["design_key"], *(row[c] if c in choices
                                                   else float(row[c]) for c in params),
-                             *(float(row[c]) for c in spec_objectives)]
+                             *(float(row[c]) for c in shown)]
                             for _, row in table.head(TOP).iterrows()]},
         "invalid": invalid_rows,
     }
@@ -311,7 +333,7 @@ def sweep_report_html(dataset: SweepDataset) -> str:
               else f"the {cloud} valid designs that are not feasible")
     sections = [
         _case(dataset, designs, len(table)),
-        _ranked(dataset, table, spec_objectives),
+        _ranked(dataset, table, shown),
         "<h2>Pareto front</h2>"
         '<div class="controls"><label>x <select id="pareto-x"></select></label>'
         '<label>y <select id="pareto-y"></select></label>'
@@ -325,7 +347,7 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         f'<p class="note">{lines}, coloured by '
         f"{escape(column_label(space.rank))}. Drag along an axis to keep a range (brush); "
         'click outside it to clear. <span id="parallel-count"></span></p>',
-        _not_feasible(designs, frame, space.limits),
+        _not_feasible(designs, frame, space.limits, space.minimums),
         invalid_html,
     ]
     title = f"Sweep {dataset.folder.resolve().name}"

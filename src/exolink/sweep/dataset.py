@@ -102,7 +102,8 @@ def _check_columns(part: Path, frame: pd.DataFrame, space: DesignSpace) -> None:
 
     params = [p.path for p in space.parameters]
     # a part of invalid designs only has no results columns
-    numbers = (list(dict.fromkeys([space.rank, *space.pareto, *space.limits]))
+    numbers = (list(dict.fromkeys([space.rank, *space.pareto, *space.limits,
+                                   *space.minimums]))
                if "valid" in frame.columns and frame["valid"].any() else [])
     for column in ["design_key", "motion", "reason", *FLAGS, *params, *numbers]:
         if column not in frame.columns:

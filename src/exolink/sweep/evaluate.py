@@ -23,7 +23,11 @@ and transmissions), ``energy_per_cycle_J`` and ``peak_electrical_power_W``
 unless every drive has a motor; a hold drive's adjustments at their rate per hour),
 ``energy_per_km_J`` (with ``[sizing] stride_m``),
 ``positive_work_J`` (the drives' positive work per cycle, load side) and with
-``reaction`` the base reaction's peaks ``peak_reaction_*``.
+``reaction`` the base reaction's peaks ``peak_reaction_*``; with a body mass the peaks
+and RMS per kg (``peak_<F>_Nmkg``, ...), along a gait cycle ``peak_<F>_at_gait_pct``,
+with normative bands their figures ``band_*`` (`exolink.sweep.gait_columns`). A design
+is feasible when every ``[constraints] max`` column is at most and every ``min`` column
+at least its bound.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ from ..checks import match_coordinates
 from ..errors import ExolinkError
 from ..names import REACTION_COLUMNS, is_torque
 from .build import BuiltDesign, DesignBuilder
+from .gait_columns import normative_columns, peak_percent_columns, per_kg_columns
 from .spec import CATALOGUE, SampledMotion, SweepSpec
 
 if TYPE_CHECKING:
@@ -112,8 +117,12 @@ def _reactions(designs: list[BuiltDesign], motion: SampledMotion,
 
 
 def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesign],
-                 catalogue: Catalogue) -> dict[str, np.ndarray | list]:
-    """The result columns of ``designs`` (valid, same coordinates) along ``motion``."""
+                 catalogue: Catalogue, masses: np.ndarray | None
+                 ) -> dict[str, np.ndarray | list]:
+    """The result columns of ``designs`` (valid, same coordinates) along ``motion``.
+
+    ``masses``: the designs' body masses [kg] (the per-kg columns), or None.
+    """
     columns: dict[str, np.ndarray | list] = {}
     D = len(designs)
     order = match_coordinates(designs[0].coordinates, motion.coordinates, what="motion")
@@ -133,6 +142,12 @@ def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesi
         R = _reactions(designs, motion, order)
         for k, name in enumerate(REACTION_COLUMNS):
             columns[f"peak_{name}"] = np.abs(R[:, :, k]).max(axis=1)
+    if masses is not None:
+        columns.update(per_kg_columns(columns, masses))
+    if motion.percent is not None:
+        columns.update(peak_percent_columns(Q, designs[0].forces, motion.percent))
+    if spec.bands:
+        columns.update(normative_columns(Q, motion, designs[0].forces, masses, spec.bands))
     motor_mass, transmission_mass = np.zeros(D), np.zeros(D)
     work, bus = np.zeros(D), np.zeros(Q.shape[:2])
     adjusting, adjust_peaks = np.zeros(D), np.zeros(D)  # the hold drives' adjustments
@@ -191,6 +206,8 @@ def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesi
     columns["positive_work_J"] = work
     for name, limit in spec.limits.items():
         feasible &= np.asarray(columns[name], dtype=float) <= limit
+    for name, least in spec.minimums.items():
+        feasible &= np.asarray(columns[name], dtype=float) >= least
     columns["feasible"] = feasible
     return columns
 
@@ -227,6 +244,7 @@ def evaluate_designs(spec: SweepSpec, designs: Sequence[dict[str, float]] | None
             groups.setdefault(key, []).append(j)
     invalid = [j for j, b in enumerate(built) if isinstance(b, str)]
     keys = [spec.design_key(d) for d in designs]
+    masses = spec.body_masses(designs)
     frames = []
     for motion in spec.motions:
         parts = []
@@ -235,7 +253,9 @@ def evaluate_designs(spec: SweepSpec, designs: Sequence[dict[str, float]] | None
                 idx = members[lo:lo + CHUNK]
                 group = [b for j in idx if isinstance(b := built[j], BuiltDesign)]
                 cat = spec.catalogue_of(designs[idx[0]])
-                parts.append(pd.DataFrame(_motion_rows(spec, motion, group, cat), index=idx))
+                parts.append(pd.DataFrame(_motion_rows(
+                    spec, motion, group, cat, None if masses is None else masses[idx]),
+                    index=idx))
         if invalid:
             parts.append(pd.DataFrame({"valid": False, "reason": [built[j] for j in invalid],
                                        "feasible": False}, index=invalid))

@@ -51,11 +51,15 @@ from ..gait.source import OPTIONS
 from ..io.tables import read_bytes, read_text
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from ..gait.normative import NormativeBand
     from ..loads import BaseMotion, Load
     from ..loads_table import LoadsTable
     from ..model import Chain
+    from ..motion.base import Trajectory
 
-__all__ = ["CATALOGUE", "METHODS", "MOTION_KEYS", "SPEED_FACTOR", "TEMPLATE_KEYS",
+__all__ = ["CATALOGUE", "METHODS", "MOTION_KEYS", "NORMATIVE_KEYS", "SPEED_FACTOR", "TEMPLATE_KEYS",
            "DesignSpace", "Parameter", "SampledMotion", "SweepSpec", "apply_path",
            "design_documents", "design_key", "model_fields", "read_design_space", "read_spec",
            "template_document"]
@@ -71,8 +75,12 @@ CATALOGUE = "sizing.catalogue"
 TEMPLATE_KEYS = ("body_mass_kg", "height_m")
 #: The keys of a ``[[motions]]`` entry: the file, its samples, its name, its loads, and
 #: the gait options of a gait file (`exolink.gait.source.OPTIONS`; ``cycle`` may be a
-#: list: one motion per cycle).
-MOTION_KEYS = ("file", "samples", "name", "loads", *OPTIONS)
+#: list: one motion per cycle), and ``gait_cycle`` (the motion spans one gait cycle, as
+#: ``exolink synthesize --gait-cycle``; implied by a C3D trial's cycle).
+MOTION_KEYS = ("file", "samples", "name", "loads", "gait_cycle", *OPTIONS)
+#: The keys of ``[normative]``: the bands' file (CSV or ``.gcd``) and ``map`` (``.gcd``
+#: variable -> column, as ``exolink synthesize --normative-map``).
+NORMATIVE_KEYS = ("file", "map")
 _EXO_KEYS = ("link_mass_kg", "hinge_drive_mass_kg", "linear_drive_mass_kg", "drive_fraction")
 _STEP = re.compile(r"(?P<key>[A-Za-z_][A-Za-z0-9_]*)(?P<index>(\[\d+\])*)$")
 
@@ -171,7 +179,9 @@ class DesignSpace:
     pareto : tuple of str
         The two objectives of the Pareto plot (minimized).
     limits : dict of str to float
-        Constraints: results column -> largest allowed value.
+        Constraints: results column -> largest allowed value (``[constraints] max``).
+    minimums : dict of str to float
+        Constraints: results column -> smallest allowed value (``[constraints] min``).
     """
 
     source: str
@@ -181,6 +191,7 @@ class DesignSpace:
     rank: str
     pareto: tuple[str, str]
     limits: dict[str, float] = field(default_factory=dict)
+    minimums: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,6 +218,17 @@ class SampledMotion:
         External loads (``loads = "file"``, ``docs/loads.md``, or a gait file's ground
         reaction), checked against the base model and covering the samples; a load on
         an attachment is placed by each design (`loads_on`).
+    percent : ndarray of shape (S,) or None
+        % gait at the samples when the motion is a gait cycle (a C3D trial's cycle, or
+        ``gait_cycle = true``), else None.
+    side : {"right", "left"}
+        The leg of a gait file (``side``), for the named moments.
+    moments : tuple of str
+        The named joint moments (``knee_extensor_moment_Nm``, ...) of a leg template,
+        computed only for normative bands (`exolink.gait.clinical.joint_moments`).
+    moment_weights : ndarray of shape (S, len(moments), dof) or None
+        The named moments are ``moment_weights @ Q`` with ``Q`` in the base chain's
+        coordinate order (they are linear in ``Q`` and depend on the posture only).
     """
 
     name: str
@@ -218,6 +240,10 @@ class SampledMotion:
     period: float
     base: BaseMotion | None = None
     loads: LoadsTable | None = None
+    percent: np.ndarray | None = None
+    side: str = "right"
+    moments: tuple[str, ...] = ()
+    moment_weights: np.ndarray | None = None
 
     @property
     def plain(self) -> bool:
@@ -287,6 +313,13 @@ class SweepSpec:
         The walk of the winding-temperature limit of motors with thermal data
         (``[sizing] walk_s`` [s] and ``ambient_C`` [°C], default `Walk()`: one hour at
         25 °C), as ``exolink size --walk`` and ``--ambient``.
+    body_mass : float or None
+        The wearer's body mass of a model file [kg] (``[model] body_mass_kg``), for the
+        per-kg columns; a template's is its own (`body_masses`).
+    bands : dict of str to NormativeBand
+        The normative bands (``[normative]``) by the column they are compared with.
+    minimums : dict of str to float
+        Constraints: results column -> smallest allowed value.
     motions : tuple of SampledMotion
     parameters : tuple of Parameter
     designs : tuple of dict
@@ -321,13 +354,29 @@ class SweepSpec:
     stride: float | None = None
     reserve: float = RESERVE
     walk: Walk = field(default_factory=Walk)
+    body_mass: float | None = None
+    bands: dict[str, NormativeBand] = field(default_factory=dict)
+    minimums: dict[str, float] = field(default_factory=dict)
 
     @property
     def space(self) -> DesignSpace:
         """The spec's designs and objectives (`DesignSpace`)."""
         return DesignSpace(source=self.source, text=self.text, parameters=self.parameters,
                            designs=self.designs, rank=self.rank, pareto=self.pareto,
-                           limits=self.limits)
+                           limits=self.limits, minimums=self.minimums)
+
+    def body_masses(self, designs: Sequence[dict[str, Any]]) -> np.ndarray | None:
+        """The wearer's body mass of each design [kg], shape (D,); None if not known.
+
+        A template's body mass is the design's ``body_mass_kg`` (or the base's); a
+        model file's is ``[model] body_mass_kg``, the same for every design.
+        """
+        if self.template:
+            base = self.model["body_mass_kg"]
+            return np.array([d.get("body_mass_kg", base) for d in designs], dtype=float)
+        if self.body_mass is None:
+            return None
+        return np.full(len(designs), self.body_mass)
 
     @property
     def template(self) -> bool:
@@ -397,7 +446,7 @@ def _model(source: str, base: Path, doc: dict) -> tuple[dict, str]:
 
     table = _table(source, doc, "model")
     if "file" in table:
-        _known(source, table, "[model]", ("file",))
+        _known(source, table, "[model]", ("file", "body_mass_kg"))
         path = _file(source, base, table["file"], "model.file")
         model = Chain.from_dict(read_document(path), source=str(path)).to_dict()
         return model, json.dumps(model, sort_keys=True)
@@ -420,6 +469,108 @@ def _model(source: str, base: Path, doc: dict) -> tuple[dict, str]:
     except ArgumentError as exc:
         raise _fail(source, f"[model]: {exc}") from None
     return model, json.dumps(model, sort_keys=True)
+
+
+def _body_mass(source: str, table: dict, model: dict[str, Any]) -> float | None:
+    """A model file's ``[model] body_mass_kg`` [kg] (a template's is in ``model``)."""
+    from ..gait.outputs import check_body_mass
+
+    if "template" in model or "body_mass_kg" not in table:
+        return None
+    value = table["body_mass_kg"]
+    if not finite_number(value):
+        raise _fail(source, f"model.body_mass_kg = {short_repr(value)} must be a number [kg]")
+    try:
+        return check_body_mass(float(value), "model.body_mass_kg")
+    except ArgumentError as exc:
+        raise _fail(source, str(exc)) from None
+
+
+def _normative(source: str, base: Path, doc: dict, motions: tuple[SampledMotion, ...],
+               chain: Chain, per_kg_known: bool
+               ) -> tuple[dict[str, NormativeBand], tuple[SampledMotion, ...], str]:
+    """The ``[normative]`` bands by compared column, and the motions with named moments.
+
+    Also the text the fingerprint takes; the motions gain their named moments' weights
+    for a leg template (`SampledMotion.moment_weights`).
+    """
+    from ..gait.clinical import layout_of
+    from ..gait.normative import band_columns, read_normative
+
+    table = _table(source, doc, "normative", required=False)
+    if not table:
+        return {}, motions, ""
+    _known(source, table, "[normative]", NORMATIVE_KEYS)
+    path = _file(source, base, table.get("file"), "normative.file")
+    names = table.get("map", {})
+    if not isinstance(names, dict) or not all(isinstance(v, str) and v
+                                              for v in names.values()):
+        raise _fail(source, f"normative.map = {short_repr(names)} must map .gcd variables "
+                            "to column names")
+    try:
+        bands = read_normative(path, names)
+    except ExolinkError as exc:
+        raise _fail(source, f"normative.file = {table['file']!r}: "
+                            f"{str(exc).splitlines()[0]}") from None
+    gait = [m for m in motions if m.percent is None]
+    if gait:
+        raise _fail(source, f"[normative]: the bands are by % gait, but motion "
+                            f"{gait[0].name!r} is not a gait cycle (a C3D trial's cycle, "
+                            "or gait_cycle = true for a motion that spans one)")
+    try:
+        layout_of(chain)
+    except ArgumentError:
+        pass  # not a leg template: the hinge torques are compared
+    else:
+        motions = tuple(_with_moments(m, chain) for m in motions)
+    candidates = band_columns(motions[0].moments, chain.forces, per_kg_known)
+    matched = {c: bands[c] for c in candidates if c in bands}
+    if not matched:
+        raise _fail(source, f"normative.file = {table['file']!r}: no band of the file "
+                            f"({', '.join(bands)}) is of a compared column "
+                            f"({', '.join(candidates)})")
+    text = json.dumps([read_text(path) if path.suffix.lower() != ".gcd" else
+                       _content(path), sorted(names.items())])
+    return matched, motions, text
+
+
+def _with_moments(motion: SampledMotion, chain: Chain) -> SampledMotion:
+    """``motion`` with the weights of its named moments (`SampledMotion.moment_weights`)."""
+    from ..checks import match_coordinates
+    from ..gait.clinical import joint_moments
+
+    order = match_coordinates(chain.coordinates, motion.coordinates, what="motion")
+    q = motion.q[:, order]
+    unit = np.eye(chain.dof)
+    # the moments are linear in Q: each of Q's unit vectors gives a column of weights
+    each = [joint_moments(chain, q, np.broadcast_to(unit[k], q.shape), side=motion.side)
+            for k in range(chain.dof)]
+    names = tuple(each[0])
+    weights = np.stack([np.stack([m[n] for n in names], axis=-1) for m in each], axis=-1)
+    return replace(motion, moments=names, moment_weights=weights)
+
+
+def _check_objectives(source: str, space: DesignSpace, motions: tuple[SampledMotion, ...],
+                      bands: dict[str, NormativeBand], per_kg_known: bool) -> None:
+    """Refuse objectives and constraints on per-kg, % gait or band columns not computed."""
+    from .gait_columns import BAND_STATS, band_column
+
+    named = [("objectives.rank", space.rank), *(("objectives.pareto", p) for p in space.pareto),
+             *(("constraints.max", c) for c in space.limits),
+             *(("constraints.min", c) for c in space.minimums)]
+    produced = {band_column(stat, c) for c in bands for stat in BAND_STATS}
+    for where, name in named:
+        if name.endswith(("_Nmkg", "_Nkg")) and not name.startswith("band_") \
+                and not per_kg_known:
+            raise _fail(source, f"{where}: {name} is per kg of body mass, but no body mass "
+                                "is known (a template's body_mass_kg, or [model] "
+                                "body_mass_kg with a model file)")
+        if name.endswith("_at_gait_pct") and all(m.percent is None for m in motions):
+            raise _fail(source, f"{where}: {name} is by % gait, but no motion is a gait "
+                                "cycle (a C3D trial's cycle, or gait_cycle = true)")
+        if name.startswith("band_") and name not in produced:
+            raise _fail(source, f"{where}: {name} is not a band column ("
+                                f"{', '.join(sorted(produced)) or 'no [normative] bands'})")
 
 
 def _base_chain(model: dict[str, Any]) -> Chain:
@@ -502,7 +653,7 @@ def _motions(source: str, base: Path, doc: dict, period: float | None, chain: Ch
                 raise _fail(source, f"sizing.period_s = {period!r} is shorter than {where}'s "
                                     f"span ({span!r} s)")
             out.append(replace(motion, period=period or span))
-            gait = {k: entry[k] for k in OPTIONS if k in entry}
+            gait = {k: entry[k] for k in (*OPTIONS, "gait_cycle") if k in entry}
             texts.append(f"{label}:{samples}:{_content(path)}:"
                          f"{_content(loads_path) if loads_path else ''}"
                          + (f":{json.dumps(gait, sort_keys=True)}" if gait else ""))
@@ -532,10 +683,23 @@ def _sampled_motion(entry: dict, where: str, name: str, path: Path, loads_path: 
     options = GaitOptions(**given, labels={**labels, "motion": f"{where}.file",
                                            "loads": f"{where}.loads"})
     check_gait_files(path, loads_path, options)
-    trajectory = (read_gait_motion(path, chain, options).motion if is_gait_file(path)
-                  else load_motion(path))
+    gait_cycle = entry.get("gait_cycle", False)
+    if not isinstance(gait_cycle, bool):
+        raise ArgumentError(f"gait_cycle = {short_repr(gait_cycle)} must be true or false")
+    cycle_of = None
+    trajectory: Trajectory
+    if is_gait_file(path):
+        gait = read_gait_motion(path, chain, options)
+        trajectory, cycle_of = gait.motion, gait.cycle
+    else:
+        trajectory = load_motion(path)
     t = trajectory.times(samples)
     q, qd, qdd = trajectory.evaluate(t)
+    percent = None  # as exolink synthesize: a C3D trial's cycle, else --gait-cycle
+    if cycle_of is not None:
+        percent = cycle_of.percent(t)
+    elif gait_cycle:
+        percent = 100 * (t - trajectory.t_start) / (trajectory.t_end - trajectory.t_start)
     table = None
     if loads_path is not None:
         table = (read_gait_loads(loads_path, chain, options) if is_gait_file(loads_path)
@@ -544,7 +708,8 @@ def _sampled_motion(entry: dict, where: str, name: str, path: Path, loads_path: 
         table.check_span(float(t[0]), float(t[-1]), what=f"{where} ({name})")
     return SampledMotion(name=name, t=t, coordinates=trajectory.coordinates, q=q, qd=qd,
                          qdd=qdd, period=float(t[-1] - t[0]),
-                         base=motion_base(chain, trajectory, t), loads=table)
+                         base=motion_base(chain, trajectory, t), loads=table, percent=percent,
+                         side=options.side or "right")
 
 
 def _content(path: Path) -> str:
@@ -694,9 +859,10 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     except tomllib.TOMLDecodeError as exc:
         raise _fail(source, f"not valid TOML ({exc})") from None
     _known(source, doc, "top level", ("schema", "model", "sizing", "motions", "sampling",
-                                      "parameters", "objectives", "constraints"))
+                                      "parameters", "objectives", "constraints", "normative"))
     base = Path(path).parent
     model, model_text = _model(source, base, doc)
+    body_mass = _body_mass(source, doc["model"], model)
     sizing = _table(source, doc, "sizing", required=False)
     _known(source, sizing, "[sizing]", ("drives", "catalogue", "period_s", "stride_m",
                                              "reserve", "walk_s", "ambient_C"))
@@ -717,8 +883,13 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
         raise _fail(source, f"sizing.reserve = {short_repr(reserve)} must be a number in "
                             "[0, 1)")
     walk = _walk(source, sizing)
-    motions, motion_text = _motions(source, base, doc, period, _base_chain(model))
+    chain = _base_chain(model)
+    motions, motion_text = _motions(source, base, doc, period, chain)
     space = read_design_space(source, text, doc)
+    per_kg_known = "template" in model or body_mass is not None
+    bands, motions, normative_text = _normative(source, base, doc, motions, chain,
+                                                per_kg_known)
+    _check_objectives(source, space, motions, bands, per_kg_known)
     for i, p in enumerate(space.parameters):
         _check_path(source, p, model, drives, i)
     seen = [p.path for p in space.parameters]
@@ -737,14 +908,18 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     base_text = json.dumps([model_text, drives, catalogue_text, motion_text, period, reaction,
                             stride] + ([] if reserve == RESERVE else [reserve])
                            + ([] if walk == Walk() else [walk.duration, walk.ambient])
-                           + ([] if not space.limits else [sorted(space.limits.items())]))
+                           + ([] if not space.limits else [sorted(space.limits.items())])
+                           + ([] if not space.minimums else [sorted(space.minimums.items())])
+                           + ([] if body_mass is None else [body_mass])
+                           + ([normative_text] if normative_text else []))
     spec = SweepSpec(source=source, text=text, model=model, drives=drives,
                      catalogue=catalogue, motions=motions, parameters=space.parameters,
                      designs=space.designs, rank=space.rank, pareto=space.pareto,
                      reaction=reaction, limits=space.limits,
                      fingerprint=hashlib.sha256(base_text.encode()).hexdigest(),
                      catalogues=catalogues, stride=None if stride is None else float(stride),
-                     reserve=float(reserve), walk=walk)
+                     reserve=float(reserve), walk=walk, body_mass=body_mass, bands=bands,
+                     minimums=space.minimums)
     return spec
 
 
@@ -808,15 +983,18 @@ def read_design_space(source: str, text: str, doc: dict[str, Any] | None = None)
                                          and all(isinstance(p, str) for p in pareto)):
         raise _fail(source, "objectives: rank must be a column name and pareto a list of two")
     constraints = _table(source, doc, "constraints", required=False)
-    _known(source, constraints, "[constraints]", ("max",))
-    limits = constraints.get("max", {})
-    if not isinstance(limits, dict) or not all(finite_number(v) for v in limits.values()):
-        raise _fail(source, f"constraints.max = {short_repr(limits)} must map columns to "
-                            "numbers")
+    _known(source, constraints, "[constraints]", ("max", "min"))
+    bounds = {}
+    for kind in ("max", "min"):
+        given = constraints.get(kind, {})
+        if not isinstance(given, dict) or not all(finite_number(v) for v in given.values()):
+            raise _fail(source, f"constraints.{kind} = {short_repr(given)} must map columns "
+                                "to numbers")
+        bounds[kind] = {k: float(v) for k, v in given.items()}
     return DesignSpace(source=source, text=text, parameters=parameters,
                        designs=_designs(parameters, method, count, seed), rank=rank,
-                       pareto=(pareto[0], pareto[1]),
-                       limits={k: float(v) for k, v in limits.items()})
+                       pareto=(pareto[0], pareto[1]), limits=bounds["max"],
+                       minimums=bounds["min"])
 
 
 def design_documents(spec: SweepSpec, design: dict[str, float],
