@@ -234,3 +234,75 @@ def test_bad_keys_are_one_line_exit_2_nothing_written(tmp_path, capsys, text, me
     assert err.startswith(f"exolink: error: {path}: {message}"), err
     assert "\n" not in err
     assert not out.exists()
+
+
+def test_compare_many_against_numpys_interp_and_corrcoef():
+    """The batched figures, per curve, from `np.interp` and `np.corrcoef` directly."""
+    from exolink.gait.normative import NormativeBand, compare, compare_many
+
+    rng = np.random.default_rng(3)
+    band = NormativeBand("c", np.linspace(0.0, 100.0, 51), np.sin(np.linspace(0, 6, 51)),
+                         np.full(51, 0.3), "test")
+    percent = np.sort(rng.uniform(5.0, 95.0, 80))
+    curves = np.vstack([np.sin(percent / 16.0) + rng.normal(0, 0.2, (3, 80)),
+                        np.full((1, 80), 0.4)])  # the last is flat: no correlation
+    got = compare_many(percent, curves, band)
+    inside = (band.percent >= percent[0]) & (band.percent <= percent[-1])
+    p, mean, sd = band.percent[inside], band.mean[inside], band.sd[inside]
+    assert got["samples"] == p.size > 40
+    for k, values in enumerate(curves):
+        curve = np.interp(p, percent, values)
+        r = np.corrcoef(curve, mean)[0, 1] if k < 3 else np.nan
+        np.testing.assert_allclose(got["correlation"][k], r, rtol=1e-12)
+        assert got["peak_ratio"][k] == pytest.approx(np.abs(curve).max() / np.abs(mean).max())
+        assert got["rms_difference"][k] == pytest.approx(np.sqrt(np.mean((curve - mean) ** 2)))
+        assert got["within_band_percent"][k] == 100 * np.mean(np.abs(curve - mean) <= sd)
+    assert compare(percent, curves[3], band)["correlation"] is None  # as before: not NaN
+
+
+def test_a_gcd_file_with_a_map_gives_the_csvs_figures(tmp_path):
+    """``[normative] file = "x.gcd"`` with ``map``: the same figures as the CSV's bands."""
+    bands = read_normative_csv(NORMS)
+    lines = ["#!DST"]
+    for name, band in bands.items():
+        assert np.allclose(band.percent, np.linspace(0, 100, len(band.percent)))
+        lines.append(f"!Right{name.split('_')[0].title()}Moment")
+        lines += [f"{m!r} {s!r}" for m, s in zip(band.mean.tolist(), band.sd.tolist(), strict=True)]
+    gcd = tmp_path / "normal.gcd"
+    gcd.write_text("\n".join(lines) + "\n")
+    mapping = ", ".join(f'Right{n.split("_")[0].title()}Moment = "{n}"' for n in bands)
+    text = _write(tmp_path).read_text().replace(
+        f'file = "{NORMS}"', f'file = "{gcd}"\nmap = {{ {mapping} }}')
+    (tmp_path / "gcd.toml").write_text(text)
+    by_csv = evaluate_designs(read_spec(_write(tmp_path)))
+    by_gcd = evaluate_designs(read_spec(tmp_path / "gcd.toml"))
+    bands_columns = [c for c in by_csv.columns if c.startswith("band_")]
+    assert len(bands_columns) == 12
+    np.testing.assert_allclose(by_gcd[bands_columns].to_numpy(float),
+                               by_csv[bands_columns].to_numpy(float), rtol=1e-12)
+    assert (by_gcd["design_key"] != by_csv["design_key"]).all()  # the file is in the key
+
+
+def test_the_sweep_command_ranks_and_reports_the_new_columns(tmp_path):
+    """``exolink sweep --report``: ranked.csv and the page's headers with their units."""
+    import csv
+
+    pytest.importorskip("plotly")
+    column = "band_within_pct_knee_extensor_moment_Nmkg"
+    path = _write(tmp_path, model=TEMPLATE, parameter='path = "body_mass_kg"\n'
+                  'values = [60.0, 75.0, 90.0]',
+                  extra=f"[constraints]\nmin = {{ {column} = 70.0 }}\n")
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "1", "--report"]) == 0
+    with open(out / "report" / "ranked.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert list(rows[0]) == ["design_key", "body_mass_kg",
+                             "band_rms_difference_knee_extensor_moment_Nmkg",
+                             "motor_mass_kg", "peak_M_beta_3_Nmkg", column]
+    assert [float(r["body_mass_kg"]) for r in rows] == [90.0, 75.0]  # 60 kg: 64 % < 70 %
+    assert all(float(r[column]) >= 70.0 for r in rows)
+    page = (out / "report" / "report.html").read_text(encoding="utf-8")
+    for header in ("band_rms_difference_knee_extensor_moment_Nmkg [N·m/kg]",
+                   "peak_M_beta_3_Nmkg [N·m/kg]", f"{column} [% of the cycle]"):
+        assert f"<th>{header}</th>" in page
+    assert f"{column} [% of the cycle] ≥ 70" in page

@@ -270,8 +270,8 @@ def compare_many(percent: np.ndarray, values: np.ndarray, band: NormativeBand
     flat = values.reshape(-1, values.shape[-1])
     # linear interpolation at the band's percentages, every curve at once
     j = np.clip(np.searchsorted(percent, p, side="right") - 1, 0, len(percent) - 2)
-    u = (p - percent[j]) / (percent[j + 1] - percent[j])
-    curve = flat[:, j] * (1 - u) + flat[:, j + 1] * u                      # (C, K)
+    slope = (flat[:, j + 1] - flat[:, j]) / (percent[j + 1] - percent[j])   # as np.interp
+    curve = slope * (p - percent[j]) + flat[:, j]                           # (C, K)
     dc, dm = curve - curve.mean(axis=1, keepdims=True), mean - mean.mean()
     with np.errstate(invalid="ignore", divide="ignore"):
         r = (dc @ dm) / np.sqrt((dc ** 2).sum(axis=1) * (dm ** 2).sum())
