@@ -79,10 +79,12 @@ def test_the_page_holds_the_datasets_numbers(sweep):
         worst = worst_by_design(frame, o["name"])
         for k, v in zip(data["keys"], unpacked(o["values"]), strict=True):
             assert _same(v, worst[k]), (o["name"], k)
-    # the ranked table: ranked() of the dataset, in its order
+    # the ranked table: ranked() of the dataset, in its order; the objectives, then the
+    # constrained column
     shown = data["ranked"]
     assert shown["columns"] == ["design_key", *(p.path for p in spec.parameters),
-                                "motor_mass_kg", "peak_F_1_N", "positive_work_J"]
+                                "motor_mass_kg", "peak_F_1_N", "positive_work_J",
+                                "peak_electrical_power_W"]
     assert len(shown["rows"]) == min(20, len(table))
     for row, (_, want) in zip(shown["rows"], table.iterrows(), strict=False):
         assert row == [want[c] for c in shown["columns"]]

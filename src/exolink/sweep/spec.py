@@ -24,6 +24,12 @@ Key paths name a field of one of the documents a design is made of:
 - ``motion.speed_factor``: every motion played that many times faster (> 0);
 - ``sizing.catalogue``: the motor catalogue, among ``values`` (names of
   `exolink.actuators.CATALOGUES` or CSV files).
+
+The human-comparable columns (`exolink.sweep.gait_columns`) take the body mass of a
+template's design or a model file's ``[model] body_mass_kg`` (`SweepSpec.body_masses`),
+the % gait of a gait cycle (`SampledMotion.percent`: a C3D trial's cycle or
+``gait_cycle = true``) and the bands of ``[normative]`` (`NORMATIVE_KEYS`), checked here
+with the objectives and constraints that name them.
 """
 
 from __future__ import annotations
@@ -529,8 +535,7 @@ def _normative(source: str, base: Path, doc: dict, motions: tuple[SampledMotion,
         raise _fail(source, f"normative.file = {table['file']!r}: no band of the file "
                             f"({', '.join(bands)}) is of a compared column "
                             f"({', '.join(candidates)})")
-    text = json.dumps([read_text(path) if path.suffix.lower() != ".gcd" else
-                       _content(path), sorted(names.items())])
+    text = json.dumps([_content(path), sorted(names.items())])
     return matched, motions, text
 
 
