@@ -7,7 +7,14 @@ depend on the state), so the recursion is written joint by joint with the sample
 lane block as the innermost loop: scratch arrays ``(quantity, lanes)`` and loops without
 branches, which the compiler turns into vector instructions (four samples per 256-bit
 instruction here). Only the matrix entries are written sample by sample, each entry
-once in the upper and once in the lower triangle. Long chains (`LANES_BELOW_DOF`) are
+once in the upper and once in the lower triangle, into a block buffer of ``LANES``
+matrices that stays in the first-level cache; the block's matrices are then copied to
+the output in one sequential pass and checked for finiteness in the buffer. (Written
+straight into a large output, the entries of a block were stores 392 bytes apart
+spread over the whole pass, each missing the caches, and a last pass re-read the whole
+output for the check: from about 5 MB of output on, past the second-level cache, the
+kernel took twice its time per sample, and two threads shared the memory traffic.)
+Long chains (`LANES_BELOW_DOF`) are
 faster sample by sample (`kernels.crba_serial_kernel`, the recursion of `_crba_sample`,
 which the forward kernel shares).
 """
@@ -18,11 +25,14 @@ import numpy as np
 
 from ..jit import inline as _inline
 from ..jit import jit as _jit
-from .common import composite_to_parent, lane_values, n_free, result_status
+from .common import composite_to_parent, lane_values, n_free
 from .packing import (
     HAS_BODY,
     KIND,
     MASS,
+    NOT_FINITE,
+    OK,
+    OVERFLOW,
     PZ,
     RX,
     RY,
@@ -90,7 +100,9 @@ def crba_kernel(P, q, out):
     Z = np.empty((10, L))  # the composite body: m, h (3), I (xx, yy, zz, xy, xz, yz)
     K = np.empty((6, dof, L))  # force columns: moment (3), force (3)
     D = np.empty(L)  # per lane: the finiteness check of q, then the shift of a joint [m]
+    W = np.empty(L * dd)  # the block's matrices, one after the other, row-major
     bad = 0.0
+    over = 0  # entries of M that are not finite
     for b in range(0, n, L):
         count = min(L, n - b)
         for s in range(L):
@@ -153,9 +165,14 @@ def crba_kernel(P, q, out):
                 for c in range(col, dof):
                     for s in range(count):
                         x = rs * K[axis, c, s]
-                        out[(b + s) * dd + col * dof + c] = x
-                        out[(b + s) * dd + c * dof + col] = x
-            if j == 0:
+                        W[s * dd + col * dof + c] = x
+                        W[s * dd + c * dof + col] = x
+            if j == 0:  # every entry written: the block to the output, checked
+                first = b * dd
+                m = count * dd
+                out[first:first + m] = W[:m]  # a copy loop the compiler vectorizes
+                for i in range(m):  # (fused with the check, it was slower)
+                    over += W[i] - W[i] != 0.0  # NaN for an infinite or NaN entry
                 break
             if kind != PZ:
                 # Rotate the columns into the parent frame: in the plane (a, b) of the two
@@ -180,4 +197,4 @@ def crba_kernel(P, q, out):
                     kind, 1.0 if prismatic else X[1, j, s], 0.0 if prismatic else X[2, j, s],
                     X[0, j, s] if prismatic else P[j, SHIFT], Z[0, s], Z[1, s], Z[2, s],
                     Z[3, s], Z[4, s], Z[5, s], Z[6, s], Z[7, s], Z[8, s], Z[9, s])
-    return result_status(bad, out)
+    return NOT_FINITE if bad != 0.0 else (OK if over == 0 else OVERFLOW)
