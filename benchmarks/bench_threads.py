@@ -3,6 +3,7 @@
 Run from the repository root (on a machine whose cores are idle, for the speed-up)::
 
     python benchmarks/bench_threads.py [--samples 100000] [--repeat 7] [--threads 2]
+                                       [--when-idle 600]
 
 For inverse dynamics, the mass matrix and forward dynamics of the article chain (its
 sections with an axial inertia of 5e-3 kg*m^2) on
@@ -10,22 +11,38 @@ sections with an axial inertia of 5e-3 kg*m^2) on
 ``--threads`` (minimum over repeats, the two taking turns), the speed-up, and what
 explains it when it falls short, measured in the same run:
 
+- ``speedup``: the public call as users make it (a new result array each call);
+  ``out_speedup`` the same call with ``out=`` (one array, reused: no allocation, no
+  fresh memory pages), and ``faults`` the minor page faults of one call with a new
+  array (one thread / the threads);
+- ``serial_us``: the CPU time per sample of the public call on one thread outside the
+  kernel (conversion, checks, allocation, the call's own overhead: what threads
+  cannot share; CPU time, which other processes move less than wall time);
 - ``cpu_ratio``: the process's CPU time per sample with the threads over that with one
   (about 1: the threads add no work; the chunks share nothing);
 - ``utilisation``: CPU time over wall time times the threads (about 1 when every thread
   had a core to itself; on a machine busy with other jobs, the share the threads got),
-  and ``one_thread_utilisation`` that of the call on one thread;
+  and ``one_thread_utilisation`` that of the call on one thread; ``others`` the cores
+  that other processes used meanwhile (from ``/proc/stat``; the speed-up means little
+  unless it is near 0);
 - per thread (the library's own chunking, `exolink.compiled.threads`, with the kernel
   timed inside each thread, chunk by chunk): its samples and chunks, its CPU time and
   the wall time from its first chunk's start to its last one's end; ``balance`` the
   smallest thread CPU time over the largest, ``overlap`` the time the threads ran
-  together over the whole (0 if the kernels held the GIL).
+  together over the whole (0 if the kernels held the GIL), ``start_lag_us`` how long
+  after the call the last thread started its first chunk (a worker's wake-up) and
+  ``end_gap_us`` how long the first thread to finish waited for the last.
+
+``--when-idle S`` waits up to S seconds for a moment when other processes use less
+than a fifth of a core, then measures.
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+import os
+import resource
 import sys
 import threading
 import time
@@ -49,14 +66,46 @@ def _states(chain, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return q, rng.normal(size=(n, chain.dof)), rng.normal(size=(n, chain.dof))
 
 
-def _timed(fn) -> tuple[float, float]:
-    """The wall time and the process's CPU time (every thread) of one call [s]."""
+def _timed(fn) -> tuple[float, float, int]:
+    """Wall time, the process's CPU time (every thread) [s], minor page faults of one call."""
+    f = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
     w, c = time.perf_counter(), time.process_time()
     fn()
-    return time.perf_counter() - w, time.process_time() - c
+    w, c = time.perf_counter() - w, time.process_time() - c
+    return w, c, resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f
 
 
-def _chunks(threads: int, kernel, P, arrays, out, width, *scalars, tail=()) -> list[dict]:
+def _busy() -> float:
+    """CPU time [s] that every process of the machine has used (``/proc/stat``), or NaN."""
+    try:
+        with open("/proc/stat") as stat:
+            fields = stat.readline().split()[1:]
+    except OSError:
+        return float("nan")
+    user, nice, system, _idle, _wait, irq, softirq = (int(v) for v in fields[:7])
+    return (user + nice + system + irq + softirq) / os.sysconf("SC_CLK_TCK")
+
+
+def _others(seconds: float) -> float:
+    """Cores that other processes use, over ``seconds`` of sleep."""
+    b, c, w = _busy(), time.process_time(), time.perf_counter()
+    time.sleep(seconds)
+    return max(0.0, (_busy() - b - (time.process_time() - c)) / (time.perf_counter() - w))
+
+
+def wait_until_idle(limit_s: float, below: float = 0.2) -> float:
+    """Wait (up to ``limit_s``) until other processes use fewer than ``below`` cores.
+
+    Returns the last reading (cores).
+    """
+    stop = time.perf_counter() + limit_s
+    others = _others(1.0)
+    while others >= below and time.perf_counter() < stop:
+        others = _others(1.0)
+    return others
+
+
+def _chunks(threads: int, kernel, P, arrays, out, width, *scalars, tail=()) -> dict:
     """The library's chunking with ``kernel`` timed inside each thread, chunk by chunk."""
     from exolink.compiled import _in_threads
 
@@ -73,11 +122,12 @@ def _chunks(threads: int, kernel, P, arrays, out, width, *scalars, tail=()) -> l
                             "end": e, "thread": threading.get_ident()})
         return code
 
+    called = time.perf_counter()
     _in_threads(threads, timed_kernel, P, arrays, out, width, *scalars, tail=tail)
-    return records
+    return _chunk_figures(records, called)
 
 
-def _chunk_figures(records: list[dict]) -> dict:
+def _chunk_figures(records: list[dict], called: float) -> dict:
     """Per thread: its samples, CPU time and first start to last end; and across them."""
     per: dict[int, dict] = {}
     for r in records:
@@ -94,57 +144,76 @@ def _chunk_figures(records: list[dict]) -> dict:
     return {"threads": [{"samples": t["samples"], "chunks": t["chunks"], "cpu_s": t["cpu_s"],
                          "wall_s": t["end"] - t["start"]} for t in threads],
             "balance": min(cpu) / max(cpu) if max(cpu) > 0 else 1.0,
-            "overlap": together / (end - start) if end > start else 0.0}
+            "overlap": together / (end - start) if end > start else 0.0,
+            "start_lag_us": 1e6 * (max(t["start"] for t in threads) - called),
+            "end_gap_us": 1e6 * (end - min(t["end"] for t in threads))}
 
 
 def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
     """The figures of the module docstring, per kernel, as a dict (times in us/sample)."""
     import exolink.compiled as compiled
-    from exolink.compiled import _FIXED_BASE, _NO_LOADS, _NO_VALUES, _pinned
+    from exolink.compiled import _FIXED_BASE, _NO_LOADS, _NO_VALUES, _in_threads, _pinned
 
     chain = article_chain(AXIAL_INERTIA)  # regular mass matrices, for forward dynamics
     q, qd, qdd = _states(chain, samples)
     P, dof, g = compiled._args(chain)
     flat = [np.ascontiguousarray(a).reshape(-1) for a in (q, qd, qdd)]
+    # per kernel: the public call, then what `_in_threads` takes besides the thread count
+    # and the output (kernel, inputs, width, scalars, tail) and the result's shape
     cases = {
         "inverse_dynamics": (
             functools.partial(ex.inverse_dynamics, chain, q=q, qd=qd, qdd=qdd),
-            lambda: _chunks(threads, _pinned(compiled.rnea_lanes_kernel), P, flat,
-                            np.empty(samples * dof), dof, g, 0, _FIXED_BASE, _NO_LOADS,
-                            tail=(_NO_VALUES,))),
+            (_pinned(compiled.rnea_lanes_kernel), flat, dof, (g, 0, _FIXED_BASE, _NO_LOADS),
+             (_NO_VALUES,)), (samples, dof)),
         "mass_matrix": (
             functools.partial(ex.mass_matrix, chain, q=q),
-            lambda: _chunks(threads, _pinned(compiled.crba_kernel), P, flat[:1],
-                            np.empty(samples * dof * dof), dof * dof)),
+            (_pinned(compiled.crba_kernel), flat[:1], dof * dof, (), ()),
+            (samples, dof, dof)),
         "forward_dynamics": (
             functools.partial(ex.forward_dynamics, chain, q=q, qd=qd, Q=qdd),
-            lambda: _chunks(threads, compiled._forward_kernel(dof, samples), P, flat,
-                            np.empty(samples * dof), dof, g, RTOL)),
+            (compiled._forward_kernel(dof, samples), flat, dof, (g, RTOL), ()),
+            (samples, dof)),
     }
     out: dict = {"samples": samples, "threads": threads, "chain": "article", "dof": dof}
-    for name, (call, chunked) in cases.items():
+    for name, (call, (kernel, arrays, width, scalars, tail), shape) in cases.items():
         one = call()
-        if isinstance(one, tuple):  # forward dynamics: (qdd, first singular)
-            one = one[0]
         many = call(threads=threads)
-        many = many[0] if isinstance(many, tuple) else many
-        walls: dict[int, list[float]] = {1: [], threads: []}
-        cpus: dict[int, list[float]] = {1: [], threads: []}
-        for _ in range(repeat):  # the two take turns: load from other jobs hits both
-            for k in (1, threads):
-                w, c = _timed(functools.partial(call, threads=k))
-                walls[k].append(w)
-                cpus[k].append(c)
-        w1, wk = min(walls[1]), min(walls[threads])
-        c1, ck = min(cpus[1]), min(cpus[threads])
-        out[name] = {"identical": bool(np.array_equal(one, many)),
+        reused = np.empty(shape)
+        call(threads=threads, out=reused)
+
+        def kernel_alone(kernel=kernel, arrays=arrays, width=width, scalars=scalars,
+                         tail=tail, shape=shape):
+            _in_threads(1, kernel, P, arrays, np.empty(shape).reshape(-1), width, *scalars,
+                        tail=tail)
+
+        runs: dict[str, list[tuple[float, float, int]]] = {}
+        busy, own, wall = _busy(), time.process_time(), time.perf_counter()
+        for _ in range(repeat):  # they take turns: load from other jobs hits each
+            for key, fn in (("1", call), ("k", functools.partial(call, threads=threads)),
+                            ("1 out", functools.partial(call, out=reused)),
+                            ("k out", functools.partial(call, threads=threads, out=reused)),
+                            ("kernel", kernel_alone)):
+                runs.setdefault(key, []).append(_timed(fn))
+        others = (_busy() - busy - (time.process_time() - own)) / (time.perf_counter() - wall)
+        best = {key: (min(r[0] for r in v), min(r[1] for r in v), min(r[2] for r in v))
+                for key, v in runs.items()}
+        (w1, c1, f1), (wk, ck, fk) = best["1"], best["k"]
+        out[name] = {"identical": bool(np.array_equal(one, many)
+                                       and np.array_equal(one, reused)),
                      "one_thread_us": 1e6 * w1 / samples,
                      "threads_us": 1e6 * wk / samples,
                      "speedup": w1 / wk,
+                     "out_one_thread_us": 1e6 * best["1 out"][0] / samples,
+                     "out_threads_us": 1e6 * best["k out"][0] / samples,
+                     "out_speedup": best["1 out"][0] / best["k out"][0],
+                     "faults": (f1, fk),
+                     "serial_us": 1e6 * (c1 - best["kernel"][1]) / samples,
                      "cpu_ratio": ck / c1 if c1 > 0 else float("nan"),
                      "one_thread_utilisation": c1 / w1,
                      "utilisation": ck / (threads * wk),
-                     **_chunk_figures(chunked())}
+                     "others": max(0.0, others),
+                     **_chunks(threads, kernel, P, arrays, np.empty(shape).reshape(-1), width,
+                               *scalars, tail=tail)}
     return out
 
 
@@ -155,13 +224,17 @@ def report(r: dict) -> None:
     for name in ("inverse_dynamics", "mass_matrix", "forward_dynamics"):
         f = r[name]
         print(f"  {name:17s} 1 thread {f['one_thread_us']:7.4f}  {r['threads']} threads "
-              f"{f['threads_us']:7.4f}  speed-up {f['speedup']:.2f}  CPU ratio "
-              f"{f['cpu_ratio']:.2f}  utilisation {f['one_thread_utilisation']:.2f} -> "
-              f"{f['utilisation']:.2f}  samples per thread "
-              f"{'/'.join(str(t['samples']) for t in f['threads'])} in "
+              f"{f['threads_us']:7.4f}  speed-up {f['speedup']:.2f}  (out=: "
+              f"{f['out_one_thread_us']:7.4f} -> {f['out_threads_us']:7.4f}, "
+              f"{f['out_speedup']:.2f})  others {f['others']:.2f} cores  identical "
+              f"{f['identical']}")
+        print(f"  {'':17s} serial {f['serial_us']:.4f}  faults {f['faults'][0]}/"
+              f"{f['faults'][1]}  CPU ratio {f['cpu_ratio']:.2f}  utilisation "
+              f"{f['one_thread_utilisation']:.2f} -> {f['utilisation']:.2f}  samples per "
+              f"thread {'/'.join(str(t['samples']) for t in f['threads'])} in "
               f"{'/'.join(str(t['chunks']) for t in f['threads'])} chunks, balance "
-              f"{f['balance']:.2f} "
-              f"overlap {f['overlap']:.2f}  identical {f['identical']}")
+              f"{f['balance']:.2f} overlap {f['overlap']:.2f}  start lag "
+              f"{f['start_lag_us']:.0f} us, end gap {f['end_gap_us']:.0f} us")
 
 
 def main(argv=None) -> int:
@@ -169,7 +242,11 @@ def main(argv=None) -> int:
     parser.add_argument("--samples", type=int, default=100_000)
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--when-idle", type=float, default=0.0, metavar="S",
+                        help="wait up to S seconds for idle cores before measuring")
     args = parser.parse_args(argv)
+    if args.when_idle > 0:
+        print(f"other processes: {wait_until_idle(args.when_idle):.2f} cores")
     report(measure(args.samples, args.repeat, args.threads))
     return 0
 

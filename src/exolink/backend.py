@@ -62,7 +62,8 @@ class Backend(Protocol):
     def inverse_dynamics(self, chain: Chain, q: ArrayLike, qd: ArrayLike | None,
                          qdd: ArrayLike | None, mode: Mode = Mode.FULL, *,
                          loads: Sequence[Load] | None = None,
-                         base: BaseMotion | None = None, threads: int = 1) -> np.ndarray:
+                         base: BaseMotion | None = None, threads: int = 1,
+                         out: np.ndarray | None = None) -> np.ndarray:
         """Generalized forces, shape (..., dof) [N*m, N].
 
         ``mode`` `Mode.FULL`: ``M(q) qdd + h(q, qd)`` from coordinates [rad, m],
@@ -72,6 +73,8 @@ class Backend(Protocol):
         without them the numbers are those of the plain chain, bit for bit. The leading
         shape is the state's broadcast with the loads' and the base's. ``threads``
         worker threads may share a batch (same numbers); a back end may run one.
+        ``out``: an array checked by `exolink.checks.result_array` that receives the
+        result and is returned (None: a new array).
         """
         ...
 
@@ -86,18 +89,20 @@ class Backend(Protocol):
         ...
 
     def base_reaction(self, chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
-                      loads: Sequence[Load] | None = None,
-                      base: BaseMotion | None = None) -> np.ndarray:
+                      loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
+                      out: np.ndarray | None = None) -> np.ndarray:
         """The force and moment that the base exerts on link 1, shape (..., 6).
 
-        The force [N] and the moment about ``A_0`` [N*m], in the world frame.
+        The force [N] and the moment about ``A_0`` [N*m], in the world frame; ``out`` as
+        in `inverse_dynamics`.
         """
         ...
 
-    def mass_matrix(self, chain: Chain, q: ArrayLike, *, threads: int = 1) -> np.ndarray:
+    def mass_matrix(self, chain: Chain, q: ArrayLike, *, threads: int = 1,
+                    out: np.ndarray | None = None) -> np.ndarray:
         """``M(q)`` from coordinates (..., dof) [rad, m], shape (..., dof, dof).
 
-        Symmetric; its entries are in [kg*m^2, kg*m, kg]. ``threads`` as in
+        Symmetric; its entries are in [kg*m^2, kg*m, kg]. ``threads`` and ``out`` as in
         `inverse_dynamics`.
         """
         ...
@@ -105,7 +110,8 @@ class Backend(Protocol):
     def forward_dynamics(self, chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
                          rtol: float, *, loads: Sequence[Load] | None = None,
                          base: BaseMotion | None = None,
-                         threads: int = 1) -> tuple[np.ndarray, int]:
+                         threads: int = 1, out: np.ndarray | None = None
+                         ) -> tuple[np.ndarray, int]:
         """Accelerations ``M(q)^-1 (Q - h(q, qd))`` and the first singular sample.
 
         ``q, qd, Q`` (..., dof): coordinates [rad, m], velocities [rad/s, m/s],
@@ -113,8 +119,8 @@ class Backend(Protocol):
         the test of relative tolerance ``rtol`` (dimensionless; its condition number
         then exceeds ``1 / rtol``). Returns ``qdd`` (..., dof) [rad/s^2, m/s^2], NaN in
         singular samples, and the flat index of the first singular sample (C order
-        over the leading axes), or -1. ``loads``, ``base`` and ``threads`` as in
-        `inverse_dynamics`.
+        over the leading axes), or -1. ``loads``, ``base``, ``threads`` and ``out`` (for
+        ``qdd``) as in `inverse_dynamics`.
         """
         ...
 

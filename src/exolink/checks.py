@@ -26,7 +26,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Problem", "Problems", "finite_number", "finite_result", "match_coordinates",
            "plain_repr", "refuse_non_finite", "require_type", "short_repr", "state_array", "states",
-           "text_float", "text_int", "thread_count"]
+           "result_array", "result_into", "text_float", "text_int", "thread_count"]
 
 
 def finite_number(value: object, *, minimum: float | None = None, strict: bool = False) -> bool:
@@ -200,6 +200,76 @@ def thread_count(threads: object) -> int:
     if isinstance(threads, bool) or count < 1:
         raise ArgumentError(f"threads = {plain_repr(threads)} (must be an int >= 1)")
     return count
+
+
+def result_array(out: object, shape: tuple[int, ...],
+                 inputs: Mapping[str, object] | None = None) -> np.ndarray:
+    """The array a batched call writes its result into: ``out=`` checked, or a new one.
+
+    Parameters
+    ----------
+    out : ndarray or None
+        The caller's ``out=`` argument, of shape ``shape`` and in the result's units
+        (None: a new array).
+    shape : tuple of int
+        The result's shape (counts).
+    inputs : mapping of str to object, optional
+        The arrays the call reads, by name (the state arguments as passed): ``out``
+        must share no memory with any of them.
+
+    Returns
+    -------
+    ndarray, shape ``shape``, float64, C-contiguous, writeable
+        ``out`` itself, or a new (uninitialized) array.
+
+    Raises
+    ------
+    ArgumentTypeError
+        ``out`` is not a numpy array.
+    ArgumentError
+        ``out`` has another shape or dtype, is not C-contiguous, is read-only, or shares
+        memory with an input (named).
+    """
+    if out is None:
+        return np.empty(shape)
+    require_type(out, np.ndarray, "out", "a numpy array of float64 (or None)")
+    assert isinstance(out, np.ndarray)  # for the type checker
+    problem = (f"has shape {out.shape}, the result's is {shape}" if out.shape != shape
+               else f"has dtype {out.dtype}, must be float64" if out.dtype != np.float64
+               else "is not C-contiguous" if not out.flags.c_contiguous
+               else "is read-only" if not out.flags.writeable
+               else next((f"shares memory with {name}" for name, a in (inputs or {}).items()
+                          if isinstance(a, np.ndarray) and np.may_share_memory(out, a)), ""))
+    if problem:
+        raise ArgumentError(f"out {problem}")
+    return out
+
+
+def result_into(out: object, result: np.ndarray,
+                inputs: Mapping[str, object] | None = None) -> np.ndarray:
+    """``result``, or a copy of it in ``out`` (checked by `result_array`) if one is given.
+
+    For a back end that computes into arrays of its own (the numpy reference).
+
+    Parameters
+    ----------
+    out : ndarray or None
+        The caller's ``out=`` argument, of the result's shape and units.
+    result : ndarray
+        The computed result, any shape, in its own units.
+    inputs : mapping of str to object, optional
+        As in `result_array`.
+
+    Returns
+    -------
+    ndarray
+        ``out`` holding ``result``, or ``result`` itself.
+    """
+    if out is None:
+        return result
+    dest = result_array(out, result.shape, inputs)
+    dest[...] = result
+    return dest
 
 
 def finite_result(chain: Chain, out: np.ndarray, named: Mapping[str, object],

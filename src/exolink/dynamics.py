@@ -48,7 +48,8 @@ __all__ = [
 
 def inverse_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
                      loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
-                     jit: bool | None = None, threads: int = 1) -> np.ndarray:
+                     jit: bool | None = None, threads: int = 1,
+                     out: np.ndarray | None = None) -> np.ndarray:
     """Generalized forces that produce a motion: ``Q = M(q) qdd + h(q, qd)``.
 
     Parameters
@@ -71,14 +72,21 @@ def inverse_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
         Worker threads that share a batch on the compiled kernels (1: the calling
         thread alone; the numbers are the same); the numpy reference and calls with
         loads or a base run in one.
+    out : ndarray or None, optional
+        An array that receives the result and is returned, as numpy's ufuncs take: of
+        the result's shape, float64, C-contiguous, writeable and sharing no memory with
+        an input (a caller in a loop then allocates nothing, and a large result needs
+        no fresh memory pages per call). None: a new array. After an error its
+        contents are unspecified.
 
     Returns
     -------
     ndarray, shape (..., dof)
         Generalized forces in ``chain.forces`` order: hinge torques [N*m] and
-        lengthwise forces [N]. With loads and a base the sample shape is the state's
-        broadcast with theirs. The loads enter as ``Q = M qdd + h - sum J^T w``
-        (``docs/loads.md``): the drives need less where a load helps the motion.
+        lengthwise forces [N]; ``out`` if given. With loads and a base the sample
+        shape is the state's broadcast with theirs. The loads enter as
+        ``Q = M qdd + h - sum J^T w`` (``docs/loads.md``): the drives need less where a
+        load helps the motion.
 
     Raises
     ------
@@ -87,8 +95,9 @@ def inverse_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
     ArgumentTypeError
         ``chain`` not a `Chain`, or a state argument not a real numeric array.
     ArgumentError
-        A state argument of the wrong shape or not finite (naming the entry), or
-        forces that overflow float64 from finite inputs (naming the sample and force).
+        A state argument of the wrong shape or not finite (naming the entry), forces
+        that overflow float64 from finite inputs (naming the sample and force), or an
+        ``out`` that is not as above.
 
     Examples
     --------
@@ -108,21 +117,21 @@ def inverse_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
     # entry (still made from this chain's structure and g) called here, without another
     # frame; anything the kernel refuses (other types or sizes, a bad entry) goes on.
     entry = STATES.get(id(chain))
-    if (entry is not None and loads is None and base is None and threads is _ONE
+    if (entry is not None and loads is None and base is None and threads is _ONE and out is None
             and (jit is None and ENVIRON.get(NO_JIT_KEY) in NO_JIT_OFF or jit is True)
             and entry[0] is chain.structure and entry[1] == chain.g):
-        out = _EMPTY(entry[5])
+        one = _EMPTY(entry[5])
         try:  # a batch is not tried (numba's dispatcher takes ~120 us to refuse it)
-            if q.ndim == 1 and not entry[2](entry[3], entry[4], q, qd, qdd, out):  # type: ignore[union-attr]
-                return out
+            if q.ndim == 1 and not entry[2](entry[3], entry[4], q, qd, qdd, one):  # type: ignore[union-attr]
+                return one
         except (TypeError, AttributeError):  # refused by the dispatcher; a list
             pass
-    if loads is None and base is None and threads is _ONE:
+    if loads is None and base is None and threads is _ONE and out is None:
         return backend(jit).inverse_dynamics(chain, q, qd, qdd)
     if loads or base is not None:
         return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL, loads=loads,
-                                             base=base)
-    return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL, threads=threads)
+                                             base=base, out=out)
+    return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL, threads=threads, out=out)
 
 
 def inverse_dynamics_function(chain: Chain, *, jit: bool | None = None
@@ -169,7 +178,8 @@ def inverse_dynamics_function(chain: Chain, *, jit: bool | None = None
 
 def bias_forces(chain: Chain, *, q: ArrayLike, qd: ArrayLike,
                 loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
-                jit: bool | None = None, threads: int = 1) -> np.ndarray:
+                jit: bool | None = None, threads: int = 1,
+                out: np.ndarray | None = None) -> np.ndarray:
     """Coriolis, centrifugal and gravity forces ``h(q, qd)``, shape (..., dof) [N*m, N].
 
     With ``loads`` and a moving ``base`` (as in `inverse_dynamics`), ``h`` includes the
@@ -183,21 +193,24 @@ def bias_forces(chain: Chain, *, q: ArrayLike, qd: ArrayLike,
         Coordinates [rad, m] and velocities [rad/s, m/s].
     loads, base, jit, threads
         As in `inverse_dynamics`.
+    out : ndarray or None, optional
+        Receives ``h``, shape (..., dof) [N*m, N], as in `inverse_dynamics`.
 
     Returns
     -------
     ndarray, shape (..., dof)
-        ``h`` in ``chain.forces`` order [N*m, N].
+        ``h`` in ``chain.forces`` order [N*m, N]; ``out`` if given.
     """
     if loads or base is not None:
         return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS, loads=loads,
-                                             base=base)
-    return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS, threads=threads)
+                                             base=base, out=out)
+    return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS, threads=threads,
+                                         out=out)
 
 
 def base_reaction(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
                   loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
-                  jit: bool | None = None) -> np.ndarray:
+                  jit: bool | None = None, out: np.ndarray | None = None) -> np.ndarray:
     """The wrench that the base (frame 0) exerts on link 1 through hinge ``A_0``.
 
     Parameters
@@ -207,6 +220,8 @@ def base_reaction(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
         Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
     loads, base, jit
         As in `inverse_dynamics`.
+    out : ndarray or None, optional
+        Receives the wrench, shape (..., 6) [N, N*m], as in `inverse_dynamics`.
 
     Returns
     -------
@@ -228,11 +243,11 @@ def base_reaction(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
     >>> np.round(R, 4) + 0.0
     array([  0.    ,   0.    , 116.1504,   0.    ,   0.    ,   0.    ])
     """
-    return backend(jit).base_reaction(chain, q, qd, qdd, loads=loads, base=base)
+    return backend(jit).base_reaction(chain, q, qd, qdd, loads=loads, base=base, out=out)
 
 
 def gravity_forces(chain: Chain, *, q: ArrayLike, jit: bool | None = None,
-                   threads: int = 1) -> np.ndarray:
+                   threads: int = 1, out: np.ndarray | None = None) -> np.ndarray:
     """Generalized gravity forces ``dPi/dq``, shape (..., dof) [N*m, N].
 
     Parameters
@@ -242,12 +257,15 @@ def gravity_forces(chain: Chain, *, q: ArrayLike, jit: bool | None = None,
         Coordinates [rad, m].
     jit, threads
         As in `inverse_dynamics`.
+    out : ndarray or None, optional
+        Receives the forces, shape (..., dof) [N*m, N], as in `inverse_dynamics`.
     """
-    return backend(jit).inverse_dynamics(chain, q, None, None, Mode.GRAVITY, threads=threads)
+    return backend(jit).inverse_dynamics(chain, q, None, None, Mode.GRAVITY, threads=threads,
+                                         out=out)
 
 
 def mass_matrix(chain: Chain, *, q: ArrayLike, jit: bool | None = None,
-                threads: int = 1) -> np.ndarray:
+                threads: int = 1, out: np.ndarray | None = None) -> np.ndarray:
     """The mass (inertia) matrix ``M(q)``, shape (..., dof, dof), symmetric.
 
     Units follow the coordinates: kg*m^2 between angles, kg between lengths,
@@ -263,8 +281,11 @@ def mass_matrix(chain: Chain, *, q: ArrayLike, jit: bool | None = None,
         Compiled kernels or numpy (see `exolink.backend.backend`); None chooses.
     threads : int
         As in `inverse_dynamics`.
+    out : ndarray or None, optional
+        Receives ``M``, shape (..., dof, dof) [kg*m^2, kg*m, kg], as in
+        `inverse_dynamics`.
     """
-    return backend(jit).mass_matrix(chain, q, threads=threads)
+    return backend(jit).mass_matrix(chain, q, threads=threads, out=out)
 
 
 def kinetic_energy(chain: Chain, *, q: ArrayLike, qd: ArrayLike) -> np.ndarray:

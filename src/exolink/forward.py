@@ -168,7 +168,8 @@ def solve_flat(chain: Chain, q: np.ndarray, qd: np.ndarray, Q: np.ndarray,
 
 def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
                      loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
-                     jit: bool | None = None, threads: int = 1) -> np.ndarray:
+                     jit: bool | None = None, threads: int = 1,
+                     out: np.ndarray | None = None) -> np.ndarray:
     """Accelerations produced by generalized forces: ``qdd = M(q)^-1 (Q - h(q, qd))``.
 
     Parameters
@@ -189,11 +190,14 @@ def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
     threads : int
         Worker threads that share a batch on the compiled kernels (the same numbers as
         one); with loads or a base, one.
+    out : ndarray or None, optional
+        Receives the accelerations, shape (..., dof) [rad/s^2, m/s^2], and is returned,
+        as in `exolink.inverse_dynamics`.
 
     Returns
     -------
     ndarray, shape (..., dof)
-        Accelerations [rad/s^2, m/s^2].
+        Accelerations [rad/s^2, m/s^2]; ``out`` if given.
 
     Raises
     ------
@@ -203,29 +207,32 @@ def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         coordinates of the null direction (and, for thin links, what to do).
     """
     if loads or base is not None:
-        return _with_loads(chain, q, qd, Q, loads, base, jit)
-    qdd, first = backend(jit).forward_dynamics(chain, q, qd, Q, _RTOL, threads=threads)
+        return _with_loads(chain, q, qd, Q, loads, base, jit, out)
+    qdd, first = backend(jit).forward_dynamics(chain, q, qd, Q, _RTOL, threads=threads, out=out)
     if first < 0:
         return qdd
     (q, qd, Q), lead = states(chain, q=q, qd=qd, Q=Q)
-    return solve_flat(chain, q, qd, Q, lead, jit=False).reshape(lead + (chain.dof,))
+    qdd[...] = solve_flat(chain, q, qd, Q, lead, jit=False).reshape(qdd.shape)
+    return qdd
 
 
-def _with_loads(chain, q, qd, Q, loads, base, jit) -> np.ndarray:
-    """`forward_dynamics` with loads or a moving base.
+def _with_loads(chain, q, qd, Q, loads, base, jit, out) -> np.ndarray:
+    """`forward_dynamics` with loads or a moving base, into ``out`` if given.
 
     A singular sample is diagnosed as without them (the mass matrix does not depend on
     them).
     """
     kernels = backend(jit)
-    qdd, first = kernels.forward_dynamics(chain, q, qd, Q, _RTOL, loads=loads, base=base)
+    qdd, first = kernels.forward_dynamics(chain, q, qd, Q, _RTOL, loads=loads, base=base,
+                                          out=out)
     if first < 0:
         return qdd
     lead = qdd.shape[:-1]
     h = kernels.inverse_dynamics(chain, q, qd, None, Mode.BIAS, loads=loads, base=base)
     (q, Q), _ = states(chain, q=np.broadcast_to(q, qdd.shape), Q=np.broadcast_to(Q, qdd.shape))
     M = reference.mass_matrix(chain, q)
-    qdd, first = reference.solve(M, Q - h.reshape(-1, chain.dof), _RTOL)
+    solved, first = reference.solve(M, Q - h.reshape(-1, chain.dof), _RTOL)
     if first >= 0:
         raise _diagnose(chain, q, M, first, lead)
-    return qdd.reshape(lead + (chain.dof,))
+    qdd[...] = solved.reshape(qdd.shape)
+    return qdd

@@ -20,7 +20,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .checks import finite_result, require_type, states, thread_count
+from .checks import finite_result, require_type, result_into, states, thread_count
 from .kinematics import joint_angles, joint_shift, rotate, rotate_back, world_frames
 from .loads import (
     BaseMotion,
@@ -291,7 +291,8 @@ def potential(st: Structure, q: np.ndarray, g: float) -> np.ndarray:
 
 def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                      mode: Mode = Mode.FULL, *, loads: Sequence[Load] | None = None,
-                     base: BaseMotion | None = None, threads: int = 1) -> np.ndarray:
+                     base: BaseMotion | None = None, threads: int = 1,
+                     out: np.ndarray | None = None) -> np.ndarray:
     """Inverse dynamics, bias or gravity forces, with external loads and a moving base.
 
     `exolink.inverse_dynamics` (``mode`` `Mode.FULL`), `exolink.bias_forces`
@@ -300,10 +301,11 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
     (`exolink.loads`; none and a fixed base by default).
 
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
-    ``threads`` is checked; numpy runs in the calling thread.
+    ``threads`` is checked; numpy runs in the calling thread. The result is copied into
+    ``out`` if given (`exolink.checks.result_into`).
     """
     thread_count(threads)
-    return _rnea_free(chain, q, qd, qdd, mode, loads, base, reaction=False)
+    return _rnea_free(chain, q, qd, qdd, mode, loads, base, reaction=False, out=out)
 
 
 def state_function(chain: Chain) -> Callable[[ArrayLike, ArrayLike, ArrayLike], np.ndarray]:
@@ -322,19 +324,19 @@ def state_function(chain: Chain) -> Callable[[ArrayLike, ArrayLike, ArrayLike], 
 
 
 def base_reaction(chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
-                  loads: Sequence[Load] | None = None,
-                  base: BaseMotion | None = None) -> np.ndarray:
-    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``.
+                  loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
+                  out: np.ndarray | None = None) -> np.ndarray:
+    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``, copied into ``out``.
 
     The force [N] and the moment about ``A_0`` [N*m], world frame, that the base exerts
     on link 1.
     """
-    return _rnea_free(chain, q, qd, qdd, Mode.FULL, loads, base, reaction=True)
+    return _rnea_free(chain, q, qd, qdd, Mode.FULL, loads, base, reaction=True, out=out)
 
 
 def _rnea_free(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                mode: Mode, loads: Sequence[Load] | None, base: BaseMotion | None,
-               reaction: bool) -> np.ndarray:
+               reaction: bool, out: np.ndarray | None) -> np.ndarray:
     named: dict[str, ArrayLike | None] = {"q": q}
     if mode < Mode.GRAVITY:
         named["qd"] = qd
@@ -350,19 +352,21 @@ def _rnea_free(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike 
     zero = np.zeros_like(arrays[0])
     q, qd, qdd = arrays + [zero] * (3 - len(arrays))
     st = chain.structure
-    out = rnea(st, st.full(q), st.full(qd, velocity=True), st.full(qdd, velocity=True),
-               chain.g, prep, reaction)
+    Q = rnea(st, st.full(q), st.full(qd, velocity=True), st.full(qdd, velocity=True),
+             chain.g, prep, reaction)
     if reaction:
         assert prep is not None, "a reaction is always prepared"
-        return finite_result(chain, to_world(prep, out[1]).reshape(lead + (6,)), named,
-                             "base reaction")
-    return finite_result(chain, out[:, st.free].reshape(lead + (chain.dof,)), named)
+        return result_into(out, finite_result(chain, to_world(prep, Q[1]).reshape(lead + (6,)),
+                                              named, "base reaction"), named)
+    return result_into(out, finite_result(chain, Q[:, st.free].reshape(lead + (chain.dof,)),
+                                          named), named)
 
 
-def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1) -> np.ndarray:
+def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1,
+                out: np.ndarray | None = None) -> np.ndarray:
     """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg].
 
-    ``threads`` is checked; numpy runs in the calling thread.
+    ``threads`` is checked; numpy runs in the calling thread. Copied into ``out`` if given.
     """
     thread_count(threads)
     require_type(chain, Chain, "chain", "an exolink Chain")
@@ -372,7 +376,7 @@ def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1) -> np.ndarray:
     full = crba(st, st.full(q))
     free = st.free
     M = full[:, free[:, None], free[None, :]].reshape(lead + (chain.dof, chain.dof))
-    return finite_result(chain, M, named, "M")
+    return result_into(out, finite_result(chain, M, named, "M"), named)
 
 
 def _cholesky_solve(L: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -425,14 +429,16 @@ def solve(M: np.ndarray, b: np.ndarray, rtol: float) -> tuple[np.ndarray, int]:
 
 def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
                      rtol: float, *, loads: Sequence[Load] | None = None,
-                     base: BaseMotion | None = None, threads: int = 1) -> tuple[np.ndarray, int]:
+                     base: BaseMotion | None = None, threads: int = 1,
+                     out: np.ndarray | None = None) -> tuple[np.ndarray, int]:
     """Accelerations ``M(q)^-1 (Q - h(q, qd))`` [rad/s^2, m/s^2] and the first singular sample.
 
     As `exolink.backend.Backend.forward_dynamics` says.
 
     The mass matrix (`crba`), the bias forces (`rnea` with ``qdd = 0``, with the
     ``loads`` and the ``base``), then `solve`, whose singularity test ``rtol`` is
-    (dimensionless). ``threads`` is checked; numpy runs in the calling thread.
+    (dimensionless). ``threads`` is checked; numpy runs in the calling thread. The
+    accelerations are copied into ``out`` if given.
     """
     thread_count(threads)
     require_type(chain, Chain, "chain", "an exolink Chain")
@@ -450,4 +456,4 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
     regular = np.ones(len(qdd), dtype=bool)
     regular[np.flatnonzero(np.isnan(qdd).all(axis=-1)) if first >= 0 else []] = False
     finite_result(chain, qdd[regular], named, "accelerations")
-    return qdd.reshape(lead + (chain.dof,)), first
+    return result_into(out, qdd.reshape(lead + (chain.dof,)), named), first

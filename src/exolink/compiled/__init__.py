@@ -42,7 +42,7 @@ from numba import types as nb_types
 from numpy.typing import ArrayLike
 
 from .. import lean
-from ..checks import finite_result, require_type, states, thread_count
+from ..checks import finite_result, require_type, result_array, states, thread_count
 from ..loads import broadcast_states, fixed_base, prepare
 from ..model import Chain
 from ..structure import Mode
@@ -319,38 +319,41 @@ def _first(results: list[tuple[int, int]]) -> int:
 
 def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                      mode: Mode = Mode.FULL, *, loads: Sequence[Load] | None = None,
-                     base: BaseMotion | None = None, threads: int = 1) -> np.ndarray:
+                     base: BaseMotion | None = None, threads: int = 1,
+                     out: np.ndarray | None = None) -> np.ndarray:
     """Inverse dynamics, bias or gravity forces, with external loads and a moving base.
 
     `exolink.inverse_dynamics` (``mode`` `FULL`), `exolink.bias_forces` (`BIAS`, ``qdd``
     ignored) or `exolink.gravity_forces` (`GRAVITY`, ``qd`` and ``qdd`` ignored), with
     external ``loads`` and a moving ``base`` (`exolink.loads`); ``threads`` worker
-    threads share a batch (the same numbers as one).
+    threads share a batch (the same numbers as one); the result goes into ``out`` if
+    given (`exolink.checks.result_array`), which is returned.
 
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
     global _rnea_one
-    if mode is _FULL and loads is None and base is None and type(q) is _ND and q.ndim == 1:
+    if (mode is _FULL and loads is None and base is None and out is None and type(q) is _ND
+            and q.ndim == 1):
         _, _, kernel, Pg, S, dof = _state_args(chain)  # one state: the lean path's kernel
-        out = np.empty(dof)
+        one = np.empty(dof)
         try:  # the kernel checks the sizes; numba's dispatcher refuses other types
-            if not kernel(Pg, S, q, qd, qdd, out):  # OK
-                return out
+            if not kernel(Pg, S, q, qd, qdd, one):  # OK
+                return one
         except TypeError:
             pass
     if loads or base is not None:
-        return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False)
+        return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False, out)
     P, dof, g = _args(chain)
     code = int(mode)  # the kernel's one signature takes a plain int
     if code:
         qdd = q
         if code == GRAVITY:
             qd = q
-    if code and type(q) is _ND and q.ndim == 1:  # one state of the bias or gravity forces
-        out = np.empty(dof)
+    if code and out is None and type(q) is _ND and q.ndim == 1:  # one state: bias, gravity
+        one = np.empty(dof)
         try:  # the kernel checks the sizes; numba's dispatcher refuses other types (slowly:
-            if not _rnea_one(P, q, qd, qdd, g, code, out):  # ~120 us, hence the test above)
-                return out
+            if not _rnea_one(P, q, qd, qdd, g, code, one):  # ~120 us, hence the test above)
+                return one
         except TypeError:
             pass
     named = _named(code, q, qd, qdd)
@@ -358,7 +361,7 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
     q = arrays[0]
     qd = arrays[1] if code < GRAVITY else q
     qdd = arrays[2] if code == FULL else q
-    out = np.empty(lead + (dof,))
+    out = result_array(out, lead + (dof,), named)
     if q.size == dof and code == FULL:  # one state (`exolink.dynamics` takes later ones)
         _, _, kernel, Pg, S, _ = _state_args(chain)
         status = [(0, kernel(Pg, S, q, qd, qdd, out.reshape(-1)))]
@@ -409,11 +412,11 @@ def simulation_rhs(chain: Chain):
 
 def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                 mode: int, loads: Sequence[Load] | None, base: BaseMotion | None,
-                reaction: bool) -> np.ndarray:
+                reaction: bool, out: np.ndarray | None = None) -> np.ndarray:
     """`inverse_dynamics` or `base_reaction` with loads and a base.
 
     The states and loads are checked, broadcast together, then go to
-    `rnea_lanes_loads_kernel`.
+    `rnea_lanes_loads_kernel`; the forces (or the reaction) into ``out`` if given.
     """
     P, dof, g = _args(chain)
     named = _named(mode, q, qd, qdd)
@@ -426,48 +429,47 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
     q = arrays[0]
     qd = arrays[1] if mode < GRAVITY else q
     qdd = arrays[2] if mode == FULL else q
-    out = np.empty(q.size)
-    react = np.empty(q.size // dof * 6) if reaction else _NO_VALUES
+    # (the loads' and the base's arrays are read-only copies: out cannot share them)
+    result = result_array(out, prep.lead + ((6,) if reaction else (dof,)), named)
+    forces = np.empty(q.size) if reaction else result.reshape(-1)
+    react = result.reshape(-1) if reaction else _NO_VALUES
     status = _pinned(rnea_lanes_loads_kernel)(
         P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, mode,
-        _FIXED_BASE if prep.base is None else prep.base, prep.addresses, out, react)
-    if reaction:
-        react = react.reshape(prep.lead + (6,))
-        _report(chain, named, status, react, "base reaction")
-        return react
-    out = out.reshape(prep.lead + (dof,))
-    _report(chain, named, status, out)
-    return out
+        _FIXED_BASE if prep.base is None else prep.base, prep.addresses, forces, react)
+    _report(chain, named, status, result, "base reaction" if reaction else "forces")
+    return result
 
 
 def base_reaction(chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
-                  loads: Sequence[Load] | None = None,
-                  base: BaseMotion | None = None) -> np.ndarray:
-    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``.
+                  loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
+                  out: np.ndarray | None = None) -> np.ndarray:
+    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``, into ``out`` if given.
 
     The force [N] and the moment about ``A_0`` [N*m], world frame, that the base exerts
     on link 1.
     """
-    return _with_loads(chain, q, qd, qdd, FULL, loads, base, True)
+    return _with_loads(chain, q, qd, qdd, FULL, loads, base, True, out)
 
 
-def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1) -> np.ndarray:
+def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1,
+                out: np.ndarray | None = None) -> np.ndarray:
     """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg].
 
     Samples in SIMD lanes (`crba_kernel`) below `LANES_BELOW_DOF` coordinates, one by one
-    (`crba_serial_kernel`) from there on; ``threads`` worker threads share a batch.
+    (`crba_serial_kernel`) from there on; ``threads`` worker threads share a batch; the
+    result goes into ``out`` if given.
     """
     P, dof, _ = _args(chain)
     kernel = _pinned(crba_kernel if dof < LANES_BELOW_DOF else crba_serial_kernel)
-    if type(q) is _ND and q.ndim == 1 and q.size == dof and threads is _ONE:  # one state
-        out = np.empty((dof, dof))
+    if type(q) is _ND and q.ndim == 1 and q.size == dof and threads is _ONE and out is None:
+        one = np.empty((dof, dof))
         try:  # the batch's kernel, straight (numba's dispatcher refuses other types)
-            if not kernel(P, q, out.reshape(-1)):  # OK
-                return out
+            if not kernel(P, q, one.reshape(-1)):  # OK
+                return one
         except TypeError:
             pass
     (flat,), lead = _flat(chain, dof, {"q": q})
-    out = np.empty(lead + (dof, dof))
+    out = result_array(out, lead + (dof, dof), {"q": q})
     _report(chain, {"q": q}, _status(_in_threads(threads, kernel, P, [flat], out.reshape(-1),
                                                  dof * dof)), out, "M")
     return out
@@ -475,7 +477,8 @@ def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1) -> np.ndarray:
 
 def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
                      rtol: float, *, loads: Sequence[Load] | None = None,
-                     base: BaseMotion | None = None, threads: int = 1) -> tuple[np.ndarray, int]:
+                     base: BaseMotion | None = None, threads: int = 1,
+                     out: np.ndarray | None = None) -> tuple[np.ndarray, int]:
     """Accelerations ``M(q)^-1 (Q - h(q, qd))`` and the first singular sample.
 
     A batch: the articulated-body algorithm with samples in SIMD lanes
@@ -499,11 +502,14 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         Newton-Euler with them, and the kernel solves ``M qdd = Q - h``.
     threads : int
         Worker threads that share a batch (the same numbers as one).
+    out : ndarray or None
+        Receives ``qdd`` if given (`exolink.checks.result_array`: the result's shape,
+        float64, C-contiguous, writeable, sharing no memory with an input).
 
     Returns
     -------
     qdd : ndarray, shape (..., dof)
-        Accelerations [rad/s^2, m/s^2]; NaN in singular samples.
+        Accelerations [rad/s^2, m/s^2]; NaN in singular samples; ``out`` if given.
     first_singular : int
         Flat index (over the leading axes, C order) of the first singular sample, or -1.
 
@@ -514,23 +520,25 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         overflow (named).
     """
     P, dof, g = _args(chain)
-    if loads is None and base is None and threads is _ONE and type(q) is _ND and q.ndim == 1:
-        out = np.empty(dof)  # one state: the per-sample kernel, which checks the sizes
+    if (loads is None and base is None and threads is _ONE and out is None and type(q) is _ND
+            and q.ndim == 1):
+        one = np.empty(dof)  # one state: the per-sample kernel, which checks the sizes
         try:  # numba's dispatcher refuses other types
-            first = _forward_kernel(dof, 1)(P, q, qd, Q, g, rtol, out)
+            first = _forward_kernel(dof, 1)(P, q, qd, Q, g, rtol, one)
             if first >= -1:  # solved, or singular (NaN)
-                return out, first
+                return one, first
         except TypeError:
             pass
     if loads or base is not None:
         # qdd = M^-1 (Q - h) with h from Newton-Euler with the loads and the base; the
         # kernel then solves with qd = 0 and g = 0, where its own bias forces are 0.
+        q_in, Q_in = q, Q
         (q, Q), lead = states(chain, q=q, Q=Q)
         h = _with_loads(chain, q.reshape(lead + (dof,)), qd, None, BIAS, loads, base, False)
         q, Q = (np.require(a, requirements=("C", "W")).reshape(-1)
                 for a in broadcast_states([q, Q], lead, h.shape[:-1]))
         rhs = Q - h.reshape(-1)
-        qdd = np.empty(h.shape)
+        qdd = result_array(out, h.shape, {"q": q_in, "qd": qd, "Q": Q_in})
         kernel = _forward_kernel(dof, q.size // dof)
         first = kernel(P, q, np.zeros_like(q), rhs, 0.0, rtol, qdd.reshape(-1))
         _report(chain, {"q": q.reshape(h.shape), "Q": Q.reshape(h.shape)},
@@ -539,9 +547,9 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
     named = {"q": q, "qd": qd, "Q": Q}
     arrays, lead = _flat(chain, dof, named)
     shape = lead + (dof,)
-    out = np.empty(arrays[0].size)
-    first = _first(_in_threads(threads, _forward_kernel(dof, out.size // dof), P, arrays, out,
-                               dof, g, rtol))
+    result = result_array(out, shape, named)
+    first = _first(_in_threads(threads, _forward_kernel(dof, arrays[0].size // dof), P, arrays,
+                               result.reshape(-1), dof, g, rtol))
     if first < -1:
-        _report(chain, named, -1 - first, out.reshape(shape), "accelerations")
-    return out.reshape(shape), first
+        _report(chain, named, -1 - first, result, "accelerations")
+    return result, first
