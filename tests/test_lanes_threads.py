@@ -117,6 +117,20 @@ def test_threads_give_the_numbers_of_one_thread(threads):
     _close(one, qdd, 1e-6)  # through M's conditioning (up to ~1e6 here)
 
 
+@pytest.mark.parametrize("name", ["sagittal", "fixed_xi", "8 links"])
+def test_threads_give_the_numbers_of_one_thread_on_other_chains_and_chunk_edges(name):
+    """Batches whose last chunk is one sample, one block, or a block and one sample."""
+    from exolink.compiled.threads import plan
+
+    chain = CHAINS[name]
+    for n, threads in ((6 * BLOCK + 1, 2), (8 * BLOCK, 2), (9 * BLOCK + 1, 3)):
+        q, qd, qdd = _states(chain, n, seed=n)
+        assert len(plan(n, threads)) > threads
+        for f, kw in ((ex.inverse_dynamics, dict(q=q, qd=qd, qdd=qdd)),
+                      (ex.gravity_forces, dict(q=q)), (ex.mass_matrix, dict(q=q))):
+            assert np.array_equal(f(chain, **kw, threads=threads), f(chain, **kw)), f.__name__
+
+
 @pytest.mark.parametrize("threads", [2, 3, 8])
 @pytest.mark.parametrize("n", [1, BLOCK, BLOCK + 1, 3 * BLOCK, 100_000, 100_003])
 def test_the_chunks_are_whole_blocks_that_shrink_and_cover_the_batch(n, threads):
