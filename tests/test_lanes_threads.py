@@ -240,3 +240,29 @@ def test_the_collector_is_paused_while_a_kernel_compiles_and_restored():
     with pytest.raises(KeyError), compiled._collector_paused():
         raise KeyError("a failed compile")
     assert gc.isenabled()
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+def test_inputs_converted_in_the_threads_give_the_numbers_of_one_thread(threads):
+    """float32, Fortran-ordered, read-only and integer batches are converted per chunk."""
+    chain = CHAINS["article"]
+    n = 5 * BLOCK * threads + 3
+    q, qd, qdd = _states(chain, n, seed=11)
+    frozen = qd.copy()
+    frozen.setflags(write=False)
+    for a, b, c in ((q.astype(np.float32), qd, qdd), (np.asfortranarray(q), frozen, qdd),
+                    (np.round(q).astype(np.int32), qd, qdd.astype(np.float32))):
+        for f, kw in ((ex.inverse_dynamics, dict(q=a, qd=b, qdd=c)),
+                      (ex.bias_forces, dict(q=a, qd=b)), (ex.gravity_forces, dict(q=a)),
+                      (ex.mass_matrix, dict(q=a))):
+            assert np.array_equal(f(chain, **kw, threads=threads), f(chain, **kw)), f.__name__
+        if a.dtype.kind == "f":  # (whole radians give singular postures)
+            regular = examples.article(0.003)
+            assert np.array_equal(ex.forward_dynamics(regular, q=a, qd=b, Q=c, threads=threads),
+                                  ex.forward_dynamics(regular, q=a, qd=b, Q=c))
+    bad = q.astype(np.float32)
+    bad[3 * BLOCK + 2, 1] = np.inf  # in a later chunk
+    with pytest.raises(ex.ArgumentError, match=r"^q is not finite at index \(194, 1\)"):
+        ex.inverse_dynamics(chain, q=bad, qd=qd, qdd=qdd, threads=threads)
+    with pytest.raises(ex.ArgumentError, match=r"^q is not finite at index \(194, 1\)"):
+        ex.mass_matrix(chain, q=bad, threads=threads)

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import math
 import weakref
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING
@@ -241,16 +242,29 @@ def _state_args(chain: Chain) -> lean.Entry:
     return lean.register(chain, _pinned(rnea_state_kernel), Pg, state_scratch(Pg), dof)
 
 
-def _flat(chain: Chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
+def _flat(chain: Chain, dof: int, named: dict,
+          threads: object = None) -> tuple[list[np.ndarray], tuple[int, ...]]:
     """The arrays as flat C-contiguous writeable float64 arrays, and their leading shape.
 
     Float64 arrays of one shape ``(..., dof)`` are copied only if they must be (the
     kernel checks finiteness); anything else goes through `exolink.checks.states`.
+    A batch of more than one block whose arrays have one shape and a real dtype but
+    need a copy is returned as ``(N, dof)`` views instead when ``threads`` (an int) is
+    given, for `_in_threads`, which converts each chunk in its thread, a cast alone
+    (through `states`, which checks finiteness and broadcasts into read-only views
+    that must be copied again, a float32 ``q`` cost 1.7 times the kernel, serial in
+    the calling thread).
     """
     arrays = list(named.values())
-    shape = getattr(arrays[0], "shape", ())
-    if not (shape and shape[-1] == dof and all(
-            type(a) is _ND and a.dtype is _F64 and a.shape == shape for a in arrays)):
+    shape: tuple[int, ...] = getattr(arrays[0], "shape", ())
+    same = bool(shape) and shape[-1] == dof and all(
+        type(a) is _ND and a.shape == shape for a in arrays)
+    if (same and type(threads) is int and math.prod(shape) > BLOCK * dof
+            and all(a.dtype.kind in "biuf" for a in arrays)
+            and not all(a.dtype is _F64 and a.flags.carray and a.flags.writeable
+                        for a in arrays)):
+        return [a.reshape(-1, dof) for a in arrays], shape[:-1]  # converted in the threads
+    if not (same and all(a.dtype is _F64 for a in arrays)):
         arrays, lead = states(chain, **named)
         shape = lead + (dof,)
     flat = [a.reshape(-1) for a in arrays]
@@ -284,23 +298,33 @@ def _in_threads(threads: int, kernel, P: np.ndarray, arrays: list[np.ndarray], o
                 width: int, *scalars, tail: tuple = ()) -> list[tuple[int, int]]:
     """``kernel(P, *arrays, *scalars, out, *tail)`` on chunks of the samples, in threads.
 
-    ``arrays`` hold ``dof`` entries per sample (``P``'s free joints), ``out`` ``width``;
-    ``scalars`` and ``tail`` are the same for every chunk. The chunks are whole numbers
-    of `BLOCK` samples (`exolink.compiled.threads`), so every sample is computed as in
-    one call. Returns each chunk's first sample and the kernel's result on it.
+    ``arrays`` hold ``dof`` entries per sample (``P``'s free joints): flat C-contiguous
+    writeable float64 arrays, or ``(N, dof)`` arrays of a real dtype, which each chunk
+    converts to those (numpy's copy releases the GIL); ``out`` holds ``width`` entries
+    per sample; ``scalars`` and ``tail`` are the same for every chunk. The chunks are
+    whole numbers of `BLOCK` samples (`exolink.compiled.threads`), so every sample is
+    computed as in one call. Returns each chunk's first sample and the kernel's result
+    on it.
     """
     if type(threads) is not int or threads != 1:
         threads = thread_count(threads)
     n = out.size // width
-    if threads == 1:
-        return [(0, kernel(P, *arrays, *scalars, out, *tail))]
     dof = arrays[0].size // n if n else 0
+    if threads == 1:
+        return [(0, kernel(P, *(_rows(a, 0, n, dof) for a in arrays), *scalars, out, *tail))]
 
     def chunk(first: int, stop: int) -> int:
-        return kernel(P, *(a[first * dof:stop * dof] for a in arrays), *scalars,
+        return kernel(P, *(_rows(a, first, stop, dof) for a in arrays), *scalars,
                       out[first * width:stop * width], *tail)
 
     return in_threads(threads, chunk, n)
+
+
+def _rows(a: np.ndarray, first: int, stop: int, dof: int) -> np.ndarray:
+    """Samples ``first .. stop`` of ``a`` (`_in_threads`) as a flat writeable float64 array."""
+    if a.ndim == 1:  # flat, already float64: a view
+        return a[first * dof:stop * dof]
+    return np.require(a[first:stop], _F64, ("C", "A", "W")).reshape(-1)
 
 
 def _status(results: list[tuple[int, int]]) -> int:
@@ -357,7 +381,7 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
         except TypeError:
             pass
     named = _named(code, q, qd, qdd)
-    arrays, lead = _flat(chain, dof, named)
+    arrays, lead = _flat(chain, dof, named, threads)
     q = arrays[0]
     qd = arrays[1] if code < GRAVITY else q
     qdd = arrays[2] if code == FULL else q
@@ -468,7 +492,7 @@ def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1,
                 return one
         except TypeError:
             pass
-    (flat,), lead = _flat(chain, dof, {"q": q})
+    (flat,), lead = _flat(chain, dof, {"q": q}, threads)
     out = result_array(out, lead + (dof, dof), {"q": q})
     _report(chain, {"q": q}, _status(_in_threads(threads, kernel, P, [flat], out.reshape(-1),
                                                  dof * dof)), out, "M")
@@ -545,7 +569,7 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
                 -1 - first if first < -1 else OK, qdd, "accelerations")
         return qdd, first
     named = {"q": q, "qd": qd, "Q": Q}
-    arrays, lead = _flat(chain, dof, named)
+    arrays, lead = _flat(chain, dof, named, threads)
     shape = lead + (dof,)
     result = result_array(out, shape, named)
     first = _first(_in_threads(threads, _forward_kernel(dof, arrays[0].size // dof), P, arrays,
