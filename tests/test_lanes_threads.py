@@ -226,3 +226,64 @@ def test_the_collector_is_paused_while_a_kernel_compiles_and_restored():
     with pytest.raises(KeyError), compiled._collector_paused():
         raise KeyError("a failed compile")
     assert gc.isenabled()
+
+
+def _loads_cases(chain, n, rng):
+    """Loads and bases that take each path of the loads kernel: every base field per
+    sample, or some of one value for all (one spread over the lanes); world points on
+    the first body and link points beyond it (the origin carried only as far as a world
+    point needs it), or link points alone (the rotation alone carried)."""
+    from exolink.loads import section_joint
+
+    def per(scale=1.0, width=(3,)):
+        return scale * rng.normal(size=(n,) + width)
+
+    last = max(range(1, chain.n_links + 1), key=lambda i: section_joint(chain.structure, i, 2))
+    turns = np.linalg.qr(per(width=(3, 3)))[0]
+    turns *= np.sign(np.linalg.det(turns))[:, None, None]  # proper rotations
+    moving = ex.BaseMotion(position=per(), rotation=turns, velocity=per(),
+                           angular_velocity=per(), acceleration=per(4.0),
+                           angular_acceleration=per(4.0))
+    mixed = ex.BaseMotion(position=(0.1, -0.2, 0.9), rotation=turns,
+                          angular_velocity=(0.3, -0.1, 0.7), acceleration=per(4.0),
+                          angular_acceleration=per(4.0))
+    world = [ex.Load(1, 1, world_point=per(), force=per(50.0)),
+             ex.Load(last, 2, point=(0.01, 0.02, 0.05), force=per(30.0),
+                     moment=(0.0, 1.0, -2.0))]
+    link = [ex.Load(last, 2, point=per(0.1), force=(3.0, -2.0, 40.0), moment=per(5.0))]
+    return [(world, moving), (world, mixed), (link, moving), (link, mixed), (world, None)]
+
+
+@pytest.mark.parametrize("name", ["article", "attachments", "one link", "8 links"])
+@pytest.mark.parametrize("n", SIZES)
+def test_the_loads_kernel_matches_the_reference_across_block_edges(name, n):
+    """Loads and a moving base through the lane kernel against numpy, every path
+    (`_loads_cases`), on both sides of each block edge; and strided, transposed and
+    float32 fields and states converted (the same numbers as C-contiguous float64)."""
+    chain = CHAINS[name]
+    rng = np.random.default_rng(n)
+    q, qd, qdd = _states(chain, n, seed=n + 1)
+    kw = dict(q=q, qd=qd, qdd=qdd)
+    for loads, base in _loads_cases(chain, n, rng):
+        for f in (ex.inverse_dynamics, ex.base_reaction):
+            fast = f(chain, **kw, loads=loads, base=base, jit=True)
+            _close(fast, f(chain, **kw, loads=loads, base=base, jit=False))
+    (world, moving), *_ = _loads_cases(chain, n, rng)
+    fast = ex.inverse_dynamics(chain, **kw, loads=world, base=moving, jit=True)
+    wide = np.repeat(moving.angular_acceleration, 2, axis=1)  # (n, 6): every other column
+    strided = ex.BaseMotion(position=moving.position,
+                            rotation=np.ascontiguousarray(moving.rotation.transpose(0, 2, 1))
+                            .transpose(0, 2, 1),  # Fortran order per sample
+                            velocity=moving.velocity, angular_velocity=moving.angular_velocity,
+                            acceleration=moving.acceleration, angular_acceleration=wide[:, ::2])
+    loads32 = [ex.Load(1, 1, world_point=world[0].world_point.astype(np.float32),
+                       force=world[0].force), world[1]]
+    exact = ex.inverse_dynamics(chain, q=q[:, ::-1][:, ::-1], qd=qd.astype(np.float32),
+                                qdd=qdd, loads=loads32, base=strided, jit=True)
+    expected = ex.inverse_dynamics(
+        chain, q=q, qd=qd.astype(np.float32).astype(float), qdd=qdd,
+        loads=[ex.Load(1, 1, world_point=world[0].world_point.astype(np.float32)
+                       .astype(float), force=world[0].force), world[1]], base=moving,
+        jit=True)
+    assert np.array_equal(exact, expected)
+    assert fast.shape == exact.shape

@@ -286,21 +286,6 @@ def _inwards(S, G, P, j, jb, L, row, ia, ib, prismatic):
 
 
 @_inline
-def _turn_columns(S, G, jb, L, ca, cb):
-    """``R <- R Rk`` for every lane: columns ``ca, cb`` of the world pose turn.
-
-    ``R``'s entry ``3 r + c`` is row ``r``, column ``c``; the joint's cosine and sine are
-    in its rows from ``jb``.
-    """
-    for r in range(3):  # the rows outside: the lane loop innermost
-        for s in range(L):
-            c, sn = G[jb + _COS * _L + s], G[jb + _SIN * _L + s]
-            x, y = S[(_R + 3 * r + ca) * _L + s], S[(_R + 3 * r + cb) * _L + s]
-            S[(_R + 3 * r + ca) * _L + s] = c * x + sn * y
-            S[(_R + 3 * r + cb) * _L + s] = c * y - sn * x
-
-
-@_inline
 def _shift_pose(S, d, s):
     """``p <- p + d R e_z`` in lane ``s`` of the world pose: a shift by ``d`` [m] along z."""
     S[(_R + 9) * _L + s] += d * S[(_R + 2) * _L + s]
@@ -309,26 +294,53 @@ def _shift_pose(S, d, s):
 
 
 @_inline
-def _carry_pose(S, G, P, j, jb, L, kind):
+def _turn_pose(S, G, jb, L, ca, cb, d, shift):
+    """The world pose of every lane through a rotation joint, in one lane loop.
+
+    ``p += d R e_z`` first if ``shift`` (the joint's fixed shift ``d`` [m]), then
+    ``R <- R Rk``: columns ``ca, cb`` of ``R`` (entry ``3 r + c`` is row ``r``, column
+    ``c``) turn by the joint's cosine and sine, in its rows from ``jb``.
+    """
+    for s in range(L):
+        c, sn = G[jb + _COS * _L + s], G[jb + _SIN * _L + s]
+        if shift:
+            _shift_pose(S, d, s)
+        for r in range(3):
+            x, y = S[(_R + 3 * r + ca) * _L + s], S[(_R + 3 * r + cb) * _L + s]
+            S[(_R + 3 * r + ca) * _L + s] = c * x + sn * y
+            S[(_R + 3 * r + cb) * _L + s] = c * y - sn * x
+
+
+@_inline
+def _carry_pose(S, G, P, j, jb, L, kind, position):
     """The world pose of every lane through joint ``j``: ``p += d R e_z``, ``R <- R Rk``.
 
-    The columns as constants in each branch of the joint's kind (`_turn_columns`), so
-    that the compiler sees which rows a lane loop reads and writes.
+    The origin ``p`` only if ``position`` (a world point is read at this joint's body
+    or beyond; a link point needs the rotation alone). The columns are constants in
+    each branch of the joint's kind (`_turn_pose`), so that the compiler sees which
+    rows a lane loop reads and writes.
     """
     if kind == PZ:
-        for s in range(L):
-            _shift_pose(S, G[jb + _ANGLE * _L + s], s)
+        if position:
+            for s in range(L):
+                _shift_pose(S, G[jb + _ANGLE * _L + s], s)
         return
     d = P[j, SHIFT]
-    if d != 0.0:
-        for s in range(L):
-            _shift_pose(S, d, s)
+    shift = position and d != 0.0
     if kind == RX:
-        _turn_columns(S, G, jb, L, 1, 2)
+        if shift:
+            _turn_pose(S, G, jb, L, 1, 2, d, True)
+        else:
+            _turn_pose(S, G, jb, L, 1, 2, d, False)
     elif kind == RY:
-        _turn_columns(S, G, jb, L, 2, 0)
+        if shift:
+            _turn_pose(S, G, jb, L, 2, 0, d, True)
+        else:
+            _turn_pose(S, G, jb, L, 2, 0, d, False)
+    elif shift:
+        _turn_pose(S, G, jb, L, 0, 1, d, True)
     else:
-        _turn_columns(S, G, jb, L, 0, 1)
+        _turn_pose(S, G, jb, L, 0, 1, d, False)
 
 
 @_inline
@@ -410,13 +422,24 @@ def _frame_zero(B, g, b, count, L, S):
     The motion rows of ``S`` receive ``w, e`` and ``a`` (gravity ``g`` [m/s^2] as a
     support acceleration) from the base's motion ``B`` of samples ``b ..`` (unused
     lanes: the last sample's), the pose rows its rotation and origin. A fixed base gives
-    exactly ``w = e = 0, a = (0, 0, g)``. The fields are first copied into lanes (a
-    strided read, left scalar), then turned into frame 0 lane by lane (`_into_frame`,
-    vectorized). A call per block, not inlined: the kernel compiles faster.
+    exactly ``w = e = 0, a = (0, 0, g)``. The rotation and the origin are copied into
+    lanes (`_lanes_of`); the three vectors, when each has a value per sample, are read
+    in the lane loop that turns them into frame 0 (`_vector_into`), else copied into
+    lanes and turned there (`_into_frame`). A call per block, not inlined: the kernel
+    compiles faster.
     """
     BR, BP, BW, BE, BA = B
     _lanes_of(BR, 9, _R, b, count, L, S)
     _lanes_of(BP, 3, _R + 9, b, count, L, S)
+    if BW.size > 3 and BE.size > 3 and BA.size > 3:
+        o = np.uint64(_offset(3 * b))
+        _vector_into(BW, _W, 0.0, o, count, S)
+        _vector_into(BE, _E, 0.0, o, count, S)
+        _vector_into(BA, _A, g, o, count, S)
+        for r in range(9):
+            for s in range(count, L):
+                S[r * _L + s] = S[r * _L + count - 1]
+        return
     _lanes_of(BW, 3, _W, b, count, L, S)
     _lanes_of(BE, 3, _E, b, count, L, S)
     _lanes_of(BA, 3, _A, b, count, L, S)
@@ -430,8 +453,9 @@ def _frame_zero(B, g, b, count, L, S):
 def _lanes_of(field, width, row, b, count, L, S):
     """Rows ``row ..`` of ``S``: a base field's ``width`` entries of samples ``b ..``.
 
-    A strided read (left scalar), or its one value for all spread over the lanes
-    (vectorized); unused lanes (from ``count``) get the last sample's.
+    Its one value for all spread over the lanes (vectorized), or its samples copied
+    four at a time (each group's ``4 width`` entries read in order, unsigned indices);
+    unused lanes (from ``count``) get the last sample's.
     """
     if field.size == width:
         for r in range(width):
@@ -439,13 +463,37 @@ def _lanes_of(field, width, row, b, count, L, S):
             for s in range(L):
                 S[(row + r) * _L + s] = x
         return
-    o = _offset(width * b)
-    for s in range(count):
+    o, w = np.uint64(_offset(width * b)), np.uint64(width)
+    top = np.uint64(_offset(row * _L))
+    full = count - count % 4
+    for s0 in range(0, full, 4):
         for r in range(width):
-            S[(row + r) * _L + s] = field[o + width * s + r]
-    for s in range(count, L):
+            for t in range(4):
+                u = np.uint64(s0 + t)
+                S[top + np.uint64(r * _L) + u] = field[o + w * u + np.uint64(r)]
+    for s in range(full, count):
+        u = np.uint64(s)
         for r in range(width):
+            S[top + np.uint64(r * _L) + u] = field[o + w * u + np.uint64(r)]
+    for r in range(width):
+        for s in range(count, L):
             S[(row + r) * _L + s] = S[(row + r) * _L + count - 1]
+
+
+@_inline
+def _vector_into(field, row, gz, o, count, S):
+    """Rows ``row .. row + 3``, lanes up to ``count``: ``R^T (x + gz e_z)`` of a field.
+
+    ``x`` is the field's vector of each sample from entry ``o`` on (3 per sample), read
+    in the lane loop; ``R`` the lane's world pose, in ``S`` already.
+    """
+    for s in range(count):
+        u = o + np.uint64(3) * np.uint64(s)
+        x0, x1, x2 = field[u], field[u + np.uint64(1)], field[u + np.uint64(2)]
+        R0, R1, R2, R3, R4, R5, R6, R7, R8 = _pose(S, s)
+        S[row * _L + s] = R0 * x0 + R3 * x1 + R6 * x2 + gz * R6
+        S[(row + 1) * _L + s] = R1 * x0 + R4 * x1 + R7 * x2 + gz * R7
+        S[(row + 2) * _L + s] = R2 * x0 + R5 * x1 + R8 * x2 + gz * R8
 
 
 @_inline
@@ -511,9 +559,10 @@ def _lanes_blocks(moving: bool):
         J, n = P.shape[0], q.size // dof
         L = max(1, min(LANES, n))  # lanes of a block (the rows stay `LANES` apart)
         K = LJ.shape[0]
-        last = -1  # the last body with a load: the world pose is carried that far
-        for k in range(K):
+        last = world = -1  # the last body with a load, with a world point: the world
+        for k in range(K):  # pose is carried that far, its origin that far
             last = max(last, LJ[k, 0])
+            world = max(world, LJ[k, 0] if LJ[k, 1] != 0 else -1)
         for b in range(0, n, L):
             count = min(L, n - b)
             if moving:
@@ -542,7 +591,7 @@ def _lanes_blocks(moving: bool):
                 if body:  # zero rows of G otherwise
                     _wrench(S, G, P, j, jb, L)
                 if moving and j <= last:  # the world pose, up to the last loaded body
-                    _carry_pose(S, G, P, j, jb, L, kind)
+                    _carry_pose(S, G, P, j, jb, L, kind, j <= world)
                 if moving and body:
                     for k in range(K):
                         if LJ[k, 0] == j:
