@@ -429,3 +429,44 @@ def test_a_missing_force_or_moment_is_refused_when_made(field):
     kwargs = {"force": (1.0, 0.0, 0.0), "moment": (0.0, 0.0, 0.0), field: None}
     with pytest.raises(ex.LoadError, match=f"{field} = None"):
         ex.Load(1, 1, point=(0.0, 0.0, 0.1), **kwargs)
+
+
+def test_prepare_keeps_views_of_the_fields_never_their_values():
+    """`prepare` keeps, per Load and BaseMotion, the flat views of their own arrays and
+    their addresses (a layout); a field broadcast to the samples is copied at every
+    call; what is in the arrays is read at every call."""
+    from exolink.loads import prepare
+
+    chain = examples.article(axial_inertia=1e-3)
+    rng = np.random.default_rng(3)
+    n = 40
+    q, qd, qdd = _states(rng, chain, n)
+    own = ex.Load(2, 2, point=(0.0, 0.0, 0.1), force=rng.normal(size=(n, 3)))
+    spread = ex.Load(1, 1, world_point=rng.normal(size=(1, 3)), force=(0.0, 0.0, -5.0))
+    base = _random_base(rng, n)
+    first, again = (prepare(chain, (n,), [own, spread], base) for _ in range(2))
+    for a, b, k in zip(first.fields, again.fields, range(6), strict=True):
+        assert np.shares_memory(a, b) == (k != 5)  # the broadcast world point: copies
+    for a, b in zip(first.base, again.base, strict=True):
+        assert a is b
+    assert np.shares_memory(first.base[0], base.rotation)
+    assert np.shares_memory(first.fields[0], own.force)
+    data = [f.__array_interface__["data"][0] for f in again.fields]
+    np.testing.assert_array_equal(again.addresses[:, 2::2].reshape(-1), data)
+    np.testing.assert_array_equal(again.joints[:, 2::2].reshape(-1),
+                                  np.cumsum([0] + [f.size for f in again.fields])[:-1])
+    before = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=[own, spread], base=base)
+    own.force.setflags(write=True)  # an owner changing its array in place: seen at once
+    own.force[:] *= 2.0
+    after = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=[own, spread], base=base)
+    twice = ex.Load(2, 2, point=(0.0, 0.0, 0.1), force=own.force.copy())
+    np.testing.assert_array_equal(
+        after, ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=[twice, spread], base=base))
+    assert not np.allclose(after, before)
+    one = ex.Load(1, 1, point=(0.0, 0.0, 0.1), force=(1.0, 2.0, -3.0))
+    for m in range(1, 9):  # other sample shapes: the same numbers; a few layouts kept
+        Q = ex.inverse_dynamics(chain, q=q[:m], qd=qd[:m], qdd=qdd[:m], loads=[one])
+        np.testing.assert_allclose(Q, ex.inverse_dynamics(
+            chain, q=q[:m], qd=qd[:m], qdd=qdd[:m], loads=[one], jit=False),
+            rtol=1e-12, atol=1e-9)
+        assert 1 <= len(one._views) <= 4

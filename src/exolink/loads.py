@@ -191,6 +191,24 @@ class Load:
                   if a is not None]
         return _broadcast(*(_lead(a, 1) for a in arrays))
 
+    @cached_property
+    def _views(self) -> dict:
+        """`_flat_views`' cache: per sample shape, the flat fields and their addresses."""
+        return {}
+
+    def _flat(self, full: tuple[int, ...]) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:
+        """Force [N], moment [N*m] and point [m], flat, and their data addresses.
+
+        Each 3 values for all samples, or 3 per sample of ``full`` (for `prepare`).
+        """
+        hit = self._views.get(full)
+        if hit is not None:
+            return hit
+        point = self.point if self.world_point is None else self.world_point
+        arrays = (self.force, self.moment, point)
+        return _flat_views(self._views, full, arrays,
+                           tuple((() if a.shape == (3,) else full, (3,)) for a in arrays))
+
     @classmethod
     def at_attachment(cls, chain: Chain, link: int, index: int, *, force: ArrayLike,
                       moment: ArrayLike = 0.0, offset: ArrayLike = (0.0, 0.0, 0.0),
@@ -311,6 +329,18 @@ class BaseMotion:
                 "position", "velocity", "angular_velocity", "acceleration",
                 "angular_acceleration")))
 
+    @cached_property
+    def _views(self) -> dict:
+        """`_flat_views`' cache: per sample shape, the flat fields and their addresses."""
+        return {}
+
+    def _flat(self, full: tuple[int, ...]) -> tuple[np.ndarray, ...]:
+        """`Prepared.base` for the sample shape ``full``."""
+        arrays = (self.rotation, self.position, self.angular_velocity,
+                  self.angular_acceleration, self.acceleration)
+        return _flat_views(self._views, full, arrays,
+                           ((full, (3, 3)),) + ((full, (3,)),) * 4)[0]
+
 
 @dataclass(frozen=True)
 class Prepared:
@@ -338,12 +368,17 @@ class Prepared:
         Per load its force [N] and moment [N*m] (world frame), and point [m] (in the link
         frame, or in the world), flat, each 3 values for all samples or 3 per sample:
         the loads' own arrays where they have one of those shapes (no copy).
+    addresses : ndarray of int64, shape (K, 8)
+        `joints` with the data address of each field in place of its offset: what
+        `exolink.compiled.rnea.rnea_lanes_loads_kernel` reads the fields by, so that
+        they are read in place; valid while this object (which holds the fields) lives.
     """
 
     lead: tuple[int, ...]
     base: tuple[np.ndarray, ...] | None
     joints: np.ndarray
     fields: tuple[np.ndarray, ...]
+    addresses: np.ndarray
 
     @cached_property
     def values(self) -> np.ndarray:
@@ -353,18 +388,6 @@ class Prepared:
         lane kernel reads `fields` in place through `addresses`.
         """
         return np.concatenate(self.fields) if self.fields else np.zeros(0)
-
-    @property
-    def addresses(self) -> np.ndarray:
-        """`joints` with the data address of each field in place of its offset.
-
-        (K, 8) int64: what `exolink.compiled.rnea.rnea_lanes_loads_kernel` reads the
-        fields by; valid while this object (which holds the fields) lives.
-        """
-        table = self.joints.copy()
-        table[:, 2:8:2] = np.array([a.__array_interface__["data"][0] for a in self.fields],
-                                   dtype=np.int64).reshape(-1, 3)
-        return table
 
     @property
     def n(self) -> int:
@@ -419,6 +442,33 @@ def _field(a: np.ndarray, full: tuple[int, ...], width: tuple[int, ...]) -> np.n
     return out
 
 
+#: How many sample shapes an object keeps the views of its fields for (`_flat_views`).
+_VIEWS_KEPT = 4
+
+
+def _flat_views(cache: dict, full: tuple[int, ...], arrays: tuple[np.ndarray, ...],
+                shapes: tuple[tuple[tuple[int, ...], tuple[int, ...]], ...]
+                ) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:
+    """`_field` of each array (its sample shape and width in ``shapes``), and addresses.
+
+    The data address of each result. Kept in ``cache`` (an object's own, by ``full``)
+    when every result is a view of its array: a layout, never values (the arrays are
+    the object's and live with it; what is in them is read at each call). Copies (a
+    field broadcast to ``full``) are made again at every call.
+    """
+    hit = cache.get(full)
+    if hit is not None:
+        return hit
+    flat = tuple(_field(a, lead, width) for a, (lead, width) in zip(arrays, shapes,
+                                                                     strict=True))
+    out = flat, tuple(int(f.__array_interface__["data"][0]) for f in flat)
+    if all(f.base is a for f, a in zip(flat, arrays, strict=True)):
+        if len(cache) >= _VIEWS_KEPT:
+            cache.clear()
+        cache[full] = out
+    return out
+
+
 def section_joint(structure, link: int, section: int) -> int:
     """The joint whose child frame carries section ``section`` of ``link`` (1-based)."""
     return structure.body.index(2 * (link - 1) + (section - 1))
@@ -439,7 +489,7 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
                          "[load], or None)"])
     loads = () if loads is None else tuple(loads)
     problems: list[str] = []
-    shapes = [lead]
+    shapes = []  # the sample shapes other than () and the state's, broadcast with its
     for k, load in enumerate(loads):
         if not isinstance(load, Load):
             problems.append(f"loads[{k}] = {load!r} (must be an exolink.Load)")
@@ -447,14 +497,15 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
         if load.link > chain.n_links:
             problems.append(f"loads[{k}] {load.label}: link = {load.link} (the chain has "
                             f"{chain.n_links} link{'s' if chain.n_links > 1 else ''})")
-        try:
-            shapes.append(_broadcast(lead, load.sample_shape))
-        except ValueError:
-            problems.append(f"loads[{k}] {load.label}: sample shape {load.sample_shape} "
-                            f"does not broadcast with the state's {lead}")
+        if load.sample_shape and load.sample_shape != lead:
+            try:
+                shapes.append(_broadcast(lead, load.sample_shape))
+            except ValueError:
+                problems.append(f"loads[{k}] {load.label}: sample shape {load.sample_shape} "
+                                f"does not broadcast with the state's {lead}")
     if base is not None and not isinstance(base, BaseMotion):
         problems.append(f"base = {base!r} (must be an exolink.BaseMotion or None)")
-    elif base is not None:
+    elif base is not None and base.sample_shape and base.sample_shape != lead:
         try:
             shapes.append(_broadcast(lead, base.sample_shape))
         except ValueError:
@@ -462,25 +513,27 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
                             f"with the state's {lead}")
     if problems:
         raise LoadError(problems)
-    full = _broadcast(*shapes)
-    base_arr = None
-    if base is not None:
-        base_arr = (_field(base.rotation, full, (3, 3)),) + tuple(
-            _field(v, full, (3,)) for v in (base.position, base.angular_velocity,
-                                            base.angular_acceleration, base.acceleration))
+    full = _broadcast(lead, *shapes) if shapes else lead
     st = chain.structure
-    joints = np.zeros((len(loads), 8), dtype=np.int64)
-    fields, size = [], 0
-    for k, load in enumerate(loads):
-        joints[k, 0] = section_joint(st, load.link, load.section)
-        joints[k, 1] = load.world_point is not None
-        point = load.point if load.world_point is None else load.world_point
-        for f, a in enumerate((load.force, load.moment, point)):
-            part = _field(a, () if a.shape == (3,) else full, (3,))
-            joints[k, 2 + 2 * f], joints[k, 3 + 2 * f] = size, 0 if part.size == 3 else 3
-            fields.append(part)
+    rows: list[list[int]] = []
+    table: list[list[int]] = []
+    fields: list[np.ndarray] = []
+    size = 0
+    for load in loads:
+        flat, at_data = load._flat(full)
+        head = [section_joint(st, load.link, load.section), int(load.world_point is not None)]
+        row, entry = list(head), list(head)
+        for part, at in zip(flat, at_data, strict=True):
+            step = 0 if part.size == 3 else 3  # one value for all, or 3 per sample
+            row += (size, step)
+            entry += (at, step)
             size += part.size
-    return Prepared(full, base_arr, joints, tuple(fields))
+        rows.append(row)
+        table.append(entry)
+        fields.extend(flat)
+    joints, addresses = np.array([rows, table], dtype=np.int64).reshape(2, len(loads), 8)
+    base_arr = None if base is None else base._flat(full)
+    return Prepared(full, base_arr, joints, tuple(fields), addresses)
 
 
 def in_frame0(prep: Prepared, g: float) -> tuple[np.ndarray | None, np.ndarray]:
