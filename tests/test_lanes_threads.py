@@ -287,3 +287,26 @@ def test_the_loads_kernel_matches_the_reference_across_block_edges(name, n):
         jit=True)
     assert np.array_equal(exact, expected)
     assert fast.shape == exact.shape
+
+
+def test_the_lane_scratch_starts_on_cache_lines():
+    """The inverse-dynamics lanes' scratch: zeros, both arrays on 64-byte boundaries
+    whatever malloc returns (16 bytes); a block that starts mid-line splits vector
+    loads and stores across lines."""
+    import numba
+
+    from exolink.compiled import rnea
+
+    @numba.njit
+    def scratch(P):
+        return rnea._scratch(P)
+
+    for name in ("article", "8 links", "one link"):
+        P, _, _ = compiled._args(CHAINS[name])
+        keep = []
+        for k in range(8):  # other places in the heap, 16 bytes apart
+            keep.append(np.empty(2 * k + 1))
+            S, G = scratch(P)
+            assert S.ctypes.data % 64 == 0 and G.ctypes.data % 64 == 0
+            assert S.size == rnea._ROWS * LANES and G.size == rnea._PER_JOINT * len(P) * LANES
+            assert not S.any() and not G.any()

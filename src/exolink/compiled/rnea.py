@@ -72,6 +72,8 @@ _ROWS = 41
 # 3-5, moment 6-8).
 _ANGLE, _COS, _SIN, _WRENCH = 0, 1, 2, 3
 _PER_JOINT = 9
+_LINE = 8  # float64 values per cache line (64 bytes)
+assert _ROWS * _L % _LINE == 0  # so that G starts on a line as S does
 
 
 
@@ -646,12 +648,19 @@ _moving_blocks = _lanes_blocks(True)
 
 @_inline
 def _scratch(P):
-    """The scratch of a lane kernel: ``S`` and ``G``.
+    """The scratch of a lane kernel: ``S`` and ``G``, each on a 64-byte boundary.
 
     ``S``: the rows carried from joint to joint (the checks 0); ``G``: the rows per
-    joint (zeros: a bodiless joint's wrench).
+    joint (zeros: a bodiless joint's wrench). One allocation, placed so that both start
+    on a cache line (``S`` is a whole number of lines long): malloc gives 16 bytes, and a
+    block of lanes that starts in the middle of a line splits every second 32-byte
+    load and store across two lines (the kernels took 1.12-1.14x the time; which one a
+    call got depended on the heap).
     """
-    return np.zeros(_ROWS * _L), np.zeros(_PER_JOINT * P.shape[0] * _L)
+    ns, ng = _ROWS * _L, _PER_JOINT * P.shape[0] * _L
+    buf = np.zeros(ns + ng + _LINE)
+    o = ((-buf.ctypes.data) % (8 * _LINE)) // 8
+    return buf[o:o + ns], buf[o + ns:o + ns + ng]
 
 
 # The kernels hold the scratch while their blocks run on views of it that count no
