@@ -3,13 +3,15 @@ beside Pinocchio's ``rnea`` with ``fext`` and a free-flyer root in a Python loop
 
 Run from the repository root::
 
-    python benchmarks/bench_loads.py [--samples 10000] [--repeat 7]
+    python benchmarks/bench_loads.py [--samples 10000] [--repeat 31]
 
 The article chain over its walking law; a ground reaction at a centre of pressure
 moving along the world's x axis on the shin's proximal section (a world point), a
 pull on the thigh's distal section (a link point), and a base that turns and moves
-(random, smooth in the sample index). Times are the minimum over repeats [us per
-sample]; the ratios are taken in the same process. Pinocchio's external forces are
+(random, smooth in the sample index). Times are the minimum over `REPEAT` rounds [us
+per sample], the calls taking turns; the ratios are taken in the same process.
+``run.py``'s loads section is this `measure`, with the same inputs and rounds, so the
+two give the same figures but for what ran before in the process. Pinocchio's external forces are
 built per sample *before* the timing (its loop is timed on ``rnea`` alone), which
 favours it: exolink's time includes bringing the world point into the link frames.
 """
@@ -32,6 +34,9 @@ import exolink as ex  # noqa: E402
 from exolink.article import article_chain, walking_law  # noqa: E402
 from exolink.kinematics import frame_poses  # noqa: E402
 from exolink.loads import prepare, section_joint  # noqa: E402
+
+#: Rounds of `measure`, here and in ``run.py`` (a minimum of 7 varied by 5-10 %).
+REPEAT = 31
 
 
 def _rz_ry(a, b):
@@ -100,7 +105,7 @@ def pinocchio_rows(pin, chain, q, qd, qdd, loads, base):
     return model, rows, sign
 
 
-def measure(samples: int = 10_000, repeat: int = 7, race=None) -> dict:
+def measure(samples: int = 10_000, repeat: int = REPEAT, race=None) -> dict:
     """The figures [us per sample] and Pinocchio's agreement; ``race`` as in ``run.py``
     (imported from there by default)."""
     from run import optional
@@ -159,7 +164,7 @@ def report(r: dict) -> None:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=10_000)
-    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--repeat", type=int, default=REPEAT)
     args = parser.parse_args(argv)
     report(measure(args.samples, args.repeat))
     return 0

@@ -406,8 +406,10 @@ def main(argv=None) -> int:
                   f"   ratio {ratio(f['exolink_us'], f['mj_inverse_loop_us'])}")
 
     # 5b. Two loads and a moving base (bench_loads.py), beside plain inverse dynamics and
-    # Pinocchio's rnea with fext and a free flyer.
-    results["loads_inverse_dynamics"] = loads = bench_loads.measure(big, repeat, race=race)
+    # Pinocchio's rnea with fext and a free flyer: bench_loads.py's rounds, so that the
+    # two report the same figures.
+    results["loads_inverse_dynamics"] = loads = bench_loads.measure(
+        big, repeat if args.quick else bench_loads.REPEAT, race=race)
     print()
     bench_loads.report(loads)
 
