@@ -470,3 +470,29 @@ def test_prepare_keeps_views_of_the_fields_never_their_values():
             chain, q=q[:m], qd=qd[:m], qdd=qdd[:m], loads=[one], jit=False),
             rtol=1e-12, atol=1e-9)
         assert 1 <= len(one._views) <= 4
+
+
+@pytest.mark.parametrize("how", ["deepcopy", "pickle"])
+def test_a_copied_load_reads_its_own_arrays(how):
+    """A Load or BaseMotion copied with the views it kept (deepcopy, pickle) has arrays
+    of its own: its table holds their addresses, not the original's."""
+    import copy
+    import pickle
+
+    from exolink.loads import prepare
+
+    chain = examples.article(axial_inertia=1e-3)
+    rng = np.random.default_rng(5)
+    n = 40
+    q, qd, qdd = _states(rng, chain, n)
+    loads = [ex.Load(1, 1, world_point=rng.normal(size=(n, 3)), force=rng.normal(size=(n, 3)))]
+    base = _random_base(rng, n)
+    expected = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads, base=base)
+    loads2, base2 = ((copy.deepcopy(x) for x in (loads, base)) if how == "deepcopy"
+                     else (pickle.loads(pickle.dumps(x)) for x in (loads, base)))
+    del loads, base
+    prep = prepare(chain, (n,), loads2, base2)
+    assert prep.addresses[0, 2] == loads2[0].force.__array_interface__["data"][0]
+    assert np.shares_memory(prep.base[0], base2.rotation)
+    np.testing.assert_array_equal(
+        ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads2, base=base2), expected)

@@ -201,9 +201,6 @@ class Load:
 
         Each 3 values for all samples, or 3 per sample of ``full`` (for `prepare`).
         """
-        hit = self._views.get(full)
-        if hit is not None:
-            return hit
         point = self.point if self.world_point is None else self.world_point
         arrays = (self.force, self.moment, point)
         return _flat_views(self._views, full, arrays,
@@ -453,12 +450,14 @@ def _flat_views(cache: dict, full: tuple[int, ...], arrays: tuple[np.ndarray, ..
 
     The data address of each result. Kept in ``cache`` (an object's own, by ``full``)
     when every result is a view of its array: a layout, never values (the arrays are
-    the object's and live with it; what is in them is read at each call). Copies (a
-    field broadcast to ``full``) are made again at every call.
+    the object's and live with it; what is in them is read at each call), and used
+    again only while its views are still of these arrays (an object copied or
+    unpickled with its cache has other arrays). Copies (a field broadcast to ``full``)
+    are made again at every call.
     """
     hit = cache.get(full)
-    if hit is not None:
-        return hit
+    if hit is not None and all(f.base is a for f, a in zip(hit[0], arrays, strict=True)):
+        return hit  # views of these very arrays (not of a copied or unpickled object's)
     flat = tuple(_field(a, lead, width) for a, (lead, width) in zip(arrays, shapes,
                                                                      strict=True))
     out = flat, tuple(int(f.__array_interface__["data"][0]) for f in flat)
