@@ -241,6 +241,22 @@ def _state_args(chain: Chain) -> lean.Entry:
     return lean.register(chain, _pinned(rnea_state_kernel), Pg, state_scratch(Pg), dof)
 
 
+def _one_state(q: object, qd: object, qdd: object) -> bool:
+    """Whether ``q, qd, qdd`` are 1-D arrays, for a one-state kernel to try.
+
+    A batch (or one state's ``q`` with a batch of ``qd``, broadcast by `_flat`) or a list
+    is not tried: numba's dispatcher takes ~120 us to refuse it.
+    """
+    return all(type(a) is _ND and a.ndim == 1 for a in (q, qd, qdd))
+
+
+def _spread(a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """A new array of ``shape`` holding ``a`` broadcast (numpy's broadcast_to is slower)."""
+    out = np.empty(shape)
+    out[...] = a
+    return out
+
+
 def _flat(chain: Chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
     """The arrays as flat C-contiguous writeable float64 arrays, and their leading shape.
 
@@ -251,11 +267,44 @@ def _flat(chain: Chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[
     shape = getattr(arrays[0], "shape", ())
     if not (shape and shape[-1] == dof and all(
             type(a) is _ND and a.dtype is _F64 and a.shape == shape for a in arrays)):
-        arrays, lead = states(chain, **named)
-        shape = lead + (dof,)
+        try:  # float64 arrays (..., dof) of other leading shapes: broadcast (copied)
+            if not all(type(a) is _ND and a.dtype is _F64 and a.ndim and a.shape[-1] == dof
+                       for a in arrays):
+                raise ValueError
+            shape = np.broadcast_shapes(*(a.shape for a in arrays))
+            arrays = [a if a.shape == shape else _spread(a, shape) for a in arrays]
+        except ValueError:  # anything else is checked, and named if bad
+            arrays, lead = states(chain, **named)
+            shape = lead + (dof,)
     flat = [a.reshape(-1) for a in arrays]
     return [a if a.flags.carray and a.flags.writeable
             else np.require(a, requirements=("C", "A", "W")) for a in flat], shape[:-1]
+
+
+def _batch(chain: Chain, q: np.ndarray, qd: ArrayLike | None,
+           qdd: ArrayLike | None) -> np.ndarray | None:
+    """A batch's inverse dynamics in one call of the lane kernel, or None to check it.
+
+    The batched path without its general steps (`_flat`, `_in_threads`, the statuses of
+    chunks; ~4 us of Python, and up to ~60 us when a call of other code has left the
+    caches cold, as `benchmarks/run.py`'s turns with Pinocchio do): for ``q, qd, qdd``
+    float64 arrays of one shape ``(..., dof)``, C-contiguous and writeable (numpy's
+    ``carray``), of more than one sample.
+    Anything else, or a status other than `OK` (a bad entry, an overflow), returns
+    None, and the general path computes again and names what is wrong.
+    """
+    P, dof, g = _args(chain)
+    shape = q.shape
+    if not (shape[-1] == dof and q.size > dof and type(qd) is _ND and type(qdd) is _ND
+            and q.dtype is _F64 and qd.dtype is _F64 and qdd.dtype is _F64
+            and qd.shape == shape and qdd.shape == shape
+            and q.flags.carray and qd.flags.carray and qdd.flags.carray):
+        return None
+    out = np.empty(shape)
+    if _pinned(rnea_lanes_kernel)(P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, FULL,
+                                  _FIXED_BASE, _NO_LOADS, out.reshape(-1), _NO_VALUES) == OK:
+        return out
+    return None
 
 
 def _report(chain: Chain, named: dict, status: int, out: np.ndarray,
@@ -330,14 +379,19 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
     global _rnea_one
-    if mode is _FULL and loads is None and base is None and type(q) is _ND and q.ndim == 1:
-        _, _, kernel, Pg, S, dof = _state_args(chain)  # one state: the lean path's kernel
-        out = np.empty(dof)
-        try:  # the kernel checks the sizes; numba's dispatcher refuses other types
-            if not kernel(Pg, S, q, qd, qdd, out):  # OK
-                return out
-        except TypeError:
-            pass
+    if mode is _FULL and loads is None and base is None and type(q) is _ND:
+        if _one_state(q, qd, qdd):
+            _, _, kernel, Pg, S, dof = _state_args(chain)  # one state: the lean path's kernel
+            out = np.empty(dof)
+            try:  # the kernel checks the sizes; numba's dispatcher refuses other types
+                if not kernel(Pg, S, q, qd, qdd, out):  # OK
+                    return out
+            except TypeError:
+                pass
+        elif threads is _ONE and q.ndim > 1:
+            batch = _batch(chain, q, qd, qdd)
+            if batch is not None:
+                return batch
     if loads or base is not None:
         return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False)
     P, dof, g = _args(chain)
@@ -346,7 +400,7 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
         qdd = q
         if code == GRAVITY:
             qd = q
-    if code and type(q) is _ND and q.ndim == 1:  # one state of the bias or gravity forces
+    if code and _one_state(q, qd, qdd):  # one state of the bias or gravity forces
         out = np.empty(dof)
         try:  # the kernel checks the sizes; numba's dispatcher refuses other types (slowly:
             if not _rnea_one(P, q, qd, qdd, g, code, out):  # ~120 us, hence the test above)
