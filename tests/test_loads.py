@@ -496,3 +496,48 @@ def test_a_copied_load_reads_its_own_arrays(how):
     assert np.shares_memory(prep.base[0], base2.rotation)
     np.testing.assert_array_equal(
         ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads2, base=base2), expected)
+
+
+def test_prepare_stages_the_same_objects_once_and_checks_new_ones():
+    """`prepare` gives the table it made last for the very same loads, base, chain and
+    state shape (its checks depend on them alone); any other object, shape or chain is
+    checked and staged again; a batch of ready arrays and one that is not (strided,
+    float32) give the same numbers through the lean and the general path."""
+    from exolink.loads import prepare
+
+    chain = examples.article(axial_inertia=1e-3)
+    rng = np.random.default_rng(8)
+    n = 50
+    q, qd, qdd = _states(rng, chain, n)
+    loads = [ex.Load(1, 1, world_point=rng.normal(size=(n, 3)), force=rng.normal(size=(n, 3))),
+             ex.Load(2, 2, point=(0.0, 0.0, 0.1), force=(1.0, 2.0, 3.0))]
+    base = _random_base(rng, n)
+    first, again = (prepare(chain, (n,), loads, base) for _ in range(2))
+    assert again.joints is first.joints and again.addresses is first.addresses
+    for a, b in zip(first.fields + first.base, again.fields + again.base, strict=True):
+        assert a is b
+    other = [loads[0], ex.Load(2, 2, point=(0.0, 0.0, 0.1), force=(1.0, 2.0, 3.0))]
+    for args in ((chain, (n,), other, base), (chain, (n,), loads, None),
+                 (chain, (n,), loads[:1], base), (examples.article(), (n,), loads, base)):
+        assert prepare(*args).joints is not first.joints
+    with pytest.raises(LoadError):
+        prepare(ex.Chain((ex.Link(examples.shin(), examples.thigh()),)), (n,), loads,
+                base)  # a chain of one link: link 2 checked again
+    with pytest.raises(LoadError):
+        prepare(chain, (n + 1,), loads, base)  # sample shapes: checked again
+    lean = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads, base=base)
+    general = ex.inverse_dynamics(chain, q=np.repeat(q, 2, axis=1)[:, ::2],
+                                  qd=qd.astype(np.float32).astype(float), qdd=qdd,
+                                  loads=loads, base=base)
+    np.testing.assert_array_equal(general, ex.inverse_dynamics(
+        chain, q=q, qd=qd.astype(np.float32).astype(float), qdd=qdd, loads=loads, base=base))
+    assert _rel(lean, ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads, base=base,
+                                          jit=False)) < 1e-12
+    react = ex.base_reaction(chain, q=q, qd=qd, qdd=qdd, loads=loads, base=base)
+    assert react.shape == (n, 6)
+    assert _rel(react, ex.base_reaction(chain, q=q, qd=qd, qdd=qdd, loads=loads, base=base,
+                                        jit=False)) < 1e-12
+    bad = q.copy()
+    bad[7, 3] = np.nan
+    with pytest.raises(ex.ExolinkError, match=r"q is not finite at index \(7, 3\)"):
+        ex.inverse_dynamics(chain, q=bad, qd=qd, qdd=qdd, loads=loads, base=base)

@@ -14,6 +14,7 @@ from here, so they see the same numbers.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -487,6 +488,9 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
         raise LoadError([f"loads = {loads!r} (must be a sequence of exolink.Load, e.g. "
                          "[load], or None)"])
     loads = () if loads is None else tuple(loads)
+    again = _again(chain.structure, lead, loads, base)
+    if again is not None:
+        return again
     problems: list[str] = []
     shapes = []  # the sample shapes other than () and the state's, broadcast with its
     for k, load in enumerate(loads):
@@ -532,7 +536,47 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
         fields.extend(flat)
     joints, addresses = np.array([rows, table], dtype=np.int64).reshape(2, len(loads), 8)
     base_arr = None if base is None else base._flat(full)
+    _LAST[0] = (st, lead, tuple(weakref.ref(load) for load in loads),
+                None if base is None else weakref.ref(base), full, joints, addresses,
+                tuple(at for row in table for at in row[2::2]))
     return Prepared(full, base_arr, joints, tuple(fields), addresses)
+
+
+#: What `prepare` made last and from what: the chain's structure, the state's leading
+#: shape, weak references to the loads and the base, the broadcast shape, the table and
+#: the fields' addresses in it. Weak references and small tables only: it keeps none of
+#: the loads' or the base's arrays alive.
+_LAST: list[tuple | None] = [None]
+
+
+def _again(structure, lead: tuple[int, ...], loads: tuple, base) -> Prepared | None:
+    """`prepare`'s result as its last call made it, for the very same objects, or None.
+
+    The checks depend on the chain's structure, the state's leading shape and the
+    `Load` and `BaseMotion` objects alone (frozen, their arrays theirs), so the same
+    objects pass them again; the table is used again only if each load's fields, as
+    `Load._flat` gives them now (views of its own arrays, `_flat_views`), are at the
+    addresses in it.
+    """
+    last = _LAST[0]
+    if last is None or last[0] is not structure or last[1] != lead \
+            or len(last[2]) != len(loads):
+        return None
+    _, _, refs, base_ref, full, joints, addresses, at_data = last
+    if (base_ref() if base_ref is not None else None) is not base:
+        return None
+    fields: list[np.ndarray] = []
+    now: list[int] = []
+    for ref, load in zip(refs, loads, strict=True):
+        if ref() is not load:
+            return None
+        flat, at = load._flat(full)
+        fields.extend(flat)
+        now.extend(at)
+    if tuple(now) != at_data:
+        return None
+    return Prepared(full, None if base is None else base._flat(full), joints, tuple(fields),
+                    addresses)
 
 
 def in_frame0(prep: Prepared, g: float) -> tuple[np.ndarray | None, np.ndarray]:

@@ -294,16 +294,31 @@ def _batch(chain: Chain, q: np.ndarray, qd: ArrayLike | None,
     None, and the general path computes again and names what is wrong.
     """
     P, dof, g = _args(chain)
-    shape = q.shape
-    if not (shape[-1] == dof and q.size > dof and type(qd) is _ND and type(qdd) is _ND
-            and q.dtype is _F64 and qd.dtype is _F64 and qdd.dtype is _F64
-            and qd.shape == shape and qdd.shape == shape
-            and q.flags.carray and qd.flags.carray and qdd.flags.carray):
+    ready = _ready(q, qd, qdd, dof)
+    if ready is None:
         return None
-    out = np.empty(shape)
+    q, qd, qdd = ready
+    out = np.empty(q.shape)
     if _pinned(rnea_lanes_kernel)(P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, FULL,
                                   _FIXED_BASE, _NO_LOADS, out.reshape(-1), _NO_VALUES) == OK:
         return out
+    return None
+
+
+def _ready(q: np.ndarray, qd: ArrayLike | None, qdd: ArrayLike | None, dof: int
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(q, qd, qdd)`` if a batch goes to a lane kernel as it is (without `_flat`), or None.
+
+    ``q`` (an ndarray of at least one dimension), ``qd`` and ``qdd``: float64 arrays of
+    one shape ``(..., dof)``, C-contiguous and writeable (numpy's ``carray``), of more
+    than one sample.
+    """
+    shape = q.shape
+    if (shape[-1] == dof and q.size > dof and type(qd) is _ND and type(qdd) is _ND
+            and q.dtype is _F64 and qd.dtype is _F64 and qdd.dtype is _F64
+            and qd.shape == shape and qdd.shape == shape
+            and q.flags.carray and qd.flags.carray and qdd.flags.carray):
+        return q, qd, qdd
     return None
 
 
@@ -467,9 +482,24 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
     """`inverse_dynamics` or `base_reaction` with loads and a base.
 
     The states and loads are checked, broadcast together, then go to
-    `rnea_lanes_loads_kernel`.
+    `rnea_lanes_loads_kernel`. A batch of ready arrays (`_ready`) whose loads and base
+    have no more samples than it goes there at once (as `_batch`: up to ~60 us of
+    Python less when other code has left the caches cold); a status other than `OK`
+    takes the general path, which computes again and names what is wrong.
     """
     P, dof, g = _args(chain)
+    ready = _ready(q, qd, qdd, dof) if mode == FULL and type(q) is _ND and q.ndim > 1 else None
+    if ready is not None:
+        lead = ready[0].shape[:-1]
+        prep = prepare(chain, lead, loads, base)
+        if prep.lead == lead:
+            forces = np.empty(ready[0].shape)
+            wrench = np.empty(lead + (6,)) if reaction else _NO_VALUES
+            if _pinned(rnea_lanes_loads_kernel)(
+                    P, ready[0].reshape(-1), ready[1].reshape(-1), ready[2].reshape(-1), g, FULL,
+                    _FIXED_BASE if prep.base is None else prep.base, prep.addresses,
+                    forces.reshape(-1), wrench.reshape(-1)) == OK:
+                return wrench if reaction else forces
     named = _named(mode, q, qd, qdd)
     arrays, lead = _flat(chain, dof, named)
     prep = prepare(chain, lead, loads, base)
