@@ -475,6 +475,37 @@ def _frame_zero(B, g, b, count, L, S):
 
 
 @_inline
+def _fetch_next_motion(B, LJ, b, L, n, j, J):
+    """Prefetch joint ``j``'s share (of ``J``) of the next block's base and load values.
+
+    As `_fetch_next` does for the states: the fields with a value per sample (the
+    base's rotation, 9 per sample, and its vectors, 3; each load's, 3), the samples of
+    the block after ``b`` (``L`` lanes, ``n`` samples), spread over the joints so that
+    a few lines are in flight at a time. After other work has left the caches cold (a
+    benchmark's turns with Pinocchio) the loads kernel took 1.57-1.60x the plain one's
+    time without it, 1.40x with it.
+    """
+    start, stop = b + L, min(n, b + 2 * L)
+    first, last = start + (stop - start) * j // J, start + (stop - start) * (j + 1) // J
+    if first >= last:
+        return
+    BR, BP, BW, BE, BA = B
+    if BR.size > 9:
+        for e in range(9 * first, 9 * last + 7, 8):
+            prefetch(BR, min(e, 9 * last - 1), False)
+    for field in (BP, BW, BE, BA):
+        if field.size > 3:
+            for e in range(3 * first, 3 * last + 7, 8):
+                prefetch(field, min(e, 3 * last - 1), False)
+    for k in range(LJ.shape[0]):
+        for f in range(3):
+            if LJ[k, 3 + 2 * f] != 0:  # 3 per sample
+                values = floats_at(LJ[k, 2 + 2 * f], 3 * n)
+                for e in range(3 * first, 3 * last + 7, 8):
+                    prefetch(values, min(e, 3 * last - 1), False)
+
+
+@_inline
 def _lanes_of(field, width, row, b, count, L, S):
     """Rows ``row ..`` of ``S``: a base field's ``width`` entries of samples ``b ..``.
 
@@ -601,6 +632,8 @@ def _lanes_blocks(moving: bool):
             for j in range(J):
                 jb = _PER_JOINT * j * _L
                 _fetch_next(q, qd, qdd, out, mode, b, L, n, dof, j, J)
+                if moving:  # the base's and the loads' values too
+                    _fetch_next_motion(B, LJ, b, L, n, j, J)
                 _joint_values(P, j, jb, q, qd, qdd, mode, b, count, dof, L, S, G)
                 kind = int(P[j, KIND])
                 body = P[j, HAS_BODY] != 0.0
