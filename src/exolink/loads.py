@@ -14,6 +14,7 @@ from here, so they see the same numbers.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -191,6 +192,21 @@ class Load:
                   if a is not None]
         return _broadcast(*(_lead(a, 1) for a in arrays))
 
+    @cached_property
+    def _views(self) -> dict:
+        """`_flat_views`' cache: per sample shape, the flat fields and their addresses."""
+        return {}
+
+    def _flat(self, full: tuple[int, ...]) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:
+        """Force [N], moment [N*m] and point [m], flat, and their data addresses.
+
+        Each 3 values for all samples, or 3 per sample of ``full`` (for `prepare`).
+        """
+        point = self.point if self.world_point is None else self.world_point
+        arrays = (self.force, self.moment, point)
+        return _flat_views(self._views, full, arrays,
+                           tuple((() if a.shape == (3,) else full, (3,)) for a in arrays))
+
     @classmethod
     def at_attachment(cls, chain: Chain, link: int, index: int, *, force: ArrayLike,
                       moment: ArrayLike = 0.0, offset: ArrayLike = (0.0, 0.0, 0.0),
@@ -311,6 +327,18 @@ class BaseMotion:
                 "position", "velocity", "angular_velocity", "acceleration",
                 "angular_acceleration")))
 
+    @cached_property
+    def _views(self) -> dict:
+        """`_flat_views`' cache: per sample shape, the flat fields and their addresses."""
+        return {}
+
+    def _flat(self, full: tuple[int, ...]) -> tuple[np.ndarray, ...]:
+        """`Prepared.base` for the sample shape ``full``."""
+        arrays = (self.rotation, self.position, self.angular_velocity,
+                  self.angular_acceleration, self.acceleration)
+        return _flat_views(self._views, full, arrays,
+                           ((full, (3, 3)),) + ((full, (3,)),) * 4)[0]
+
 
 @dataclass(frozen=True)
 class Prepared:
@@ -338,12 +366,17 @@ class Prepared:
         Per load its force [N] and moment [N*m] (world frame), and point [m] (in the link
         frame, or in the world), flat, each 3 values for all samples or 3 per sample:
         the loads' own arrays where they have one of those shapes (no copy).
+    addresses : ndarray of int64, shape (K, 8)
+        `joints` with the data address of each field in place of its offset: what
+        `exolink.compiled.rnea.rnea_lanes_loads_kernel` reads the fields by, so that
+        they are read in place; valid while this object (which holds the fields) lives.
     """
 
     lead: tuple[int, ...]
     base: tuple[np.ndarray, ...] | None
     joints: np.ndarray
     fields: tuple[np.ndarray, ...]
+    addresses: np.ndarray
 
     @cached_property
     def values(self) -> np.ndarray:
@@ -353,18 +386,6 @@ class Prepared:
         lane kernel reads `fields` in place through `addresses`.
         """
         return np.concatenate(self.fields) if self.fields else np.zeros(0)
-
-    @property
-    def addresses(self) -> np.ndarray:
-        """`joints` with the data address of each field in place of its offset.
-
-        (K, 8) int64: what `exolink.compiled.rnea.rnea_lanes_loads_kernel` reads the
-        fields by; valid while this object (which holds the fields) lives.
-        """
-        table = self.joints.copy()
-        table[:, 2:8:2] = np.array([a.__array_interface__["data"][0] for a in self.fields],
-                                   dtype=np.int64).reshape(-1, 3)
-        return table
 
     @property
     def n(self) -> int:
@@ -419,6 +440,35 @@ def _field(a: np.ndarray, full: tuple[int, ...], width: tuple[int, ...]) -> np.n
     return out
 
 
+#: How many sample shapes an object keeps the views of its fields for (`_flat_views`).
+_VIEWS_KEPT = 4
+
+
+def _flat_views(cache: dict, full: tuple[int, ...], arrays: tuple[np.ndarray, ...],
+                shapes: tuple[tuple[tuple[int, ...], tuple[int, ...]], ...]
+                ) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:
+    """`_field` of each array (its sample shape and width in ``shapes``), and addresses.
+
+    The data address of each result. Kept in ``cache`` (an object's own, by ``full``)
+    when every result is a view of its array: a layout, never values (the arrays are
+    the object's and live with it; what is in them is read at each call), and used
+    again only while its views are still of these arrays (an object copied or
+    unpickled with its cache has other arrays). Copies (a field broadcast to ``full``)
+    are made again at every call.
+    """
+    hit = cache.get(full)
+    if hit is not None and all(f.base is a for f, a in zip(hit[0], arrays, strict=True)):
+        return hit  # views of these very arrays (not of a copied or unpickled object's)
+    flat = tuple(_field(a, lead, width) for a, (lead, width) in zip(arrays, shapes,
+                                                                     strict=True))
+    out = flat, tuple(int(f.__array_interface__["data"][0]) for f in flat)
+    if all(f.base is a for f, a in zip(flat, arrays, strict=True)):
+        if len(cache) >= _VIEWS_KEPT:
+            cache.clear()
+        cache[full] = out
+    return out
+
+
 def section_joint(structure, link: int, section: int) -> int:
     """The joint whose child frame carries section ``section`` of ``link`` (1-based)."""
     return structure.body.index(2 * (link - 1) + (section - 1))
@@ -438,8 +488,11 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
         raise LoadError([f"loads = {loads!r} (must be a sequence of exolink.Load, e.g. "
                          "[load], or None)"])
     loads = () if loads is None else tuple(loads)
+    again = _again(chain.structure, lead, loads, base)
+    if again is not None:
+        return again
     problems: list[str] = []
-    shapes = [lead]
+    shapes = []  # the sample shapes other than () and the state's, broadcast with its
     for k, load in enumerate(loads):
         if not isinstance(load, Load):
             problems.append(f"loads[{k}] = {load!r} (must be an exolink.Load)")
@@ -447,14 +500,15 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
         if load.link > chain.n_links:
             problems.append(f"loads[{k}] {load.label}: link = {load.link} (the chain has "
                             f"{chain.n_links} link{'s' if chain.n_links > 1 else ''})")
-        try:
-            shapes.append(_broadcast(lead, load.sample_shape))
-        except ValueError:
-            problems.append(f"loads[{k}] {load.label}: sample shape {load.sample_shape} "
-                            f"does not broadcast with the state's {lead}")
+        if load.sample_shape and load.sample_shape != lead:
+            try:
+                shapes.append(_broadcast(lead, load.sample_shape))
+            except ValueError:
+                problems.append(f"loads[{k}] {load.label}: sample shape {load.sample_shape} "
+                                f"does not broadcast with the state's {lead}")
     if base is not None and not isinstance(base, BaseMotion):
         problems.append(f"base = {base!r} (must be an exolink.BaseMotion or None)")
-    elif base is not None:
+    elif base is not None and base.sample_shape and base.sample_shape != lead:
         try:
             shapes.append(_broadcast(lead, base.sample_shape))
         except ValueError:
@@ -462,25 +516,67 @@ def prepare(chain, lead: tuple[int, ...], loads: Sequence[Load] | None,
                             f"with the state's {lead}")
     if problems:
         raise LoadError(problems)
-    full = _broadcast(*shapes)
-    base_arr = None
-    if base is not None:
-        base_arr = (_field(base.rotation, full, (3, 3)),) + tuple(
-            _field(v, full, (3,)) for v in (base.position, base.angular_velocity,
-                                            base.angular_acceleration, base.acceleration))
+    full = _broadcast(lead, *shapes) if shapes else lead
     st = chain.structure
-    joints = np.zeros((len(loads), 8), dtype=np.int64)
-    fields, size = [], 0
-    for k, load in enumerate(loads):
-        joints[k, 0] = section_joint(st, load.link, load.section)
-        joints[k, 1] = load.world_point is not None
-        point = load.point if load.world_point is None else load.world_point
-        for f, a in enumerate((load.force, load.moment, point)):
-            part = _field(a, () if a.shape == (3,) else full, (3,))
-            joints[k, 2 + 2 * f], joints[k, 3 + 2 * f] = size, 0 if part.size == 3 else 3
-            fields.append(part)
+    rows: list[list[int]] = []
+    table: list[list[int]] = []
+    fields: list[np.ndarray] = []
+    size = 0
+    for load in loads:
+        flat, at_data = load._flat(full)
+        head = [section_joint(st, load.link, load.section), int(load.world_point is not None)]
+        row, entry = list(head), list(head)
+        for part, at in zip(flat, at_data, strict=True):
+            step = 0 if part.size == 3 else 3  # one value for all, or 3 per sample
+            row += (size, step)
+            entry += (at, step)
             size += part.size
-    return Prepared(full, base_arr, joints, tuple(fields))
+        rows.append(row)
+        table.append(entry)
+        fields.extend(flat)
+    joints, addresses = np.array([rows, table], dtype=np.int64).reshape(2, len(loads), 8)
+    base_arr = None if base is None else base._flat(full)
+    _LAST[0] = (st, lead, tuple(weakref.ref(load) for load in loads),
+                None if base is None else weakref.ref(base), full, joints, addresses,
+                tuple(at for row in table for at in row[2::2]))
+    return Prepared(full, base_arr, joints, tuple(fields), addresses)
+
+
+#: What `prepare` made last and from what: the chain's structure, the state's leading
+#: shape, weak references to the loads and the base, the broadcast shape, the table and
+#: the fields' addresses in it. Weak references and small tables only: it keeps none of
+#: the loads' or the base's arrays alive.
+_LAST: list[tuple | None] = [None]
+
+
+def _again(structure, lead: tuple[int, ...], loads: tuple, base) -> Prepared | None:
+    """`prepare`'s result as its last call made it, for the very same objects, or None.
+
+    The checks depend on the chain's structure, the state's leading shape and the
+    `Load` and `BaseMotion` objects alone (frozen, their arrays theirs), so the same
+    objects pass them again; the table is used again only if each load's fields, as
+    `Load._flat` gives them now (views of its own arrays, `_flat_views`), are at the
+    addresses in it.
+    """
+    last = _LAST[0]
+    if last is None or last[0] is not structure or last[1] != lead \
+            or len(last[2]) != len(loads):
+        return None
+    _, _, refs, base_ref, full, joints, addresses, at_data = last
+    if (base_ref() if base_ref is not None else None) is not base:
+        return None
+    fields: list[np.ndarray] = []
+    now: list[int] = []
+    for ref, load in zip(refs, loads, strict=True):
+        if ref() is not load:
+            return None
+        flat, at = load._flat(full)
+        fields.extend(flat)
+        now.extend(at)
+    if tuple(now) != at_data:
+        return None
+    return Prepared(full, None if base is None else base._flat(full), joints, tuple(fields),
+                    addresses)
 
 
 def in_frame0(prep: Prepared, g: float) -> tuple[np.ndarray | None, np.ndarray]:
