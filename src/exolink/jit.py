@@ -6,6 +6,20 @@ process (numba's flag inheritance), and that overload serves every later caller 
 to the disk cache; after a fused-multiply-add kernel (`contract`) had compiled first, one
 state's inverse dynamics differed from the batch's by an ulp.
 
+Every kernel caches on disk through `KeyedCache`, not numba's own cache: numba saves a
+new signature of a function by reading the index file, taking the first free data file
+name, writing the index and then the data, with no lock, and loads whatever data file
+the index names. Two processes compiling two signatures of one kernel at once (a sweep's
+workers on their first task) both take ``<name>.1.nbc``, and the index can end up naming
+one signature's machine code for the other: a later process then runs it on arrays it
+was not compiled for (garbage numbers). `KeyedCache` reads and writes the index and the
+data under an ``fcntl.flock`` of a lock file beside the index (exclusive to save, shared
+to load), and stores each signature's key in its data file: data that does not carry the
+key asked for is a cache miss (numba compiles and overwrites it), never another kernel.
+Where no lock can be taken (a read-only or lock-less file system) nothing is cached;
+where the platform has no ``fcntl`` (Windows) the files are used unlocked, the key check
+still on.
+
 Importing this module runs `exolink.cache_guard.check_all`: every kernel module imports
 it before defining a kernel, so a disk cache left by other sources of the kernels (or of
 what they call) is dropped before any kernel loads from it.
@@ -13,27 +27,134 @@ what they call) is dropped before any kernel loads from it.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
 import numba
+from numba.core.caching import FunctionCache, IndexDataCacheFile
+from numba.core.dispatcher import Dispatcher
 
 from . import cache_guard
+
+try:
+    import fcntl
+except ImportError:  # Windows: no locks, the key check only
+    _flock: Callable[[int, int], None] | None = None
+else:
+    _flock = fcntl.flock
 
 # numba checks only each kernel's own file against its cache: the guard checks them all
 cache_guard.check_all()
 
-__all__ = ["contract", "inline", "inline_contract", "jit"]
+__all__ = ["LOCK_SUFFIX", "KeyedCache", "contract", "inline", "inline_contract", "jit",
+           "unmanaged"]
+
+#: The lock file of a function's cache is its index file's name with this suffix (not a
+#: ``.nbi`` or ``.nbc`` name: `exolink.cache_guard` never removes a lock in use).
+LOCK_SUFFIX = ".lock"
+
+
+@contextmanager
+def _locked(path: str, exclusive: bool) -> Iterator[bool]:
+    """Hold an exclusive or shared ``flock`` of the file ``path`` (created if missing).
+
+    Yields whether the cache may be used: False when the lock file cannot be opened
+    (a read-only folder, or none yet) or the file system refuses locks; True unlocked
+    where there is no ``fcntl``.
+    """
+    if _flock is None:
+        yield True
+        return
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError:
+        yield False
+        return
+    try:
+        try:
+            _flock(fd, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+            usable = True
+        except OSError:  # e.g. ENOLCK on a network file system
+            usable = False
+        yield usable
+    finally:
+        os.close(fd)  # releases the lock
+
+
+class _KeyedIndexDataFile(IndexDataCacheFile):
+    """numba's index and data files of one function, locked, each data file with its key."""
+
+    def __init__(self, cache_path: str, filename_base: str, source_stamp: Any) -> None:
+        super().__init__(cache_path, filename_base, source_stamp)
+        self.lock_path = self._index_path + LOCK_SUFFIX
+
+    def save(self, key: Any, data: Any) -> None:
+        """Save ``data`` and the index entry of ``key`` under an exclusive lock."""
+        with _locked(self.lock_path, exclusive=True) as usable:
+            if usable:
+                super().save(key, (key, data))
+
+    def load(self, key: Any) -> Any:
+        """The data saved for ``key``; None if there is none or it carries another key."""
+        with _locked(self.lock_path, exclusive=False) as usable:
+            found = super().load(key) if usable else None
+        if isinstance(found, tuple) and len(found) == 2 and found[0] == key:
+            return found[1]
+        return None  # missing, numba's own format, or another signature's data
+
+    def flush(self) -> None:
+        """Empty the index under an exclusive lock."""
+        with _locked(self.lock_path, exclusive=True) as usable:
+            if usable:
+                super().flush()
+
+
+class KeyedCache(FunctionCache):
+    """numba's disk cache of one function, locked and checked against each entry's key.
+
+    Parameters
+    ----------
+    py_func : function
+        The Python function that numba compiles.
+    """
+
+    def __init__(self, py_func: Callable[..., Any]) -> None:
+        super().__init__(py_func)
+        self._cache_file = _KeyedIndexDataFile(
+            self._cache_path, self._impl.filename_base, self._impl.locator.get_source_stamp())
+
+
+def _decorator(**options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """A decorator: numba's ``njit`` with ``options``, numpy's errors, `KeyedCache` on disk."""
+    compile_ = numba.njit(cache=False, error_model="numpy", **options)
+
+    def decorate(func: Callable[..., Any]) -> Any:
+        dispatcher = compile_(func)
+        if isinstance(dispatcher, Dispatcher):  # not the plain function of NUMBA_DISABLE_JIT
+            try:
+                dispatcher._cache = KeyedCache(func)  # type: ignore[attr-defined]
+            except RuntimeError:  # no writable folder (numba's locators test that): no cache
+                pass
+        return dispatcher
+
+    return decorate
+
 
 #: A kernel or a helper called by kernels.
-jit = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath=False)
+jit = _decorator(nogil=True, fastmath=False)
 #: A helper inlined into its callers: a call between compiled functions passes every
 #: array as a struct and counts references on it, which costs as much as the arithmetic
 #: of a short chain. (The articulated-body pass of `exolink.compiled.aba` is not inlined:
 #: it serves long chains only, where a call costs little, and inlining it triples its
 #: compile time.)
-inline = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath=False,
-                    inline="always")
+inline = _decorator(nogil=True, fastmath=False, inline="always")
 #: Fused multiply-adds allowed (no other fast-math: NaN and inf keep their meaning,
 #: which the kernels' finiteness checks rely on).
-contract = numba.njit(cache=True, error_model="numpy", nogil=True, fastmath={"contract"})
+contract = _decorator(nogil=True, fastmath={"contract"})
 #: `inline` with fused multiply-adds.
-inline_contract = numba.njit(cache=True, error_model="numpy", nogil=True,
-                             fastmath={"contract"}, inline="always")
+inline_contract = _decorator(nogil=True, fastmath={"contract"}, inline="always")
+#: A kernel that keeps the GIL and runs without numba's reference counting (``_nrt``, a
+#: flag numba's own tests use): it allocates nothing (`exolink.compiled.single`).
+unmanaged = _decorator(nogil=False, fastmath=False, _nrt=False)

@@ -17,10 +17,10 @@ unchanged, so their numbers are those of the batched kernels bit for bit.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from ..jit import jit as _jit
+from ..jit import unmanaged as _unmanaged
 from .common import angles, forward_status, n_free, result_status
 from .kernels import _cholesky_solve, _crba_sample, _rnea_sample
 from .packing import BIAS, FULL, SIZES, SLOT, WIDTH
@@ -31,13 +31,11 @@ __all__ = ["GRAVITY_COLUMN", "rhs_kernel", "rhs_scratch", "rnea_state_kernel", "
 #: The column of `with_gravity`'s array that holds g [m/s^2] (in every row).
 GRAVITY_COLUMN = WIDTH
 
-# One state keeps the GIL, and runs without numba's reference counting (``_nrt=False``:
-# nothing is allocated, the scratch comes in): releasing the GIL and taking it back cost
-# ~0.05 us, the counted arrays (a record per argument, atomic counts around the calls
-# of compiled helpers, the scratch allocation) ~0.22 us of a 0.64 us call (measured).
-_unmanaged = numba.njit(  # type: ignore[call-overload]
-    cache=True, error_model="numpy", nogil=False, fastmath=False,
-    _nrt=False)  # a flag numba's own tests use, not in its type stubs
+# One state keeps the GIL, and runs without numba's reference counting (`_unmanaged`,
+# ``_nrt=False``: nothing is allocated, the scratch comes in): releasing the GIL and
+# taking it back cost ~0.05 us, the counted arrays (a record per argument, atomic counts
+# around the calls of compiled helpers, the scratch allocation) ~0.22 us of a 0.64 us
+# call (measured).
 
 
 def with_gravity(P: np.ndarray, g: float, *, writeable: bool = False) -> np.ndarray:
