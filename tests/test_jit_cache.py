@@ -192,3 +192,18 @@ def test_a_real_kernel_loads_from_the_cache_in_the_next_process(tmp_path):
     assert (runs[1]["hits"], runs[1]["misses"]) == (1, 0)
     assert runs[1]["out"] == runs[0]["out"]
     print("CPU of the first and second process:", runs[0]["cpu"], runs[1]["cpu"])
+
+
+def test_the_package_imports_without_fcntl(tmp_path):
+    """Windows has no ``fcntl``: exolink's kernels still compile, cache and load."""
+    code = ("import sys; sys.modules['fcntl'] = None\n"  # an import of it now fails
+            "import numpy as np, exolink.jit as j\n"
+            "from exolink.compiled.common import n_free\n"
+            "assert j._flock is None\n"
+            "n = n_free(np.zeros((3, 17)))\n"
+            "print(n, sum(n_free.stats.cache_hits.values()))\n")
+    runs = [subprocess.run([sys.executable, "-c", code], env=_env(tmp_path),
+                           capture_output=True, text=True, check=True).stdout.split()
+            for _ in range(2)]
+    assert runs[0][1] == "0" and runs[1] == [runs[0][0], "1"]
+    assert not list((tmp_path / "cache").rglob("*" + jit_module.LOCK_SUFFIX))
