@@ -117,6 +117,20 @@ def test_threads_give_the_numbers_of_one_thread(threads):
     _close(one, qdd, 1e-6)  # through M's conditioning (up to ~1e6 here)
 
 
+@pytest.mark.parametrize("name", ["sagittal", "fixed_xi", "8 links"])
+def test_threads_give_the_numbers_of_one_thread_on_other_chains_and_chunk_edges(name):
+    """Batches whose last chunk is one sample, one block, or a block and one sample."""
+    from exolink.compiled.threads import plan
+
+    chain = CHAINS[name]
+    for n, threads in ((6 * BLOCK + 1, 2), (8 * BLOCK, 2), (9 * BLOCK + 1, 3)):
+        q, qd, qdd = _states(chain, n, seed=n)
+        assert len(plan(n, threads)) > threads
+        for f, kw in ((ex.inverse_dynamics, dict(q=q, qd=qd, qdd=qdd)),
+                      (ex.gravity_forces, dict(q=q)), (ex.mass_matrix, dict(q=q))):
+            assert np.array_equal(f(chain, **kw, threads=threads), f(chain, **kw)), f.__name__
+
+
 @pytest.mark.parametrize("threads", [2, 3, 8])
 @pytest.mark.parametrize("n", [1, BLOCK, BLOCK + 1, 3 * BLOCK, 100_000, 100_003])
 def test_the_chunks_are_whole_blocks_that_shrink_and_cover_the_batch(n, threads):
@@ -226,3 +240,29 @@ def test_the_collector_is_paused_while_a_kernel_compiles_and_restored():
     with pytest.raises(KeyError), compiled._collector_paused():
         raise KeyError("a failed compile")
     assert gc.isenabled()
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+def test_inputs_converted_in_the_threads_give_the_numbers_of_one_thread(threads):
+    """float32, Fortran-ordered, read-only and integer batches are converted per chunk."""
+    chain = CHAINS["article"]
+    n = 5 * BLOCK * threads + 3
+    q, qd, qdd = _states(chain, n, seed=11)
+    frozen = qd.copy()
+    frozen.setflags(write=False)
+    for a, b, c in ((q.astype(np.float32), qd, qdd), (np.asfortranarray(q), frozen, qdd),
+                    (np.round(q).astype(np.int32), qd, qdd.astype(np.float32))):
+        for f, kw in ((ex.inverse_dynamics, dict(q=a, qd=b, qdd=c)),
+                      (ex.bias_forces, dict(q=a, qd=b)), (ex.gravity_forces, dict(q=a)),
+                      (ex.mass_matrix, dict(q=a))):
+            assert np.array_equal(f(chain, **kw, threads=threads), f(chain, **kw)), f.__name__
+        if a.dtype.kind == "f":  # (whole radians give singular postures)
+            regular = examples.article(0.003)
+            assert np.array_equal(ex.forward_dynamics(regular, q=a, qd=b, Q=c, threads=threads),
+                                  ex.forward_dynamics(regular, q=a, qd=b, Q=c))
+    bad = q.astype(np.float32)
+    bad[3 * BLOCK + 2, 1] = np.inf  # in a later chunk
+    with pytest.raises(ex.ArgumentError, match=r"^q is not finite at index \(194, 1\)"):
+        ex.inverse_dynamics(chain, q=bad, qd=qd, qdd=qdd, threads=threads)
+    with pytest.raises(ex.ArgumentError, match=r"^q is not finite at index \(194, 1\)"):
+        ex.mass_matrix(chain, q=bad, threads=threads)

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import math
 import weakref
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING
@@ -42,7 +43,7 @@ from numba import types as nb_types
 from numpy.typing import ArrayLike
 
 from .. import lean
-from ..checks import finite_result, require_type, states, thread_count
+from ..checks import finite_result, require_type, result_array, states, thread_count
 from ..loads import broadcast_states, fixed_base, prepare
 from ..model import Chain
 from ..structure import Mode
@@ -257,16 +258,29 @@ def _spread(a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     return out
 
 
-def _flat(chain: Chain, dof: int, named: dict) -> tuple[list[np.ndarray], tuple[int, ...]]:
+def _flat(chain: Chain, dof: int, named: dict,
+          threads: object = None) -> tuple[list[np.ndarray], tuple[int, ...]]:
     """The arrays as flat C-contiguous writeable float64 arrays, and their leading shape.
 
     Float64 arrays of one shape ``(..., dof)`` are copied only if they must be (the
     kernel checks finiteness); anything else goes through `exolink.checks.states`.
+    A batch of more than one block whose arrays have one shape and a real dtype but
+    need a copy is returned as ``(N, dof)`` views instead when ``threads`` (an int) is
+    given, for `_in_threads`, which converts each chunk in its thread, a cast alone
+    (through `states`, which checks finiteness and broadcasts into read-only views
+    that must be copied again, a float32 ``q`` cost 1.7 times the kernel, serial in
+    the calling thread).
     """
     arrays = list(named.values())
-    shape = getattr(arrays[0], "shape", ())
-    if not (shape and shape[-1] == dof and all(
-            type(a) is _ND and a.dtype is _F64 and a.shape == shape for a in arrays)):
+    shape: tuple[int, ...] = getattr(arrays[0], "shape", ())
+    same = bool(shape) and shape[-1] == dof and all(
+        type(a) is _ND and a.shape == shape for a in arrays)
+    if (same and type(threads) is int and math.prod(shape) > BLOCK * dof
+            and all(a.dtype.kind in "biuf" for a in arrays)
+            and not all(a.dtype is _F64 and a.flags.carray and a.flags.writeable
+                        for a in arrays)):
+        return [a.reshape(-1, dof) for a in arrays], shape[:-1]  # converted in the threads
+    if not (same and all(a.dtype is _F64 for a in arrays)):
         try:  # float64 arrays (..., dof) of other leading shapes: broadcast (copied)
             if not all(type(a) is _ND and a.dtype is _F64 and a.ndim and a.shape[-1] == dof
                        for a in arrays):
@@ -333,23 +347,33 @@ def _in_threads(threads: int, kernel, P: np.ndarray, arrays: list[np.ndarray], o
                 width: int, *scalars, tail: tuple = ()) -> list[tuple[int, int]]:
     """``kernel(P, *arrays, *scalars, out, *tail)`` on chunks of the samples, in threads.
 
-    ``arrays`` hold ``dof`` entries per sample (``P``'s free joints), ``out`` ``width``;
-    ``scalars`` and ``tail`` are the same for every chunk. The chunks are whole numbers
-    of `BLOCK` samples (`exolink.compiled.threads`), so every sample is computed as in
-    one call. Returns each chunk's first sample and the kernel's result on it.
+    ``arrays`` hold ``dof`` entries per sample (``P``'s free joints): flat C-contiguous
+    writeable float64 arrays, or ``(N, dof)`` arrays of a real dtype, which each chunk
+    converts to those (numpy's copy releases the GIL); ``out`` holds ``width`` entries
+    per sample; ``scalars`` and ``tail`` are the same for every chunk. The chunks are
+    whole numbers of `BLOCK` samples (`exolink.compiled.threads`), so every sample is
+    computed as in one call. Returns each chunk's first sample and the kernel's result
+    on it.
     """
     if type(threads) is not int or threads != 1:
         threads = thread_count(threads)
     n = out.size // width
-    if threads == 1:
-        return [(0, kernel(P, *arrays, *scalars, out, *tail))]
     dof = arrays[0].size // n if n else 0
+    if threads == 1:
+        return [(0, kernel(P, *(_rows(a, 0, n, dof) for a in arrays), *scalars, out, *tail))]
 
     def chunk(first: int, stop: int) -> int:
-        return kernel(P, *(a[first * dof:stop * dof] for a in arrays), *scalars,
+        return kernel(P, *(_rows(a, first, stop, dof) for a in arrays), *scalars,
                       out[first * width:stop * width], *tail)
 
     return in_threads(threads, chunk, n)
+
+
+def _rows(a: np.ndarray, first: int, stop: int, dof: int) -> np.ndarray:
+    """Samples ``first .. stop`` of ``a`` (`_in_threads`) as a flat writeable float64 array."""
+    if a.ndim == 1:  # flat, already float64: a view
+        return a[first * dof:stop * dof]
+    return np.require(a[first:stop], _F64, ("C", "A", "W")).reshape(-1)
 
 
 def _status(results: list[tuple[int, int]]) -> int:
@@ -368,24 +392,26 @@ def _first(results: list[tuple[int, int]]) -> int:
 
 def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                      mode: Mode = Mode.FULL, *, loads: Sequence[Load] | None = None,
-                     base: BaseMotion | None = None, threads: int = 1) -> np.ndarray:
+                     base: BaseMotion | None = None, threads: int = 1,
+                     out: np.ndarray | None = None) -> np.ndarray:
     """Inverse dynamics, bias or gravity forces, with external loads and a moving base.
 
     `exolink.inverse_dynamics` (``mode`` `FULL`), `exolink.bias_forces` (`BIAS`, ``qdd``
     ignored) or `exolink.gravity_forces` (`GRAVITY`, ``qd`` and ``qdd`` ignored), with
     external ``loads`` and a moving ``base`` (`exolink.loads`); ``threads`` worker
-    threads share a batch (the same numbers as one).
+    threads share a batch (the same numbers as one); the result goes into ``out`` if
+    given (`exolink.checks.result_array`), which is returned.
 
     Shapes and units as there: ``(..., dof)`` [rad, m, /s, /s^2] -> ``(..., dof)`` [N*m, N].
     """
     global _rnea_one
-    if mode is _FULL and loads is None and base is None and type(q) is _ND:
+    if mode is _FULL and loads is None and base is None and out is None and type(q) is _ND:
         if _one_state(q, qd, qdd):
             _, _, kernel, Pg, S, dof = _state_args(chain)  # one state: the lean path's kernel
-            out = np.empty(dof)
+            one = np.empty(dof)
             try:  # the kernel checks the sizes; numba's dispatcher refuses other types
-                if not kernel(Pg, S, q, qd, qdd, out):  # OK
-                    return out
+                if not kernel(Pg, S, q, qd, qdd, one):  # OK
+                    return one
             except TypeError:
                 pass
         elif threads is _ONE and q.ndim > 1:
@@ -393,26 +419,26 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
             if batch is not None:
                 return batch
     if loads or base is not None:
-        return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False)
+        return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False, out)
     P, dof, g = _args(chain)
     code = int(mode)  # the kernel's one signature takes a plain int
     if code:
         qdd = q
         if code == GRAVITY:
             qd = q
-    if code and _one_state(q, qd, qdd):  # one state of the bias or gravity forces
-        out = np.empty(dof)
+    if code and out is None and _one_state(q, qd, qdd):  # one state: bias, gravity
+        one = np.empty(dof)
         try:  # the kernel checks the sizes; numba's dispatcher refuses other types (slowly:
-            if not _rnea_one(P, q, qd, qdd, g, code, out):  # ~120 us, hence the test above)
-                return out
+            if not _rnea_one(P, q, qd, qdd, g, code, one):  # ~120 us, hence the test above)
+                return one
         except TypeError:
             pass
     named = _named(code, q, qd, qdd)
-    arrays, lead = _flat(chain, dof, named)
+    arrays, lead = _flat(chain, dof, named, threads)
     q = arrays[0]
     qd = arrays[1] if code < GRAVITY else q
     qdd = arrays[2] if code == FULL else q
-    out = np.empty(lead + (dof,))
+    out = result_array(out, lead + (dof,), named)
     if q.size == dof and code == FULL:  # one state (`exolink.dynamics` takes later ones)
         _, _, kernel, Pg, S, _ = _state_args(chain)
         status = [(0, kernel(Pg, S, q, qd, qdd, out.reshape(-1)))]
@@ -463,11 +489,11 @@ def simulation_rhs(chain: Chain):
 
 def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                 mode: int, loads: Sequence[Load] | None, base: BaseMotion | None,
-                reaction: bool) -> np.ndarray:
+                reaction: bool, out: np.ndarray | None = None) -> np.ndarray:
     """`inverse_dynamics` or `base_reaction` with loads and a base.
 
     The states and loads are checked, broadcast together, then go to
-    `rnea_lanes_loads_kernel`.
+    `rnea_lanes_loads_kernel`; the forces (or the reaction) into ``out`` if given.
     """
     P, dof, g = _args(chain)
     named = _named(mode, q, qd, qdd)
@@ -480,48 +506,47 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
     q = arrays[0]
     qd = arrays[1] if mode < GRAVITY else q
     qdd = arrays[2] if mode == FULL else q
-    out = np.empty(q.size)
-    react = np.empty(q.size // dof * 6) if reaction else _NO_VALUES
+    # (the loads' and the base's arrays are read-only copies: out cannot share them)
+    result = result_array(out, prep.lead + ((6,) if reaction else (dof,)), named)
+    forces = np.empty(q.size) if reaction else result.reshape(-1)
+    react = result.reshape(-1) if reaction else _NO_VALUES
     status = _pinned(rnea_lanes_loads_kernel)(
         P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, mode,
-        _FIXED_BASE if prep.base is None else prep.base, prep.addresses, out, react)
-    if reaction:
-        react = react.reshape(prep.lead + (6,))
-        _report(chain, named, status, react, "base reaction")
-        return react
-    out = out.reshape(prep.lead + (dof,))
-    _report(chain, named, status, out)
-    return out
+        _FIXED_BASE if prep.base is None else prep.base, prep.addresses, forces, react)
+    _report(chain, named, status, result, "base reaction" if reaction else "forces")
+    return result
 
 
 def base_reaction(chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
-                  loads: Sequence[Load] | None = None,
-                  base: BaseMotion | None = None) -> np.ndarray:
-    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``.
+                  loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
+                  out: np.ndarray | None = None) -> np.ndarray:
+    """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``, into ``out`` if given.
 
     The force [N] and the moment about ``A_0`` [N*m], world frame, that the base exerts
     on link 1.
     """
-    return _with_loads(chain, q, qd, qdd, FULL, loads, base, True)
+    return _with_loads(chain, q, qd, qdd, FULL, loads, base, True, out)
 
 
-def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1) -> np.ndarray:
+def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1,
+                out: np.ndarray | None = None) -> np.ndarray:
     """`exolink.mass_matrix`: ``(..., dof)`` [rad, m] -> ``(..., dof, dof)`` [kg*m^2, kg*m, kg].
 
     Samples in SIMD lanes (`crba_kernel`) below `LANES_BELOW_DOF` coordinates, one by one
-    (`crba_serial_kernel`) from there on; ``threads`` worker threads share a batch.
+    (`crba_serial_kernel`) from there on; ``threads`` worker threads share a batch; the
+    result goes into ``out`` if given.
     """
     P, dof, _ = _args(chain)
     kernel = _pinned(crba_kernel if dof < LANES_BELOW_DOF else crba_serial_kernel)
-    if type(q) is _ND and q.ndim == 1 and q.size == dof and threads is _ONE:  # one state
-        out = np.empty((dof, dof))
+    if type(q) is _ND and q.ndim == 1 and q.size == dof and threads is _ONE and out is None:
+        one = np.empty((dof, dof))
         try:  # the batch's kernel, straight (numba's dispatcher refuses other types)
-            if not kernel(P, q, out.reshape(-1)):  # OK
-                return out
+            if not kernel(P, q, one.reshape(-1)):  # OK
+                return one
         except TypeError:
             pass
-    (flat,), lead = _flat(chain, dof, {"q": q})
-    out = np.empty(lead + (dof, dof))
+    (flat,), lead = _flat(chain, dof, {"q": q}, threads)
+    out = result_array(out, lead + (dof, dof), {"q": q})
     _report(chain, {"q": q}, _status(_in_threads(threads, kernel, P, [flat], out.reshape(-1),
                                                  dof * dof)), out, "M")
     return out
@@ -529,7 +554,8 @@ def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1) -> np.ndarray:
 
 def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
                      rtol: float, *, loads: Sequence[Load] | None = None,
-                     base: BaseMotion | None = None, threads: int = 1) -> tuple[np.ndarray, int]:
+                     base: BaseMotion | None = None, threads: int = 1,
+                     out: np.ndarray | None = None) -> tuple[np.ndarray, int]:
     """Accelerations ``M(q)^-1 (Q - h(q, qd))`` and the first singular sample.
 
     A batch: the articulated-body algorithm with samples in SIMD lanes
@@ -553,11 +579,14 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         Newton-Euler with them, and the kernel solves ``M qdd = Q - h``.
     threads : int
         Worker threads that share a batch (the same numbers as one).
+    out : ndarray or None
+        Receives ``qdd`` if given (`exolink.checks.result_array`: the result's shape,
+        float64, C-contiguous, writeable, sharing no memory with an input).
 
     Returns
     -------
     qdd : ndarray, shape (..., dof)
-        Accelerations [rad/s^2, m/s^2]; NaN in singular samples.
+        Accelerations [rad/s^2, m/s^2]; NaN in singular samples; ``out`` if given.
     first_singular : int
         Flat index (over the leading axes, C order) of the first singular sample, or -1.
 
@@ -568,34 +597,36 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         overflow (named).
     """
     P, dof, g = _args(chain)
-    if loads is None and base is None and threads is _ONE and type(q) is _ND and q.ndim == 1:
-        out = np.empty(dof)  # one state: the per-sample kernel, which checks the sizes
+    if (loads is None and base is None and threads is _ONE and out is None and type(q) is _ND
+            and q.ndim == 1):
+        one = np.empty(dof)  # one state: the per-sample kernel, which checks the sizes
         try:  # numba's dispatcher refuses other types
-            first = _forward_kernel(dof, 1)(P, q, qd, Q, g, rtol, out)
+            first = _forward_kernel(dof, 1)(P, q, qd, Q, g, rtol, one)
             if first >= -1:  # solved, or singular (NaN)
-                return out, first
+                return one, first
         except TypeError:
             pass
     if loads or base is not None:
         # qdd = M^-1 (Q - h) with h from Newton-Euler with the loads and the base; the
         # kernel then solves with qd = 0 and g = 0, where its own bias forces are 0.
+        q_in, Q_in = q, Q
         (q, Q), lead = states(chain, q=q, Q=Q)
         h = _with_loads(chain, q.reshape(lead + (dof,)), qd, None, BIAS, loads, base, False)
         q, Q = (np.require(a, requirements=("C", "W")).reshape(-1)
                 for a in broadcast_states([q, Q], lead, h.shape[:-1]))
         rhs = Q - h.reshape(-1)
-        qdd = np.empty(h.shape)
+        qdd = result_array(out, h.shape, {"q": q_in, "qd": qd, "Q": Q_in})
         kernel = _forward_kernel(dof, q.size // dof)
         first = kernel(P, q, np.zeros_like(q), rhs, 0.0, rtol, qdd.reshape(-1))
         _report(chain, {"q": q.reshape(h.shape), "Q": Q.reshape(h.shape)},
                 -1 - first if first < -1 else OK, qdd, "accelerations")
         return qdd, first
     named = {"q": q, "qd": qd, "Q": Q}
-    arrays, lead = _flat(chain, dof, named)
+    arrays, lead = _flat(chain, dof, named, threads)
     shape = lead + (dof,)
-    out = np.empty(arrays[0].size)
-    first = _first(_in_threads(threads, _forward_kernel(dof, out.size // dof), P, arrays, out,
-                               dof, g, rtol))
+    result = result_array(out, shape, named)
+    first = _first(_in_threads(threads, _forward_kernel(dof, arrays[0].size // dof), P, arrays,
+                               result.reshape(-1), dof, g, rtol))
     if first < -1:
-        _report(chain, named, -1 - first, out.reshape(shape), "accelerations")
-    return out.reshape(shape), first
+        _report(chain, named, -1 - first, result, "accelerations")
+    return result, first
