@@ -26,7 +26,6 @@ from numba.core import caching
 
 from exolink.jit import jit
 
-VARIANT, ROLE, FOLDER = sys.argv[1], sys.argv[2], Path(sys.argv[3])
 RACERS = ("race-C", "race-A")
 #: Seconds before each racer writes the index and the data: C index at 1 s, A index at
 #: 2 s, A data at 2 s, C data at 4 s; unlocked, the index names A's key, the data is C's.
@@ -40,9 +39,6 @@ def _sum(x):
     return total
 
 
-kernel = (jit if VARIANT == "exolink" else numba.njit(cache=True))(_sum)
-
-
 def _wrap(cls, name, before):
     original = getattr(cls, name)
 
@@ -53,35 +49,43 @@ def _wrap(cls, name, before):
     setattr(cls, name, wrapped)
 
 
-def _rendezvous():
-    (FOLDER / f"arrived.{ROLE}").touch()
+def _rendezvous(role, folder):
+    (folder / f"arrived.{role}").touch()
     deadline = time.monotonic() + 120.0
-    while not all((FOLDER / f"arrived.{r}").exists() for r in RACERS):
+    while not all((folder / f"arrived.{r}").exists() for r in RACERS):
         if time.monotonic() > deadline:
             sys.exit("the other racer never compiled")
         time.sleep(0.005)
 
 
-x = np.arange(8.0)
-if ROLE in RACERS:
-    index_delay, data_delay = DELAYS[ROLE]
-    _wrap(caching.CompileResultCacheImpl, "reduce", _rendezvous)  # just before saving
-    _wrap(caching.IndexDataCacheFile, "_save_index", lambda: time.sleep(index_delay))
-    _wrap(caching.IndexDataCacheFile, "_save_data", lambda: time.sleep(data_delay))
-    kernel(x if ROLE == "race-C" else x[::2])
-elif ROLE == "fill":
-    kernel(x)
-    kernel(x[::2])
-elif ROLE == "hold":
-    def _announce():
-        (FOLDER / "saving").touch()
-        time.sleep(3.0)
-    _wrap(caching.IndexDataCacheFile, "_save_data", _announce)
-    kernel(x)
-elif ROLE == "load":
-    found = {"strided": kernel(x[::2]), "contiguous": kernel(x)}
-    stats = kernel.stats
-    found.update(hits=sum(stats.cache_hits.values()), misses=sum(stats.cache_misses.values()))
-    print(json.dumps(found))
-else:
-    sys.exit(f"unknown role {ROLE!r}")
+def main(variant, role, folder):
+    """Play ``role`` with the kernel of ``variant`` (see the module's docstring)."""
+    kernel = (jit if variant == "exolink" else numba.njit(cache=True))(_sum)
+    x = np.arange(8.0)
+    if role in RACERS:
+        index_delay, data_delay = DELAYS[role]
+        # numba reduces a compile result just before it saves it
+        _wrap(caching.CompileResultCacheImpl, "reduce", lambda: _rendezvous(role, folder))
+        _wrap(caching.IndexDataCacheFile, "_save_index", lambda: time.sleep(index_delay))
+        _wrap(caching.IndexDataCacheFile, "_save_data", lambda: time.sleep(data_delay))
+        kernel(x if role == "race-C" else x[::2])
+    elif role == "fill":
+        kernel(x)
+        kernel(x[::2])
+    elif role == "hold":
+        def _announce():
+            (folder / "saving").touch()
+            time.sleep(3.0)
+        _wrap(caching.IndexDataCacheFile, "_save_data", _announce)
+        kernel(x)
+    elif role == "load":
+        found = {"strided": kernel(x[::2]), "contiguous": kernel(x)}
+        stats = kernel.stats
+        found.update(hits=sum(stats.cache_hits.values()), misses=sum(stats.cache_misses.values()))
+        print(json.dumps(found))
+    else:
+        sys.exit(f"unknown role {role!r}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2], Path(sys.argv[3]))

@@ -70,6 +70,8 @@ def _locked(path: str, exclusive: bool) -> Iterator[bool]:
     try:
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
     except OSError:
+        fd = -1
+    if fd < 0:
         yield False
         return
     try:
