@@ -23,6 +23,7 @@ import pytest
 
 pytest.importorskip("numba")
 
+import numba  # noqa: E402
 from numba.core import caching, config  # noqa: E402
 
 from exolink import jit as jit_module  # noqa: E402
@@ -65,8 +66,10 @@ def _index(folder: Path) -> Path:
 def test_numbas_own_cache_serves_one_signature_the_others_kernel(tmp_path):
     """The reproduction reproduces: numba 0.68's unlocked save mixes the entries up."""
     found = _race("numba", tmp_path)
-    assert found["strided"] == 6.0, ("numba's own cache no longer mixes up two signatures "
-                                     f"saved at once: {found}")
+    if found["strided"] == RIGHT["strided"]:  # a numba whose save is safe: nothing to show
+        pytest.skip(f"numba {numba.__version__}'s own cache no longer mixes up two signatures "
+                    "saved at once")
+    assert found["strided"] == 6.0, found
 
 
 def test_two_processes_saving_at_once_leave_a_correct_cache(tmp_path):
