@@ -51,11 +51,12 @@ max = {{ peak_electrical_power_W = 700.0 }}
 """
 
 
-def run_small_sweep(folder: Path) -> tuple[Path, Path]:
-    """The spec file and the ``--out`` folder of the small sweep, run with ``--report``."""
+def run_small_sweep(folder: Path, objectives: str = "") -> tuple[Path, Path]:
+    """The spec file and the ``--out`` folder of the small sweep, run with ``--report``;
+    ``objectives`` more lines of its ``[objectives]`` (``maximize = [...]``)."""
     spec = folder / "spec.toml"
-    spec.write_text(SPEC.format(model=EXAMPLES / "article.toml",
-                                motion=EXAMPLES / "article_motion.toml"))
+    text = SPEC.format(model=EXAMPLES / "article.toml", motion=EXAMPLES / "article_motion.toml")
+    spec.write_text(text.replace("[constraints]", objectives + "[constraints]"))
     out = folder / "out"
     assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--report"]) == 0
     return spec, out
@@ -83,22 +84,29 @@ def as_shown(value: float) -> float:
     return float(np.float32(value))
 
 
-def worst_by_design(frame, column: str) -> dict[str, float]:
-    """Per design key, the largest value of ``column`` over its motions (NaN if any is)."""
+def worst_by_design(frame, column: str, maximized: bool = False) -> dict[str, float]:
+    """Per design key, the largest value of ``column`` over its motions (NaN if any is);
+    the smallest when ``maximized``."""
     out: dict[str, float] = {}
+    pick = min if maximized else max
     for key, value in zip(frame["design_key"], frame[column], strict=True):
         value = float(value)
-        before = out.get(key, -math.inf)
-        out[key] = math.nan if math.isnan(value) or math.isnan(before) else max(before, value)
+        before = out.get(key, math.inf if maximized else -math.inf)
+        out[key] = math.nan if math.isnan(value) or math.isnan(before) else pick(before, value)
     return out
 
 
-def front_by_dominance(points: list[tuple[float, float]]) -> set[tuple[float, float]]:
-    """The points no other point dominates (both minimized), by pairwise comparison."""
+def front_by_dominance(points: list[tuple[float, float]],
+                       maximized: tuple[bool, bool] = (False, False)) -> set[tuple[float, float]]:
+    """The points no other point dominates (each coordinate minimized, or maximized where
+    ``maximized`` says so), by pairwise comparison."""
     a = np.array(points, dtype=float)
     kept = set()
     for x, y in a:
-        dominated = ((a[:, 0] <= x) & (a[:, 1] <= y) & ((a[:, 0] < x) | (a[:, 1] < y))).any()
+        better_x = a[:, 0] > x if maximized[0] else a[:, 0] < x
+        better_y = a[:, 1] > y if maximized[1] else a[:, 1] < y
+        dominated = (((a[:, 0] == x) | better_x) & ((a[:, 1] == y) | better_y)
+                     & (better_x | better_y)).any()
         if not dominated:
             kept.add((float(x), float(y)))
     return kept

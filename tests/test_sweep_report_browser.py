@@ -22,11 +22,12 @@ from .browser import chromium_page  # noqa: E402
 pytestmark = pytest.mark.slow
 
 
-def _expected_front(frame, a, b):
-    """The front of the feasible designs' worst objectives, computed here from the dataset."""
-    x, y = worst_by_design(frame, a), worst_by_design(frame, b)
+def _expected_front(frame, a, b, maximize=()):
+    """The front of the feasible designs' worst objectives, computed here from the dataset
+    (the objectives in ``maximize`` maximized, their worst motion their smallest)."""
+    x, y = worst_by_design(frame, a, a in maximize), worst_by_design(frame, b, b in maximize)
     feasible = {k for k in x if frame["feasible"][frame["design_key"] == k].all()}
-    front = front_by_dominance([(x[k], y[k]) for k in feasible])
+    front = front_by_dominance([(x[k], y[k]) for k in feasible], (a in maximize, b in maximize))
     return {(as_shown(px), as_shown(py)) for px, py in front}
 
 
@@ -94,3 +95,34 @@ def test_the_sweep_report_draws_its_front_and_fetches_nothing(tmp_path):
 
     pixels = np.asarray(Image.open(shot).convert("L"), dtype=float)
     assert pixels.shape[0] > 1500 and pixels.std() > 10  # a page, not a blank screen
+
+
+def test_a_maximized_objective_front_menus_and_axis_titles(tmp_path):
+    """``maximize = ["positive_work_J"]``: the page's front is the dataset's with that
+    objective maximized (worst motion: its smallest), alone and in chosen pairs, the
+    menus and axis titles say so, and the front differs from the all-minimized one."""
+    _, out = run_small_sweep(tmp_path, 'maximize = ["positive_work_J"]\n')
+    frame = load_results(out)
+    up = ("positive_work_J",)
+    with chromium_page(tmp_path / "profile") as (page, console, _):
+        page.goto((out / "report" / "report.html").as_uri())
+        page.wait_for_function("window.exolinkSweep && window.exolinkSweep.ready",
+                               timeout=60_000)
+        titles = page.evaluate("""() => { const l = document.getElementById('pareto').layout;
+            return [l.xaxis.title.text, l.yaxis.title.text, l.title.text]; }""")
+        assert titles == ["peak_F_1_N [N]", "positive_work_J [J] (maximized)",
+                          "Pareto front (x minimized, y maximized; worst motion per design)"]
+        options = page.evaluate("Array.from(document.querySelectorAll('#pareto-x option'))"
+                                ".map(o => o.textContent)")
+        assert "positive_work_J [J] (maximized)" in options and "peak_F_1_N [N]" in options
+        shown = _shown_front(page)
+        assert len(shown) >= 2 and shown == _expected_front(frame, "peak_F_1_N",
+                                                             "positive_work_J", up)
+        assert shown != _expected_front(frame, "peak_F_1_N", "positive_work_J")
+        for a, b in (("positive_work_J", "motor_mass_kg"), ("energy_per_cycle_J", "peak_F_1_N")):
+            _choose(page, a, b)
+            assert _shown_front(page) == _expected_front(frame, a, b, up), (a, b)
+            px, py, key = page.evaluate("window.exolinkSweep.front")[0]
+            assert as_shown(worst_by_design(frame, a, a in up)[key]) == px
+            assert as_shown(worst_by_design(frame, b, b in up)[key]) == py
+    assert [text for kind, text in console if kind == "error"] == []

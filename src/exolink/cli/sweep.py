@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..io.atomic import writable_target
     from ..sweep import read_spec
-    from ..sweep.ranking import ranked, ranked_columns
+    from ..sweep.ranking import direction, ranked, ranked_columns
     from ..sweep.run import REPORT, run_sweep
     from .report import check_report_options
 
@@ -58,6 +58,8 @@ def run(args: argparse.Namespace) -> int:
     table = ranked(spec, frame)
     print(f"exolink sweep: {len(spec.designs)} designs x {len(spec.motions)} motions, "
           f"{len(table)} feasible -> {Path(args.out)}")
+    print(f"  ranked by {spec.rank} ({direction(spec, spec.rank)}), the worst motion per "
+          "design" + "".join(f"; {c} maximized" for c in spec.maximize if c != spec.rank))
     shown = [p.path for p in spec.parameters] + ranked_columns(spec)
     print_table(["rank", *shown], [[str(i + 1), *(_cell(row[c]) for c in shown)]
                                    for i, row in table.head(args.top).iterrows()])

@@ -27,14 +27,18 @@
     }).join("<br>");
   });
 
-  // The designs not dominated when both x and y are minimized: by increasing x (then y),
-  // each kept when its y is below every y kept before it.
-  function paretoFront(x, y, members) {
-    var order = members.slice().sort(function (i, j) { return x[i] - x[j] || y[i] - y[j]; });
+  // The designs not dominated, x and y each minimized or maximized (sx, sy: +1 or -1, the
+  // values compared as sx * x and sy * y, both then minimized): by best x (then y), each
+  // kept when its y is better than every y kept before it.
+  function paretoFront(x, y, members, sx, sy) {
+    var order = members.slice().sort(function (i, j) {
+      return sx * (x[i] - x[j]) || sy * (y[i] - y[j]);
+    });
     var front = [], best = Infinity;
-    order.forEach(function (i) { if (y[i] < best) { front.push(i); best = y[i]; } });
+    order.forEach(function (i) { if (sy * y[i] < best) { front.push(i); best = sy * y[i]; } });
     return front;
   }
+  function sense(o) { return o.maximized ? -1 : 1; }
 
   function points(idx, x, y, extra) {
     var trace = {x: idx.map(function (i) { return x[i]; }),
@@ -52,7 +56,7 @@
       if (isNaN(x[i]) || isNaN(y[i])) { continue; }
       (S.feasible[i] ? feasible : grey).push(i);
     }
-    var front = paretoFront(x, y, feasible);
+    var front = paretoFront(x, y, feasible, sense(a), sense(b));
     api.front = front.map(function (i) { return [x[i], y[i], S.keys[i]]; });
     var traces = [
       points(grey, x, y, {type: "scattergl", mode: "markers", name: "not feasible",
@@ -62,7 +66,10 @@
       points(front, x, y, {type: "scatter", mode: "lines+markers", name: "Pareto front",
                            line: {color: "#d62728", width: 2, shape: "hv"},
                            marker: {color: "#d62728", size: 8}})];
-    var layout = {title: {text: "Pareto front (both minimized; worst motion per design)"},
+    var directions = [a, b].map(function (o) {
+      return o.maximized ? "maximized" : "minimized"; });
+    var layout = {title: {text: "Pareto front (x " + directions[0] + ", y " + directions[1] +
+                                "; worst motion per design)"},
                   font: font, hovermode: "closest", height: 480,
                   xaxis: {title: {text: a.label}}, yaxis: {title: {text: b.label}},
                   legend: {x: 1.02, y: 1, xanchor: "left"},
@@ -110,6 +117,7 @@
     var trace = {type: "parcoords", dimensions: dimensions, labelangle: -12,
                  line: {color: members.map(function (i) { return rank[i]; }),
                         colorscale: "Viridis", showscale: true,
+                        reversescale: !!objectives[S.rank].maximized,  // dark: the best
                         colorbar: {title: {text: objectives[S.rank].label}}}};
     var layout = {font: font, height: 480, margin: {l: 90, r: 90, t: 100, b: 30}};
     var count = document.getElementById("parallel-count");

@@ -9,22 +9,25 @@ coordinates plot of parameters and objectives with brushing, coloured by the ran
 objective, why designs are not feasible, and the invalid designs grouped by reason.
 
 Every design is judged by its worst motion: an objective is the largest over the
-motions (undefined, null in the page, when it is on any motion), a design feasible
-when it is on every motion (as `exolink.sweep.ranking.ranked`).
+motions, the smallest when it is maximized (``[objectives] maximize``; undefined, null
+in the page, when it is on any motion), a design feasible when it is on every motion
+(as `exolink.sweep.ranking.ranked`). The menus, axis titles and notes say which
+objectives are maximized; the page's front honours the directions.
 """
 
 from __future__ import annotations
 
 import base64
 import re
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._version import __version__
 from ..names import is_length, is_torque
-from ..sweep.spec import design_key
+from ..sweep.ranking import direction, ranked, ranked_columns, worst_by_design
+from ..sweep.spec import DesignSpace, design_key
 from .page import escape, html_table, number, page_html
 
 if TYPE_CHECKING:
@@ -131,7 +134,7 @@ def objective_columns(frame: pd.DataFrame, parameters: Sequence[str]) -> list[st
 
 
 def design_table(frame: pd.DataFrame, parameters: Sequence[str],
-                 objectives: Sequence[str]) -> pd.DataFrame:
+                 objectives: Sequence[str], maximize: Collection[str] = ()) -> pd.DataFrame:
     """One row per design: key, parameters, ``valid``, ``feasible``, worst objectives.
 
     Parameters
@@ -140,18 +143,21 @@ def design_table(frame: pd.DataFrame, parameters: Sequence[str],
         The dataset's rows (one per design and motion).
     parameters, objectives : sequence of str
         The columns kept.
+    maximize : collection of str, optional
+        The maximized objectives: their worst motion is their smallest.
 
     Returns
     -------
     pandas.DataFrame
         In the order of the designs' first rows: ``design_key``, the parameters,
         ``valid`` and ``feasible`` (on every motion), ``reason`` (the first non-empty),
-        each objective the largest over the motions (NaN when NaN on any motion).
+        each objective the largest over the motions (the smallest in ``maximize``; NaN
+        when NaN on any motion).
     """
     motions = frame["motion"].nunique()
     grouped = frame.groupby("design_key", sort=False)
     table = frame.drop_duplicates("design_key").set_index("design_key")[list(parameters)]
-    worst = grouped[list(objectives)].max(min_count=motions)
+    worst = worst_by_design(grouped, objectives, maximize, min_count=motions)
     flags = grouped[["valid", "feasible"]].all()
     reasons = frame[frame["reason"] != ""].drop_duplicates("design_key").set_index(
         "design_key")["reason"]
@@ -174,8 +180,8 @@ def _case(dataset: SweepDataset, designs: pd.DataFrame, feasible: int) -> str:
             ["rows (design × motion)", len(dataset.frame)],
             ["invalid designs", invalid], ["feasible designs (every motion)", feasible],
             ["motions", f"{len(motions)}: {', '.join(motions)}"],
-            ["rank (minimized)", column_label(space.rank)],
-            ["Pareto objectives (minimized)", ", ".join(map(column_label, space.pareto))],
+            ["rank", _directed(space, space.rank)],
+            ["Pareto objectives", ", ".join(_directed(space, c) for c in space.pareto)],
             ["constraints", ", ".join([f"{column_label(c)} ≤ {v:g}"
                                        for c, v in space.limits.items()]
                                       + [f"{column_label(c)} ≥ {v:g}"
@@ -190,6 +196,19 @@ def _case(dataset: SweepDataset, designs: pd.DataFrame, feasible: int) -> str:
             + f"<h3>The spec</h3><pre class=\"spec\">{escape(space.text)}</pre>")
 
 
+def _directed(space: DesignSpace, column: str) -> str:
+    """A column's label with its direction: ``"motor_mass_kg [kg] (minimized)"``."""
+    return f"{column_label(column)} ({direction(space, column)})"
+
+
+def _directions(space: DesignSpace) -> str:
+    """The Pareto note's first words: which objectives are minimized, which maximized."""
+    if not space.maximize:
+        return "Both objectives minimized"
+    return ("Objectives minimized, but " + ", ".join(map(column_label, space.maximize))
+            + " maximized (marked so in the menus)")
+
+
 def _ranked(dataset: SweepDataset, table: pd.DataFrame, objectives: list[str]) -> str:
     params = [p.path for p in dataset.space.parameters]
     top = table.head(TOP)
@@ -200,7 +219,8 @@ def _ranked(dataset: SweepDataset, table: pd.DataFrame, objectives: list[str]) -
             for i, (_, row) in enumerate(top.iterrows())]
     shown = f"the {len(top)} best" if len(table) > len(top) else "all"
     return (f"<h2>Ranked feasible designs</h2><p>{len(table)} feasible designs, {shown} "
-            f"by {escape(column_label(dataset.space.rank))} (worst motion per design; "
+            f"by {escape(_directed(dataset.space, dataset.space.rank))} (worst motion per "
+            "design; "
             "every design in <code>ranked.csv</code>).</p>"
             + html_table(header, rows, "ranked"))
 
@@ -288,15 +308,13 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         When ``plotly`` is not installed, or the spec's objectives are not results
         columns.
     """
-    from ..sweep.ranking import ranked, ranked_columns
-
     space, frame = dataset.space, dataset.frame
     params = [p.path for p in space.parameters]
     spec_objectives = list(dict.fromkeys([space.rank, *space.pareto]))
     shown = ranked_columns(space)  # the objectives, then the constrained columns
     table = ranked(space, frame)
     columns = objective_columns(frame, params)
-    designs = design_table(frame, params, columns)
+    designs = design_table(frame, params, columns, space.maximize)
     menu = [c for c in columns if c in spec_objectives or designs[c].notna().any()]
     drawn = designs.iloc[_cloud(designs)]
     choices = {p.path: list(p.values) for p in space.parameters
@@ -313,7 +331,8 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         "parameters": [{"name": p, "label": column_label(p), "choices": choices.get(p),
                         "values": packed(drawn[p].map(choices[p].index) if p in choices
                                          else drawn[p].to_numpy(float))} for p in params],
-        "objectives": [{"name": c, "label": column_label(c),
+        "objectives": [{"name": c, "label": _directed(space, c) if space.maximized(c)
+                        else column_label(c), "maximized": space.maximized(c),
                         "values": packed(drawn[c].to_numpy(float))} for c in menu],
         "rank": space.rank, "pareto": list(space.pareto),
         "parallel": params + spec_objectives,
@@ -338,14 +357,15 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         '<div class="controls"><label>x <select id="pareto-x"></select></label>'
         '<label>y <select id="pareto-y"></select></label>'
         '<span id="pareto-count"></span></div><div class="plot" id="pareto"></div>'
-        f'<p class="note">Both objectives minimized, each the worst over the motions. '
+        f'<p class="note">{_directions(space)}, each the worst over the motions. '
         f"Coloured: the {len(table)} feasible designs; grey: {sample} (where both "
         "objectives are defined: a design without a motor for a drive has no motor mass "
         "or energy); red: the front of the feasible designs, recomputed for the chosen "
         "pair. Hover for a design's key and parameters.</p>",
         "<h2>Parameters and objectives</h2><div class=\"plot\" id=\"parallel\"></div>"
         f'<p class="note">{lines}, coloured by '
-        f"{escape(column_label(space.rank))}. Drag along an axis to keep a range (brush); "
+        f"{escape(_directed(space, space.rank))} (dark: the best). Drag along an axis to "
+        "keep a range (brush); "
         'click outside it to clear. <span id="parallel-count"></span></p>',
         _not_feasible(designs, frame, space.limits, space.minimums),
         invalid_html,

@@ -7,33 +7,41 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .ranking import ranked
+from .ranking import direction, ranked
 from .spec import CATALOGUE, DesignSpace, SweepSpec
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["pareto_front", "plot_parallel", "plot_pareto"]
+__all__ = ["axis_label", "pareto_front", "plot_parallel", "plot_pareto"]
 
 
-def pareto_front(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Indices of the points not dominated when both ``x`` and ``y`` are minimized.
+def pareto_front(x: np.ndarray, y: np.ndarray,
+                 maximize: tuple[bool, bool] = (False, False)) -> np.ndarray:
+    """Indices of the points not dominated, ``x`` and ``y`` each minimized or maximized.
 
     Parameters
     ----------
     x, y : ndarray, shape (K,)
         The two objectives, in any units.
+    maximize : tuple of bool, optional
+        Whether ``x`` and ``y`` are maximized (default both minimized).
 
     Returns
     -------
     ndarray of int
-        The front, by increasing ``x``.
+        The front, best ``x`` first (increasing ``x``, decreasing when maximized).
 
     Examples
     --------
     >>> pareto_front(np.array([1.0, 2.0, 3.0, 2.5]), np.array([3.0, 1.0, 0.5, 2.0])).tolist()
     [0, 1, 2]
+    >>> pareto_front(np.array([1.0, 2.0, 3.0, 2.5]), np.array([3.0, 1.0, 0.5, 2.0]),
+    ...              maximize=(True, False)).tolist()
+    [2]
     """
+    x = -x if maximize[0] else x
+    y = -y if maximize[1] else y
     order = np.lexsort((y, x))
     front, best = [], np.inf
     for j in order:
@@ -41,6 +49,11 @@ def pareto_front(x: np.ndarray, y: np.ndarray) -> np.ndarray:
             front.append(int(j))
             best = y[j]
     return np.array(front, dtype=int)
+
+
+def axis_label(spec: SweepSpec | DesignSpace, column: str) -> str:
+    """An objective's axis label: its name and direction (``"x (maximized)"``)."""
+    return f"{column} ({direction(spec, column)})"
 
 
 def plot_pareto(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
@@ -63,14 +76,14 @@ def plot_pareto(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
     if len(table):
         x, y = table[a].to_numpy(float), table[b].to_numpy(float)
         ax.scatter(x, y, s=12, color="0.6", label="feasible designs")
-        front = pareto_front(x, y)
+        front = pareto_front(x, y, (spec.maximized(a), spec.maximized(b)))
         ax.plot(x[front], y[front], "o-", color="C3", label="Pareto front")
         ax.legend()
     else:
         ax.text(0.5, 0.5, "no feasible design", ha="center", transform=ax.transAxes)
-    ax.set_xlabel(a)
-    ax.set_ylabel(b)
-    ax.set_title("Pareto front (both minimized; worst motion per design)")
+    ax.set_xlabel(axis_label(spec, a))
+    ax.set_ylabel(axis_label(spec, b))
+    ax.set_title("Pareto front (worst motion per design)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -83,7 +96,8 @@ def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
     Each axis is scaled to [0, 1] between its smallest and largest value (printed at
     its ends, in the column's unit; a choice among names, such as the catalogue, by
     its position in the parameter's values, the first and last names printed); lines
-    are coloured by the first objective.
+    are coloured by the first objective (dark: the best); objectives' names carry their
+    direction.
 
     Parameters
     ----------
@@ -97,7 +111,8 @@ def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
     from matplotlib.collections import LineCollection
 
     table = ranked(spec, frame)
-    names = [p.path for p in spec.parameters] + list(dict.fromkeys([spec.rank, *spec.pareto]))
+    objectives = list(dict.fromkeys([spec.rank, *spec.pareto]))
+    names = [p.path for p in spec.parameters] + objectives
     fig, ax = plt.subplots(figsize=(max(6.0, 1.6 * len(names)), 4.5))
     choices = {p.path: list(p.values) for p in spec.parameters if p.path == CATALOGUE}
     if len(table):
@@ -111,6 +126,8 @@ def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
                 lo[k], hi[k] = 0.0, len(options) - 1.0
         scaled = (values - lo) / np.where(hi > lo, hi - lo, 1.0)
         rank = scaled[:, names.index(spec.rank)]
+        if spec.maximized(spec.rank):  # dark: the best, the largest
+            rank = 1.0 - rank
         x = np.broadcast_to(np.arange(len(names), dtype=float), scaled.shape)
         ax.add_collection(LineCollection(list(np.stack([x, scaled], axis=-1)),
                                          colors=plt.get_cmap("viridis")(rank), alpha=0.4,
@@ -121,10 +138,11 @@ def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
                          else (f"{lo[k]:.4g}", f"{hi[k]:.4g}"))
             ax.text(k, -0.06, low, ha="center", va="top", fontsize=7)
             ax.text(k, 1.04, high, ha="center", va="bottom", fontsize=7)
-    ax.set_xticks(range(len(names)), names, rotation=20, ha="right", fontsize=8)
+    ax.set_xticks(range(len(names)), [axis_label(spec, n) if n in objectives else n
+                                      for n in names], rotation=20, ha="right", fontsize=8)
     ax.set_yticks([])
     ax.set_ylim(-0.15, 1.15)
-    ax.set_title(f"feasible designs, coloured by {spec.rank} (dark: best)")
+    ax.set_title(f"feasible designs, coloured by {axis_label(spec, spec.rank)} (dark: best)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

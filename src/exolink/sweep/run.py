@@ -341,6 +341,7 @@ def write_report_set(dataset: SweepDataset, *, page: bool = False) -> Path:
                    "designs": len(spec.designs), "rows": len(frame),
                    "invalid": int((~frame["valid"].astype(bool)).sum()),
                    "feasible_designs": len(table), "rank": spec.rank,
+                   "maximize": list(spec.maximize),
                    "best": table.head(10).to_dict(orient="records")}
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n",
                                           encoding="utf-8")

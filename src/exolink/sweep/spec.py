@@ -181,13 +181,16 @@ class DesignSpace:
     designs : tuple of dict
         Every design: parameter path -> value, in sampling order.
     rank : str
-        The first objective (a results column, minimized).
+        The first objective (a results column, minimized unless in `maximize`).
     pareto : tuple of str
-        The two objectives of the Pareto plot (minimized).
+        The two objectives of the Pareto plot (minimized unless in `maximize`).
     limits : dict of str to float
         Constraints: results column -> largest allowed value (``[constraints] max``).
     minimums : dict of str to float
         Constraints: results column -> smallest allowed value (``[constraints] min``).
+    maximize : tuple of str
+        The objectives maximized (``[objectives] maximize``), each among `rank` and
+        `pareto`; a maximized objective's worst motion is its smallest.
     """
 
     source: str
@@ -198,6 +201,11 @@ class DesignSpace:
     pareto: tuple[str, str]
     limits: dict[str, float] = field(default_factory=dict)
     minimums: dict[str, float] = field(default_factory=dict)
+    maximize: tuple[str, ...] = ()
+
+    def maximized(self, column: str) -> bool:
+        """Whether ``column`` is a maximized objective (else minimized, or no objective)."""
+        return column in self.maximize
 
 
 @dataclass(frozen=True, eq=False)
@@ -326,15 +334,17 @@ class SweepSpec:
         The normative bands (``[normative]``) by the column they are compared with.
     minimums : dict of str to float
         Constraints: results column -> smallest allowed value.
+    maximize : tuple of str
+        The maximized objectives (`DesignSpace.maximize`).
     motions : tuple of SampledMotion
     parameters : tuple of Parameter
     designs : tuple of dict
         Every design: parameter path -> value (a float; a catalogue's name for
         ``sizing.catalogue``), in sampling order.
     rank : str
-        The first objective (a results column, minimized).
+        The first objective (a results column, minimized unless in `maximize`).
     pareto : tuple of str
-        The two objectives of the Pareto plot (minimized).
+        The two objectives of the Pareto plot (minimized unless in `maximize`).
     reaction : bool
         Compute the base reaction's peaks.
     limits : dict of str to float
@@ -363,13 +373,19 @@ class SweepSpec:
     body_mass: float | None = None
     bands: dict[str, NormativeBand] = field(default_factory=dict)
     minimums: dict[str, float] = field(default_factory=dict)
+    maximize: tuple[str, ...] = ()
 
     @property
     def space(self) -> DesignSpace:
         """The spec's designs and objectives (`DesignSpace`)."""
         return DesignSpace(source=self.source, text=self.text, parameters=self.parameters,
                            designs=self.designs, rank=self.rank, pareto=self.pareto,
-                           limits=self.limits, minimums=self.minimums)
+                           limits=self.limits, minimums=self.minimums,
+                           maximize=self.maximize)
+
+    def maximized(self, column: str) -> bool:
+        """Whether ``column`` is a maximized objective (`DesignSpace.maximized`)."""
+        return column in self.maximize
 
     def body_masses(self, designs: Sequence[dict[str, Any]]) -> np.ndarray | None:
         """The wearer's body mass of each design [kg], shape (D,); None if not known.
@@ -915,6 +931,8 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
                            + ([] if walk == Walk() else [walk.duration, walk.ambient])
                            + ([] if not space.limits else [sorted(space.limits.items())])
                            + ([] if not space.minimums else [sorted(space.minimums.items())])
+                           + ([] if not space.maximize else [["maximize",
+                                                              sorted(space.maximize)]])
                            + ([] if body_mass is None else [body_mass])
                            + ([normative_text] if normative_text else []))
     spec = SweepSpec(source=source, text=text, model=model, drives=drives,
@@ -924,7 +942,7 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
                      fingerprint=hashlib.sha256(base_text.encode()).hexdigest(),
                      catalogues=catalogues, stride=None if stride is None else float(stride),
                      reserve=float(reserve), walk=walk, body_mass=body_mass, bands=bands,
-                     minimums=space.minimums)
+                     minimums=space.minimums, maximize=space.maximize)
     return spec
 
 
@@ -981,12 +999,20 @@ def read_design_space(source: str, text: str, doc: dict[str, Any] | None = None)
     if len(set(seen)) != len(seen):
         raise _fail(source, "parameters: a key path is given twice")
     objectives = _table(source, doc, "objectives", required=False)
-    _known(source, objectives, "[objectives]", ("rank", "pareto", "reaction"))
+    _known(source, objectives, "[objectives]", ("rank", "pareto", "maximize", "reaction"))
     rank = objectives.get("rank", "motor_mass_kg")
     pareto = objectives.get("pareto", [rank, "positive_work_J"])
+    for where, name in [("objectives.rank", rank),
+                        *(("objectives.pareto", p) for p in (
+                            pareto if isinstance(pareto, list) else []))]:
+        if isinstance(name, dict) or (isinstance(name, str) and name[:1] in "+-"):
+            raise _fail(source, f"{where} = {short_repr(name)}: an objective is a column "
+                                "name; its direction is [objectives] maximize = [\"column\"] "
+                                "(the others are minimized)")
     if not isinstance(rank, str) or not (isinstance(pareto, list) and len(pareto) == 2
                                          and all(isinstance(p, str) for p in pareto)):
         raise _fail(source, "objectives: rank must be a column name and pareto a list of two")
+    maximize = _maximize(source, objectives.get("maximize", []), [rank, *pareto])
     constraints = _table(source, doc, "constraints", required=False)
     _known(source, constraints, "[constraints]", ("max", "min"))
     bounds = {}
@@ -999,7 +1025,20 @@ def read_design_space(source: str, text: str, doc: dict[str, Any] | None = None)
     return DesignSpace(source=source, text=text, parameters=parameters,
                        designs=_designs(parameters, method, count, seed), rank=rank,
                        pareto=(pareto[0], pareto[1]), limits=bounds["max"],
-                       minimums=bounds["min"])
+                       minimums=bounds["min"], maximize=maximize)
+
+
+def _maximize(source: str, given: object, objectives: list[str]) -> tuple[str, ...]:
+    """``[objectives] maximize``: a list of distinct objectives (``rank``, ``pareto``)."""
+    if not (isinstance(given, list) and all(isinstance(c, str) for c in given)
+            and len(set(given)) == len(given)):
+        raise _fail(source, f"objectives.maximize = {short_repr(given)} must be a list of "
+                            "distinct column names")
+    for column in given:
+        if column not in objectives:
+            raise _fail(source, f"objectives.maximize: {column} is not an objective (rank "
+                                f"or pareto: {', '.join(dict.fromkeys(objectives))})")
+    return tuple(given)
 
 
 def design_documents(spec: SweepSpec, design: dict[str, float],
