@@ -28,6 +28,7 @@ from exolink.sweep import read_spec  # noqa: E402
 from exolink.sweep.evaluate import evaluate_designs  # noqa: E402
 from exolink.synthesis import synthesize  # noqa: E402
 
+from ._cli_helpers import refused_sweep  # noqa: E402
 from .test_sweep import EXAMPLES  # noqa: E402
 
 GAIT = EXAMPLES / "gait"
@@ -228,12 +229,8 @@ values = [0.12, 0.15]
 def test_bad_keys_are_one_line_exit_2_nothing_written(tmp_path, capsys, text, message):
     path = tmp_path / "spec.toml"
     path.write_text(text)
-    out = tmp_path / "out"
-    assert main(["sweep", str(path), "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip()
+    err = refused_sweep(path, tmp_path / "out", capsys)
     assert err.startswith(f"exolink: error: {path}: {message}"), err
-    assert "\n" not in err
-    assert not out.exists()
 
 
 def test_compare_many_against_numpys_interp_and_corrcoef():

@@ -25,6 +25,7 @@ from exolink.sweep.evaluate import evaluate_designs  # noqa: E402
 from exolink.sweep.plots import pareto_front  # noqa: E402
 from exolink.sweep.ranking import ranked  # noqa: E402
 
+from ._cli_helpers import refused_sweep  # noqa: E402
 from ._sweep_report_helpers import SPEC, front_by_dominance  # noqa: E402
 from .test_sweep import EXAMPLES  # noqa: E402
 
@@ -156,12 +157,8 @@ def test_the_command_prints_and_writes_the_ranking_and_refuses_another_direction
 def test_other_spellings_of_a_direction_are_refused(tmp_path, capsys, objectives, message):
     """One line naming the file, the key and the value; exit 2; nothing written."""
     path = _write(tmp_path, objectives)
-    out = tmp_path / "out"
-    assert main(["sweep", str(path), "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip()
+    err = refused_sweep(path, tmp_path / "out", capsys)
     assert err.startswith(f"exolink: error: {path}: {message}"), err
-    assert "\n" not in err
-    assert not out.exists()
 
 
 def test_the_walker_ranked_by_how_well_its_knee_tracks_the_band(tmp_path):

@@ -22,8 +22,8 @@ from exolink.actuators import (
     select,
 )
 from exolink.actuators.thermal import Walk
-from exolink.cli import main
 
+from ._cli_helpers import refused_sweep
 from ._sizing_helpers import article_design
 from .test_sweep_thermal import HOT
 
@@ -110,8 +110,5 @@ def test_the_walk_of_sizing_is_selects_walk(tmp_path, setting, walk):
 ])
 def test_a_bad_walk_is_one_line_exit_2_nothing_written(tmp_path, capsys, setting, key):
     path = _spec(tmp_path, setting)
-    out = tmp_path / "out"
-    assert main(["sweep", str(path), "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip()
+    err = refused_sweep(path, tmp_path / "out", capsys)
     assert re.match(rf"exolink: error: {re.escape(str(path))}: {re.escape(key)}", err), err
-    assert "\n" not in err and not out.exists()
