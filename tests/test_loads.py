@@ -541,3 +541,34 @@ def test_prepare_stages_the_same_objects_once_and_checks_new_ones():
     bad[7, 3] = np.nan
     with pytest.raises(ex.ExolinkError, match=r"q is not finite at index \(7, 3\)"):
         ex.inverse_dynamics(chain, q=bad, qd=qd, qdd=qdd, loads=loads, base=base)
+
+
+@pytest.mark.parametrize("jit", [False, True])
+def test_a_freed_base_is_not_taken_for_no_base(jit):
+    """`prepare` reuses its last staging only for the very same objects: after a call with
+    a temporary `BaseMotion` of 5 samples (freed once the call returns, its weak
+    reference then giving None), the same loads and state on a fixed base give one
+    state's forces, those of a fresh call, not 5 rows broadcast to the dead base's shape."""
+    import gc
+
+    chain = examples.random(7, 3, ("axial", "attachments"))
+    rng = np.random.default_rng(0)
+    q, qd, qdd = rng.normal(size=(3, chain.dof))
+    loads = [ex.Load(1, 1, point=[0.1, 0.0, 0.0], force=[1.0, 2.0, 3.0])]
+    fresh = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, jit=jit,
+                                loads=[ex.Load(1, 1, point=[0.1, 0.0, 0.0],
+                                               force=[1.0, 2.0, 3.0])])
+    moved = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads, jit=jit,
+                                base=ex.BaseMotion(acceleration=rng.normal(size=(5, 3))))
+    assert moved.shape == (5, chain.dof)
+    gc.collect()
+    fixed = ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads, jit=jit)
+    assert fixed.shape == (chain.dof,)
+    np.testing.assert_array_equal(fixed, fresh)
+    into = np.empty(chain.dof)
+    ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads, jit=jit,
+                        base=ex.BaseMotion(acceleration=rng.normal(size=(5, 3))))
+    gc.collect()
+    assert ex.inverse_dynamics(chain, q=q, qd=qd, qdd=qdd, loads=loads, jit=jit,
+                               out=into) is into
+    np.testing.assert_array_equal(into, fresh)

@@ -563,8 +563,8 @@ def _again(structure, lead: tuple[int, ...], loads: tuple, base) -> Prepared | N
             or len(last[2]) != len(loads):
         return None
     _, _, refs, base_ref, full, joints, addresses, at_data = last
-    if (base_ref() if base_ref is not None else None) is not base:
-        return None
+    if (base is not None) if base_ref is None else (base is None or base_ref() is not base):
+        return None  # (a base freed since is not "no base": its weak reference gives None)
     fields: list[np.ndarray] = []
     now: list[int] = []
     for ref, load in zip(refs, loads, strict=True):
