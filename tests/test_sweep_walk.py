@@ -26,31 +26,13 @@ from exolink.actuators.thermal import Walk
 from ._cli_helpers import refused_sweep
 from ._sizing_helpers import article_design
 from .test_sweep_thermal import HOT
+from .test_sweep_thermal import SPEC as THERMAL_SPEC
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
-SPEC = """
-[model]
-file = "{model}"
-[sizing]
-drives = "{drives}"
-catalogue = "motors.csv"
-{walk}
-[[motions]]
-file = "{motion}"
-samples = 121
-[sampling]
-method = "grid"
-[[parameters]]
-path = "links[0].proximal.length_m"
-values = [0.12, 0.17]
-[[parameters]]
-path = "g_m_s2"
-values = [9.81, 30.0]
-[[parameters]]
-path = "motion.speed_factor"
-values = [1.0, 1.8]
-"""
+#: test_sweep_thermal's spec with the walk's settings of ``[sizing]`` in ``{walk}``.
+SPEC = THERMAL_SPEC.replace('catalogue = "motors.csv"\n', 'catalogue = "motors.csv"\n{walk}\n')
+assert "{walk}" in SPEC
 
 
 def _spec(tmp_path, walk):
