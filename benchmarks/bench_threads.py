@@ -33,6 +33,14 @@ explains it when it falls short, measured in the same run:
   after the call the last thread started its first chunk (a worker's wake-up) and
   ``end_gap_us`` how long the first thread to finish waited for the last.
 
+- ``ideal_speedup``: what the same chunks and threads give to work that shares
+  nothing and touches no memory (a compute-only loop of the kernel's one-thread
+  duration, `_compute_only`), timed in the same rounds: the speed-up this machine's
+  cores and exolink's chunking allow at that moment (below 2 when the hypervisor runs
+  the two virtual cores on one physical core or lends them elsewhere), and
+  ``of_ideal`` the kernel's speed-up over it (what the kernel itself loses: memory,
+  caches);
+
 ``--when-idle S`` waits up to S seconds for a moment when other processes use less
 than a fifth of a core, then measures.
 """
@@ -64,6 +72,40 @@ def _states(chain, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     rng = np.random.default_rng(0)
     q = rng.uniform(0.3, 2.5, (n, chain.dof))
     return q, rng.normal(size=(n, chain.dof)), rng.normal(size=(n, chain.dof))
+
+
+@functools.cache
+def _compute_only():
+    """A kernel-like function (nogil, result 0) that only computes: ``iterations`` of an
+    add chain, no memory touched, nothing shared between threads."""
+    import numba
+
+    @numba.njit(nogil=True)
+    def spin(iterations: int) -> int:
+        s = 0.0
+        for i in range(iterations):
+            s += (i % 7) * 1e-9
+        return int(s < 0.0)
+
+    spin(1)
+    return spin
+
+
+def _ideal(samples: int, seconds: float):
+    """``threads -> call`` running `_compute_only` through the library's chunks
+    (`exolink.compiled.threads.in_threads`) for ``samples``, ``seconds`` in all on one
+    thread."""
+    from exolink.compiled.threads import in_threads
+
+    spin = _compute_only()
+    w = time.perf_counter()
+    spin(1_000_000)
+    per_sample = 1e6 * seconds / (time.perf_counter() - w) / samples  # iterations
+
+    def call(threads: int = 1) -> None:
+        in_threads(threads, lambda first, stop: spin(int((stop - first) * per_sample)),
+                   samples)
+    return call
 
 
 def _timed(fn) -> tuple[float, float, int]:
@@ -186,13 +228,15 @@ def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
             _in_threads(1, kernel, P, arrays, np.empty(shape).reshape(-1), width, *scalars,
                         tail=tail)
 
+        ideal = _ideal(samples, _timed(call)[0])
         runs: dict[str, list[tuple[float, float, int]]] = {}
         busy, own, wall = _busy(), time.process_time(), time.perf_counter()
         for _ in range(repeat):  # they take turns: load from other jobs hits each
             for key, fn in (("1", call), ("k", functools.partial(call, threads=threads)),
                             ("1 out", functools.partial(call, out=reused)),
                             ("k out", functools.partial(call, threads=threads, out=reused)),
-                            ("kernel", kernel_alone)):
+                            ("kernel", kernel_alone), ("ideal 1", ideal),
+                            ("ideal k", functools.partial(ideal, threads))):
                 runs.setdefault(key, []).append(_timed(fn))
         others = (_busy() - busy - (time.process_time() - own)) / (time.perf_counter() - wall)
         best = {key: (min(r[0] for r in v), min(r[1] for r in v), min(r[2] for r in v))
@@ -203,6 +247,8 @@ def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
                      "one_thread_us": 1e6 * w1 / samples,
                      "threads_us": 1e6 * wk / samples,
                      "speedup": w1 / wk,
+                     "ideal_speedup": best["ideal 1"][0] / best["ideal k"][0],
+                     "of_ideal": w1 / wk / (best["ideal 1"][0] / best["ideal k"][0]),
                      "out_one_thread_us": 1e6 * best["1 out"][0] / samples,
                      "out_threads_us": 1e6 * best["k out"][0] / samples,
                      "out_speedup": best["1 out"][0] / best["k out"][0],
@@ -226,7 +272,8 @@ def report(r: dict) -> None:
         print(f"  {name:17s} 1 thread {f['one_thread_us']:7.4f}  {r['threads']} threads "
               f"{f['threads_us']:7.4f}  speed-up {f['speedup']:.2f}  (out=: "
               f"{f['out_one_thread_us']:7.4f} -> {f['out_threads_us']:7.4f}, "
-              f"{f['out_speedup']:.2f})  others {f['others']:.2f} cores  identical "
+              f"{f['out_speedup']:.2f})  ideal {f['ideal_speedup']:.2f} (of it "
+              f"{f['of_ideal']:.2f})  others {f['others']:.2f} cores  identical "
               f"{f['identical']}")
         print(f"  {'':17s} serial {f['serial_us']:.4f}  faults {f['faults'][0]}/"
               f"{f['faults'][1]}  CPU ratio {f['cpu_ratio']:.2f}  utilisation "
