@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import result_memory
 from .errors import ArgumentError, ArgumentTypeError, ExolinkError, MotionError, ResultOverflowError
 from .names import REACTION_COLUMNS, acceleration_name
 
@@ -210,7 +211,8 @@ def result_array(out: object, shape: tuple[int, ...],
     ----------
     out : ndarray or None
         The caller's ``out=`` argument, of shape ``shape`` and in the result's units
-        (None: a new array).
+        (None: a new array, `exolink.result_memory.empty`: a large one may be the
+        memory of a result its caller has let go).
     shape : tuple of int
         The result's shape (counts).
     inputs : mapping of str to object, optional
@@ -231,7 +233,7 @@ def result_array(out: object, shape: tuple[int, ...],
         memory with an input (named).
     """
     if out is None:
-        return np.empty(shape)
+        return result_memory.empty(shape)
     require_type(out, np.ndarray, "out", "a numpy array of float64 (or None)")
     assert isinstance(out, np.ndarray)  # for the type checker
     problem = (f"has shape {out.shape}, the result's is {shape}" if out.shape != shape

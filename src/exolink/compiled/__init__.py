@@ -42,7 +42,7 @@ import numpy as np
 from numba import types as nb_types
 from numpy.typing import ArrayLike
 
-from .. import lean
+from .. import lean, result_memory
 from ..checks import finite_result, require_type, result_array, states, thread_count
 from ..loads import broadcast_states, fixed_base, prepare
 from ..model import Chain
@@ -312,7 +312,7 @@ def _batch(chain: Chain, q: np.ndarray, qd: ArrayLike | None,
     if ready is None:
         return None
     q, qd, qdd = ready
-    out = np.empty(q.shape)
+    out = result_memory.empty(q.shape)
     if _pinned(rnea_lanes_kernel)(P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, FULL,
                                   _FIXED_BASE, _NO_LOADS, out.reshape(-1), _NO_VALUES) == OK:
         return out
@@ -521,7 +521,7 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
         lead = ready[0].shape[:-1]
         prep = prepare(chain, lead, loads, base)
         if prep.lead == lead:
-            tau = np.empty(ready[0].shape)
+            tau = result_memory.empty(ready[0].shape)
             wrench = np.empty(lead + (6,)) if reaction else _NO_VALUES
             if _pinned(rnea_lanes_loads_kernel)(
                     P, ready[0].reshape(-1), ready[1].reshape(-1), ready[2].reshape(-1), g, FULL,
