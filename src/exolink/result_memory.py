@@ -4,11 +4,12 @@ A batched call (`exolink.inverse_dynamics`, `exolink.mass_matrix`,
 `exolink.forward_dynamics`... without ``out=``) returns a new float64 array. When it
 is large, a new one costs page faults: glibc hands freed memory back to the system
 (any block over its mmap threshold, 32 MB at most, is mapped afresh at every call, and
-a heap trimmed by another library's frees is too), and the kernel then zeroes each
-page on the first write, about 1 us a 4 kB page on this project's machine
+so is the top of a heap that another library's frees have trimmed), and the kernel
+then zeroes each page on the first write, about 1 us a fault on this project's machine
 (``docs/performance.md``, "Result memory used again"). `empty` replaces ``np.empty``
-for those results, and does what numpy itself does for temporaries of 256 kB or more
-(its "temporary elision", which tests the reference count):
+for those results of the compiled kernels (the numpy reference computes into arrays
+of its own), and does what numpy itself does for temporaries of 256 kB or more (its
+"temporary elision", which tests the reference count):
 
 - A result of at least `SPARE_FROM_BYTES` (256 KiB) stays referenced by this module
   after the call returns, as a *spare* (a module-level list, the most recently used
