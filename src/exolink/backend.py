@@ -90,11 +90,11 @@ class Backend(Protocol):
 
     def base_reaction(self, chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
                       loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
-                      out: np.ndarray | None = None) -> np.ndarray:
+                      threads: int = 1, out: np.ndarray | None = None) -> np.ndarray:
         """The force and moment that the base exerts on link 1, shape (..., 6).
 
-        The force [N] and the moment about ``A_0`` [N*m], in the world frame; ``out`` as
-        in `inverse_dynamics`.
+        The force [N] and the moment about ``A_0`` [N*m], in the world frame; ``threads``
+        and ``out`` as in `inverse_dynamics`.
         """
         ...
 

@@ -70,8 +70,8 @@ def inverse_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
         Compiled kernels or numpy (see `exolink.backend.backend`); None chooses.
     threads : int
         Worker threads that share a batch on the compiled kernels (1: the calling
-        thread alone; the numbers are the same); the numpy reference and calls with
-        loads or a base run in one.
+        thread alone; the numbers are the same, with loads and a base too); the numpy
+        reference runs in one.
     out : ndarray or None, optional
         An array that receives the result and is returned, as numpy's ufuncs take: of
         the result's shape, float64, C-contiguous, writeable and sharing no memory with
@@ -130,10 +130,8 @@ def inverse_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
             pass
     if loads is None and base is None and threads is _ONE and out is None:
         return backend(jit).inverse_dynamics(chain, q, qd, qdd)
-    if loads or base is not None:
-        return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL, loads=loads,
-                                             base=base, out=out)
-    return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL, threads=threads, out=out)
+    return backend(jit).inverse_dynamics(chain, q, qd, qdd, Mode.FULL, loads=loads, base=base,
+                                         threads=threads, out=out)
 
 
 def inverse_dynamics_function(chain: Chain, *, jit: bool | None = None
@@ -203,16 +201,14 @@ def bias_forces(chain: Chain, *, q: ArrayLike, qd: ArrayLike,
     ndarray, shape (..., dof)
         ``h`` in ``chain.forces`` order [N*m, N]; ``out`` if given.
     """
-    if loads or base is not None:
-        return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS, loads=loads,
-                                             base=base, out=out)
-    return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS, threads=threads,
-                                         out=out)
+    return backend(jit).inverse_dynamics(chain, q, qd, None, Mode.BIAS, loads=loads, base=base,
+                                         threads=threads, out=out)
 
 
 def base_reaction(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
                   loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
-                  jit: bool | None = None, out: np.ndarray | None = None) -> np.ndarray:
+                  jit: bool | None = None, threads: int = 1,
+                  out: np.ndarray | None = None) -> np.ndarray:
     """The wrench that the base (frame 0) exerts on link 1 through hinge ``A_0``.
 
     Parameters
@@ -220,7 +216,7 @@ def base_reaction(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
     chain : Chain
     q, qd, qdd : array_like, shape (..., dof)
         Coordinates [rad, m], velocities [rad/s, m/s], accelerations [rad/s^2, m/s^2].
-    loads, base, jit
+    loads, base, jit, threads
         As in `inverse_dynamics`.
     out : ndarray or None, optional
         Receives the wrench, shape (..., 6) [N, N*m], as in `inverse_dynamics`.
@@ -245,7 +241,8 @@ def base_reaction(chain: Chain, *, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
     >>> np.round(R, 4) + 0.0
     array([  0.    ,   0.    , 116.1504,   0.    ,   0.    ,   0.    ])
     """
-    return backend(jit).base_reaction(chain, q, qd, qdd, loads=loads, base=base, out=out)
+    return backend(jit).base_reaction(chain, q, qd, qdd, loads=loads, base=base,
+                                      threads=threads, out=out)
 
 
 def gravity_forces(chain: Chain, *, q: ArrayLike, jit: bool | None = None,

@@ -14,6 +14,7 @@ from here, so they see the same numbers.
 
 from __future__ import annotations
 
+import math
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -33,6 +34,7 @@ __all__ = ["ORTHONORMAL_TOLERANCE", "BaseMotion", "Load", "LoadError", "LoadsFun
 #: A rotation is accepted when ``max |R^T R - I| <= ORTHONORMAL_TOLERANCE`` (entry-wise,
 #: dimensionless) and ``det R > 0``.
 ORTHONORMAL_TOLERANCE = 1e-9
+_ITEM = np.dtype(np.float64).itemsize  # bytes per value of a staged field
 
 
 
@@ -389,7 +391,36 @@ class Prepared:
 
     @property
     def n(self) -> int:
-        return int(np.prod(self.lead, dtype=np.int64))
+        """``N``, the number of samples (math.prod: numpy's takes ~3 us on a tuple)."""
+        return math.prod(self.lead)
+
+    def chunk(self, first: int, stop: int) -> tuple[tuple[np.ndarray, ...] | None, np.ndarray]:
+        """`base` and `addresses` of the samples ``first .. stop`` alone (a thread's share).
+
+        Parameters
+        ----------
+        first, stop : int
+            The samples, ``0 <= first <= stop <= n`` (flat indices).
+
+        Returns
+        -------
+        base : tuple of 5 read-only ndarrays, or None
+            `base` with each field that has a value per sample cut to those samples (a
+            view); a field of one value for all as it is.
+        addresses : ndarray of int64, shape (K, 8)
+            `addresses` with each field of 3 values per sample moved on by ``first``
+            samples (a new table of the same fields: valid while this object lives).
+
+        The whole batch, ``0 .. n``, is `base` and `addresses` themselves.
+        """
+        if first == 0 and stop == self.n:
+            return self.base, self.addresses
+        base = None if self.base is None else tuple(
+            a if a.size == w else a[first * w:stop * w]
+            for a, w in zip(self.base, (9, 3, 3, 3, 3), strict=True))
+        addresses = self.addresses.copy()
+        addresses[:, 2::2] += first * _ITEM * addresses[:, 3::2]  # bytes: step 0 or 3 floats
+        return base, addresses
 
     def _field(self, i: int, width: int) -> np.ndarray:
         assert self.base is not None, "only called with a base"

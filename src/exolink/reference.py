@@ -325,12 +325,13 @@ def state_function(chain: Chain) -> Callable[[ArrayLike, ArrayLike, ArrayLike], 
 
 def base_reaction(chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
                   loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
-                  out: np.ndarray | None = None) -> np.ndarray:
+                  threads: int = 1, out: np.ndarray | None = None) -> np.ndarray:
     """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``, copied into ``out``.
 
     The force [N] and the moment about ``A_0`` [N*m], world frame, that the base exerts
-    on link 1.
+    on link 1. ``threads`` is checked; numpy runs in the calling thread.
     """
+    thread_count(threads)
     return _rnea_free(chain, q, qd, qdd, Mode.FULL, loads, base, reaction=True, out=out)
 
 

@@ -434,7 +434,7 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
             if batch is not None:
                 return batch
     if loads or base is not None:
-        return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False, out)
+        return _with_loads(chain, q, qd, qdd, int(mode), loads, base, False, out, threads)
     P, dof, g = _args(chain)
     code = int(mode)  # the kernel's one signature takes a plain int
     if code:
@@ -504,19 +504,22 @@ def simulation_rhs(chain: Chain):
 
 def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike | None,
                 mode: int, loads: Sequence[Load] | None, base: BaseMotion | None,
-                reaction: bool, out: np.ndarray | None = None) -> np.ndarray:
+                reaction: bool, out: np.ndarray | None = None, threads: int = 1) -> np.ndarray:
     """`inverse_dynamics` or `base_reaction` with loads and a base.
 
     The states and loads are checked, broadcast together, then go to
     `rnea_lanes_loads_kernel`; the forces (or the reaction) into ``out`` if given. A
-    batch of ready arrays (`_ready`) without ``out`` whose loads and base have no more
-    samples than it goes there at once (as `_batch`: up to ~60 us of Python less when
-    other code has left the caches cold); a status other than `OK` takes the general
-    path, which computes again and names what is wrong.
+    batch of ready arrays (`_ready`) on one thread without ``out`` whose loads and base
+    have no more samples than it goes there at once (as `_batch`: up to ~60 us of
+    Python less when other code has left the caches cold); a status other than `OK`
+    takes the general path, which computes again and names what is wrong. There
+    ``threads`` threads share the samples in chunks of whole blocks
+    (`exolink.compiled.threads`), each chunk reading its own samples of the loads and
+    the base (`exolink.loads.Prepared.chunk`): the numbers of one thread, bit for bit.
     """
     P, dof, g = _args(chain)
-    ready = (_ready(q, qd, qdd, dof)
-             if out is None and mode == FULL and type(q) is _ND and q.ndim > 1 else None)
+    ready = (_ready(q, qd, qdd, dof) if out is None and mode == FULL and threads is _ONE
+             and type(q) is _ND and q.ndim > 1 else None)
     if ready is not None:
         lead = ready[0].shape[:-1]
         prep = prepare(chain, lead, loads, base)
@@ -529,7 +532,8 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
                     tau.reshape(-1), wrench.reshape(-1)) == OK:
                 return wrench if reaction else tau
     named = _named(mode, q, qd, qdd)
-    arrays, lead = _flat(chain, dof, named)
+    threads = threads if threads is _ONE else thread_count(threads)
+    arrays, lead = _flat(chain, dof, named, None if threads == 1 else threads)
     prep = prepare(chain, lead, loads, base)
     if prep.lead != lead:  # the loads or the base have more samples than the state
         arrays = [np.require(a, requirements=("C", "W"))
@@ -542,22 +546,34 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
     result = result_array(out, prep.lead + ((6,) if reaction else (dof,)), named)
     forces = np.empty(q.size) if reaction else result.reshape(-1)
     react = result.reshape(-1) if reaction else _NO_VALUES
-    status = _pinned(rnea_lanes_loads_kernel)(
-        P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, mode,
-        _FIXED_BASE if prep.base is None else prep.base, prep.addresses, forces, react)
+    kernel = _pinned(rnea_lanes_loads_kernel)
+    if threads == 1:  # the whole batch in one call (~2 us less than a chunk's steps)
+        status = kernel(P, q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), g, mode,
+                        _FIXED_BASE if prep.base is None else prep.base, prep.addresses,
+                        forces, react)
+    else:  # each chunk its samples of the states, the loads, the base and the results
+
+        def chunk(first: int, stop: int) -> int:
+            B, LJ = prep.chunk(first, stop)
+            return kernel(P, _rows(q, first, stop, dof), _rows(qd, first, stop, dof),
+                          _rows(qdd, first, stop, dof), g, mode,
+                          _FIXED_BASE if B is None else B, LJ,
+                          forces[first * dof:stop * dof], react[first * 6:stop * 6])
+
+        status = _status(in_threads(threads, chunk, prep.n))
     _report(chain, named, status, result, "base reaction" if reaction else "forces")
     return result
 
 
 def base_reaction(chain: Chain, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
                   loads: Sequence[Load] | None = None, base: BaseMotion | None = None,
-                  out: np.ndarray | None = None) -> np.ndarray:
+                  threads: int = 1, out: np.ndarray | None = None) -> np.ndarray:
     """`exolink.base_reaction`: ``(..., dof)`` states -> ``(..., 6)``, into ``out`` if given.
 
     The force [N] and the moment about ``A_0`` [N*m], world frame, that the base exerts
-    on link 1.
+    on link 1; ``threads`` worker threads share a batch (the same numbers as one).
     """
-    return _with_loads(chain, q, qd, qdd, FULL, loads, base, True, out)
+    return _with_loads(chain, q, qd, qdd, FULL, loads, base, True, out, threads)
 
 
 def mass_matrix(chain: Chain, q: ArrayLike, *, threads: int = 1,
