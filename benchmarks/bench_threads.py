@@ -151,13 +151,18 @@ def _chunk_figures(records: list[dict], called: float) -> dict:
 
 def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
     """The figures of the module docstring, per kernel, as a dict (times in us/sample)."""
+    import bench_loads
+
     import exolink.compiled as compiled
     from exolink.compiled import _FIXED_BASE, _NO_LOADS, _NO_VALUES, _in_threads, _pinned
+    from exolink.loads import prepare
 
     chain = article_chain(AXIAL_INERTIA)  # regular mass matrices, for forward dynamics
     q, qd, qdd = _states(chain, samples)
     P, dof, g = compiled._args(chain)
     flat = [np.ascontiguousarray(a).reshape(-1) for a in (q, qd, qdd)]
+    loads, base = bench_loads.case(samples)[4:]
+    staged = prepare(chain, (samples,), loads, base)
     # per kernel: the public call, then what `_in_threads` takes besides the thread count
     # and the output (kernel, inputs, width, scalars, tail) and the result's shape
     cases = {
@@ -173,6 +178,14 @@ def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
             functools.partial(ex.forward_dynamics, chain, q=q, qd=qd, Q=qdd),
             (compiled._forward_kernel(dof, samples), flat, dof, (g, RTOL), ()),
             (samples, dof)),
+        # bench_loads.py's two loads and moving base, a value per sample. The public call
+        # gives each chunk its own samples of them (`Prepared.chunk`); the kernel timed
+        # chunk by chunk here reads the first samples' (the same reads; numbers unused).
+        "loads_and_base": (
+            functools.partial(ex.inverse_dynamics, chain, q=q, qd=qd, qdd=qdd,
+                              loads=loads, base=base),
+            (_pinned(compiled.rnea_lanes_loads_kernel), flat, dof,
+             (g, 0, staged.base, staged.addresses), (_NO_VALUES,)), (samples, dof)),
     }
     out: dict = {"samples": samples, "threads": threads, "chain": "article", "dof": dof}
     for name, (call, (kernel, arrays, width, scalars, tail), shape) in cases.items():
@@ -221,7 +234,7 @@ def report(r: dict) -> None:
     """Print the figures of `measure`."""
     print(f"threads: {r['threads']} against 1, article chain ({r['dof']} DOF), "
           f"{r['samples']} samples [us per sample]")
-    for name in ("inverse_dynamics", "mass_matrix", "forward_dynamics"):
+    for name in ("inverse_dynamics", "mass_matrix", "forward_dynamics", "loads_and_base"):
         f = r[name]
         print(f"  {name:17s} 1 thread {f['one_thread_us']:7.4f}  {r['threads']} threads "
               f"{f['threads_us']:7.4f}  speed-up {f['speedup']:.2f}  (out=: "

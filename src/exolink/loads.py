@@ -418,9 +418,14 @@ class Prepared:
         base = None if self.base is None else tuple(
             a if a.size == w else a[first * w:stop * w]
             for a, w in zip(self.base, (9, 3, 3, 3, 3), strict=True))
-        addresses = self.addresses.copy()
-        addresses[:, 2::2] += first * _ITEM * addresses[:, 3::2]  # bytes: step 0 or 3 floats
-        return base, addresses
+        return base, self.addresses + first * self._sample_bytes
+
+    @cached_property
+    def _sample_bytes(self) -> np.ndarray:
+        """`addresses`' step per sample in bytes at each address, 0 elsewhere (`chunk`)."""
+        out = np.zeros_like(self.addresses)
+        out[:, 2::2] = _ITEM * self.addresses[:, 3::2]  # a step of 0 or 3 values
+        return out
 
     def _field(self, i: int, width: int) -> np.ndarray:
         assert self.base is not None, "only called with a base"
