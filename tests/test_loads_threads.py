@@ -241,3 +241,37 @@ def test_thread_counts_are_refused_with_loads_as_without(bad, jit):
             with pytest.raises(type(plain.value)) as caught:
                 _run(name, state, **kw, threads=bad, jit=jit)
             assert str(caught.value) == str(plain.value)
+
+
+@pytest.mark.parametrize("n", [BLOCK + 1, 1000])
+def test_forward_dynamics_with_loads_shares_both_steps_in_threads(n, monkeypatch):
+    """Forward dynamics with loads and a base: the loads' bias forces and the solve both
+    run in chunks (a spy counts the two shared calls), the numbers of one thread bit for
+    bit, and those of the numpy reference (a chain with axial inertia: a regular M)."""
+    from exolink.article import article_chain
+    from exolink.compiled import threads as threads_module
+
+    chain = article_chain(5e-3)
+    state = _states((n,), seed=18, chain=chain)
+    loads, base = _moving((n,), seed=19)
+
+    def forward(**kw):
+        return ex.forward_dynamics(chain, q=state["q"], qd=state["qd"], Q=state["qdd"],
+                                   loads=loads, base=base, **kw)
+
+    one = forward()
+    reference = forward(jit=False)
+    assert np.abs(one - reference).max() <= 1e-9 * np.abs(reference).max()
+    shared = []
+
+    def spy(threads, call, n):
+        shared.append(len(plan(n, threads)))
+        return threads_module.in_threads(threads, call, n)
+
+    monkeypatch.setattr(compiled, "in_threads", spy)
+    for threads in (2, 3):
+        shared.clear()
+        assert np.array_equal(forward(threads=threads), one)
+        assert len(shared) == 2 and min(shared) > 1  # h, then the solve, each in chunks
+    with pytest.raises(ex.ArgumentError, match="threads"):
+        forward(threads=0)

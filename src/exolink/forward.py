@@ -207,7 +207,7 @@ def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         coordinates of the null direction (and, for thin links, what to do).
     """
     if loads or base is not None:
-        return _with_loads(chain, q, qd, Q, loads, base, jit, out)
+        return _with_loads(chain, q, qd, Q, loads, base, jit, threads, out)
     qdd, first = backend(jit).forward_dynamics(chain, q, qd, Q, _RTOL, threads=threads, out=out)
     if first < 0:
         return qdd
@@ -216,7 +216,7 @@ def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
     return qdd
 
 
-def _with_loads(chain, q, qd, Q, loads, base, jit, out) -> np.ndarray:
+def _with_loads(chain, q, qd, Q, loads, base, jit, threads, out) -> np.ndarray:
     """`forward_dynamics` with loads or a moving base, into ``out`` if given.
 
     A singular sample is diagnosed as without them (the mass matrix does not depend on
@@ -224,7 +224,7 @@ def _with_loads(chain, q, qd, Q, loads, base, jit, out) -> np.ndarray:
     """
     kernels = backend(jit)
     qdd, first = kernels.forward_dynamics(chain, q, qd, Q, _RTOL, loads=loads, base=base,
-                                          out=out)
+                                          threads=threads, out=out)
     if first < 0:
         return qdd
     lead = qdd.shape[:-1]

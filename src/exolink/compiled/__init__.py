@@ -525,7 +525,7 @@ def _with_loads(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: ArrayLike
         prep = prepare(chain, lead, loads, base)
         if prep.lead == lead:
             tau = result_memory.empty(ready[0].shape)
-            wrench = np.empty(lead + (6,)) if reaction else _NO_VALUES
+            wrench = result_memory.empty(lead + (6,)) if reaction else _NO_VALUES
             if _pinned(rnea_lanes_loads_kernel)(
                     P, ready[0].reshape(-1), ready[1].reshape(-1), ready[2].reshape(-1), g, FULL,
                     _FIXED_BASE if prep.base is None else prep.base, prep.addresses,
@@ -658,14 +658,16 @@ def forward_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         # qdd = M^-1 (Q - h) with h from Newton-Euler with the loads and the base; the
         # kernel then solves with qd = 0 and g = 0, where its own bias forces are 0.
         q_in, Q_in = q, Q
+        threads = threads if threads is _ONE else thread_count(threads)
         (q, Q), lead = states(chain, q=q, Q=Q)
-        h = _with_loads(chain, q.reshape(lead + (dof,)), qd, None, BIAS, loads, base, False)
+        h = _with_loads(chain, q.reshape(lead + (dof,)), qd, None, BIAS, loads, base, False,
+                        None, threads)
         q, Q = (np.require(a, requirements=("C", "W")).reshape(-1)
                 for a in broadcast_states([q, Q], lead, h.shape[:-1]))
         rhs = Q - h.reshape(-1)
         qdd = result_array(out, h.shape, {"q": q_in, "qd": qd, "Q": Q_in})
-        kernel = _forward_kernel(dof, q.size // dof)
-        first = kernel(P, q, np.zeros_like(q), rhs, 0.0, rtol, qdd.reshape(-1))
+        first = _first(_in_threads(threads, _forward_kernel(dof, q.size // dof), P,
+                                   [q, np.zeros_like(q), rhs], qdd.reshape(-1), dof, 0.0, rtol))
         _report(chain, {"q": q.reshape(h.shape), "Q": Q.reshape(h.shape)},
                 -1 - first if first < -1 else OK, qdd, "accelerations")
         return qdd, first
