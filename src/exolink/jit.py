@@ -20,6 +20,17 @@ Where no lock can be taken (a read-only or lock-less file system) nothing is cac
 where the platform has no ``fcntl`` (Windows) the files are used unlocked, the key check
 still on.
 
+A closure made by one function for several values of its free variables (the lane
+blocks of inverse dynamics with and without a moving base, `exolink.compiled.rnea`)
+gets a qualified name of its own, tagged with those values (`_own_name`), before numba
+sees it. numba names a compiled function's machine code after its module, its
+qualified name and a counter of the compilations in that process: two closures of one
+``def``, compiled in two processes in another order, gave the same name to different
+code, and a process that loaded one kernel from the disk cache (linked to one closure)
+and compiled the other (linked to the other) ran one closure's code for both: the
+moving-base inverse dynamics came out without the base's motion, silently (peak torque
+106.5 N*m instead of 325.3 for the hung leg).
+
 Importing this module runs `exolink.cache_guard.check_all`: every kernel module imports
 it before defining a kernel, so a disk cache left by other sources of the kernels (or of
 what they call) is dropped before any kernel loads from it.
@@ -27,6 +38,7 @@ what they call) is dropped before any kernel loads from it.
 
 from __future__ import annotations
 
+import hashlib
 import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -128,11 +140,41 @@ class KeyedCache(FunctionCache):
             self._cache_path, self._impl.filename_base, self._impl.locator.get_source_stamp())
 
 
+_TAGGED = (bool, int, float, str)  # the free variables a closure's tag can name
+
+
+def _own_name(func: Callable[..., Any]) -> None:
+    """Tag a closure's ``__qualname__`` with its free variables' values (the docstring).
+
+    ``f.<locals>.g`` closing over ``moving = True`` becomes ``f.<locals>.g_<digest>``, the
+    digest of the values' ``repr`` (the same in every process); a function that is not a
+    closure is left alone.
+
+    Raises
+    ------
+    TypeError
+        A free variable that is not a bool, int, float or str (whose ``repr`` could
+        differ between processes or hold a memory address).
+    """
+    if not func.__closure__:
+        return
+    values = tuple(cell.cell_contents for cell in func.__closure__)
+    if not all(type(v) in _TAGGED for v in values):
+        raise TypeError(f"{func.__qualname__}: a compiled closure may close over bool, int, "
+                        f"float or str values only, not {[type(v).__name__ for v in values]}")
+    digest = hashlib.sha256(repr((func.__code__.co_freevars, values)).encode()).hexdigest()
+    func.__qualname__ = f"{func.__qualname__}_{digest[:16]}"
+
+
 def _decorator(**options: Any) -> Callable[[Callable[..., Any]], Any]:
-    """A decorator: numba's ``njit`` with ``options``, numpy's errors, `KeyedCache` on disk."""
+    """A decorator: numba's ``njit`` with ``options``, numpy's errors, `KeyedCache` on disk.
+
+    A closure is named after its free variables first (`_own_name`).
+    """
     compile_ = numba.njit(cache=False, error_model="numpy", **options)
 
     def decorate(func: Callable[..., Any]) -> Any:
+        _own_name(func)
         dispatcher = compile_(func)
         if isinstance(dispatcher, Dispatcher):  # not the plain function of NUMBA_DISABLE_JIT
             try:
