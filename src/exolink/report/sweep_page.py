@@ -26,7 +26,13 @@ import numpy as np
 
 from .._version import __version__
 from ..names import is_length, is_torque
-from ..sweep.ranking import direction, ranked, ranked_columns, worst_by_design
+from ..sweep.ranking import (
+    direction,
+    ranked,
+    ranked_columns,
+    with_ranked_columns,
+    worst_by_design,
+)
 from ..sweep.spec import DesignSpace, design_key
 from .page import escape, html_table, number, page_html
 
@@ -308,7 +314,8 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         When ``plotly`` is not installed, or the spec's objectives are not results
         columns.
     """
-    space, frame = dataset.space, dataset.frame
+    space = dataset.space
+    frame = with_ranked_columns(space, dataset.frame)  # none when no design is valid
     params = [p.path for p in space.parameters]
     spec_objectives = list(dict.fromkeys([space.rank, *space.pareto]))
     shown = ranked_columns(space)  # the objectives, then the constrained columns

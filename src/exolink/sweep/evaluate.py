@@ -53,7 +53,7 @@ if TYPE_CHECKING:
     from ..actuators import Catalogue
     from ..actuators.transmissions import Transmission
 
-__all__ = ["CHUNK", "evaluate_designs", "force_column"]
+__all__ = ["CHUNK", "evaluate_designs", "force_column", "result_columns"]
 
 #: Designs evaluated together (of one structure and catalogue): their (D, S, dof)
 #: arrays stay within the processor's caches, and every per-design cost is amortized.
@@ -116,12 +116,13 @@ def _reactions(designs: list[BuiltDesign], motion: SampledMotion,
                      for d in designs])
 
 
-def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesign],
-                 catalogue: Catalogue, masses: np.ndarray | None
-                 ) -> dict[str, np.ndarray | list]:
+def _motion_columns(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesign],
+                    catalogue: Catalogue, masses: np.ndarray | None
+                    ) -> dict[str, np.ndarray | list]:
     """The result columns of ``designs`` (valid, same coordinates) along ``motion``.
 
-    ``masses``: the designs' body masses [kg] (the per-kg columns), or None.
+    ``masses``: the designs' body masses [kg] (the per-kg columns), or None. ``feasible``:
+    every drive has a motor (`_motion_rows` adds the constraints).
     """
     columns: dict[str, np.ndarray | list] = {}
     D = len(designs)
@@ -204,12 +205,58 @@ def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesi
                                   else np.full(D, np.nan))
     columns["peak_electrical_power_W"] = bus.max(axis=1) + adjust_peaks
     columns["positive_work_J"] = work
-    for name, limit in spec.limits.items():
-        feasible &= np.asarray(columns[name], dtype=float) <= limit
-    for name, least in spec.minimums.items():
-        feasible &= np.asarray(columns[name], dtype=float) >= least
     columns["feasible"] = feasible
     return columns
+
+
+def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesign],
+                 catalogue: Catalogue, masses: np.ndarray | None
+                 ) -> dict[str, np.ndarray | list]:
+    """`_motion_columns`, ``feasible`` also within every ``[constraints]`` bound."""
+    columns = _motion_columns(spec, motion, designs, catalogue, masses)
+    feasible = np.asarray(columns["feasible"], dtype=bool)
+    for name, limit in spec.limits.items():
+        feasible = feasible & (np.asarray(columns[name], dtype=float) <= limit)
+    for name, least in spec.minimums.items():
+        feasible = feasible & (np.asarray(columns[name], dtype=float) >= least)
+    columns["feasible"] = feasible
+    return columns
+
+
+def result_columns(spec: SweepSpec) -> dict[str, np.dtype]:
+    """The columns ``spec``'s sweep gives a valid design, with their kinds, from the spec.
+
+    Every design of a spec has the base model's structure (coordinates, forces) and
+    drives (which hold), so its columns are those the evaluation gives the base model (the
+    spec's model, drives and catalogue, no parameter applied) along every motion: the same
+    code names them here and in the results (a motion that is no gait cycle lacks the
+    ``_at_gait_pct`` columns). `exolink.sweep.spec.read_spec` checks the objectives and
+    constraints against them before any design is computed.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+
+    Returns
+    -------
+    dict of str to numpy.dtype
+        In the results' order, after ``design_key``, ``motion`` and the parameters;
+        numbers of kind ``"f"``, flags (``valid``, ``feasible``, ``feasible_<c>``) ``"b"``,
+        names (``reason``, ``motor_<c>``, ``part_<c>``) of another kind.
+
+    Raises
+    ------
+    ExolinkError
+        The base model or drives refused (then no design could be evaluated).
+    """
+    base = DesignBuilder(spec).build({})
+    masses = spec.body_masses([{}])
+    kinds: dict[str, np.dtype] = {}
+    for motion in spec.motions:
+        for name, values in _motion_columns(spec, motion, [base], spec.catalogue,
+                                            masses).items():
+            kinds.setdefault(name, np.asarray(values).dtype)
+    return kinds
 
 
 def evaluate_designs(spec: SweepSpec, designs: Sequence[dict[str, float]] | None = None

@@ -10,14 +10,16 @@ from __future__ import annotations
 from collections.abc import Collection, Sequence
 from typing import TYPE_CHECKING
 
-from ..errors import ArgumentError
+import numpy as np
+
 from .spec import DesignSpace, SweepSpec
 
 if TYPE_CHECKING:
     import pandas as pd
     from pandas.core.groupby import DataFrameGroupBy
 
-__all__ = ["direction", "ranked", "ranked_columns", "worst_by_design"]
+__all__ = ["direction", "ranked", "ranked_columns", "with_ranked_columns",
+           "worst_by_design"]
 
 
 def ranked_columns(spec: SweepSpec | DesignSpace) -> list[str]:
@@ -27,6 +29,18 @@ def ranked_columns(spec: SweepSpec | DesignSpace) -> list[str]:
     ``[constraints] max`` and ``min``.
     """
     return list(dict.fromkeys([spec.rank, *spec.pareto, *spec.limits, *spec.minimums]))
+
+
+def with_ranked_columns(spec: SweepSpec | DesignSpace, frame: pd.DataFrame) -> pd.DataFrame:
+    """``frame`` with every `ranked_columns` column, NaN where it has none.
+
+    `exolink.sweep.spec.read_spec` refuses a spec whose objectives or constraints are
+    not results columns, and `exolink.sweep.dataset.read_dataset` a part of valid designs
+    without them; rows of invalid designs only have no results columns (a sweep whose
+    every design is refused is ranked and reported: no design is feasible).
+    """
+    missing = [c for c in ranked_columns(spec) if c not in frame.columns]
+    return frame.assign(**dict.fromkeys(missing, np.nan)) if missing else frame
 
 
 def direction(spec: SweepSpec | DesignSpace, column: str) -> str:
@@ -85,10 +99,7 @@ def ranked(spec: SweepSpec | DesignSpace, frame: pd.DataFrame) -> pd.DataFrame:
         design order).
     """
     columns = ranked_columns(spec)
-    missing = [c for c in columns if c not in frame.columns]
-    if missing:
-        raise ArgumentError(f"{spec.source}: objectives: {', '.join(missing)} is not a "
-                            "results column (docs/sweeps.md lists them)")
+    frame = with_ranked_columns(spec, frame)
     objectives = set(dict.fromkeys([spec.rank, *spec.pareto, *spec.limits]))
     least = {c for c in columns if c not in objectives or spec.maximized(c)}
     params = [p.path for p in spec.parameters]

@@ -1,0 +1,148 @@
+"""The results columns a sweep spec gives, known from the spec: its objectives and
+constraints checked against them before any design is computed, and a sweep whose every
+design is refused still ranked and reported."""
+
+import json
+
+import pytest
+
+pytest.importorskip("dask.distributed")
+pytest.importorskip("pyarrow")
+
+from exolink.cli import main  # noqa: E402
+from exolink.sweep import read_spec  # noqa: E402
+from exolink.sweep.evaluate import evaluate_designs, result_columns  # noqa: E402
+
+from ._cli_helpers import refused_sweep  # noqa: E402
+from ._sweep_report_helpers import SPEC  # noqa: E402
+from .test_sweep import EXAMPLES  # noqa: E402
+
+
+def _small(tmp_path, edit=lambda text: text, name="spec.toml"):
+    """The report tests' small sweep (two motions, 48 designs), edited."""
+    path = tmp_path / name
+    path.write_text(edit(SPEC.format(model=EXAMPLES / "article.toml",
+                                     motion=EXAMPLES / "article_motion.toml")))
+    return path
+
+
+def _per_kg_gait_and_reaction(text):
+    """A body mass (per-kg columns), the second motion a gait cycle (% gait columns on it
+    only), the base reaction."""
+    return (text.replace('file = "', 'body_mass_kg = 75.0\nfile = "', 1)
+            .replace('name = "walk61"', 'name = "walk61"\ngait_cycle = true')
+            .replace("[objectives]", "[objectives]\nreaction = true"))
+
+
+def _hold_drives(tmp_path):
+    from .test_sweep_hold import DRIVES, MOTORS
+    from .test_sweep_hold import SPEC as HOLD_SPEC
+
+    (tmp_path / "motors.csv").write_text(MOTORS)
+    (tmp_path / "drives.toml").write_text(DRIVES)
+    path = tmp_path / "hold.toml"
+    path.write_text(HOLD_SPEC.format(model=EXAMPLES / "article.toml",
+                                     motion=EXAMPLES / "article_motion.toml"))
+    return path
+
+
+def _walker_with_bands(tmp_path):
+    pytest.importorskip("ezc3d")
+    from .test_sweep_gait_outputs import TEMPLATE, _write
+
+    return _write(tmp_path, model=TEMPLATE, parameter='path = "exo.link_mass_kg"\n'
+                  "values = [0.5, 1.0]")
+
+
+@pytest.mark.parametrize("make", [
+    lambda tmp_path: _small(tmp_path),
+    lambda tmp_path: _small(tmp_path, _per_kg_gait_and_reaction),
+    _hold_drives,
+    _walker_with_bands,
+], ids=["plain", "per-kg-gait-reaction", "hold", "walker-bands"])
+def test_the_columns_known_from_the_spec_are_those_its_designs_get(tmp_path, make):
+    """`result_columns` (the base model's evaluation) against the rows of designs that vary
+    lengths, leads, speeds, catalogues, gravity or the exoskeleton's masses: the same
+    columns in the same order, the same ones numbers."""
+    spec = read_spec(make(tmp_path))
+    frame = evaluate_designs(spec, spec.designs[:3])
+    assert frame["valid"].all()
+    skipped = {"design_key", "motion", *(p.path for p in spec.parameters)}
+    columns = result_columns(spec)
+    assert list(columns) == [c for c in frame.columns if c not in skipped]
+    assert {c for c, kind in columns.items() if kind.kind == "f"} == {
+        c for c in columns if frame[c].dtype.kind == "f"}
+    assert {c for c, kind in columns.items() if kind.kind == "b"} == {
+        c for c in columns if frame[c].dtype.kind == "b"}
+
+
+def test_a_motion_that_is_no_gait_cycle_lacks_the_gait_columns(tmp_path):
+    spec = read_spec(_small(tmp_path, _per_kg_gait_and_reaction))
+    frame = evaluate_designs(spec, spec.designs[:2])
+    at = [c for c in result_columns(spec) if c.endswith("_at_gait_pct")]
+    assert len(at) == 7 and frame[frame["motion"] == "walk"][at].isna().all().all()
+    assert frame[frame["motion"] == "walk61"][at].notna().all().all()
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (lambda s: s.replace('rank = "motor_mass_kg"', 'rank = "motor_mass"'),
+     "objectives.rank: motor_mass is not a results column"),
+    (lambda s: s.replace('"positive_work_J"]', '"positive_work"]'),
+     "objectives.pareto: positive_work is not a results column"),
+    (lambda s: s.replace('rank = "motor_mass_kg"', 'rank = "peak_F_3_N"'),
+     "objectives.rank: peak_F_3_N is not a results column"),  # the leg has F_1 and F_2
+    (lambda s: s.replace("peak_electrical_power_W = 700.0", "peak_electrical_power = 700.0"),
+     "constraints.max: peak_electrical_power is not a results column"),
+    (lambda s: s.replace("[constraints]", '[constraints]\nmin = { motor_xi_1 = 1.0 }'),
+     "constraints.min: motor_xi_1 is not a number"),  # a motor's name
+    (lambda s: s.replace('rank = "motor_mass_kg"', 'rank = "drives.xi_1.lead"'),
+     "objectives.rank: drives.xi_1.lead is a parameter"),
+    (lambda s: s.replace('rank = "motor_mass_kg"', 'rank = "feasible_xi_1"'),
+     "objectives.rank: feasible_xi_1 is not a number"),  # a flag
+])
+def test_an_objective_or_constraint_that_is_no_results_column_is_refused_before_the_sweep(
+        tmp_path, capsys, monkeypatch, edit, message):
+    """One line naming the spec, the key, the column and the numeric results columns;
+    exit 2; nothing written; no cluster started (before, the whole sweep ran and then the
+    ranking refused it, or a constraint's task failed on a worker)."""
+    import exolink.sweep.run
+
+    def no_sweep(*args, **kwargs):
+        raise AssertionError("the sweep started")
+
+    monkeypatch.setattr(exolink.sweep.run, "run_sweep", no_sweep)
+    path = _small(tmp_path, edit)
+    err = refused_sweep(path, tmp_path / "out", capsys)
+    assert err.startswith(f"exolink: error: {path}: {message}; the numeric results columns "
+                          "of this spec: "), err
+    listed = err.split("of this spec: ")[1].split(", ")
+    rows = evaluate_designs(read_spec(_small(tmp_path, name="good.toml")))
+    numbers = [c for c in rows.columns if rows[c].dtype.kind == "f"
+               and c not in ("links[0].proximal.length_m", "drives.xi_1.lead",
+                             "motion.speed_factor")]
+    assert listed == numbers and "positive_work_J" in listed and "motor_xi_1" not in listed
+
+
+def test_a_sweep_whose_every_design_is_refused_is_ranked_and_reported(tmp_path, capsys):
+    """Invalid designs' rows have no results columns: the ranking, the PNGs and the page are
+    of no feasible design (the ranking refused it as 'not a results column' before)."""
+    pytest.importorskip("plotly")
+    from ._sweep_report_helpers import page_data
+
+    path = _small(tmp_path, lambda s: s.replace("values = [0.10, 0.12, 0.15, 0.18]",
+                                                "values = [0.2, 0.25]"))
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "1", "--report"]) == 0
+    assert "24 designs x 2 motions, 0 feasible" in capsys.readouterr().out
+    report = out / "report"
+    assert (report / "ranked.csv").read_text().splitlines() == [
+        "design_key,links[0].proximal.length_m,drives.xi_1.lead,motion.speed_factor,"
+        "sizing.catalogue,motor_mass_kg,peak_F_1_N,positive_work_J,peak_electrical_power_W"]
+    summary = json.loads((report / "summary.json").read_text())
+    assert summary["invalid"] == 48 and summary["feasible_designs"] == 0
+    data = page_data(report / "report.html")["sweep"]
+    assert data["counts"]["invalid"] == 24 and data["counts"]["feasible"] == 0
+    assert sum(n for _, n, _ in data["invalid"]) == 24
+    assert {o["name"] for o in data["objectives"]} == {"motor_mass_kg", "peak_F_1_N",
+                                                       "positive_work_J"}
+    assert main(["report", str(out)]) == 0  # and again from the dataset
