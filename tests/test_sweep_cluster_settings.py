@@ -100,3 +100,29 @@ def test_a_frozen_workers_heap_is_left_out_of_the_collector_until_thawed():
     assert none == zero == 0 and frozen >= count > 0.9 * before > 50000  # some die since
     assert after < 0.05 * before
     assert thawed > 0.9 * before
+
+
+def test_a_sweep_that_raises_leaves_a_clusters_workers_thawed(tmp_path):
+    """A scheduler's workers outlive the sweep: when a task raises, `run_sweep` still
+    thaws every worker's heap (`gc.get_freeze_count()` 0 there after), as when it ends."""
+    import dataclasses
+    import gc
+
+    from dask.distributed import Client
+
+    from exolink.sweep import read_spec
+    from exolink.sweep.run import local_cluster, run_sweep
+
+    from .test_sweep import _spec
+
+    spec = read_spec(_spec(tmp_path, speeds="[1.0]"))
+    # design 0 warms the workers up; the last task's design lacks the spec's parameters
+    broken = dataclasses.replace(spec, designs=(*spec.designs, {}))
+    with local_cluster(1) as cluster, Client(cluster) as client:
+        with pytest.raises(KeyError):
+            run_sweep(broken, tmp_path / "out", scheduler=cluster.scheduler_address,
+                      batch=1, progress=False)
+        assert list(client.run(gc.get_freeze_count).values()) == [0]
+        run_sweep(spec, tmp_path / "good", scheduler=cluster.scheduler_address,
+                  progress=False)
+        assert list(client.run(gc.get_freeze_count).values()) == [0]

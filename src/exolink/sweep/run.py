@@ -124,7 +124,8 @@ def prepare_workers(client: Client, spec: SweepSpec) -> None:
     """Make every worker of ``client``'s cluster ready for ``spec``'s tasks.
 
     Each loads the kernels (`warm_up`), then freezes its heap (`freeze_heap`); `run_sweep`
-    thaws it (`thaw_heap`) when the sweep is done.
+    thaws it (`thaw_heap`) when the sweep ends, done or not (a task that raised, an
+    interrupt): a scheduler's workers serve other work after it.
 
     Parameters
     ----------
@@ -301,9 +302,11 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
     cluster = None if scheduler is not None else local_cluster(workers or os.cpu_count() or 1)
     client = Client(cluster if cluster is not None else scheduler)
     try:
-        prepare_workers(client, spec)
-        compute_sweep(spec, out, client, batch=batch, progress=progress)
-        client.run(thaw_heap)
+        try:
+            prepare_workers(client, spec)
+            compute_sweep(spec, out, client, batch=batch, progress=progress)
+        finally:  # a real cluster's workers outlive the sweep, whatever ended it
+            client.run(thaw_heap)
     finally:
         client.close()
         if cluster is not None:
