@@ -1,6 +1,7 @@
 """The results columns a sweep spec gives, known from the spec: its objectives and
-constraints checked against them before any design is computed, and a sweep whose every
-design is refused still ranked and reported."""
+constraints checked against them before any design is computed (`check_columns`, run by
+`run_sweep` before its cluster starts), and a sweep whose every design is refused still
+ranked and reported."""
 
 import json
 
@@ -11,7 +12,7 @@ pytest.importorskip("pyarrow")
 
 from exolink.cli import main  # noqa: E402
 from exolink.sweep import read_spec  # noqa: E402
-from exolink.sweep.evaluate import evaluate_designs, result_columns  # noqa: E402
+from exolink.sweep.evaluate import check_columns, evaluate_designs, result_columns  # noqa: E402
 
 from ._cli_helpers import refused_sweep  # noqa: E402
 from ._sweep_report_helpers import SPEC  # noqa: E402
@@ -107,10 +108,10 @@ def test_an_objective_or_constraint_that_is_no_results_column_is_refused_before_
     ranking refused it, or a constraint's task failed on a worker)."""
     import exolink.sweep.run
 
-    def no_sweep(*args, **kwargs):
-        raise AssertionError("the sweep started")
+    def no_cluster(*args, **kwargs):
+        raise AssertionError("the sweep's cluster started")
 
-    monkeypatch.setattr(exolink.sweep.run, "run_sweep", no_sweep)
+    monkeypatch.setattr(exolink.sweep.run, "local_cluster", no_cluster)
     path = _small(tmp_path, edit)
     err = refused_sweep(path, tmp_path / "out", capsys)
     assert err.startswith(f"exolink: error: {path}: {message}; the numeric results columns "
@@ -121,6 +122,19 @@ def test_an_objective_or_constraint_that_is_no_results_column_is_refused_before_
                and c not in ("links[0].proximal.length_m", "drives.xi_1.lead",
                              "motion.speed_factor")]
     assert listed == numbers and "positive_work_J" in listed and "motor_xi_1" not in listed
+
+
+def test_a_scheduler_is_not_asked_either(tmp_path):
+    """`run_sweep` with a scheduler's address checks before it connects (none listens)."""
+    from exolink.errors import ArgumentError
+    from exolink.sweep.run import run_sweep
+
+    spec = read_spec(_small(tmp_path, lambda s: s.replace('rank = "motor_mass_kg"',
+                                                          'rank = "motor_mass"')))
+    with pytest.raises(ArgumentError, match="objectives.rank: motor_mass is not a results"):
+        run_sweep(spec, tmp_path / "out", scheduler="tcp://127.0.0.1:1")
+    assert not (tmp_path / "out").exists()
+    check_columns(read_spec(_small(tmp_path, name="good.toml")))  # a good spec passes
 
 
 def test_a_sweep_whose_every_design_is_refused_is_ranked_and_reported(tmp_path, capsys):

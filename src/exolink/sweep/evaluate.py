@@ -45,7 +45,7 @@ from ..errors import ExolinkError
 from ..names import REACTION_COLUMNS, is_torque
 from .build import BuiltDesign, DesignBuilder
 from .gait_columns import normative_columns, peak_percent_columns, per_kg_columns
-from .spec import CATALOGUE, SampledMotion, SweepSpec
+from .spec import CATALOGUE, SampledMotion, SpecError, SweepSpec
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -53,7 +53,8 @@ if TYPE_CHECKING:
     from ..actuators import Catalogue
     from ..actuators.transmissions import Transmission
 
-__all__ = ["CHUNK", "evaluate_designs", "force_column", "result_columns"]
+__all__ = ["CHUNK", "check_columns", "evaluate_designs", "force_column",
+           "result_columns"]
 
 #: Designs evaluated together (of one structure and catalogue): their (D, S, dof)
 #: arrays stay within the processor's caches, and every per-design cost is amortized.
@@ -230,8 +231,8 @@ def result_columns(spec: SweepSpec) -> dict[str, np.dtype]:
     drives (which hold), so its columns are those the evaluation gives the base model (the
     spec's model, drives and catalogue, no parameter applied) along every motion: the same
     code names them here and in the results (a motion that is no gait cycle lacks the
-    ``_at_gait_pct`` columns). `exolink.sweep.spec.read_spec` checks the objectives and
-    constraints against them before any design is computed.
+    ``_at_gait_pct`` columns). `check_columns` checks the objectives and constraints
+    against them before any design is computed.
 
     Parameters
     ----------
@@ -313,3 +314,35 @@ def evaluate_designs(spec: SweepSpec, designs: Sequence[dict[str, float]] | None
             frame.insert(2 + k, p.path, [d[p.path] for d in designs])
         frames.append(frame)
     return pd.concat(frames, ignore_index=True)
+
+
+def check_columns(spec: SweepSpec) -> None:
+    """Refuse an objective or constraint that is not a numeric column of the results.
+
+    `exolink.sweep.run.run_sweep` calls it before its cluster starts, so that a misspelt
+    or absent column (or a parameter, a name, a flag) is refused before any design is
+    computed, not by the ranking after the sweep, nor by a worker's task for a
+    constraint. The columns are `result_columns`.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+
+    Raises
+    ------
+    SpecError
+        One line naming the spec, the key, the column and the spec's numeric columns.
+    """
+    try:
+        kinds = result_columns(spec)
+    except ExolinkError as exc:
+        raise SpecError(f"{spec.source}: the base model and drives: "
+                        f"{str(exc).splitlines()[0]}") from None
+    numbers = [name for name, kind in kinds.items() if kind.kind == "f"]
+    params = {p.path for p in spec.parameters}
+    for key, name in spec.space.named_columns():
+        if name not in numbers:
+            what = ("is a parameter" if name in params else
+                    "is not a number" if name in kinds else "is not a results column")
+            raise SpecError(f"{spec.source}: {key}: {name} {what}; the numeric results "
+                            f"columns of this spec: {', '.join(numbers)}")

@@ -34,9 +34,10 @@ def ranked_columns(spec: SweepSpec | DesignSpace) -> list[str]:
 def with_ranked_columns(spec: SweepSpec | DesignSpace, frame: pd.DataFrame) -> pd.DataFrame:
     """``frame`` with every `ranked_columns` column, NaN where it has none.
 
-    `exolink.sweep.spec.read_spec` refuses a spec whose objectives or constraints are
-    not results columns, and `exolink.sweep.dataset.read_dataset` a part of valid designs
-    without them; rows of invalid designs only have no results columns (a sweep whose
+    `exolink.sweep.run.run_sweep` refuses a spec whose objectives or constraints are
+    not results columns (`exolink.sweep.evaluate.check_columns`), and
+    `exolink.sweep.dataset.read_dataset` a part of valid designs without them; rows of
+    invalid designs only have no results columns (a sweep whose
     every design is refused is ranked and reported: no design is feasible).
     """
     missing = [c for c in ranked_columns(spec) if c not in frame.columns]

@@ -32,7 +32,7 @@ from .._version import __version__
 from ..errors import ArgumentError
 from ..io.atomic import atomic_folder, atomic_path
 from .dataset import RESULTS, SweepDataset, read_dataset
-from .evaluate import evaluate_designs
+from .evaluate import check_columns, evaluate_designs
 from .ranking import ranked
 from .spec import SweepSpec
 
@@ -296,9 +296,16 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
     -------
     pandas.DataFrame
         Every row of the dataset (one per design and motion).
+
+    Raises
+    ------
+    SpecError
+        Before any work: an objective or constraint that is not a numeric results column
+        (`exolink.sweep.evaluate.check_columns`).
     """
     from dask.distributed import Client
 
+    check_columns(spec)  # before any work: the objectives and constraints are columns
     cluster = None if scheduler is not None else local_cluster(workers or os.cpu_count() or 1)
     client = Client(cluster if cluster is not None else scheduler)
     try:

@@ -207,6 +207,17 @@ class DesignSpace:
         """Whether ``column`` is a maximized objective (else minimized, or no objective)."""
         return column in self.maximize
 
+    def named_columns(self) -> list[tuple[str, str]]:
+        """The spec's keys that name results columns, each with its column.
+
+        ``("objectives.rank", rank)``, ``("objectives.pareto", ...)`` twice, then
+        ``("constraints.max", ...)`` and ``("constraints.min", ...)`` per constraint.
+        """
+        return [("objectives.rank", self.rank),
+                *(("objectives.pareto", p) for p in self.pareto),
+                *(("constraints.max", c) for c in self.limits),
+                *(("constraints.min", c) for c in self.minimums)]
+
 
 @dataclass(frozen=True, eq=False)
 class SampledMotion:
@@ -576,7 +587,7 @@ def _check_objectives(source: str, space: DesignSpace, motions: tuple[SampledMot
     """Refuse objectives and constraints on per-kg, % gait or band columns not computed."""
     from .gait_columns import BAND_STATS, band_column
 
-    named = _named_columns(space)
+    named = space.named_columns()
     produced = {band_column(stat, c) for c in bands for stat in BAND_STATS}
     for where, name in named:
         if name.endswith(("_Nmkg", "_Nkg")) and not name.startswith("band_") \
@@ -590,38 +601,6 @@ def _check_objectives(source: str, space: DesignSpace, motions: tuple[SampledMot
         if name.startswith("band_") and name not in produced:
             raise _fail(source, f"{where}: {name} is not a band column ("
                                 f"{', '.join(sorted(produced)) or 'no [normative] bands'})")
-
-
-def _check_columns(spec: SweepSpec) -> None:
-    """Refuse an objective or constraint that is not a numeric column of the results.
-
-    The columns are those the evaluation gives the base model (`exolink.sweep.evaluate.
-    result_columns`), so that a misspelt or missing column is refused before any design is
-    computed, not by the ranking after the sweep (nor by a worker, for a constraint).
-    """
-    from .evaluate import result_columns
-
-    try:
-        kinds = result_columns(spec)
-    except ExolinkError as exc:
-        raise _fail(spec.source, f"the base model and drives: {str(exc).splitlines()[0]}"
-                    ) from None
-    numbers = [name for name, kind in kinds.items() if kind.kind == "f"]
-    params = {p.path for p in spec.parameters}
-    for where, name in _named_columns(spec.space):
-        if name not in numbers:
-            what = ("is a parameter" if name in params else
-                    "is not a number" if name in kinds else "is not a results column")
-            raise _fail(spec.source, f"{where}: {name} {what}; the numeric results columns of "
-                                     f"this spec: {', '.join(numbers)}")
-
-
-def _named_columns(space: DesignSpace) -> list[tuple[str, str]]:
-    """The spec's keys that name results columns and the columns: (key, column)."""
-    return [("objectives.rank", space.rank),
-            *(("objectives.pareto", p) for p in space.pareto),
-            *(("constraints.max", c) for c in space.limits),
-            *(("constraints.min", c) for c in space.minimums)]
 
 
 def _base_chain(model: dict[str, Any]) -> Chain:
@@ -973,7 +952,6 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
                      catalogues=catalogues, stride=None if stride is None else float(stride),
                      reserve=float(reserve), walk=walk, body_mass=body_mass, bands=bands,
                      minimums=space.minimums, maximize=space.maximize)
-    _check_columns(spec)
     return spec
 
 
