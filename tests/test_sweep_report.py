@@ -22,6 +22,7 @@ from exolink.sweep.run import RESULTS, load_results  # noqa: E402
 
 from ._sweep_report_helpers import (  # noqa: E402
     as_shown,
+    front_by_dominance,
     page_data,
     page_data_of,
     run_small_sweep,
@@ -141,6 +142,94 @@ def test_a_large_sweep_draws_a_sample_of_its_cloud_and_lines(sweep, monkeypatch)
                                 table["design_key"].iloc[-1]} <= set(lines)
     assert f"3 of the {len(table)} feasible designs" in html
     assert f"2 of the {data['counts']['not_feasible']} valid designs" in html
+
+
+OBJECTIVES = ["motor_mass_kg", "peak_F_1_N", "positive_work_J"]  # the spec's rank, pareto
+
+
+def _page_of(out, maximize=()):
+    """The page's data and the dataset, the spec's objectives in ``maximize`` maximized."""
+    import dataclasses
+
+    from exolink.report.sweep_page import sweep_report_html
+    from exolink.sweep.dataset import read_dataset
+
+    dataset = read_dataset(out)
+    dataset = dataclasses.replace(dataset, space=dataclasses.replace(dataset.space,
+                                                                     maximize=maximize))
+    return page_data_of(sweep_report_html(dataset))["sweep"], dataset
+
+
+@pytest.mark.parametrize("up", [(), ("positive_work_J",)])
+def test_only_the_specs_objectives_have_a_direction(sweep, up):
+    """The menus offer the spec's objectives first, each labelled with its direction; every
+    other column (a constraint's too) has none and a plain label; fronts are embedded for
+    the pairs of objectives only (before, every column was offered as minimized)."""
+    from exolink.sweep.plots import axis_label
+    from exolink.sweep.ranking import direction
+
+    _, out = sweep
+    data, dataset = _page_of(out, up)
+    shown = data["objectives"]
+    assert [o["name"] for o in shown[:3]] == OBJECTIVES and len(shown) > 10
+    for o in shown:
+        sense = ("maximized" if o["name"] in up else "minimized") if o["name"] in OBJECTIVES \
+            else None
+        assert o["direction"] == sense == direction(dataset.space, o["name"]), o
+        assert o["label"] == column_label(o["name"]) + (f" ({sense})" if sense else "")
+    names = [o["name"] for o in shown]
+    assert {"energy_per_cycle_J", "peak_electrical_power_W", "rms_M_beta_2_Nm"} <= set(names)
+    assert axis_label(dataset.space, "peak_electrical_power_W") == "peak_electrical_power_W"
+    assert axis_label(dataset.space, "peak_F_1_N") == "peak_F_1_N (minimized)"
+    assert [(f["x"], f["y"]) for f in data["fronts"]] == [(a, b) for a in OBJECTIVES
+                                                          for b in OBJECTIVES]
+
+
+@pytest.mark.parametrize("up", [(), ("positive_work_J",), ("peak_F_1_N",)])
+def test_the_pngs_front_is_the_pages_staircase(sweep, up):
+    """``pareto.png`` draws the vertices the page draws (before: a straight line through
+    the front's points where the page drew steps); they are the dataset's front, by pairwise
+    dominance, with a step across at each point's y to the next point's x."""
+    import matplotlib.pyplot as plt
+
+    from exolink.sweep.plots import pareto_figure
+
+    _, out = sweep
+    data, dataset = _page_of(out, up)
+    a, b = dataset.space.pareto
+    [front] = [f for f in data["fronts"] if (f["x"], f["y"]) == (a, b)]
+    fig = pareto_figure(dataset.space, dataset.frame)
+    try:
+        drawn = fig.axes[0].lines[0].get_xydata()
+    finally:
+        plt.close(fig)
+    steps = list(zip(*front["steps"], strict=True))
+    assert [tuple(p) for p in drawn.tolist()] == steps
+    frame = dataset.frame
+    x, y = worst_by_design(frame, a, a in up), worst_by_design(frame, b, b in up)
+    ok = frame.groupby("design_key")["feasible"].all()
+    points = list(zip(*front["points"], strict=True))
+    assert len(points) >= 2 and set(points) == front_by_dominance(
+        [(x[k], y[k]) for k in x if ok[k]], (a in up, b in up))
+    assert sorted(points, reverse=a in up) == points  # best x first
+    assert steps[0::2] == points
+    assert steps[1::2] == [(points[k + 1][0], points[k][1]) for k in range(len(points) - 1)]
+    # the front's designs, as the page draws them
+    keys = [data["keys"][j] for j in front["designs"]]
+    assert [(x[k], y[k]) for k in keys] == points
+
+
+def test_a_point_with_a_nan_is_on_no_front_and_a_staircase_of_one_point_is_that_point():
+    """A NaN sorts last and compares false: a NaN ``x`` was taken for the front's end."""
+    import numpy as np
+
+    from exolink.sweep.plots import pareto_front, staircase
+
+    x, y = np.array([np.nan, 1.0, 2.0, 3.0]), np.array([0.0, 2.0, 1.0, np.nan])
+    assert pareto_front(x, y).tolist() == [1, 2]
+    assert pareto_front(x, y, (True, True)).tolist() == [2, 1]
+    assert [v.tolist() for v in staircase(np.array([4.0]), np.array([5.0]))] == [[4.0], [5.0]]
+    assert [v.tolist() for v in staircase(np.array([]), np.array([]))] == [[], []]
 
 
 def test_column_labels_carry_units():

@@ -1,6 +1,7 @@
 """The sweep's report in a real headless Chromium: it draws, its Pareto front is the front
-of the dataset (for the spec's pair and for pairs chosen in its menus), brushing keeps the
-designs within the ranges, and it fetches nothing."""
+of the dataset (for the spec's pair and for pairs of objectives chosen in its menus), drawn
+as the staircase ``pareto.png`` draws, none for a column that is not an objective (no
+direction), brushing keeps the designs within the ranges, and it fetches nothing."""
 
 import numpy as np
 import pytest
@@ -31,10 +32,39 @@ def _expected_front(frame, a, b, maximize=()):
     return {(as_shown(px), as_shown(py)) for px, py in front}
 
 
+def _trace(page, k):
+    """The x and y of the Pareto plot's trace ``k`` as Plotly holds them."""
+    return page.evaluate(f"(() => {{ const t = document.getElementById('pareto').data[{k}];"
+                         " return [Array.from(t.x), Array.from(t.y)]; })()")
+
+
 def _shown_front(page):
-    trace = page.evaluate("(() => { const t = document.getElementById('pareto').data[2];"
-                          " return [t.x, t.y]; })()")
-    return {(as_shown(px), as_shown(py)) for px, py in zip(*trace, strict=True)}
+    """The front's designs drawn (trace 3), as float32."""
+    return {(as_shown(px), as_shown(py)) for px, py in zip(*_trace(page, 3), strict=True)}
+
+
+def _steps_as_the_png(out, page, a, b, maximize=()):
+    """The staircase drawn (trace 2) is the one ``pareto.png`` draws for ``a``, ``b``."""
+    import dataclasses
+
+    import matplotlib.pyplot as plt
+
+    from exolink.sweep.dataset import read_dataset
+    from exolink.sweep.plots import pareto_figure
+
+    space = read_dataset(out).space
+    space = dataclasses.replace(space, pareto=(a, b), maximize=maximize)
+    fig = pareto_figure(space, load_results(out))
+    try:
+        drawn = fig.axes[0].lines[0].get_xydata().T.tolist()
+    finally:
+        plt.close(fig)
+    shown = _trace(page, 2)
+    return len(shown[0]) >= 3 and shown == drawn == page.evaluate("window.exolinkSweep.steps")
+
+
+def _title(page):
+    return page.evaluate("document.getElementById('pareto').layout.title.text")
 
 
 def _choose(page, x, y):
@@ -58,26 +88,45 @@ def test_the_sweep_report_draws_its_front_and_fetches_nothing(tmp_path):
             return [el.data.length, el.querySelectorAll('canvas').length,
                     el.querySelectorAll('svg.main-svg').length];
         })""")
-        assert drawn[0][0] == 3 and drawn[1][0] == 1
+        assert drawn[0][0] == 4 and drawn[1][0] == 1
         assert all(canvases > 0 and svgs > 0 for _, canvases, svgs in drawn)
         axes = page.evaluate("document.querySelectorAll('#parallel g.y-axis').length")
         assert axes == 4 + 3  # the parameters and the spec's three objectives
         titles = page.evaluate("""() => { const l = document.getElementById('pareto').layout;
             return [l.xaxis.title.text, l.yaxis.title.text]; }""")
-        assert titles == ["peak_F_1_N [N]", "positive_work_J [J]"]
-        # the spec's pair, then pairs chosen in the menus: the front is the dataset's
+        assert titles == ["peak_F_1_N [N] (minimized)", "positive_work_J [J] (minimized)"]
+        groups = page.evaluate("""() => Array.from(document.querySelectorAll(
+            '#pareto-x optgroup')).map(g => [g.label, Array.from(g.children).map(
+            o => o.textContent)])""")
+        assert [g for g, _ in groups] == ["objectives", "other columns (no direction)"]
+        assert groups[0][1] == ["motor_mass_kg [kg] (minimized)", "peak_F_1_N [N] (minimized)",
+                                "positive_work_J [J] (minimized)"]
+        assert "energy_per_cycle_J [J]" in groups[1][1]
+        assert not any("minimized" in o for o in groups[1][1])
+        # the spec's pair, then pairs of objectives chosen in the menus: the front is the
+        # dataset's, drawn as pareto.png draws it
         shown = _shown_front(page)
         assert len(shown) >= 2 and shown == _expected_front(frame, "peak_F_1_N",
                                                              "positive_work_J")
-        for a, b in (("motor_mass_kg", "energy_per_cycle_J"),
-                     ("rms_M_beta_2_Nm", "peak_electrical_power_W"),
-                     ("positive_work_J", "peak_F_1_N")):
+        assert _steps_as_the_png(out, page, "peak_F_1_N", "positive_work_J")
+        for a, b in (("motor_mass_kg", "peak_F_1_N"), ("positive_work_J", "peak_F_1_N")):
             _choose(page, a, b)
             assert page.evaluate("window.exolinkSweep.pair") == [a, b]
             assert _shown_front(page) == _expected_front(frame, a, b), (a, b)
+            assert _steps_as_the_png(out, page, a, b), (a, b)
             px, py, key = page.evaluate("window.exolinkSweep.front")[0]
-            assert as_shown(worst_by_design(frame, a)[key]) == px
-            assert as_shown(worst_by_design(frame, b)[key]) == py
+            assert worst_by_design(frame, a)[key] == px  # the dataset's numbers, exactly
+            assert worst_by_design(frame, b)[key] == py
+        # a column that is not an objective: no direction, no front
+        _choose(page, "energy_per_cycle_J", "peak_F_1_N")
+        assert _trace(page, 2) == _trace(page, 3) == [[], []]
+        assert page.evaluate("window.exolinkSweep.front") == []
+        assert _title(page) == ("Designs, no front (x not an objective, y minimized; worst "
+                                "motion per design)")
+        assert page.evaluate("document.getElementById('pareto-count').textContent").endswith(
+            "no front: energy_per_cycle_J not an objective of the spec (no direction)")
+        assert page.evaluate("document.getElementById('pareto').layout.xaxis.title.text") \
+            == "energy_per_cycle_J [J]"
         # brushing the first axis keeps the feasible designs within its range
         page.evaluate("Plotly.restyle('parallel', {'dimensions[0].constraintrange': "
                       "[[0.11, 0.16]]})")
@@ -110,19 +159,46 @@ def test_a_maximized_objective_front_menus_and_axis_titles(tmp_path):
                                timeout=60_000)
         titles = page.evaluate("""() => { const l = document.getElementById('pareto').layout;
             return [l.xaxis.title.text, l.yaxis.title.text, l.title.text]; }""")
-        assert titles == ["peak_F_1_N [N]", "positive_work_J [J] (maximized)",
+        assert titles == ["peak_F_1_N [N] (minimized)", "positive_work_J [J] (maximized)",
                           "Pareto front (x minimized, y maximized; worst motion per design)"]
         options = page.evaluate("Array.from(document.querySelectorAll('#pareto-x option'))"
                                 ".map(o => o.textContent)")
-        assert "positive_work_J [J] (maximized)" in options and "peak_F_1_N [N]" in options
+        assert "positive_work_J [J] (maximized)" in options
+        assert "peak_F_1_N [N] (minimized)" in options and "rms_F_1_N [N]" in options
         shown = _shown_front(page)
         assert len(shown) >= 2 and shown == _expected_front(frame, "peak_F_1_N",
                                                              "positive_work_J", up)
         assert shown != _expected_front(frame, "peak_F_1_N", "positive_work_J")
-        for a, b in (("positive_work_J", "motor_mass_kg"), ("energy_per_cycle_J", "peak_F_1_N")):
+        assert _steps_as_the_png(out, page, "peak_F_1_N", "positive_work_J", up)
+        for a, b in (("positive_work_J", "motor_mass_kg"), ("peak_F_1_N", "positive_work_J")):
             _choose(page, a, b)
             assert _shown_front(page) == _expected_front(frame, a, b, up), (a, b)
+            assert _steps_as_the_png(out, page, a, b, up), (a, b)
             px, py, key = page.evaluate("window.exolinkSweep.front")[0]
-            assert as_shown(worst_by_design(frame, a, a in up)[key]) == px
-            assert as_shown(worst_by_design(frame, b, b in up)[key]) == py
+            assert worst_by_design(frame, a, a in up)[key] == px
+            assert worst_by_design(frame, b, b in up)[key] == py
+    assert [text for kind, text in console if kind == "error"] == []
+
+
+def test_the_report_of_a_sweep_without_a_valid_design_draws(tmp_path):
+    """Every design invalid (rows without results columns): the page still draws, with
+    no design in either plot and no error."""
+    from exolink.cli import main
+
+    from ._sweep_report_helpers import SPEC
+    from .test_sweep import EXAMPLES
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC.format(model=EXAMPLES / "article.toml",
+                                motion=EXAMPLES / "article_motion.toml")
+                    .replace("values = [0.10, 0.12, 0.15, 0.18]", "values = [0.2, 0.25]"))
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--report"]) == 0
+    with chromium_page(tmp_path / "profile") as (page, console, _):
+        page.goto((out / "report" / "report.html").as_uri())
+        page.wait_for_function("window.exolinkSweep && window.exolinkSweep.ready",
+                               timeout=60_000)
+        assert _trace(page, 2) == _trace(page, 3) == [[], []]
+        assert page.evaluate("document.getElementById('pareto-count').textContent") == \
+            "0 feasible and 0 other designs drawn; 0 on the front"
     assert [text for kind, text in console if kind == "error"] == []

@@ -1,11 +1,13 @@
-// exolink sweep report: the Pareto front of two chosen objectives and the parallel axes,
-// drawn from the embedded designs. window.exolinkSweep exposes the shown front for tests.
+// exolink sweep report: the Pareto plot of two chosen columns and the parallel axes, drawn
+// from the embedded designs; the front of a pair of objectives is embedded (computed by
+// the functions that draw pareto.png). window.exolinkSweep exposes what is shown for tests.
 (function () {
   "use strict";
   var S = JSON.parse(document.getElementById("exolink-data").textContent).sweep;
   var config = {responsive: true, displaylogo: false};
   var font = {family: "DejaVu Sans, Arial, sans-serif", size: 13};
-  var api = {ready: false, front: [], pair: S.pareto.slice(), brushed: null};
+  var api = {ready: false, front: [], steps: [[], []], pair: S.pareto.slice(),
+             brushed: null};
   window.exolinkSweep = api;
   function unpack(text) {  // a column: little-endian float32, base64 (NaN: undefined)
     var raw = atob(text), bytes = new Uint8Array(raw.length);
@@ -27,18 +29,14 @@
     }).join("<br>");
   });
 
-  // The designs not dominated, x and y each minimized or maximized (sx, sy: +1 or -1, the
-  // values compared as sx * x and sy * y, both then minimized): by best x (then y), each
-  // kept when its y is better than every y kept before it.
-  function paretoFront(x, y, members, sx, sy) {
-    var order = members.slice().sort(function (i, j) {
-      return sx * (x[i] - x[j]) || sy * (y[i] - y[j]);
-    });
-    var front = [], best = Infinity;
-    order.forEach(function (i) { if (sy * y[i] < best) { front.push(i); best = sy * y[i]; } });
-    return front;
+  // The embedded front of the pair (x, y), or null: a column that is not an objective has
+  // no direction, and a front needs one on both axes.
+  function frontOf(x, y) {
+    for (var k = 0; k < S.fronts.length; k++) {
+      if (S.fronts[k].x === x && S.fronts[k].y === y) { return S.fronts[k]; }
+    }
+    return null;
   }
-  function sense(o) { return o.maximized ? -1 : 1; }
 
   function points(idx, x, y, extra) {
     var trace = {x: idx.map(function (i) { return x[i]; }),
@@ -56,37 +54,53 @@
       if (isNaN(x[i]) || isNaN(y[i])) { continue; }
       (S.feasible[i] ? feasible : grey).push(i);
     }
-    var front = paretoFront(x, y, feasible, sense(a), sense(b));
-    api.front = front.map(function (i) { return [x[i], y[i], S.keys[i]]; });
+    var found = frontOf(a.name, b.name), front = found ? found.designs : [];
+    var steps = found ? found.steps : [[], []], at = found ? found.points : [[], []];
+    api.front = front.map(function (i, k) { return [at[0][k], at[1][k], S.keys[i]]; });
+    api.steps = steps;
     var traces = [
       points(grey, x, y, {type: "scattergl", mode: "markers", name: "not feasible",
                           marker: {color: "#b0b0b0", size: 5}}),
       points(feasible, x, y, {type: "scattergl", mode: "markers", name: "feasible",
                               marker: {color: "#1f77b4", size: 6, opacity: 0.8}}),
-      points(front, x, y, {type: "scatter", mode: "lines+markers", name: "Pareto front",
-                           line: {color: "#d62728", width: 2, shape: "hv"},
-                           marker: {color: "#d62728", size: 8}})];
+      {type: "scatter", mode: "lines", name: "Pareto front", x: steps[0], y: steps[1],
+       line: {color: "#d62728", width: 2}, hoverinfo: "skip"},
+      {type: "scatter", mode: "markers", name: "on the front", showlegend: false,
+       x: at[0], y: at[1], text: front.map(function (i) { return hover[i]; }),
+       hovertemplate: "%{text}<br>x = %{x:.6g}<br>y = %{y:.6g}<extra></extra>",
+       marker: {color: "#d62728", size: 8}}];
     var directions = [a, b].map(function (o) {
-      return o.maximized ? "maximized" : "minimized"; });
-    var layout = {title: {text: "Pareto front (x " + directions[0] + ", y " + directions[1] +
+      return o.direction || "not an objective"; });
+    var layout = {title: {text: (found ? "Pareto front" : "Designs, no front") + " (x " +
+                                directions[0] + ", y " + directions[1] +
                                 "; worst motion per design)"},
                   font: font, hovermode: "closest", height: 480,
                   xaxis: {title: {text: a.label}}, yaxis: {title: {text: b.label}},
                   legend: {x: 1.02, y: 1, xanchor: "left"},
                   margin: {l: 80, r: 20, t: 50, b: 60}};
+    var none = [a, b].filter(function (o) { return !o.direction; })
+      .map(function (o) { return o.name; });
     document.getElementById("pareto-count").textContent = feasible.length +
-      " feasible and " + grey.length + " other designs drawn; " + front.length +
-      " on the front";
+      " feasible and " + grey.length + " other designs drawn; " + (found ? front.length +
+      " on the front" : "no front: " + none.join(" and ") + " not an objective of the " +
+      "spec (no direction)");
     return Plotly.react("pareto", traces, layout, config);
   }
 
-  function menu(id, k) {
-    var select = document.getElementById(id);
+  function menu(id, k) {  // the objectives (with their directions), then the others
+    var select = document.getElementById(id), groups = {};
+    [["objectives", true], ["other columns (no direction)", false]].forEach(function (g) {
+      groups[g[1]] = document.createElement("optgroup");
+      groups[g[1]].label = g[0];
+    });
     S.objectives.forEach(function (o) {
       var option = document.createElement("option");
       option.value = o.name;
       option.textContent = o.label;
-      select.appendChild(option);
+      groups[!!o.direction].appendChild(option);
+    });
+    [true, false].forEach(function (g) {
+      if (groups[g].children.length) { select.appendChild(groups[g]); }
     });
     select.value = api.pair[k];
     select.addEventListener("change", function () {
@@ -117,7 +131,8 @@
     var trace = {type: "parcoords", dimensions: dimensions, labelangle: -12,
                  line: {color: members.map(function (i) { return rank[i]; }),
                         colorscale: "Viridis", showscale: true,
-                        reversescale: !!objectives[S.rank].maximized,  // dark: the best
+                        // dark: the best
+                        reversescale: objectives[S.rank].direction === "maximized",
                         colorbar: {title: {text: objectives[S.rank].label}}}};
     var layout = {font: font, height: 480, margin: {l: 90, r: 90, t: 100, b: 30}};
     var count = document.getElementById("parallel-count");

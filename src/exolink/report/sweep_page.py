@@ -3,16 +3,20 @@
 `sweep_report_html` makes one self-contained page (`exolink.report.page.page_html`:
 inline Plotly, no request) of a checked sweep dataset (`exolink.sweep.dataset`): the
 case (the spec's text, versions, counts, motions), the ranked table of the best feasible
-designs, an interactive Pareto front (two menus choose the objectives among the
-objective columns; the front is computed in the page, ``data/sweep.js``), a parallel
+designs, an interactive Pareto plot (two menus choose its axes among the per-design
+numeric columns; the front of every pair of the spec's objectives is computed here, by
+the functions that draw ``pareto.png``: `exolink.sweep.plots.pareto_front` and
+`~exolink.sweep.plots.staircase`, and drawn by ``data/sweep.js``), a parallel
 coordinates plot of parameters and objectives with brushing, coloured by the rank
 objective, why designs are not feasible, and the invalid designs grouped by reason.
 
 Every design is judged by its worst motion: an objective is the largest over the
 motions, the smallest when it is maximized (``[objectives] maximize``; undefined, null
 in the page, when it is on any motion), a design feasible when it is on every motion
-(as `exolink.sweep.ranking.ranked`). The menus, axis titles and notes say which
-objectives are maximized; the page's front honours the directions.
+(as `exolink.sweep.ranking.ranked`). Only the spec's objectives (``rank``, ``pareto``)
+have a direction, minimized or maximized (`exolink.sweep.ranking.direction`): the menus,
+axis titles and notes say which; another column has none (a front needs one: none is
+drawn for a pair with such a column).
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import numpy as np
 
 from .._version import __version__
 from ..names import is_length, is_torque
+from ..sweep.plots import pareto_front, staircase
 from ..sweep.ranking import (
     direction,
     ranked,
@@ -203,16 +208,53 @@ def _case(dataset: SweepDataset, designs: pd.DataFrame, feasible: int) -> str:
 
 
 def _directed(space: DesignSpace, column: str) -> str:
-    """A column's label with its direction: ``"motor_mass_kg [kg] (minimized)"``."""
-    return f"{column_label(column)} ({direction(space, column)})"
+    """A column's label, an objective's with its direction.
+
+    ``"motor_mass_kg [kg] (minimized)"``; ``"peak_F_1_N [N]"`` for a column that is not
+    an objective.
+    """
+    sense = direction(space, column)
+    return column_label(column) if sense is None else f"{column_label(column)} ({sense})"
 
 
 def _directions(space: DesignSpace) -> str:
-    """The Pareto note's first words: which objectives are minimized, which maximized."""
-    if not space.maximize:
-        return "Both objectives minimized"
-    return ("Objectives minimized, but " + ", ".join(map(column_label, space.maximize))
-            + " maximized (marked so in the menus)")
+    """The Pareto note's first words: the spec's objectives with their directions."""
+    objectives = dict.fromkeys([space.rank, *space.pareto])
+    return ("The spec's objectives: " + ", ".join(_directed(space, c) for c in objectives)
+            + "; the other columns have no direction, so no front is drawn with one of "
+            "them (name it in [objectives] to give it one)")
+
+
+def _fronts(space: DesignSpace, table: pd.DataFrame, keys: list[str]) -> list[dict[str, Any]]:
+    """The Pareto front of every pair of the spec's objectives, as ``pareto.png`` draws it.
+
+    Parameters
+    ----------
+    space : DesignSpace
+    table : pandas.DataFrame
+        `exolink.sweep.ranking.ranked` of the dataset (the PNG's designs).
+    keys : list of str
+        The designs drawn in the page.
+
+    Returns
+    -------
+    list of dict
+        Per ordered pair ``x``, ``y`` of objectives: ``designs`` (the front's positions
+        in ``keys``, best ``x`` first), ``points`` (their ``[x, y]``) and ``steps`` (the
+        `staircase`'s ``[x, y]`` vertices), in the columns' units.
+    """
+    where = {k: j for j, k in enumerate(keys)}
+    objectives = list(dict.fromkeys([space.rank, *space.pareto]))
+    fronts = []
+    for a in objectives:
+        for b in objectives:
+            x, y = table[a].to_numpy(float), table[b].to_numpy(float)
+            front = pareto_front(x, y, (space.maximized(a), space.maximized(b)))
+            fronts.append({"x": a, "y": b,
+                           "designs": [where[k] for k in table["design_key"].iloc[front]],
+                           "points": [x[front].tolist(), y[front].tolist()],
+                           "steps": [v.tolist() for v in staircase(x[front], y[front])]})
+    return fronts
 
 
 def _ranked(dataset: SweepDataset, table: pd.DataFrame, objectives: list[str]) -> str:
@@ -320,7 +362,8 @@ def sweep_report_html(dataset: SweepDataset) -> str:
     spec_objectives = list(dict.fromkeys([space.rank, *space.pareto]))
     shown = ranked_columns(space)  # the objectives, then the constrained columns
     table = ranked(space, frame)
-    columns = objective_columns(frame, params)
+    # the spec's objectives first (a drive's own column may be one), then the others
+    columns = list(dict.fromkeys(spec_objectives + objective_columns(frame, params)))
     designs = design_table(frame, params, columns, space.maximize)
     menu = [c for c in columns if c in spec_objectives or designs[c].notna().any()]
     drawn = designs.iloc[_cloud(designs)]
@@ -338,9 +381,10 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         "parameters": [{"name": p, "label": column_label(p), "choices": choices.get(p),
                         "values": packed(drawn[p].map(choices[p].index) if p in choices
                                          else drawn[p].to_numpy(float))} for p in params],
-        "objectives": [{"name": c, "label": _directed(space, c) if space.maximized(c)
-                        else column_label(c), "maximized": space.maximized(c),
+        "objectives": [{"name": c, "label": _directed(space, c),
+                        "direction": direction(space, c),
                         "values": packed(drawn[c].to_numpy(float))} for c in menu],
+        "fronts": _fronts(space, table, drawn["design_key"].tolist()),
         "rank": space.rank, "pareto": list(space.pareto),
         "parallel": params + spec_objectives,
         "ranked": {"columns": ["design_key", *params, *shown],
@@ -367,8 +411,8 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         f'<p class="note">{_directions(space)}, each the worst over the motions. '
         f"Coloured: the {len(table)} feasible designs; grey: {sample} (where both "
         "objectives are defined: a design without a motor for a drive has no motor mass "
-        "or energy); red: the front of the feasible designs, recomputed for the chosen "
-        "pair. Hover for a design's key and parameters.</p>",
+        "or energy); red: the front of the feasible designs for a pair of objectives, a "
+        "staircase as in pareto.png. Hover for a design's key and parameters.</p>",
         "<h2>Parameters and objectives</h2><div class=\"plot\" id=\"parallel\"></div>"
         f'<p class="note">{lines}, coloured by '
         f"{escape(_directed(space, space.rank))} (dark: the best). Drag along an axis to "

@@ -1,4 +1,7 @@
-"""Plots of a sweep: the Pareto front of two objectives, parallel coordinates (PNG)."""
+"""Plots of a sweep: the Pareto front of two objectives, parallel coordinates (PNG).
+
+The front is drawn as a staircase (`staircase`), as the HTML report draws it.
+"""
 
 from __future__ import annotations
 
@@ -12,8 +15,10 @@ from .spec import CATALOGUE, DesignSpace, SweepSpec
 
 if TYPE_CHECKING:
     import pandas as pd
+    from matplotlib.figure import Figure
 
-__all__ = ["axis_label", "pareto_front", "plot_parallel", "plot_pareto"]
+__all__ = ["axis_label", "pareto_figure", "pareto_front", "plot_parallel", "plot_pareto",
+           "staircase"]
 
 
 def pareto_front(x: np.ndarray, y: np.ndarray,
@@ -23,7 +28,7 @@ def pareto_front(x: np.ndarray, y: np.ndarray,
     Parameters
     ----------
     x, y : ndarray, shape (K,)
-        The two objectives, in any units.
+        The two objectives, in any units; a point with a NaN is on no front.
     maximize : tuple of bool, optional
         Whether ``x`` and ``y`` are maximized (default both minimized).
 
@@ -45,20 +50,87 @@ def pareto_front(x: np.ndarray, y: np.ndarray,
     order = np.lexsort((y, x))
     front, best = [], np.inf
     for j in order:
-        if y[j] < best:
+        if y[j] < best and not np.isnan(x[j]):
             front.append(int(j))
             best = y[j]
     return np.array(front, dtype=int)
 
 
+def staircase(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices of the line drawn through a front's points: a step between each two.
+
+    From each point across at its ``y`` to the next point's ``x``, then to that point
+    (Plotly's line shape ``"hv"``, Matplotlib's ``steps-post``): the edge of what the
+    front dominates, with no trade-off between two designs drawn as if a design had it.
+    The PNG (`plot_pareto`) and the HTML report (`exolink.report.sweep_page`) both draw
+    these vertices.
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (K,)
+        The front's points in its order (`pareto_front`), in their units.
+
+    Returns
+    -------
+    x, y : ndarray, shape (2K - 1,)
+        The vertices (none for no point).
+
+    Examples
+    --------
+    >>> [v.tolist() for v in staircase(np.array([1.0, 2.0, 3.0]), np.array([3.0, 1.0, 0.5]))]
+    [[1.0, 2.0, 2.0, 3.0, 3.0], [3.0, 3.0, 1.0, 1.0, 0.5]]
+    """
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if not len(x):
+        return x.copy(), y.copy()
+    return (np.concatenate([x[:1], np.repeat(x[1:], 2)]),
+            np.concatenate([np.repeat(y[:-1], 2), y[-1:]]))
+
+
 def axis_label(spec: SweepSpec | DesignSpace, column: str) -> str:
-    """An objective's axis label: its name and direction (``"x (maximized)"``)."""
-    return f"{column} ({direction(spec, column)})"
+    """A column's axis label: an objective's with its direction (``"x (maximized)"``)."""
+    sense = direction(spec, column)
+    return column if sense is None else f"{column} ({sense})"
+
+
+def pareto_figure(spec: SweepSpec | DesignSpace, frame: pd.DataFrame) -> Figure:
+    """The feasible designs in the plane of ``spec.pareto``, their front's staircase.
+
+    Parameters
+    ----------
+    spec : SweepSpec or DesignSpace
+    frame : pandas.DataFrame
+        The sweep's rows.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Its axes' first line is the front's `staircase`, the second its designs.
+    """
+    import matplotlib.pyplot as plt
+
+    table = ranked(spec, frame)
+    a, b = spec.pareto
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    if len(table):
+        x, y = table[a].to_numpy(float), table[b].to_numpy(float)
+        front = pareto_front(x, y, (spec.maximized(a), spec.maximized(b)))
+        ax.plot(*staircase(x[front], y[front]), "-", color="C3", label="Pareto front")
+        ax.plot(x[front], y[front], "o", color="C3")
+        ax.scatter(x, y, s=12, color="0.6", label="feasible designs")
+        ax.legend()
+    else:
+        ax.text(0.5, 0.5, "no feasible design", ha="center", transform=ax.transAxes)
+    ax.set_xlabel(axis_label(spec, a))
+    ax.set_ylabel(axis_label(spec, b))
+    ax.set_title("Pareto front (worst motion per design)")
+    fig.tight_layout()
+    return fig
 
 
 def plot_pareto(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
                 path: str | os.PathLike) -> None:
-    """The feasible designs in the plane of ``spec.pareto``, the front marked (PNG).
+    """`pareto_figure` as a PNG file ``path``.
 
     Parameters
     ----------
@@ -70,21 +142,7 @@ def plot_pareto(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
     """
     import matplotlib.pyplot as plt
 
-    table = ranked(spec, frame)
-    a, b = spec.pareto
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    if len(table):
-        x, y = table[a].to_numpy(float), table[b].to_numpy(float)
-        ax.scatter(x, y, s=12, color="0.6", label="feasible designs")
-        front = pareto_front(x, y, (spec.maximized(a), spec.maximized(b)))
-        ax.plot(x[front], y[front], "o-", color="C3", label="Pareto front")
-        ax.legend()
-    else:
-        ax.text(0.5, 0.5, "no feasible design", ha="center", transform=ax.transAxes)
-    ax.set_xlabel(axis_label(spec, a))
-    ax.set_ylabel(axis_label(spec, b))
-    ax.set_title("Pareto front (worst motion per design)")
-    fig.tight_layout()
+    fig = pareto_figure(spec, frame)
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
@@ -138,8 +196,8 @@ def plot_parallel(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
                          else (f"{lo[k]:.4g}", f"{hi[k]:.4g}"))
             ax.text(k, -0.06, low, ha="center", va="top", fontsize=7)
             ax.text(k, 1.04, high, ha="center", va="bottom", fontsize=7)
-    ax.set_xticks(range(len(names)), [axis_label(spec, n) if n in objectives else n
-                                      for n in names], rotation=20, ha="right", fontsize=8)
+    ax.set_xticks(range(len(names)), [axis_label(spec, n) for n in names], rotation=20,
+                  ha="right", fontsize=8)
     ax.set_yticks([])
     ax.set_ylim(-0.15, 1.15)
     ax.set_title(f"feasible designs, coloured by {axis_label(spec, spec.rank)} (dark: best)")

@@ -44,8 +44,14 @@ def with_ranked_columns(spec: SweepSpec | DesignSpace, frame: pd.DataFrame) -> p
     return frame.assign(**dict.fromkeys(missing, np.nan)) if missing else frame
 
 
-def direction(spec: SweepSpec | DesignSpace, column: str) -> str:
-    """``"maximized"`` or ``"minimized"``: how ``column`` is judged as an objective."""
+def direction(spec: SweepSpec | DesignSpace, column: str) -> str | None:
+    """How ``column`` is judged: ``"maximized"`` or ``"minimized"``, an objective's direction.
+
+    None for a column that is not an objective (``rank`` or ``pareto``): neither larger
+    nor smaller is better (a constraint bounds its column, it does not order it).
+    """
+    if column not in (spec.rank, *spec.pareto):
+        return None
     return "maximized" if spec.maximized(column) else "minimized"
 
 
