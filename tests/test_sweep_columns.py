@@ -124,6 +124,26 @@ def test_an_objective_or_constraint_that_is_no_results_column_is_refused_before_
     assert listed == numbers and "positive_work_J" in listed and "motor_xi_1" not in listed
 
 
+@pytest.mark.parametrize("where", ["rank", "constraints"])
+def test_the_energy_per_km_without_a_stride_is_refused_when_the_spec_is_read(tmp_path,
+                                                                            capsys, where):
+    """Without ``[sizing] stride_m`` the column is NaN in every row: ranked or bounded by
+    it, every design tied or infeasible (before: the sweep ran so)."""
+    def edit(text):
+        if where == "rank":
+            return text.replace('rank = "motor_mass_kg"', 'rank = "energy_per_km_J"')
+        return text.replace("peak_electrical_power_W = 700.0", "energy_per_km_J = 1e4")
+
+    path = _small(tmp_path, edit)
+    err = refused_sweep(path, tmp_path / "out", capsys)
+    key = "objectives.rank" if where == "rank" else "constraints.max"
+    assert err == (f"exolink: error: {path}: {key}: energy_per_km_J is per km walked, but no "
+                   "stride is known ([sizing] stride_m, the distance walked per cycle [m])")
+    with_stride = _small(tmp_path, lambda s: edit(s).replace(
+        "[[motions]]", "[sizing]\nstride_m = 1.3\n[[motions]]", 1), "stride.toml")
+    assert read_spec(with_stride).stride == 1.3
+
+
 def test_a_scheduler_is_not_asked_either(tmp_path):
     """`run_sweep` with a scheduler's address checks before it connects (none listens)."""
     from exolink.errors import ArgumentError

@@ -583,8 +583,13 @@ def _with_moments(motion: SampledMotion, chain: Chain) -> SampledMotion:
 
 
 def _check_objectives(source: str, space: DesignSpace, motions: tuple[SampledMotion, ...],
-                      bands: dict[str, NormativeBand], per_kg_known: bool) -> None:
-    """Refuse objectives and constraints on per-kg, % gait or band columns not computed."""
+                      bands: dict[str, NormativeBand], per_kg_known: bool,
+                      stride_known: bool) -> None:
+    """Refuse objectives and constraints on columns not computed (NaN in every row).
+
+    Per kg without a body mass, % gait without a gait cycle, a band's without its band,
+    per km without a stride.
+    """
     from .gait_columns import BAND_STATS, band_column
 
     named = space.named_columns()
@@ -598,6 +603,9 @@ def _check_objectives(source: str, space: DesignSpace, motions: tuple[SampledMot
         if name.endswith("_at_gait_pct") and all(m.percent is None for m in motions):
             raise _fail(source, f"{where}: {name} is by % gait, but no motion is a gait "
                                 "cycle (a C3D trial's cycle, or gait_cycle = true)")
+        if name == "energy_per_km_J" and not stride_known:
+            raise _fail(source, f"{where}: {name} is per km walked, but no stride is known "
+                                "([sizing] stride_m, the distance walked per cycle [m])")
         if name.startswith("band_") and name not in produced:
             raise _fail(source, f"{where}: {name} is not a band column ("
                                 f"{', '.join(sorted(produced)) or 'no [normative] bands'})")
@@ -919,7 +927,7 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     per_kg_known = "template" in model or body_mass is not None
     bands, motions, normative_text = _normative(source, base, doc, motions, chain,
                                                 per_kg_known)
-    _check_objectives(source, space, motions, bands, per_kg_known)
+    _check_objectives(source, space, motions, bands, per_kg_known, stride is not None)
     for i, p in enumerate(space.parameters):
         _check_path(source, p, model, drives, i)
     seen = [p.path for p in space.parameters]
