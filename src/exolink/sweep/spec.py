@@ -207,6 +207,17 @@ class DesignSpace:
         """Whether ``column`` is a maximized objective (else minimized, or no objective)."""
         return column in self.maximize
 
+    def named_columns(self) -> list[tuple[str, str]]:
+        """The spec's keys that name results columns, each with its column.
+
+        ``("objectives.rank", rank)``, ``("objectives.pareto", ...)`` twice, then
+        ``("constraints.max", ...)`` and ``("constraints.min", ...)`` per constraint.
+        """
+        return [("objectives.rank", self.rank),
+                *(("objectives.pareto", p) for p in self.pareto),
+                *(("constraints.max", c) for c in self.limits),
+                *(("constraints.min", c) for c in self.minimums)]
+
 
 @dataclass(frozen=True, eq=False)
 class SampledMotion:
@@ -572,13 +583,16 @@ def _with_moments(motion: SampledMotion, chain: Chain) -> SampledMotion:
 
 
 def _check_objectives(source: str, space: DesignSpace, motions: tuple[SampledMotion, ...],
-                      bands: dict[str, NormativeBand], per_kg_known: bool) -> None:
-    """Refuse objectives and constraints on per-kg, % gait or band columns not computed."""
+                      bands: dict[str, NormativeBand], per_kg_known: bool,
+                      stride_known: bool) -> None:
+    """Refuse objectives and constraints on columns not computed (NaN in every row).
+
+    Per kg without a body mass, % gait without a gait cycle, a band's without its band,
+    per km without a stride.
+    """
     from .gait_columns import BAND_STATS, band_column
 
-    named = [("objectives.rank", space.rank), *(("objectives.pareto", p) for p in space.pareto),
-             *(("constraints.max", c) for c in space.limits),
-             *(("constraints.min", c) for c in space.minimums)]
+    named = space.named_columns()
     produced = {band_column(stat, c) for c in bands for stat in BAND_STATS}
     for where, name in named:
         if name.endswith(("_Nmkg", "_Nkg")) and not name.startswith("band_") \
@@ -589,6 +603,9 @@ def _check_objectives(source: str, space: DesignSpace, motions: tuple[SampledMot
         if name.endswith("_at_gait_pct") and all(m.percent is None for m in motions):
             raise _fail(source, f"{where}: {name} is by % gait, but no motion is a gait "
                                 "cycle (a C3D trial's cycle, or gait_cycle = true)")
+        if name == "energy_per_km_J" and not stride_known:
+            raise _fail(source, f"{where}: {name} is per km walked, but no stride is known "
+                                "([sizing] stride_m, the distance walked per cycle [m])")
         if name.startswith("band_") and name not in produced:
             raise _fail(source, f"{where}: {name} is not a band column ("
                                 f"{', '.join(sorted(produced)) or 'no [normative] bands'})")
@@ -910,7 +927,7 @@ def read_spec(path: str | os.PathLike) -> SweepSpec:
     per_kg_known = "template" in model or body_mass is not None
     bands, motions, normative_text = _normative(source, base, doc, motions, chain,
                                                 per_kg_known)
-    _check_objectives(source, space, motions, bands, per_kg_known)
+    _check_objectives(source, space, motions, bands, per_kg_known, stride is not None)
     for i, p in enumerate(space.parameters):
         _check_path(source, p, model, drives, i)
     seen = [p.path for p in space.parameters]
