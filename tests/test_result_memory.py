@@ -13,15 +13,22 @@ from __future__ import annotations
 
 import ctypes
 import gc
+import os
+import subprocess
 import sys
+import sysconfig
+import textwrap
 import threading
 import weakref
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import exolink as ex
 from exolink import examples, result_memory
+
+SRC = str(Path(result_memory.__file__).resolve().parents[1])
 
 pytest.importorskip("numba")
 
@@ -48,15 +55,16 @@ CALLS = {
     "mass": (ex.mass_matrix, dict(q=Q), True),
     "forward": (ex.forward_dynamics, dict(q=Q, qd=QD, Q=QDD), True),
     "inverse, loads and a base": (ex.inverse_dynamics,
-                                  dict(q=Q, qd=QD, qdd=QDD, loads=[LOAD], base=BASE), False),
+                                  dict(q=Q, qd=QD, qdd=QDD, loads=[LOAD], base=BASE), True),
     "inverse, float32 states, loads": (ex.inverse_dynamics,
                                        dict(q=Q.astype(np.float32), qd=QD, qdd=QDD,
-                                            loads=[LOAD]), False),
-    "bias, loads and a base": (ex.bias_forces, dict(q=Q, qd=QD, loads=[LOAD], base=BASE), False),
-    "forward, loads": (ex.forward_dynamics, dict(q=Q, qd=QD, Q=QDD, loads=[LOAD]), False),
-    # (the base reaction of ready float64 states still makes its own array, not a spare)
+                                            loads=[LOAD]), True),
+    "bias, loads and a base": (ex.bias_forces, dict(q=Q, qd=QD, loads=[LOAD], base=BASE), True),
+    "forward, loads": (ex.forward_dynamics, dict(q=Q, qd=QD, Q=QDD, loads=[LOAD]), True),
+    "reaction, loads and a base": (ex.base_reaction,
+                                   dict(q=Q, qd=QD, qdd=QDD, loads=[LOAD], base=BASE), True),
     "reaction, float32 states": (ex.base_reaction,
-                                 dict(q=Q.astype(np.float32), qd=QD, qdd=QDD, base=BASE), False),
+                                 dict(q=Q.astype(np.float32), qd=QD, qdd=QDD, base=BASE), True),
 }
 #: (name, threads) of every call, with two threads where they apply.
 THREADED = [(name, threads) for name, (_, _, threaded) in CALLS.items()
@@ -237,8 +245,8 @@ def test_release_lets_go_of_every_spare():
 
 
 def test_no_spares_without_the_gil(monkeypatch):
-    """A free-threaded build (``sys._is_gil_enabled()`` false at import) keeps none."""
-    assert result_memory._REUSE == bool(getattr(sys, "_is_gil_enabled", lambda: True)())
+    """A free-threaded build (``Py_GIL_DISABLED``) keeps none; this one (3.11) keeps them."""
+    assert result_memory._REUSE is True and not sysconfig.get_config_var("Py_GIL_DISABLED")
     monkeypatch.setattr(result_memory, "_REUSE", False)
     first = _call("inverse")
     keep = first.copy()
@@ -291,3 +299,56 @@ def test_the_numpy_reference_keeps_no_spares(monkeypatch):
         assert _call(name, out=out) is out and np.array_equal(out, result), name
     monkeypatch.delenv("EXOLINK_NO_JIT")
     assert _call("inverse") is result_memory._SPARES[-1]
+
+
+def test_a_held_result_is_not_taken_after_an_import_under_a_tracer(tmp_path):
+    """Imported under a tracer that reads every frame's locals (as a debugger does), the
+    module still tells a held result from one let go (a fresh process: the import)."""
+    script = tmp_path / "traced.py"
+    script.write_text(textwrap.dedent("""
+        import sys
+
+        def tracer(frame, event, arg):
+            frame.f_locals  # a snapshot of the locals: one more reference to each
+            return tracer
+
+        sys.settrace(tracer)
+        from exolink import result_memory
+        sys.settrace(None)
+        held = result_memory.empty((40_000,))
+        again = result_memory.empty((40_000,))
+        dropped = result_memory.empty((50_000,))
+        address = dropped.ctypes.data
+        del dropped
+        print(again is held, result_memory.empty((50_000,)).ctypes.data == address)
+    """))
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          env={**os.environ, "PYTHONPATH": SRC}, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["False", "True"]  # held: not taken; let go: taken
+
+
+def test_a_spare_taken_while_another_thread_adds_one_keeps_the_bounds(monkeypatch):
+    """Another thread's new result, appended between this one's pop and its reference
+    count (forced here by a stand-in for ``sys.getrefcount``), is trimmed after."""
+    shape = (40_000,)  # 320 kB
+    held = [result_memory.empty((40_000 + k,)) for k in range(3)]  # three held spares
+    dropped = result_memory.empty(shape)
+    del dropped  # a fourth, let go: MAX_SPARES spares
+    others = []
+
+    class Switch:  # "the other thread" runs once, between the pop and the count
+        def __getattr__(self, name):
+            return getattr(sys, name)
+
+        def getrefcount(self, a):
+            if not others:
+                others.append(result_memory.empty((50_000,)))
+            return sys.getrefcount(a) - 1  # less this frame's own reference
+
+    monkeypatch.setattr(result_memory, "sys", Switch())
+    taken = result_memory.empty(shape)
+    monkeypatch.undo()
+    assert taken.shape == shape and others
+    assert len(result_memory._SPARES) <= result_memory.MAX_SPARES
+    assert any(a is taken for a in result_memory._SPARES) and len(held) == 3

@@ -189,7 +189,7 @@ def forward_dynamics(chain: Chain, *, q: ArrayLike, qd: ArrayLike, Q: ArrayLike,
         unset); False: the numpy reference; True: compiled or ImportError.
     threads : int
         Worker threads that share a batch on the compiled kernels (the same numbers as
-        one); with loads or a base, one.
+        one); with loads or a base too (both steps: the loads' bias forces, the solve).
     out : ndarray or None, optional
         Receives the accelerations, shape (..., dof) [rad/s^2, m/s^2], and is returned,
         as in `exolink.inverse_dynamics`.

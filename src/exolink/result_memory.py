@@ -50,15 +50,22 @@ When the reference count is reliable, and where it is not:
   later result. Likewise a bare data address (``ctypes.data``,
   ``__array_interface__``) kept past the array's life sees later results, where with
   ``np.empty`` it would point at freed memory.
-- Free-threaded builds (3.13t, ``sys._is_gil_enabled()`` false at import): reference
-  counts are split between threads and ``sys.getrefcount`` is not exact, so no spares
-  are kept there: every result is a plain ``np.empty`` array.
+- Free-threaded builds (3.13t: ``Py_GIL_DISABLED`` in ``sysconfig``, whether or not the
+  GIL was turned back on): reference counts are split between threads and
+  ``sys.getrefcount`` is not exact, so no spares are kept there: every result is a
+  plain ``np.empty`` array.
+- A spare keeps a reference, so numpy's own temporary elision no longer applies to a
+  large result used in an expression at once (``exolink.mass_matrix(...) * 2.0``
+  makes a new array for the product where numpy would have written it into the
+  result's memory): name the result and compute in place (``M *= 2.0``) where that
+  matters.
 """
 
 from __future__ import annotations
 
 import math
 import sys
+import sysconfig
 
 import numpy as np
 
@@ -74,14 +81,31 @@ MAX_SPARE_BYTES = 256 * 1024 * 1024
 _F64 = np.dtype(np.float64)
 #: The spares, the most recently used last.
 _SPARES: list[np.ndarray] = []
-#: Whether spares are kept: only with the GIL, whose reference counts are exact.
-_REUSE = bool(getattr(sys, "_is_gil_enabled", lambda: True)())
+#: Whether spares are kept: only in a build with the GIL, whose reference counts are exact.
+_REUSE = not sysconfig.get_config_var("Py_GIL_DISABLED")
 
 
-def _alone() -> int:
+def _count() -> int:
     """The reference count of an array held by one local name alone, as `empty` reads it."""
     spare = np.empty(0)
     return sys.getrefcount(spare)
+
+
+def _alone() -> int:
+    """`_count` with no trace or profile function running.
+
+    A tracer that reads a frame's ``f_locals`` (a debugger stopped in `_count`, a line
+    tracer) adds a reference from that dictionary; measured so, the count of an array
+    its caller still holds would pass for one let go.
+    """
+    trace, profile = sys.gettrace(), sys.getprofile()
+    sys.settrace(None)
+    sys.setprofile(None)
+    try:
+        return _count()
+    finally:
+        sys.settrace(trace)
+        sys.setprofile(profile)
 
 
 _ALONE = _alone()
@@ -115,6 +139,7 @@ def empty(shape: tuple[int, ...]) -> np.ndarray:
         if (sys.getrefcount(spare) == _ALONE and spare.shape == shape and spare.dtype == _F64
                 and spare.flags.c_contiguous and spare.flags.writeable):
             spares.append(spare)  # the most recently used
+            _trim(spares)  # another thread may have added one meanwhile
             return spare
         spares.insert(i, spare)  # still held (or reshaped by its holder): left as it was
         _trim(spares)
