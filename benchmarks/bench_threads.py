@@ -62,6 +62,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "src"))
 
 import exolink as ex  # noqa: E402
+from exolink import result_memory  # noqa: E402
 from exolink.article import article_chain  # noqa: E402
 
 RTOL = 1e-12  # the singularity threshold of forward dynamics
@@ -238,8 +239,9 @@ def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
 
         def kernel_alone(kernel=kernel, arrays=arrays, width=width, scalars=scalars,
                          tail=tail, shape=shape):
-            _in_threads(1, kernel, P, arrays, np.empty(shape).reshape(-1), width, *scalars,
-                        tail=tail)
+            # the result's array as the public call takes it (`exolink.result_memory`)
+            _in_threads(1, kernel, P, arrays, result_memory.empty(shape).reshape(-1), width,
+                        *scalars, tail=tail)
 
         ideal = _ideal(samples, _timed(call)[0])
         runs: dict[str, list[tuple[float, float, int]]] = {}
