@@ -33,6 +33,10 @@ explains it when it falls short, measured in the same run:
   after the call the last thread started its first chunk (a worker's wake-up) and
   ``end_gap_us`` how long the first thread to finish waited for the last.
 
+- ``warm_speedup``: the same public calls, `WARM_CALLS` of each a turn back to back
+  (each timed alone, the minimum over all): a loop of threaded calls, whose workers are
+  still awake from the call before (where the others are timed after other work, so
+  that each threaded call first wakes a worker that has slept: 100-400 us on this VM);
 - ``ideal_speedup``: what the same chunks and threads give to work that shares
   nothing and touches no memory (a compute-only loop of the kernel's one-thread
   duration, `_compute_only`), timed in the same rounds: the speed-up this machine's
@@ -66,6 +70,7 @@ from exolink import result_memory  # noqa: E402
 from exolink.article import article_chain  # noqa: E402
 
 RTOL = 1e-12  # the singularity threshold of forward dynamics
+WARM_CALLS = 3  # calls of each a turn, back to back, for ``warm_speedup``
 AXIAL_INERTIA = 5e-3  # kg*m^2, as the simulation benchmark
 
 
@@ -253,6 +258,9 @@ def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
                             ("kernel", kernel_alone), ("ideal 1", ideal),
                             ("ideal k", functools.partial(ideal, threads))):
                 runs.setdefault(key, []).append(_timed(fn))
+            for key, fn in (("1 warm", call), ("k warm", functools.partial(call, threads=threads))):
+                for _ in range(WARM_CALLS):  # back to back: the workers still awake
+                    runs.setdefault(key, []).append(_timed(fn))
         others = (_busy() - busy - (time.process_time() - own)) / (time.perf_counter() - wall)
         best = {key: (min(r[0] for r in v), min(r[1] for r in v), min(r[2] for r in v))
                 for key, v in runs.items()}
@@ -262,6 +270,7 @@ def measure(samples: int = 100_000, repeat: int = 7, threads: int = 2) -> dict:
                      "one_thread_us": 1e6 * w1 / samples,
                      "threads_us": 1e6 * wk / samples,
                      "speedup": w1 / wk,
+                     "warm_speedup": best["1 warm"][0] / best["k warm"][0],
                      "ideal_speedup": best["ideal 1"][0] / best["ideal k"][0],
                      "of_ideal": w1 / wk / (best["ideal 1"][0] / best["ideal k"][0]),
                      "out_one_thread_us": 1e6 * best["1 out"][0] / samples,
@@ -287,7 +296,8 @@ def report(r: dict) -> None:
         print(f"  {name:17s} 1 thread {f['one_thread_us']:7.4f}  {r['threads']} threads "
               f"{f['threads_us']:7.4f}  speed-up {f['speedup']:.2f}  (out=: "
               f"{f['out_one_thread_us']:7.4f} -> {f['out_threads_us']:7.4f}, "
-              f"{f['out_speedup']:.2f})  ideal {f['ideal_speedup']:.2f} (of it "
+              f"{f['out_speedup']:.2f}; warm {f['warm_speedup']:.2f})  ideal "
+              f"{f['ideal_speedup']:.2f} (of it "
               f"{f['of_ideal']:.2f})  others {f['others']:.2f} cores  identical "
               f"{f['identical']}")
         print(f"  {'':17s} serial {f['serial_us']:.4f}  faults {f['faults'][0]}/"
