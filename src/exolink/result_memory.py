@@ -129,7 +129,8 @@ def empty(shape: tuple[int, ...]) -> np.ndarray:
     if not _REUSE or nbytes < SPARE_FROM_BYTES or nbytes > MAX_SPARE_BYTES:
         return np.empty(shape)
     spares = _SPARES
-    for i in range(len(spares) - 1, -1, -1):
+    kept = len(spares)
+    for i in range(kept - 1, -1, -1):
         try:
             if spares[i].shape != shape:
                 continue
@@ -139,7 +140,8 @@ def empty(shape: tuple[int, ...]) -> np.ndarray:
         if (sys.getrefcount(spare) == _ALONE and spare.shape == shape and spare.dtype == _F64
                 and spare.flags.c_contiguous and spare.flags.writeable):
             spares.append(spare)  # the most recently used
-            _trim(spares)  # another thread may have added one meanwhile
+            if len(spares) > kept:  # another thread added one meanwhile
+                _trim(spares)
             return spare
         spares.insert(i, spare)  # still held (or reshaped by its holder): left as it was
         _trim(spares)

@@ -248,7 +248,8 @@ def _one_state(q: object, qd: object, qdd: object) -> bool:
     A batch (or one state's ``q`` with a batch of ``qd``, broadcast by `_flat`) or a list
     is not tried: numba's dispatcher takes ~120 us to refuse it.
     """
-    return all(type(a) is _ND and a.ndim == 1 for a in (q, qd, qdd))
+    return (type(q) is _ND and type(qd) is _ND and type(qdd) is _ND  # no generator: a frame
+            and q.ndim == 1 and qd.ndim == 1 and qdd.ndim == 1)
 
 
 def _spread(a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
@@ -421,7 +422,7 @@ def inverse_dynamics(chain: Chain, q: ArrayLike, qd: ArrayLike | None, qdd: Arra
     """
     global _rnea_one
     if mode is _FULL and loads is None and base is None and out is None and type(q) is _ND:
-        if _one_state(q, qd, qdd):
+        if q.ndim == 1 and _one_state(q, qd, qdd):
             _, _, kernel, Pg, S, dof = _state_args(chain)  # one state: the lean path's kernel
             one = np.empty(dof)
             try:  # the kernel checks the sizes; numba's dispatcher refuses other types
