@@ -1,4 +1,5 @@
-"""Closures of one ``def`` compiled in two processes keep their own machine code.
+"""exolink.jit: closures of one ``def`` keep their own machine code across processes; a numba
+whose cache exolink does not know compiles without one.
 
 numba names compiled code after the module, the qualified name and a count of the
 compilations in the process. The lane blocks of inverse dynamics are two closures of one
@@ -75,3 +76,25 @@ def test_the_kernels_closures_have_names_of_their_own():
 
     names = {rnea._plain_blocks.py_func.__qualname__, rnea._moving_blocks.py_func.__qualname__}
     assert len(names) == 2 and all("blocks_" in n for n in names)
+
+
+def test_a_numba_whose_cache_differs_compiles_without_one(monkeypatch):
+    """If numba's cache classes are not those `KeyedCache` builds on (a later numba), the
+    kernels still compile and run, without a disk cache, after one warning."""
+    def changed(self, py_func):
+        raise AttributeError("'FunctionCache' object has no attribute '_impl'")
+
+    monkeypatch.setattr(jit_module.KeyedCache, "__init__", changed)
+    jit_module._no_disk_cache.cache_clear()
+
+    def twice(x):
+        return 2.0 * x
+
+    with pytest.warns(RuntimeWarning, match=r"disk cache is not the one .* compiled in every "
+                      r"process, not cached") as caught:
+        kernel = jit_module.jit(twice)
+        other = jit_module.jit(lambda x: x + 1.0)
+    assert len(caught) == 1  # once
+    assert kernel(3.0) == 6.0 and other(1.0) == 2.0
+    assert not isinstance(kernel._cache, jit_module.KeyedCache)
+    jit_module._no_disk_cache.cache_clear()

@@ -18,7 +18,9 @@ to load), and stores each signature's key in its data file: data that does not c
 key asked for is a cache miss (numba compiles and overwrites it), never another kernel.
 Where no lock can be taken (a read-only or lock-less file system) nothing is cached;
 where the platform has no ``fcntl`` (Windows) the files are used unlocked, the key check
-still on.
+still on. Where numba's cache classes are not those `KeyedCache` builds on (a later
+numba that changed them), the kernels compile in every process without a disk cache,
+after one warning (`NO_DISK_CACHE`), rather than fail to import.
 
 A closure made by one function for several values of its free variables (the lane
 blocks of inverse dynamics with and without a moving base, `exolink.compiled.rnea`)
@@ -38,8 +40,10 @@ what they call) is dropped before any kernel loads from it.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -60,8 +64,8 @@ else:
 # numba checks only each kernel's own file against its cache: the guard checks them all
 cache_guard.check_all()
 
-__all__ = ["LOCK_SUFFIX", "KeyedCache", "contract", "inline", "inline_contract", "jit",
-           "unmanaged"]
+__all__ = ["LOCK_SUFFIX", "NO_DISK_CACHE", "KeyedCache", "contract", "inline", "inline_contract",
+           "jit", "unmanaged"]
 
 #: The lock file of a function's cache is its index file's name with this suffix (not a
 #: ``.nbi`` or ``.nbc`` name: `exolink.cache_guard` never removes a lock in use).
@@ -140,6 +144,23 @@ class KeyedCache(FunctionCache):
             self._cache_path, self._impl.filename_base, self._impl.locator.get_source_stamp())
 
 
+#: The warning when numba's cache classes are not those `KeyedCache` builds on.
+NO_DISK_CACHE = ("numba {version}'s disk cache is not the one exolink's kernels were written "
+                 "for ({why}): the kernels are compiled in every process, not cached (the "
+                 "first call of each takes seconds)")
+
+
+@functools.cache
+def _no_disk_cache(why: str) -> None:
+    """Warn, once for each ``why``, that kernels compile without a disk cache.
+
+    A numba this module does not know: `KeyedCache` builds on numba's ``FunctionCache``
+    and ``IndexDataCacheFile``.
+    """
+    warnings.warn(NO_DISK_CACHE.format(version=numba.__version__, why=why), RuntimeWarning,
+                  stacklevel=4)
+
+
 _TAGGED = (bool, int, float, str)  # the free variables a closure's tag can name
 
 
@@ -181,6 +202,8 @@ def _decorator(**options: Any) -> Callable[[Callable[..., Any]], Any]:
                 dispatcher._cache = KeyedCache(func)  # type: ignore[attr-defined]
             except RuntimeError:  # no writable folder (numba's locators test that): no cache
                 pass
+            except (AttributeError, TypeError) as error:  # a numba whose cache differs
+                _no_disk_cache(f"{type(error).__name__}: {error}")
         return dispatcher
 
     return decorate
