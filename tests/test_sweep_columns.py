@@ -180,3 +180,65 @@ def test_a_sweep_whose_every_design_is_refused_is_ranked_and_reported(tmp_path, 
     assert {o["name"] for o in data["objectives"]} == {"motor_mass_kg", "peak_F_1_N",
                                                        "positive_work_J"}
     assert main(["report", str(out)]) == 0  # and again from the dataset
+
+
+def _misspelt(tmp_path):
+    return _small(tmp_path, lambda s: s.replace("peak_electrical_power_W = 700.0",
+                                                "peak_electrical_power = 700.0"))
+
+
+def _entry_points():
+    from exolink.sweep.run import compute_sweep, prepare_workers, run_sweep, warm_up
+
+    return {
+        "evaluate_designs": lambda spec, out: evaluate_designs(spec, spec.designs[:2]),
+        "warm_up": lambda spec, out: warm_up(spec),
+        "prepare_workers": lambda spec, out: prepare_workers(object(), spec),  # no client
+        "compute_sweep": lambda spec, out: compute_sweep(spec, out, object(), progress=False),
+        "run_sweep": lambda spec, out: run_sweep(spec, out, scheduler="tcp://127.0.0.1:1"),
+    }
+
+
+@pytest.mark.parametrize("entry", list(_entry_points()))
+def test_every_entry_point_refuses_a_misspelt_constraint_with_the_checks_line(tmp_path, entry):
+    """Called directly, each refuses the spec before it computes, asks a worker or writes
+    anything, with `check_columns`' one line (before, `evaluate_designs` and `warm_up`
+    raised a bare KeyError from the constraint's evaluation, `compute_sweep` and
+    `prepare_workers` sent it to the workers)."""
+    from exolink.sweep.spec import SpecError
+
+    with pytest.raises(SpecError) as expected:
+        check_columns(read_spec(_misspelt(tmp_path)))
+    assert "constraints.max: peak_electrical_power is not a results column" in str(
+        expected.value)
+    with pytest.raises(SpecError) as got:
+        _entry_points()[entry](read_spec(_misspelt(tmp_path)), tmp_path / "out")
+    assert str(got.value) == str(expected.value) and "\n" not in str(got.value)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_sweep_checks_its_spec_once_and_its_tasks_not_at_all(tmp_path, monkeypatch):
+    """`run_sweep` checks before its cluster; `prepare_workers` and `compute_sweep`, which
+    it calls, find the spec checked (the check evaluates the base model: 0.3 s in a fresh
+    process); a task, on a worker's copy of the spec, does not check it."""
+    import pickle
+
+    import exolink.sweep.evaluate
+    from exolink.sweep.run import _evaluate_batch, _load_kernels, run_sweep
+
+    calls = []
+    real = exolink.sweep.evaluate.result_columns
+
+    def counted(spec):
+        calls.append(spec)
+        return real(spec)
+
+    monkeypatch.setattr(exolink.sweep.evaluate, "result_columns", counted)
+    spec = read_spec(_small(tmp_path))
+    frame = run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+    assert len(frame) == 2 * len(spec.designs) and calls == [spec]
+    copy = pickle.loads(pickle.dumps(spec))  # as a worker holds it
+    assert _load_kernels(copy) == 1 and _evaluate_batch(copy, [0, 1])[0] == 2
+    assert calls == [spec]
+    check_columns(copy)  # another object: checked afresh
+    assert calls == [spec, copy]

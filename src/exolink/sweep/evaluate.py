@@ -32,6 +32,7 @@ at least its bound.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -274,6 +275,21 @@ def evaluate_designs(spec: SweepSpec, designs: Sequence[dict[str, float]] | None
     -------
     pandas.DataFrame
         One row per design and motion, in that order (columns: the module docstring).
+
+    Raises
+    ------
+    SpecError
+        Before any design: an objective or constraint that is not a numeric results
+        column (`check_columns`).
+    """
+    check_columns(spec)
+    return _evaluate(spec, designs)
+
+
+def _evaluate(spec: SweepSpec, designs: Sequence[dict[str, float]] | None) -> pd.DataFrame:
+    """`evaluate_designs` of a spec whose columns were checked.
+
+    A sweep's task calls it: its client checked the spec (`exolink.sweep.run`).
     """
     import pandas as pd
 
@@ -316,13 +332,21 @@ def evaluate_designs(spec: SweepSpec, designs: Sequence[dict[str, float]] | None
     return pd.concat(frames, ignore_index=True)
 
 
+#: The specs `check_columns` passed, by identity: each is checked once in a process.
+_CHECKED: weakref.WeakSet[SweepSpec] = weakref.WeakSet()
+
+
 def check_columns(spec: SweepSpec) -> None:
     """Refuse an objective or constraint that is not a numeric column of the results.
 
-    `exolink.sweep.run.run_sweep` calls it before its cluster starts, so that a misspelt
-    or absent column (or a parameter, a name, a flag) is refused before any design is
-    computed, not by the ranking after the sweep, nor by a worker's task for a
-    constraint. The columns are `result_columns`.
+    Every entry point that computes designs calls it first (`evaluate_designs`, and in
+    `exolink.sweep.run` `warm_up`, `prepare_workers`, `compute_sweep`, `run_sweep`, the
+    latter before its cluster starts), so that a misspelt or absent column (or a
+    parameter, a name, a flag) is refused before any design is computed, not by the
+    ranking after the sweep, nor by a ``KeyError`` from a constraint's evaluation. The
+    columns are `result_columns` (0.3 s in a fresh process, which loads the kernels): a
+    spec that passed is remembered (by identity) and not checked again in this process,
+    and a sweep's tasks, whose client checked it, do not check it.
 
     Parameters
     ----------
@@ -333,6 +357,8 @@ def check_columns(spec: SweepSpec) -> None:
     SpecError
         One line naming the spec, the key, the column and the spec's numeric columns.
     """
+    if spec in _CHECKED:
+        return
     try:
         kinds = result_columns(spec)
     except ExolinkError as exc:
@@ -346,3 +372,4 @@ def check_columns(spec: SweepSpec) -> None:
                     "is not a number" if name in kinds else "is not a results column")
             raise SpecError(f"{spec.source}: {key}: {name} {what}; the numeric results "
                             f"columns of this spec: {', '.join(numbers)}")
+    _CHECKED.add(spec)

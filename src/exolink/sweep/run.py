@@ -32,7 +32,7 @@ from .._version import __version__
 from ..errors import ArgumentError
 from ..io.atomic import atomic_folder, atomic_path
 from .dataset import RESULTS, SweepDataset, read_dataset
-from .evaluate import check_columns, evaluate_designs
+from .evaluate import _evaluate, check_columns
 from .ranking import ranked
 from .spec import SweepSpec
 
@@ -85,18 +85,31 @@ def _evaluate_batch(spec: SweepSpec, indices: Sequence[int]) -> tuple[int, str, 
 
     Returns the count of designs, the part's file name and its bytes: the worker encodes
     the part, so that the client only writes files (and the result travels compactly).
+    The client checked the spec's columns (`compute_sweep`): the task does not.
     """
-    frame = evaluate_designs(spec, [spec.designs[i] for i in indices])
+    frame = _evaluate(spec, [spec.designs[i] for i in indices])
     return len(indices), f"part-{frame['design_key'].iloc[0]}.parquet", _part_bytes(spec, frame)
 
 
 def warm_up(spec: SweepSpec) -> int:
     """Load (or compile) the kernels in this process: a task of one design; its count.
 
-    `run_sweep` runs it on every worker once (`Client.run`) before the first task, so
-    that numba's start-up (about a second from its cache) is not a task's cost; the
+    `run_sweep` runs it on every worker once (`prepare_workers`) before the first task,
+    so that numba's start-up (about a second from its cache) is not a task's cost; the
     design goes the whole way of a task, to its Parquet bytes.
+
+    Raises
+    ------
+    SpecError
+        An objective or constraint that is not a numeric results column
+        (`exolink.sweep.evaluate.check_columns`).
     """
+    check_columns(spec)
+    return _load_kernels(spec)
+
+
+def _load_kernels(spec: SweepSpec) -> int:
+    """`warm_up` on a worker, whose client checked the spec (`prepare_workers`)."""
     return _evaluate_batch(spec, [0])[0]
 
 
@@ -131,8 +144,15 @@ def prepare_workers(client: Client, spec: SweepSpec) -> None:
     ----------
     client : dask.distributed.Client
     spec : SweepSpec
+
+    Raises
+    ------
+    SpecError
+        Before any worker is asked: an objective or constraint that is not a numeric
+        results column (`exolink.sweep.evaluate.check_columns`).
     """
-    client.run(warm_up, spec)
+    check_columns(spec)
+    client.run(_load_kernels, spec)
     client.run(freeze_heap)
 
 
@@ -219,10 +239,18 @@ def compute_sweep(spec: SweepSpec, out: str | os.PathLike, client: Client, *,
         more, at most `MAX_BATCH` designs each).
     progress : bool
         Show a progress bar (designs done, rate, time left) on standard error.
+
+    Raises
+    ------
+    SpecError
+        Before anything is written or sent: an objective or constraint that is not a
+        numeric results column (`exolink.sweep.evaluate.check_columns`; the tasks do not
+        check again).
     """
     from dask.distributed import as_completed
     from tqdm import tqdm
 
+    check_columns(spec)
     folder = Path(out) / RESULTS
     folder.mkdir(parents=True, exist_ok=True)
     done = _done_keys(folder, spec)
@@ -301,11 +329,11 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
     ------
     SpecError
         Before any work: an objective or constraint that is not a numeric results column
-        (`exolink.sweep.evaluate.check_columns`).
+        (`exolink.sweep.evaluate.check_columns`, once: the calls below find it checked).
     """
     from dask.distributed import Client
 
-    check_columns(spec)  # before any work: the objectives and constraints are columns
+    check_columns(spec)  # before the cluster: the objectives and constraints are columns
     cluster = None if scheduler is not None else local_cluster(workers or os.cpu_count() or 1)
     client = Client(cluster if cluster is not None else scheduler)
     try:
