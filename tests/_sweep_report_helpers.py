@@ -85,14 +85,14 @@ def as_shown(value: float) -> float:
 
 
 def worst_by_design(frame, column: str, maximized: bool = False) -> dict[str, float]:
-    """Per design key, the largest value of ``column`` over its motions (NaN if any is);
-    the smallest when ``maximized``."""
+    """Per design key, the largest value of ``column`` over its motions, the smallest when
+    ``maximized``; a NaN motion left out (not applicable), NaN if every motion is."""
     out: dict[str, float] = {}
     pick = min if maximized else max
     for key, value in zip(frame["design_key"], frame[column], strict=True):
-        value = float(value)
-        before = out.get(key, math.inf if maximized else -math.inf)
-        out[key] = math.nan if math.isnan(value) or math.isnan(before) else pick(before, value)
+        value, before = float(value), out.get(key, math.nan)
+        out[key] = value if math.isnan(before) else before if math.isnan(value) else pick(
+            before, value)
     return out
 
 

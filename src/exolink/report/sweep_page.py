@@ -11,19 +11,21 @@ coordinates plot of parameters and objectives with brushing, coloured by the ran
 objective, why designs are not feasible, and the invalid designs grouped by reason.
 
 Every design is judged by its worst motion: an objective is the largest over the
-motions, the smallest when it is maximized (``[objectives] maximize``; undefined, null
-in the page, when it is on any motion), a design feasible when it is on every motion
-(as `exolink.sweep.ranking.ranked`). Only the spec's objectives (``rank``, ``pareto``)
-have a direction, minimized or maximized (`exolink.sweep.ranking.direction`): the menus,
-axis titles and notes say which; another column has none (a front needs one: none is
-drawn for a pair with such a column).
+motions, the smallest when it is maximized (``[objectives] maximize``), a design
+feasible when it is on every motion, each column's value computed by the function
+`exolink.sweep.ranking.ranked` takes (`~exolink.sweep.ranking.worst_by_design`: a NaN
+motion, "not applicable", is left out; NaN on every motion, the design has none).
+Only the spec's objectives (``rank``, ``pareto``) have a direction, minimized or
+maximized (`exolink.sweep.ranking.direction`): the menus, axis titles and notes say
+which; another column has none (a front needs one: none is drawn for a pair with such a
+column).
 """
 
 from __future__ import annotations
 
 import base64
 import re
-from collections.abc import Collection, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -144,35 +146,35 @@ def objective_columns(frame: pd.DataFrame, parameters: Sequence[str]) -> list[st
             and pd.api.types.is_float_dtype(frame[c])]
 
 
-def design_table(frame: pd.DataFrame, parameters: Sequence[str],
-                 objectives: Sequence[str], maximize: Collection[str] = ()) -> pd.DataFrame:
-    """One row per design: key, parameters, ``valid``, ``feasible``, worst objectives.
+def design_table(space: DesignSpace, frame: pd.DataFrame, columns: Sequence[str]
+                 ) -> pd.DataFrame:
+    """One row per design: key, parameters, ``valid``, ``feasible``, worst ``columns``.
 
     Parameters
     ----------
     frame : pandas.DataFrame
         The dataset's rows (one per design and motion).
-    parameters, objectives : sequence of str
-        The columns kept.
-    maximize : collection of str, optional
-        The maximized objectives: their worst motion is their smallest.
+    columns : sequence of str
+        The results columns kept.
+    space : DesignSpace
+        The spec's designs and objectives (its parameters, how a column is judged).
 
     Returns
     -------
     pandas.DataFrame
         In the order of the designs' first rows: ``design_key``, the parameters,
         ``valid`` and ``feasible`` (on every motion), ``reason`` (the first non-empty),
-        each objective the largest over the motions (the smallest in ``maximize``; NaN
-        when NaN on any motion).
+        each column its worst over the motions as in ``ranked.csv``
+        (`exolink.sweep.ranking.worst_by_design`: NaN motions left out, NaN when NaN on
+        every motion).
     """
-    motions = frame["motion"].nunique()
+    params = [p.path for p in space.parameters]
     grouped = frame.groupby("design_key", sort=False)
-    table = frame.drop_duplicates("design_key").set_index("design_key")[list(parameters)]
-    worst = worst_by_design(grouped, objectives, maximize, min_count=motions)
+    table = frame.drop_duplicates("design_key").set_index("design_key")[params]
     flags = grouped[["valid", "feasible"]].all()
     reasons = frame[frame["reason"] != ""].drop_duplicates("design_key").set_index(
         "design_key")["reason"]
-    table = table.join(flags).join(worst)
+    table = table.join(flags).join(worst_by_design(space, frame, columns))
     table["reason"] = reasons.reindex(table.index).fillna("")
     return table.reset_index()
 
@@ -364,7 +366,7 @@ def sweep_report_html(dataset: SweepDataset) -> str:
     table = ranked(space, frame)
     # the spec's objectives first (a drive's own column may be one), then the others
     columns = list(dict.fromkeys(spec_objectives + objective_columns(frame, params)))
-    designs = design_table(frame, params, columns, space.maximize)
+    designs = design_table(space, frame, columns)
     menu = [c for c in columns if c in spec_objectives or designs[c].notna().any()]
     drawn = designs.iloc[_cloud(designs)]
     choices = {p.path: list(p.values) for p in space.parameters
@@ -410,9 +412,10 @@ def sweep_report_html(dataset: SweepDataset) -> str:
         '<span id="pareto-count"></span></div><div class="plot" id="pareto"></div>'
         f'<p class="note">{_directions(space)}, each the worst over the motions. '
         f"Coloured: the {len(table)} feasible designs; grey: {sample} (where both "
-        "objectives are defined: a design without a motor for a drive has no motor mass "
-        "or energy); red: the front of the feasible designs for a pair of objectives, a "
-        "staircase as in pareto.png. Hover for a design's key and parameters.</p>",
+        "columns are defined on some motion: a design without a motor for a drive on "
+        "every motion has no motor mass or energy); red: the front of the feasible "
+        "designs for a pair of objectives, a staircase as in pareto.png. Hover for a "
+        "design's key and parameters.</p>",
         "<h2>Parameters and objectives</h2><div class=\"plot\" id=\"parallel\"></div>"
         f'<p class="note">{lines}, coloured by '
         f"{escape(_directed(space, space.rank))} (dark: the best). Drag along an axis to "

@@ -2,12 +2,14 @@
 
 An objective is minimized, or maximized when ``[objectives] maximize`` names it; a
 design's worst motion is the largest over the motions for a minimized objective and the
-smallest for a maximized one (`worst_by_design`).
+smallest for a maximized one (`worst_by_design`, `worst_is_least`: the one aggregation
+of a design's motions, for the ranking and for the report's page; a NaN motion, "not
+applicable", is left out).
 """
 
 from __future__ import annotations
 
-from collections.abc import Collection, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -16,10 +18,9 @@ from .spec import DesignSpace, SweepSpec
 
 if TYPE_CHECKING:
     import pandas as pd
-    from pandas.core.groupby import DataFrameGroupBy
 
 __all__ = ["direction", "ranked", "ranked_columns", "with_ranked_columns",
-           "worst_by_design"]
+           "worst_by_design", "worst_is_least"]
 
 
 def ranked_columns(spec: SweepSpec | DesignSpace) -> list[str]:
@@ -55,33 +56,49 @@ def direction(spec: SweepSpec | DesignSpace, column: str) -> str | None:
     return "maximized" if spec.maximized(column) else "minimized"
 
 
-def worst_by_design(grouped: DataFrameGroupBy, columns: Sequence[str], least: Collection[str],
-                    min_count: int = 0) -> pd.DataFrame:
-    """Each design's worst motion per column: the smallest for ``least``, else the largest.
+def worst_is_least(spec: SweepSpec | DesignSpace, column: str) -> bool:
+    """Whether a design's worst motion for ``column`` is its smallest value, else its largest.
+
+    The smallest for a maximized objective, and for a ``[constraints] min`` column that
+    is neither a minimized objective nor a ``max`` column; the largest for every other
+    column (a minimized objective, a ``max`` column, a column the spec does not name).
+    """
+    if spec.maximized(column):
+        return True
+    return column in spec.minimums and column not in (spec.rank, *spec.pareto, *spec.limits)
+
+
+def worst_by_design(spec: SweepSpec | DesignSpace, frame: pd.DataFrame,
+                    columns: Sequence[str]) -> pd.DataFrame:
+    """Each design's worst motion per column (`worst_is_least`), NaN motions left out.
+
+    The one aggregation of a design's motions: `ranked` (``ranked.csv``, the PNGs) and
+    the report's page (`exolink.report.sweep_page`) both take it. A NaN is "not
+    applicable" on that motion (a ``_at_gait_pct`` column on a motion that is no gait
+    cycle, a motor's column where a drive has none) and is passed over; a design NaN on
+    every motion is NaN (on no front).
 
     Parameters
     ----------
-    grouped : pandas.core.groupby.DataFrameGroupBy
-        The rows grouped by ``design_key``.
+    spec : SweepSpec or DesignSpace
+    frame : pandas.DataFrame
+        Rows of `evaluate_designs` (one per design and motion), with ``columns``.
     columns : sequence of str
         The columns, in the order returned.
-    least : collection of str
-        The columns whose worst is their smallest (maximized objectives, ``min``
-        constraints).
-    min_count : int, optional
-        A design with fewer non-NaN values has NaN (``pandas`` ``min_count``).
 
     Returns
     -------
     pandas.DataFrame
-        One row per design (indexed by ``design_key``), ``columns`` in their units.
+        One row per design (indexed by ``design_key``, in the order of the designs'
+        first rows), ``columns`` in their units.
     """
     import pandas as pd
 
-    largest = [c for c in columns if c not in least]
-    smallest = [c for c in columns if c in least]
-    return pd.concat([grouped[largest].max(min_count=min_count),
-                      grouped[smallest].min(min_count=min_count)], axis=1)[list(columns)]
+    grouped = frame.groupby("design_key", sort=False)
+    smallest = [c for c in columns if worst_is_least(spec, c)]
+    largest = [c for c in columns if c not in smallest]
+    return pd.concat([grouped[largest].max(), grouped[smallest].min()],
+                     axis=1)[list(columns)]
 
 
 def ranked(spec: SweepSpec | DesignSpace, frame: pd.DataFrame) -> pd.DataFrame:
@@ -105,14 +122,10 @@ def ranked(spec: SweepSpec | DesignSpace, frame: pd.DataFrame) -> pd.DataFrame:
         `ranked_columns`, sorted by ``rank`` (decreasing when it is maximized; ties in
         design order).
     """
-    columns = ranked_columns(spec)
     frame = with_ranked_columns(spec, frame)
-    objectives = set(dict.fromkeys([spec.rank, *spec.pareto, *spec.limits]))
-    least = {c for c in columns if c not in objectives or spec.maximized(c)}
     params = [p.path for p in spec.parameters]
-    grouped = frame.groupby("design_key", sort=False)
-    worst = worst_by_design(grouped, columns, least)
-    ok = grouped["feasible"].all()
+    worst = worst_by_design(spec, frame, ranked_columns(spec))
+    ok = frame.groupby("design_key", sort=False)["feasible"].all()
     table = frame.drop_duplicates("design_key").set_index("design_key")[params]
     table = table.join(worst)[ok.reindex(table.index).fillna(False).astype(bool)]
     return table.sort_values(spec.rank, ascending=not spec.maximized(spec.rank),
