@@ -361,3 +361,65 @@ def test_a_hold_drives_winding_heats_only_while_it_adjusts(tmp_path, rate):
     assert o.winding_temperature == pytest.approx(25.0 + peak, rel=1e-9)
     if rate <= 1:
         assert peak < 0.35 * (r_wh + r_ha) * P  # far from the steady rise
+
+
+def test_a_hold_drives_own_columns_are_objectives_and_constraints_end_to_end(files):
+    """``hold_reserve_<c>`` as a ``min`` constraint and ``adjustment_energy_<c>_J`` as an
+    objective, through ``exolink sweep --report``, along two motions: the designs kept
+    are those feasible on every motion with the reserve at least its bound on each (here
+    by the rows), ``ranked.csv`` holds the reserve's smallest and the energy's largest
+    over the motions, and the page's menus offer both, with their units, at those values
+    (before: the reserve labelled "[unit: docs/sweeps.md]" and shown at its largest)."""
+    pytest.importorskip("pyarrow")
+    pytest.importorskip("plotly")
+    import pandas as pd
+
+    from exolink.cli import main
+    from exolink.sweep.run import load_results
+
+    from ._sweep_report_helpers import as_shown, page_data, unpacked
+
+    text = SPEC.format(model=EXAMPLES / "article.toml", motion=EXAMPLES / "article_motion.toml")
+    second = text[text.index("[[motions]]"):text.index("[sampling]")].replace(
+        "samples = 61", 'samples = 41\nname = "walk41"')
+    path = files / "spec.toml"
+    path.write_text(text.replace("[sampling]", second + "[sampling]") + """
+[objectives]
+rank = "motor_mass_kg"
+pareto = ["adjustment_energy_xi_1_J", "positive_work_J"]
+[constraints]
+min = { hold_reserve_xi_1 = 2.0 }
+""")
+    out = files / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "1", "--report"]) == 0
+    frame = load_results(out)
+    assert frame["motion"].nunique() == 2
+    by = frame.groupby("design_key", sort=False)
+    drives = by[["valid", "feasible_alpha_1", "feasible_xi_1", "feasible_xi_2"]].all().all(axis=1)
+    held = by["hold_reserve_xi_1"].min()
+    kept = [k for k in by.groups if drives[k] and held[k] >= 2.0]
+    assert kept and any(drives[k] and held[k] < 2.0 for k in by.groups)  # the bound bites
+    csv = pd.read_csv(out / "report" / "ranked.csv").set_index("design_key")
+    assert sorted(csv.index) == sorted(kept)
+    assert csv["hold_reserve_xi_1"].tolist() == held[csv.index].tolist()
+    assert (held[csv.index] < by["hold_reserve_xi_1"].max()[csv.index]).any()  # motions differ
+    assert csv["adjustment_energy_xi_1_J"].tolist() == by["adjustment_energy_xi_1_J"].max()[
+        csv.index].tolist()
+    report = out / "report" / "report.html"
+    data = page_data(report)["sweep"]
+    objectives = {o["name"]: o for o in data["objectives"]}
+    assert objectives["hold_reserve_xi_1"]["label"] == "hold_reserve_xi_1 [–]"
+    assert objectives["hold_reserve_xi_1"]["direction"] is None
+    assert objectives["adjustment_energy_xi_1_J"]["label"] == (
+        "adjustment_energy_xi_1_J [J] (minimized)")
+    assert {"hold_reserve_xi_2", "adjustment_energy_xi_2_J", "held_F_1_N"} <= set(objectives)
+    drawn = {k: j for j, k in enumerate(data["keys"])}
+    for column in ("hold_reserve_xi_1", "adjustment_energy_xi_1_J"):
+        values = unpacked(objectives[column]["values"])
+        assert [values[drawn[k]] for k in csv.index] == [as_shown(v) for v in csv[column]]
+    [front] = [f for f in data["fronts"]
+               if (f["x"], f["y"]) == ("adjustment_energy_xi_1_J", "positive_work_J")]
+    assert front["designs"]
+    below = sum(1 for k in by.groups if by["valid"].all()[k] and held[k] < 2.0)
+    assert f"<td>hold_reserve_xi_1 [–] &lt; 2</td><td>{below}</td>" in report.read_text(
+        encoding="utf-8")

@@ -72,10 +72,11 @@ _SUFFIX_UNITS = (("_kg_m2", "kg·m²"), ("_m_s2", "m/s²"), ("_Nmkg", "N·m/kg")
                  ("_deg", "°"), ("_rad", "rad"), ("_J", "J"), ("_W", "W"), ("_N", "N"),
                  ("_m", "m"), ("_s", "s"))
 _DIMENSIONLESS = ("motion.speed_factor", "exo.drive_fraction")
-#: Units of the normative bands' figures by their column's prefix (`exolink.sweep.gait_columns`;
-#: ``band_rms_difference_<column>`` is in its column's unit).
-_BAND_UNITS = (("band_correlation_", "–"), ("band_peak_ratio_", "–"),
-               ("band_within_pct_", "% of the cycle"))
+#: Units by a column's prefix: the normative bands' figures (`exolink.sweep.gait_columns`;
+#: ``band_rms_difference_<column>`` is in its column's unit) and a hold drive's reserve
+#: (``hold_reserve_<c>``, a ratio of torques or of tangents).
+_PREFIX_UNITS = (("band_correlation_", "–"), ("band_peak_ratio_", "–"),
+                 ("band_within_pct_", "% of the cycle"), ("hold_reserve_", "–"))
 
 
 def packed(a: np.ndarray) -> str:
@@ -105,6 +106,8 @@ def column_label(name: str) -> str:
     ('peak_M_beta_1_Nmkg [N·m/kg]', 'peak_M_beta_1_at_gait_pct [% gait]')
     >>> column_label("band_within_pct_knee_extensor_moment_Nmkg")
     'band_within_pct_knee_extensor_moment_Nmkg [% of the cycle]'
+    >>> column_label("hold_reserve_xi_1"), column_label("adjustment_energy_xi_1_J")
+    ('hold_reserve_xi_1 [–]', 'adjustment_energy_xi_1_J [J]')
     """
     if name == "sizing.catalogue":
         return f"{name} (name)"
@@ -112,7 +115,7 @@ def column_label(name: str) -> str:
         return f"{name} [–]"
     if name.endswith("_at_gait_pct"):
         return f"{name} [% gait]"
-    for prefix, unit in _BAND_UNITS:
+    for prefix, unit in _PREFIX_UNITS:
         if name.startswith(prefix):
             return f"{name} [{unit}]"
     if name.startswith("band_rms_difference_") and is_torque(name[len("band_rms_difference_"):]):
@@ -134,8 +137,11 @@ def objective_columns(frame: pd.DataFrame, parameters: Sequence[str]) -> list[st
     """The per-design numeric results of ``frame``: not parameters, not per-drive columns.
 
     The Pareto plot's menus offer them: the forces' peaks and RMS, the totals (masses,
-    energy, power, work) and the base reaction's peaks. Per-drive columns (motor mass,
-    ratio, positive work of one drive) are left out.
+    energy, power, work), the base reaction's peaks, and a hold drive's own results (its
+    holding's reserve ``hold_reserve_<c>``, the energy of one adjustment
+    ``adjustment_energy_<c>_J``, the load held ``held_<F>_<u>``: what a design is chosen
+    by, as objective or constraint, beside the totals). The parts of a total or of the
+    motor choice per drive (motor mass, ratio, positive work of one drive) are left out.
     """
     import pandas as pd
 
@@ -152,12 +158,12 @@ def design_table(space: DesignSpace, frame: pd.DataFrame, columns: Sequence[str]
 
     Parameters
     ----------
+    space : DesignSpace
+        The spec's designs and objectives (its parameters, how a column is judged).
     frame : pandas.DataFrame
         The dataset's rows (one per design and motion).
     columns : sequence of str
         The results columns kept.
-    space : DesignSpace
-        The spec's designs and objectives (its parameters, how a column is judged).
 
     Returns
     -------
