@@ -97,3 +97,33 @@ def test_the_pages_value_of_a_design_is_ranked_csvs(tmp_path):
     none = [k for k, rows in frame.groupby("design_key") if rows["motor_mass_kg"].isna().all()
             and k in drawn]
     assert none and all(np.isnan(values["motor_mass_kg"][drawn[k]]) for k in none)
+
+
+def test_a_constraint_on_a_gait_column_applies_to_the_gait_cycles_only(tmp_path):
+    """A ``[constraints]`` bound on a ``_at_gait_pct`` column, one motion a gait cycle and
+    one not: the sweep runs (it raised a bare KeyError from the motion without the
+    column); on the gait cycle a design is feasible where it was and meets the bound, on
+    the other motion as it was without the bound."""
+    from exolink.sweep.evaluate import check_columns, evaluate_designs
+    from exolink.sweep.spec import read_spec
+
+    text = SPEC.format(model=EXAMPLES / "article.toml", motion=EXAMPLES / "article_motion.toml")
+    text = text.replace('name = "walk61"', 'name = "walk61"\ngait_cycle = true')
+    free, bounded = tmp_path / "free.toml", tmp_path / "bounded.toml"
+    free.write_text(text)
+    bounded.write_text(text.replace("[constraints]",
+                                    "[constraints]\nmin = { peak_F_1_at_gait_pct = 30.0 }"))
+    rows = {}
+    for path in (free, bounded):
+        spec = read_spec(path)
+        check_columns(spec)
+        rows[path] = evaluate_designs(spec, spec.designs[:6])
+    before, after = rows[free], rows[bounded]
+    gait = (before["motion"] == "walk61").to_numpy()
+    meets = before["peak_F_1_at_gait_pct"].to_numpy(dtype=float) >= 30.0
+    was = before["feasible"].to_numpy(dtype=bool)
+    now = after["feasible"].to_numpy(dtype=bool)
+    assert np.array_equal(now[gait], was[gait] & meets[gait])
+    assert np.array_equal(now[~gait], was[~gait])
+    assert before["peak_F_1_at_gait_pct"][~gait].isna().all()
+    assert was[gait].any() and not np.array_equal(now, was)  # the bound bites somewhere

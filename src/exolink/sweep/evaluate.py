@@ -214,13 +214,20 @@ def _motion_columns(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltD
 def _motion_rows(spec: SweepSpec, motion: SampledMotion, designs: list[BuiltDesign],
                  catalogue: Catalogue, masses: np.ndarray | None
                  ) -> dict[str, np.ndarray | list]:
-    """`_motion_columns`, ``feasible`` also within every ``[constraints]`` bound."""
+    """`_motion_columns`, ``feasible`` also within every ``[constraints]`` bound.
+
+    A bound on a column this motion does not have (a ``_at_gait_pct`` column on a
+    motion that is no gait cycle; `check_columns` has made sure some motion has it) does
+    not apply to it, as `exolink.sweep.ranking.worst_by_design` leaves such a motion out.
+    """
     columns = _motion_columns(spec, motion, designs, catalogue, masses)
     feasible = np.asarray(columns["feasible"], dtype=bool)
     for name, limit in spec.limits.items():
-        feasible = feasible & (np.asarray(columns[name], dtype=float) <= limit)
+        if name in columns:
+            feasible = feasible & (np.asarray(columns[name], dtype=float) <= limit)
     for name, least in spec.minimums.items():
-        feasible = feasible & (np.asarray(columns[name], dtype=float) >= least)
+        if name in columns:
+            feasible = feasible & (np.asarray(columns[name], dtype=float) >= least)
     columns["feasible"] = feasible
     return columns
 
