@@ -242,3 +242,32 @@ def test_a_sweep_checks_its_spec_once_and_its_tasks_not_at_all(tmp_path, monkeyp
     assert calls == [spec]
     check_columns(copy)  # another object: checked afresh
     assert calls == [spec, copy]
+
+
+def test_a_spec_whose_constraints_change_after_its_check_is_checked_again(tmp_path):
+    """The check remembers a spec with the columns it named: a constraint added in code
+    afterwards (its constraints are dicts) is refused, not passed as remembered (which
+    let a misspelt column reach the evaluation's bare KeyError)."""
+    from exolink.sweep.spec import SpecError
+
+    spec = read_spec(_small(tmp_path))
+    check_columns(spec)
+    check_columns(spec)  # remembered: passes again
+    spec.limits["peak_electrical_powr_W"] = 1.0  # misspelt, added after the check
+    with pytest.raises(SpecError, match=r"constraints\.max: peak_electrical_powr_W is not a "
+                       r"results column"):
+        check_columns(spec)
+
+
+def test_ranking_a_frame_of_valid_designs_without_an_objective_is_refused(tmp_path):
+    """`ranked` of a caller's own frame, whose valid rows lack an objective's column,
+    refuses it in one line (it ranked them on a column of NaN; a sweep whose every
+    design is invalid, whose rows have no results columns, is still ranked: above)."""
+    from exolink.errors import ArgumentError
+    from exolink.sweep.ranking import ranked
+
+    spec = read_spec(_small(tmp_path))
+    rows = evaluate_designs(spec, spec.designs[:3])
+    with pytest.raises(ArgumentError, match=r"objectives: motor_mass_kg is not a results "
+                       r"column"):
+        ranked(spec, rows.drop(columns=["motor_mass_kg"]))

@@ -232,6 +232,30 @@ def test_a_point_with_a_nan_is_on_no_front_and_a_staircase_of_one_point_is_that_
     assert [v.tolist() for v in staircase(np.array([]), np.array([]))] == [[], []]
 
 
+def test_tied_designs_are_on_the_front_and_an_infinite_value_on_none():
+    """Designs equal in both objectives dominate none of each other: all are on the front
+    (only the first was, with its ties left off the PNG, the page and its count); a point
+    with an infinite value (a brake's holding reserve with no load) cannot be drawn and is
+    on no front, so the page's JSON stays finite. Checked against dominance, by brute
+    force, on random integer points (many ties) in every direction."""
+    import numpy as np
+
+    from exolink.sweep.plots import pareto_front
+
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        x, y = (rng.integers(0, 4, 12).astype(float) for _ in range(2))
+        for maximize in ((False, False), (True, False), (False, True), (True, True)):
+            sx, sy = (-x if maximize[0] else x), (-y if maximize[1] else y)
+            dominated = [any(sx[k] <= sx[j] and sy[k] <= sy[j] and (sx[k], sy[k]) != (sx[j], sy[j])
+                             for k in range(12)) for j in range(12)]
+            expected = {j for j in range(12) if not dominated[j]}
+            assert set(pareto_front(x, y, maximize).tolist()) == expected
+    x, y = np.array([1.0, np.inf, 2.0, 3.0]), np.array([3.0, 0.0, -np.inf, 1.0])
+    assert pareto_front(x, y).tolist() == [0, 3]
+    assert pareto_front(x, y, (True, True)).tolist() == [3, 0]
+
+
 def test_column_labels_carry_units():
     assert column_label("links[1].distal.inertia_kg_m2") == "links[1].distal.inertia_kg_m2 [kg·m²]"
     assert column_label("drives.beta_1.ratio") == "drives.beta_1.ratio [–]"

@@ -339,8 +339,9 @@ def _evaluate(spec: SweepSpec, designs: Sequence[dict[str, float]] | None) -> pd
     return pd.concat(frames, ignore_index=True)
 
 
-#: The specs `check_columns` passed, by identity: each is checked once in a process.
-_CHECKED: weakref.WeakSet[SweepSpec] = weakref.WeakSet()
+#: The specs `check_columns` passed, by identity, with the columns they named then: each
+#: is checked once in a process, and again if its objectives or constraints change.
+_CHECKED: weakref.WeakKeyDictionary[SweepSpec, tuple] = weakref.WeakKeyDictionary()
 
 
 def check_columns(spec: SweepSpec) -> None:
@@ -352,7 +353,8 @@ def check_columns(spec: SweepSpec) -> None:
     parameter, a name, a flag) is refused before any design is computed, not by the
     ranking after the sweep, nor by a ``KeyError`` from a constraint's evaluation. The
     columns are `result_columns` (0.3 s in a fresh process, which loads the kernels): a
-    spec that passed is remembered (by identity) and not checked again in this process,
+    spec that passed is remembered (by identity, with the columns it named) and not
+    checked again in this process unless those changed (its constraints are dicts),
     and a sweep's tasks, whose client checked it, do not check it.
 
     Parameters
@@ -364,7 +366,8 @@ def check_columns(spec: SweepSpec) -> None:
     SpecError
         One line naming the spec, the key, the column and the spec's numeric columns.
     """
-    if spec in _CHECKED:
+    named = tuple(spec.space.named_columns())
+    if _CHECKED.get(spec) == named:
         return
     try:
         kinds = result_columns(spec)
@@ -373,10 +376,10 @@ def check_columns(spec: SweepSpec) -> None:
                         f"{str(exc).splitlines()[0]}") from None
     numbers = [name for name, kind in kinds.items() if kind.kind == "f"]
     params = {p.path for p in spec.parameters}
-    for key, name in spec.space.named_columns():
+    for key, name in named:
         if name not in numbers:
             what = ("is a parameter" if name in params else
                     "is not a number" if name in kinds else "is not a results column")
             raise SpecError(f"{spec.source}: {key}: {name} {what}; the numeric results "
                             f"columns of this spec: {', '.join(numbers)}")
-    _CHECKED.add(spec)
+    _CHECKED[spec] = named

@@ -28,7 +28,9 @@ def pareto_front(x: np.ndarray, y: np.ndarray,
     Parameters
     ----------
     x, y : ndarray, shape (K,)
-        The two objectives, in any units; a point with a NaN is on no front.
+        The two objectives, in any units; a point with a NaN or an infinite value is on
+        no front (it cannot be drawn: a brake's holding reserve with no load is inf).
+        Points equal to a point of the front are on it too (none dominates the other).
     maximize : tuple of bool, optional
         Whether ``x`` and ``y`` are maximized (default both minimized).
 
@@ -44,13 +46,18 @@ def pareto_front(x: np.ndarray, y: np.ndarray,
     >>> pareto_front(np.array([1.0, 2.0, 3.0, 2.5]), np.array([3.0, 1.0, 0.5, 2.0]),
     ...              maximize=(True, False)).tolist()
     [2]
+    >>> pareto_front(np.array([1.0, 2.0, 2.0, np.inf]), np.array([3.0, 1.0, 1.0, 0.0])).tolist()
+    [0, 1, 2]
     """
     x = -x if maximize[0] else x
     y = -y if maximize[1] else y
     order = np.lexsort((y, x))
-    front, best = [], np.inf
+    front: list[int] = []
+    best = np.inf
     for j in order:
-        if y[j] < best and not np.isnan(x[j]):
+        if not (np.isfinite(x[j]) and np.isfinite(y[j])):
+            continue
+        if y[j] < best or (front and x[j] == x[front[-1]] and y[j] == y[front[-1]]):
             front.append(int(j))
             best = y[j]
     return np.array(front, dtype=int)

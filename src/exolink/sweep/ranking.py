@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..errors import ArgumentError
 from .spec import DesignSpace, SweepSpec
 
 if TYPE_CHECKING:
@@ -40,8 +41,17 @@ def with_ranked_columns(spec: SweepSpec | DesignSpace, frame: pd.DataFrame) -> p
     `exolink.sweep.dataset.read_dataset` a part of valid designs without them; rows of
     invalid designs only have no results columns (a sweep whose
     every design is refused is ranked and reported: no design is feasible).
+
+    Raises
+    ------
+    ArgumentError
+        A column missing from a frame that has valid designs (a caller's own frame, or
+        a spec that names a column its sweep does not give).
     """
     missing = [c for c in ranked_columns(spec) if c not in frame.columns]
+    if missing and "valid" in frame.columns and frame["valid"].astype(bool).any():
+        raise ArgumentError(f"{spec.source}: objectives: {', '.join(missing)} is not a "
+                            "results column (docs/sweeps.md lists them)")
     return frame.assign(**dict.fromkeys(missing, np.nan)) if missing else frame
 
 
