@@ -126,3 +126,32 @@ def test_a_sweep_that_raises_leaves_a_clusters_workers_thawed(tmp_path):
         run_sweep(spec, tmp_path / "good", scheduler=cluster.scheduler_address,
                   progress=False)
         assert list(client.run(gc.get_freeze_count).values()) == [0]
+
+
+def test_a_thaw_that_fails_does_not_hide_what_ended_the_sweep(tmp_path, monkeypatch):
+    """A task raised, and thawing the workers fails too (a scheduler gone, say): the
+    sweep raises the task's error, not the thaw's (the thaw in a ``finally`` replaced
+    it)."""
+    import dataclasses
+
+    from dask.distributed import Client
+
+    from exolink.sweep import read_spec
+    from exolink.sweep import run as run_module
+    from exolink.sweep.run import local_cluster, run_sweep
+
+    from .test_sweep import _spec
+
+    spec = read_spec(_spec(tmp_path, speeds="[1.0]"))
+    broken = dataclasses.replace(spec, designs=(*spec.designs, {}))
+    run = Client.run
+
+    def failing_thaw(self, function, *args, **kwargs):
+        if function is run_module.thaw_heap:
+            raise OSError("the scheduler is gone")
+        return run(self, function, *args, **kwargs)
+
+    monkeypatch.setattr(Client, "run", failing_thaw)
+    with local_cluster(1) as cluster, pytest.raises(KeyError):
+        run_sweep(broken, tmp_path / "out", scheduler=cluster.scheduler_address, batch=1,
+                  progress=False)

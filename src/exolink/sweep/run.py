@@ -19,6 +19,7 @@ set (`exolink.io.atomic.atomic_folder`).
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import json
 import math
@@ -340,8 +341,11 @@ def run_sweep(spec: SweepSpec, out: str | os.PathLike, *, scheduler: str | None 
         try:
             prepare_workers(client, spec)
             compute_sweep(spec, out, client, batch=batch, progress=progress)
-        finally:  # a real cluster's workers outlive the sweep, whatever ended it
-            client.run(thaw_heap)
+        except BaseException:  # thaw if it can, and raise what ended the sweep
+            with contextlib.suppress(Exception):
+                client.run(thaw_heap)
+            raise
+        client.run(thaw_heap)  # a real cluster's workers outlive the sweep
     finally:
         client.close()
         if cluster is not None:
