@@ -62,9 +62,10 @@ def _walker_with_bands(tmp_path):
     _walker_with_bands,
 ], ids=["plain", "per-kg-gait-reaction", "hold", "walker-bands"])
 def test_the_columns_known_from_the_spec_are_those_its_designs_get(tmp_path, make):
-    """`result_columns` (the base model's evaluation) against the rows of designs that vary
-    lengths, leads, speeds, catalogues, gravity or the exoskeleton's masses: the same
-    columns in the same order, the same ones numbers."""
+    """`result_columns` (the base model's evaluation) against the rows of each spec's
+    first three designs (its fastest-varying parameters: in the small spec the speed and
+    the catalogue), along every motion: the same columns in the same order, the same
+    ones numbers."""
     spec = read_spec(make(tmp_path))
     frame = evaluate_designs(spec, spec.designs[:3])
     assert frame["valid"].all()
