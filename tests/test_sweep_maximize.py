@@ -78,7 +78,9 @@ def test_ranking_and_front_for_every_pair_of_directions(small, up):
         front = pareto_front(table[X].to_numpy(), table[Y].to_numpy(), (X in up, Y in up))
         got = {(table[X][j], table[Y][j]) for j in front}
         assert got == front_by_dominance([(x[k], y[k]) for k in keys], (X in up, Y in up))
-        assert len(front) == len(got) >= 1
+        # every design at a front point is on it, designs tied on both objectives too
+        at_front = {j for j in range(len(table)) if (table[X][j], table[Y][j]) in got}
+        assert set(front.tolist()) == at_front and len(front) == len(set(front.tolist())) >= 1
         if up:  # the directions matter: not the front of both minimized
             assert got != front_by_dominance([(x[k], y[k]) for k in keys])
     # the two motions differ: a maximized objective's worst is its smallest, not largest
