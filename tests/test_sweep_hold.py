@@ -93,6 +93,16 @@ def _held(F):
                                 source="held")]) for f in F]
 
 
+def _screw_hold_drive(folder, rate):
+    """xi_1 on a screw (lead 2 mm), held, adjusted at 0.01 m/s for 2.5 s ``rate`` times
+    an hour: its `read_drives` entry (from ``folder / "d.toml"``)."""
+    (folder / "d.toml").write_text(
+        '[drives.xi_1]\ntransmission = "screw"\nlead = 0.002\ndiameter = 0.010\n'
+        'friction = 0.1\nratio_range = [1, 10]\nhold = true\nadjust_speed = 0.01\n'
+        f'adjust_time = 2.5\nadjustments_per_hour = {rate}\n')
+    return read_drives(folder / "d.toml")["xi_1"]
+
+
 def test_a_brake_that_does_not_hold_at_the_lightest_motors_ratio_passes_to_the_next(files):
     """By hand: c = pi * 1000 rad/m, the adjustment's motor speed 20 pi N rad/s; with the
     reserve of 10 % the ratio is the largest within 0.9 times the top speed:
@@ -296,11 +306,7 @@ def test_a_hold_drives_winding_heats_over_its_adjustments_as_in_select(tmp_path,
     path = tmp_path / "motors.csv"
     path.write_text(Path(CATALOGUES["datasheets-thermal"]).read_text() + HOT + QUICK)
     cat = read_catalogue(path)
-    (tmp_path / "d.toml").write_text(
-        '[drives.xi_1]\ntransmission = "screw"\nlead = 0.002\ndiameter = 0.010\n'
-        'friction = 0.1\nratio_range = [1, 10]\nhold = true\nadjust_speed = 0.01\n'
-        f'adjust_time = 2.5\nadjustments_per_hour = {rate}\n')
-    tr = read_drives(tmp_path / "d.toml")["xi_1"]
+    tr = _screw_hold_drive(tmp_path, rate)
     F = np.array([30.0, 100.0, 212.0, 300.0, 520.0, 560.0, 620.0, 1000.0, 3000.0, 30000.0])
     got = lightest_holding_motors(F[:, None] * np.ones(11), cat, tr, walk=walk)
     decided = 0
@@ -333,11 +339,7 @@ def test_a_hold_drives_winding_heats_only_while_it_adjusts(tmp_path, rate):
     path.write_text(Path(CATALOGUES["datasheets-thermal"]).read_text().split("Faulhaber")[0]
                     + QUICK)
     cat = read_catalogue(path)
-    (tmp_path / "d.toml").write_text(
-        '[drives.xi_1]\ntransmission = "screw"\nlead = 0.002\ndiameter = 0.010\n'
-        'friction = 0.1\nratio_range = [1, 10]\nhold = true\nadjust_speed = 0.01\n'
-        f'adjust_time = 2.5\nadjustments_per_hour = {rate}\n')
-    tr = read_drives(tmp_path / "d.toml")["xi_1"]
+    tr = _screw_hold_drive(tmp_path, rate)
     (sel,) = select_all({"xi_1": tr}, _held([150.0])[0], cat)
     (o,) = sel.options
     assert o.peak_torque == pytest.approx(o.rms_torque, rel=1e-12)
